@@ -1,0 +1,301 @@
+"""Replay recordings of the real rcssserver and compare every recorded value.
+
+A recording (schema ``rcss-reference-trajectories/1``, see ``tests/data/rcss_reference``)
+holds scenarios: set-up trainer commands, then per think phase ``k`` the trainer's and the
+players' commands, and the state observed after every step. :func:`replay_scenario`
+rebuilds the match from the file's own parameters, issues the same commands in the same
+order (trainer first, then players), steps, and compares ball and player positions and
+velocities, body and neck angles, stamina, effort, recovery and capacity, and the play
+mode where the referee is active, each within the recording's printed precision.
+
+Command line: ``soccer conformance FILE.json [FILE.json ...] [--collision-model pymunk]``.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+import sys
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from soccer_env.params import ServerParams
+from soccer_env.simulator import LEFT, RIGHT, Simulator
+
+SCHEMA = "rcss-reference-trajectories/1"
+CONTACT_FLAGS = frozenset(
+    {"ball_collide", "player_collide", "post_collide", "ball_to_player", "player_to_ball"}
+)
+ANGLE_TOL = 1.0e-3  # the monitor prints angles to 0.001 degree
+ABS_FLOOR = 1.0e-6  # values printed near zero carry no more than this
+
+
+@dataclass
+class Mismatch:
+    """The worst disagreement of one scenario."""
+
+    cycle: int
+    field: str
+    error: float
+    expected: Any
+    got: Any
+
+
+@dataclass
+class ScenarioResult:
+    """Outcome of one replayed scenario."""
+
+    file: str
+    name: str
+    matched: bool
+    cycles: int
+    contact: bool
+    worst: Mismatch | None = None
+    reason: str = ""
+
+    def line(self) -> str:
+        """The one-line report of a failing scenario."""
+        head = f"FAIL {self.file}:{self.name}"
+        if self.reason:
+            return f"{head} {self.reason}"
+        w = self.worst
+        assert w is not None
+        return (
+            f"{head} cycle {w.cycle} field {w.field} error {w.error:.3g} "
+            f"(expected {w.expected!r}, got {w.got!r})"
+        )
+
+
+@dataclass
+class _Worst:
+    ratio: float = 0.0
+    mismatch: Mismatch | None = None
+    failed: bool = False
+
+    def check(self, cycle: int, name: str, expected: Any, got: Any, err: float, tol: float) -> None:
+        ratio = err / tol if tol > 0 else math.inf
+        if not math.isfinite(err):
+            ratio = math.inf
+        if ratio > 1.0:
+            self.failed = True
+        if ratio > self.ratio or (self.mismatch is None and ratio > 1.0):
+            self.ratio = ratio
+            self.mismatch = Mismatch(cycle, name, err, expected, got)
+
+
+def printed_tolerance(value: float, digits: int = 6) -> float:
+    """One unit of the last digit of ``value`` printed with ``digits`` significant digits."""
+    if value == 0 or not math.isfinite(value):
+        return ABS_FLOOR
+    return max(10.0 ** (math.floor(math.log10(abs(value))) - digits + 1), ABS_FLOOR)
+
+
+def load_recording(path: str | Path) -> dict[str, Any]:
+    """Read a recording (``.json`` or ``.json.gz``) and check its schema."""
+    path = Path(path)
+    opener = gzip.open if path.suffix == ".gz" else open
+    with opener(path, "rt", encoding="utf-8") as fh:
+        data = json.load(fh)
+    if data.get("schema") != SCHEMA:
+        raise ValueError(f"{path}: schema is {data.get('schema')!r}, expected {SCHEMA!r}")
+    return data
+
+
+def _player_key(key: str) -> tuple[int, int]:
+    if len(key) < 2 or key[0] not in "lr" or not key[1:].isdigit():
+        raise ValueError(f"bad player key {key!r} (expected l1..l11 or r1..r11)")
+    return (LEFT if key[0] == "l" else RIGHT), int(key[1:])
+
+
+def _has_contact(scenario: Mapping[str, Any]) -> bool:
+    for state in scenario["states"]:
+        for pl in state.get("players", {}).values():
+            if CONTACT_FLAGS.intersection(pl.get("flags", ())):
+                return True
+            if pl.get("sb", {}).get("collision"):
+                return True
+    return False
+
+
+def make_simulator(recording: Mapping[str, Any], collision_model: str = "rcss") -> Simulator:
+    """A simulator set up as the recorded server: its parameters, teams and goalies."""
+    params = ServerParams.from_server_messages(
+        recording["server_param"], recording.get("player_type_0")
+    ).replace(collision_model=collision_model)
+    teams: dict[int, str] = {}
+    counts = {LEFT: 0, RIGHT: 0}
+    goalies: dict[int, int | None] = {LEFT: None, RIGHT: None}
+    for pc in recording["players_connected"]:
+        side, unum = _player_key(pc["key"])
+        teams[side] = pc["team"]
+        counts[side] = max(counts[side], unum)
+        if pc.get("goalie"):
+            goalies[side] = unum
+    return Simulator(
+        params,
+        n_left=counts[LEFT],
+        n_right=counts[RIGHT],
+        goalies=(goalies[LEFT], goalies[RIGHT]),
+        team_names=(teams.get(LEFT, "left"), teams.get(RIGHT, "right")),
+        rng=0,
+        play_mode="play_on",
+    )
+
+
+def _compare_state(sim: Simulator, state: Mapping[str, Any], worst: _Worst, referee: bool) -> None:
+    k = state["k"]
+    ball = state["ball"]
+    for j, name in enumerate(("ball.x", "ball.y", "ball.vx", "ball.vy")):
+        got = float((sim.pos[0, 0], sim.pos[0, 1], sim.vel[0, 0], sim.vel[0, 1])[j])
+        worst.check(k, name, ball[j], got, abs(got - ball[j]), printed_tolerance(ball[j]))
+    for key, rec in state.get("players", {}).items():
+        side, unum = _player_key(key)
+        i = sim.index(side, unum)
+        vals = {
+            "pos.x": (rec["pos"][0], sim.pos[1 + i, 0]),
+            "pos.y": (rec["pos"][1], sim.pos[1 + i, 1]),
+            "vel.x": (rec["vel"][0], sim.vel[1 + i, 0]),
+            "vel.y": (rec["vel"][1], sim.vel[1 + i, 1]),
+            "stamina": (rec.get("stamina"), sim.stamina[i]),
+            "effort": (rec.get("effort"), sim.effort[i]),
+            "recovery": (rec.get("recovery"), sim.recovery[i]),
+            "capacity": (rec.get("capacity"), sim.capacity[i]),
+        }
+        for name, (exp, got) in vals.items():
+            if exp is None:
+                continue
+            got = float(got)
+            worst.check(k, f"{key}.{name}", exp, got, abs(got - exp), printed_tolerance(exp))
+        for name, exp, got in (
+            ("body", rec.get("body"), float(sim.body_deg[i])),
+            ("neck", rec.get("neck"), float(sim.neck_deg[i])),
+        ):
+            if exp is None:
+                continue
+            err = abs((got - exp + 180.0) % 360.0 - 180.0)
+            worst.check(k, f"{key}.{name}", exp, round(got, 4), err, ANGLE_TOL * 1.0001)
+    if referee and "pm" in state:
+        ok = state["pm"] == sim.play_mode
+        worst.check(k, "play_mode", state["pm"], sim.play_mode, 0.0 if ok else math.inf, 1.0)
+
+
+def replay_scenario(
+    recording: Mapping[str, Any],
+    scenario: Mapping[str, Any],
+    *,
+    collision_model: str = "rcss",
+    file: str = "",
+    referee_factory: Callable[[Simulator], Any] | None = None,
+) -> ScenarioResult:
+    """Replay one scenario of ``recording`` and compare each recorded state."""
+    referee_on = bool(recording.get("referee_active"))
+    contact = _has_contact(scenario)
+    name = scenario["name"]
+    result = ScenarioResult(file, name, False, 0, contact)
+    if referee_on and referee_factory is None:
+        result.reason = "needs the referee (referee_active), which is not available"
+        return result
+    sim = make_simulator(recording, collision_model)
+    if referee_on:
+        sim.referee = referee_factory(sim)
+    states = {s["k"]: s for s in scenario["states"]}
+    commands = {c["k"]: c for c in scenario.get("commands", ())}
+    worst = _Worst()
+    try:
+        for text in scenario.get("setup_trainer_commands", ()):
+            sim.trainer(text)
+        sim.step()
+        if 0 in states:
+            _compare_state(sim, states[0], worst, referee_on)
+        for k in range(int(scenario["n_steps"])):
+            cmd = commands.get(k, {})
+            for text in cmd.get("trainer", ()):
+                sim.trainer(text)
+            for key, texts in cmd.get("players", {}).items():
+                i = sim.index(*_player_key(key))
+                for text in texts:
+                    sim.command(i, text)
+            sim.step()
+            if k + 1 in states:
+                _compare_state(sim, states[k + 1], worst, referee_on)
+            result.cycles = k + 1
+    except ValueError as exc:
+        result.reason = f"replay error: {exc}"
+        return result
+    result.worst = worst.mismatch
+    result.matched = not worst.failed
+    return result
+
+
+@dataclass
+class ConformanceReport:
+    """All scenario results of one run."""
+
+    results: list[ScenarioResult] = field(default_factory=list)
+
+    @property
+    def n_matched(self) -> int:
+        return sum(r.matched for r in self.results)
+
+    @property
+    def all_matched(self) -> bool:
+        return self.n_matched == len(self.results) and bool(self.results)
+
+    def summary(self) -> str:
+        return f"conformance: {self.n_matched}/{len(self.results)} scenarios match"
+
+
+def run_conformance(
+    paths: Iterable[str | Path],
+    *,
+    collision_model: str = "rcss",
+    referee_factory: Callable[[Simulator], Any] | None = None,
+    out: Callable[[str], None] | None = print,
+) -> ConformanceReport:
+    """Replay every scenario of every file; print a line per failure and a summary.
+
+    Returns:
+        The report; ``report.all_matched`` tells whether every scenario matched.
+    """
+    report = ConformanceReport()
+    for path in paths:
+        recording = load_recording(path)
+        for scenario in recording["scenarios"]:
+            res = replay_scenario(
+                recording,
+                scenario,
+                collision_model=collision_model,
+                file=Path(path).name,
+                referee_factory=referee_factory,
+            )
+            report.results.append(res)
+            if not res.matched and out is not None:
+                out(res.line())
+    if out is not None:
+        if collision_model != "rcss":
+            free = [r for r in report.results if not r.contact]
+            out(
+                f"{collision_model}: {sum(r.matched for r in free)}/{len(free)} "
+                "contact-free scenarios match"
+            )
+        out(report.summary())
+    return report
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``soccer conformance``."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="soccer conformance", description=__doc__.splitlines()[0])
+    ap.add_argument("files", nargs="+", help="recordings (.json or .json.gz)")
+    ap.add_argument("--collision-model", default="rcss", choices=("rcss", "pymunk"))
+    args = ap.parse_args(argv)
+    report = run_conformance(args.files, collision_model=args.collision_model)
+    return 0 if report.all_matched else 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1077 @@
+"""The soccer-server cycle: rcssserver 19.0.0 dynamics over numpy state and a pymunk Space.
+
+One :class:`Simulator` is one match: the ball, up to 11 + 11 players and the four goal
+posts. Commands take effect when they are given, as the server's do when it parses them
+(turn, turn_neck, kick, tackle, catch, move); dashes are stored in the legs and act at the
+start of the next :meth:`Simulator.step`. One ``step()`` is one 100 ms cycle in the
+server's order (spec §2.3)::
+
+    1. dash effects (accel, bipedal rotation, stamina use), then the command flags reset
+    2. by play mode: before_kick_off → only angles commit and players stop;
+       stoppages → objects move, time frozen; time_over → nothing; else objects move, ++time
+       moving = per object: accel cap → vel += accel → speed cap (only if accel ≠ 0),
+                commit angles, noise, wind, goal posts, pos += vel, vel *= decay
+                then collisions ("rcss": §5; "pymunk": the contact solver), ball in the
+                goalie's hands
+       then the referee analyses (if one is attached)
+    3. stamina, effort, recovery, capacity; goalie catch ban counts down
+
+Frame and units are the server's global frame: +x towards the right goal, +y down,
+metres, metres per cycle, and degrees at the API (radians inside). Velocities are stored
+after the end-of-cycle decay, as the server stores them.
+
+Collision models (``ServerParams.collision_model``):
+
+* ``"rcss"`` (default) — the server's own: end-position overlap tests, equal-displacement
+  separation, ``vel *= -0.1``, analytic post bounces. It reproduces every recording of the
+  real server and is the faster one, so it is the default.
+* ``"pymunk"`` — pymunk's contact solver with sub-steps: masses (ball_weight,
+  player_weight) and restitution matter, and swept contact times make sure a fast ball
+  never passes through a player or a post. Where no contact happens in a cycle both
+  models move objects identically.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from soccer_env import commands as C
+from soccer_env.geometry import PI, deg2rad, norms, normalize_angle, normalize_angles, rad2deg
+from soccer_env.params import EPS, GOAL_POST_RADIUS, PITCH_LENGTH, WIND_WEIGHT, ServerParams
+
+LEFT, RIGHT = 1, -1
+
+# play modes in which a kick is refused (Player::kick) / objects are stopped (stoppages)
+KICK_REFUSED_MODES = frozenset(
+    {
+        "before_kick_off", "time_over", "goal_l", "goal_r", "offside_l", "offside_r",
+        "illegal_defense_l", "illegal_defense_r", "foul_charge_l", "foul_charge_r",
+        "foul_push_l", "foul_push_r", "back_pass_l", "back_pass_r",
+        "free_kick_fault_l", "free_kick_fault_r", "catch_fault_l", "catch_fault_r",
+    }
+)  # fmt: skip
+STOPPAGE_MODES = KICK_REFUSED_MODES - {"before_kick_off", "time_over"}
+MOVE_ALLOWED_MODES = frozenset({"before_kick_off", "goal_l", "goal_r"})
+
+# action kinds of the vectorised command interface (Simulator.act)
+NOOP, DASH, TURN, KICK, TACKLE, CATCH, MOVE = range(7)
+
+
+class Referee(Protocol):
+    """What the simulator tells a referee (rcssserver's ``Referee`` callbacks)."""
+
+    def kick_taken(self, player: int, accel: float) -> None: ...
+    def tackle_taken(self, player: int, accel: float, foul: bool) -> None: ...
+    def failed_tackle_taken(self, player: int, foul: bool) -> None: ...
+    def ball_touched(self, player: int) -> None: ...
+    def ball_caught(self, player: int) -> None: ...
+    def ball_punched(self, player: int) -> None: ...
+    def failed_kick_taken(self, player: int) -> None: ...
+    def play_mode_changed(self, mode: str) -> None: ...
+    def kick_off(self) -> None: ...
+    def analyse(self) -> bool:
+        """Analyse the cycle; return True if the play mode changed."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class PlayerKey:
+    """A player by side (``LEFT``/``RIGHT``) and uniform number."""
+
+    side: int
+    unum: int
+
+
+class Simulator:
+    """One match of rcssserver physics.
+
+    Args:
+        params: the parameter set (defaults: rcssserver 19.0.0).
+        n_left: players of the left team (0–11), uniform numbers 1..n_left.
+        n_right: players of the right team (0–11).
+        goalies: uniform numbers that are goalies, per side: ``(left_unum, right_unum)``,
+            ``None`` for no goalie on that side.
+        team_names: names used by trainer ``(move (player TEAM UNUM) ...)`` commands.
+        rng: the random generator for every noise draw (a seed or a Generator).
+        play_mode: the initial play mode (the server starts in ``before_kick_off``).
+
+    Player index ``i`` runs over the left team in uniform order, then the right team.
+    """
+
+    def __init__(
+        self,
+        params: ServerParams | None = None,
+        *,
+        n_left: int = 11,
+        n_right: int = 11,
+        goalies: tuple[int | None, int | None] = (1, 1),
+        team_names: tuple[str, str] = ("left", "right"),
+        rng: np.random.Generator | int | None = None,
+        play_mode: str = "before_kick_off",
+    ) -> None:
+        for name, n in (("n_left", n_left), ("n_right", n_right)):
+            if not isinstance(n, (int, np.integer)) or not 0 <= n <= 11:
+                raise ValueError(f"{name} must be an integer in 0..11, got {n!r}")
+        if play_mode not in C.PLAY_MODES:
+            raise ValueError(f"unknown play mode {play_mode!r}")
+        self.params = p = params if params is not None else ServerParams()
+        self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        self.team_names = tuple(team_names)
+        self.referee: Referee | None = None
+        self.n_left, self.n_right = int(n_left), int(n_right)
+        n = self.n_players = self.n_left + self.n_right
+        self.side = np.array([LEFT] * self.n_left + [RIGHT] * self.n_right, dtype=np.int64)
+        self.unum = np.array(
+            list(range(1, self.n_left + 1)) + list(range(1, self.n_right + 1)), dtype=np.int64
+        )
+        self.goalie = np.zeros(n, dtype=bool)
+        for side, g in zip((LEFT, RIGHT), goalies):
+            if g is not None:
+                self.goalie[self.index(side, g)] = True
+
+        # --- per-object constants (object 0 = ball, object 1 + i = player i) ------------
+        ones = np.ones(n)
+        self.size = np.concatenate(([p.ball_size], p.player_size * ones))
+        self.decay = np.concatenate(([p.ball_decay], p.player_decay * ones))
+        self.speed_max = np.concatenate(([p.ball_speed_max], p.player_speed_max * ones))
+        self.accel_max = np.concatenate(([p.ball_accel_max], p.player_accel_max * ones))
+        self.weight = np.concatenate(([p.ball_weight], p.player_weight * ones))
+        prand = np.where(
+            self.side == LEFT,
+            p.prand_factor_l if p.team_actuator_noise else 1.0,
+            p.prand_factor_r if p.team_actuator_noise else 1.0,
+        )
+        self.rand = np.concatenate(([p.ball_rand], p.player_rand * prand))
+        self.slowness = np.where(
+            self.side == LEFT, p.slowness_on_top_for_left_team, p.slowness_on_top_for_right_team
+        )
+        # --- per-player type constants (all of type 0) ------------------------------------
+        self.psize = self.size[1:]
+        self.inertia = p.inertia_moment * ones
+        self.dash_power_rate = p.dash_power_rate * ones
+        self.kick_power_rate = p.kick_power_rate * ones
+        self.kickable_margin = p.kickable_margin * ones
+        self.kickable_area = self.psize + p.ball_size + self.kickable_margin
+        krf = np.where(self.side == LEFT, p.kick_rand_factor_l, p.kick_rand_factor_r)
+        self.kick_rand = p.kick_rand * (krf if p.team_actuator_noise else ones)
+        self.extra_stamina = p.extra_stamina * ones
+        self.stamina_inc_max = p.stamina_inc_max * ones
+        self.effort_max = p.effort_max * ones
+        self.effort_min = p.effort_min * ones
+        self.catch_stretch = p.catchable_area_l_stretch * ones
+        self.posts = np.array(p.goal_post_positions)
+        self._wind_vec, self._wind_rand = self._init_wind()
+
+        # --- state ---------------------------------------------------------------------------
+        self.pos = np.zeros((n + 1, 2))
+        self.vel = np.zeros((n + 1, 2))
+        self.acc = np.zeros((n + 1, 2))
+        self.body = np.where(self.side == LEFT, 0.0, PI)  # radians
+        self.body_c = self.body.copy()  # committed body angle
+        self.neck = np.zeros(n)
+        self.neck_c = np.zeros(n)
+        self.stamina = p.stamina_max * ones
+        self.effort = p.effort_init * ones
+        self.recovery = p.recover_init * ones
+        self.capacity = p.stamina_capacity * ones
+        self.leg_power = np.zeros((n, 2))  # left, right leg
+        self.leg_dir = np.zeros((n, 2))  # degrees, relative to the body
+        self.leg_on = np.zeros((n, 2), dtype=bool)
+        self.leg_busy = np.zeros((n, 2), dtype=bool)  # Leg::commandDone
+        self.command_done = np.zeros(n, dtype=bool)
+        self.turn_neck_done = np.zeros(n, dtype=bool)
+        self.dash_cycles = np.zeros(n, dtype=np.int64)  # >= 0: dashed() (FoulRef)
+        self.tackle_cycles = np.zeros(n, dtype=np.int64)
+        self.foul_cycles = np.zeros(n, dtype=np.int64)
+        self.catch_ban = np.zeros(n, dtype=np.int64)
+        self.goalie_moves = np.zeros(n, dtype=np.int64)
+        self.collided = np.zeros(n + 1, dtype=bool)  # collisions of the last step
+        self.post_collided = np.zeros(n + 1, dtype=bool)
+        self.ball_holder = -1
+        self.play_mode = play_mode
+        self.time = 0  # the server clock
+        self.cycle = 0  # steps simulated
+        self.pos[1:, 0] = -3.0 * self.unum * self.side  # off-pitch start spots (spec §7.2)
+        self.pos[1:, 1] = -37.0
+        self._pymunk = None
+        if p.collision_model == "pymunk":
+            self._pymunk = self._make_pymunk()
+
+    # ------------------------------------------------------------------------------------
+    # identification
+    def index(self, side: int | str, unum: int) -> int:
+        """Player index of (side, unum); side is ``LEFT``/``RIGHT``, 'l'/'r' or a team name."""
+        s = self._side_of(side)
+        if not isinstance(unum, (int, np.integer)) or isinstance(unum, bool):
+            raise ValueError(f"unum must be an integer, got {unum!r}")
+        n = self.n_left if s == LEFT else self.n_right
+        if not 1 <= unum <= n:
+            raise ValueError(
+                f"no player {unum} on the {'left' if s == LEFT else 'right'} side "
+                f"(it has {n} players)"
+            )
+        return int(unum - 1 if s == LEFT else self.n_left + unum - 1)
+
+    def _side_of(self, side: int | str) -> int:
+        if side in (LEFT, "l", "left") or (isinstance(side, str) and side == self.team_names[0]):
+            return LEFT
+        if side in (RIGHT, "r", "right") or (isinstance(side, str) and side == self.team_names[1]):
+            return RIGHT
+        raise ValueError(f"unknown side or team {side!r} (teams are {self.team_names})")
+
+    # ------------------------------------------------------------------------------------
+    # read-only views in the API's units
+    @property
+    def ball_pos(self) -> np.ndarray:
+        return self.pos[0]
+
+    @property
+    def ball_vel(self) -> np.ndarray:
+        return self.vel[0]
+
+    @property
+    def player_pos(self) -> np.ndarray:
+        return self.pos[1:]
+
+    @property
+    def player_vel(self) -> np.ndarray:
+        return self.vel[1:]
+
+    @property
+    def body_deg(self) -> np.ndarray:
+        """Body directions in degrees (global frame)."""
+        return rad2deg(self.body)
+
+    @property
+    def neck_deg(self) -> np.ndarray:
+        """Neck angles relative to the body, degrees."""
+        return rad2deg(self.neck)
+
+    # ------------------------------------------------------------------------------------
+    # commands
+    def command(self, player: int, cmd: C.PlayerCommand | str) -> None:
+        """Give player ``player`` one command (typed or the server's string).
+
+        As in the server, only the first main command (dash, turn, kick, tackle, catch,
+        move) of a cycle is taken and later ones are dropped silently; ``turn_neck`` may
+        come once beside it. Values are clipped as the server clips them. (The server's
+        quirks are kept: a refused ``move`` does not use up the cycle, a bipedal dash
+        checks only the legs.)
+        """
+        if isinstance(cmd, str):
+            for c in C.parse_player_command(cmd):
+                self.command(player, c)
+            return
+        if not isinstance(player, (int, np.integer)) or not 0 <= player < self.n_players:
+            raise ValueError(f"no player index {player!r} (there are {self.n_players})")
+        player = int(player)
+        i = np.array([player])
+        if isinstance(cmd, C.TurnNeck):
+            if not self.turn_neck_done[player]:
+                self._turn_neck(i, np.array([cmd.moment]))
+            return
+        if isinstance(cmd, C.LegDash):  # Player::dashLeftLeg/RightLeg test only the legs
+            for leg, spec in enumerate((cmd.left, cmd.right)):
+                if spec is not None and not self.leg_busy[player, leg]:
+                    self._dash_leg(i, leg, np.array([spec[0]]), np.array([spec[1]]))
+            return
+        if not isinstance(cmd, C.MAIN_COMMANDS):
+            raise ValueError(f"not a player command: {cmd!r}")
+        if self.command_done[player]:
+            return
+        if isinstance(cmd, C.Dash):
+            for leg in (0, 1):
+                if not self.leg_busy[player, leg]:
+                    self._dash_leg(i, leg, np.array([cmd.power]), np.array([cmd.direction]))
+        elif isinstance(cmd, C.Turn):
+            self._turn(i, np.array([cmd.moment]))
+        elif isinstance(cmd, C.Kick):
+            self._kick(i, np.array([cmd.power]), np.array([cmd.direction]))
+        elif isinstance(cmd, C.Tackle):
+            self._tackle(player, cmd.direction, cmd.foul)
+        elif isinstance(cmd, C.Catch):
+            self._catch(player, cmd.direction)
+        elif isinstance(cmd, C.Move):
+            self._move(player, cmd.x, cmd.y)
+
+    def act(self, kind: np.ndarray, arg0: np.ndarray, arg1: np.ndarray) -> None:
+        """Vectorised main commands, one per player (the hot path of the env).
+
+        Args:
+            kind: (n_players,) ints ``NOOP, DASH, TURN, KICK, TACKLE, CATCH, MOVE``.
+            arg0: (n_players,) first argument (dash/kick power, turn moment, tackle/catch
+                direction, move x), server units.
+            arg1: (n_players,) second argument (dash/kick direction, move y).
+
+        Players that already gave a main command this cycle are skipped, as in
+        :meth:`command`.
+        """
+        k = np.where(self.command_done, NOOP, kind)
+        sel = np.flatnonzero(k == DASH)
+        if sel.size:
+            a, b = arg0[sel], arg1[sel]
+            for leg in (0, 1):
+                self._dash_leg(sel, leg, a, b)
+        sel = np.flatnonzero(k == TURN)
+        if sel.size:
+            self._turn(sel, arg0[sel])
+        sel = np.flatnonzero(k == KICK)
+        if sel.size:
+            self._kick(sel, arg0[sel], arg1[sel])
+        for i in np.flatnonzero(k >= TACKLE):
+            if k[i] == TACKLE:
+                self._tackle(int(i), float(arg0[i]), False)
+            elif k[i] == CATCH:
+                self._catch(int(i), float(arg0[i]))
+            else:
+                self._move(int(i), float(arg0[i]), float(arg1[i]))
+
+    # -- dash -------------------------------------------------------------------------------
+    def _dash_leg(self, i: np.ndarray, leg: int, power: np.ndarray, direction: np.ndarray) -> None:
+        """``Leg::dash``: store a leg's dash for the next step (clipped, direction rounded)."""
+        p = self.params
+        d = np.clip(direction, p.min_dash_angle, p.max_dash_angle)
+        if p.dash_angle_step >= EPS:
+            d = p.dash_angle_step * np.rint(d / p.dash_angle_step)
+        self.leg_power[i, leg] = np.clip(power, p.min_dash_power, p.max_dash_power)
+        self.leg_dir[i, leg] = d
+        self.leg_on[i, leg] = True
+        self.leg_busy[i, leg] = True
+        self.command_done[i] = True
+        self.dash_cycles[i] = 1
+
+    def _apply_dash_effects(self) -> None:
+        """``Player::applyDashEffect`` for every player with a stored dash (spec §4.1)."""
+        on = self.leg_on
+        rows = np.flatnonzero(on[:, 0] | on[:, 1])
+        if rows.size == 0:
+            return
+        p = self.params
+        power = self.leg_power[rows] * on[rows]  # an idle leg has power 0
+        cons_leg = np.where(power < 0, -power, power * 0.5)
+        cons = cons_leg[:, 0] + cons_leg[:, 1]
+        act = cons >= 1.0e-5
+        if not act.all():
+            rows, power, cons_leg, cons = rows[act], power[act], cons_leg[act], cons[act]
+            if rows.size == 0:
+                return
+        cons = np.minimum(cons, self.stamina[rows] + self.extra_stamina[rows])
+        cons_l = cons * cons_leg[:, 0] / (cons_leg[:, 0] + cons_leg[:, 1])
+        cons_r = cons * cons_leg[:, 1] / (cons_l + cons_leg[:, 1])  # the server's quirk
+        leg_cons = np.stack((cons_l, cons_r), axis=1)
+        leg_power = np.clip(
+            np.where(power < 0, -leg_cons, 2.0 * leg_cons), p.min_dash_power, p.max_dash_power
+        )
+        d = np.abs(self.leg_dir[rows])
+        side, back = p.side_dash_rate, p.back_dash_rate
+        rate = np.where(
+            d > 90.0,
+            back - (back - side) * (1.0 - (d - 90.0) / 90.0),
+            side + (1.0 - side) * (1.0 - d / 90.0),
+        )
+        rate = np.clip(rate, 0.0, 1.0)
+        mag = np.abs(
+            self.effort[rows][:, None] * leg_power * rate * self.dash_power_rate[rows][:, None]
+        )
+        on_top = self.pos[1 + rows, 1] < 0.0
+        if on_top.any():
+            mag = mag / np.where(on_top, self.slowness[rows], 1.0)[:, None]
+        body = self.body_c[rows]
+        ang = normalize_angles(body[:, None] + deg2rad(self.leg_dir[rows]))
+        a = np.stack((mag * np.cos(ang), mag * np.sin(ang)), axis=-1)  # (rows, leg, xy)
+        a = np.where((power < 0)[..., None], -a, a)
+        v = self.vel[1 + rows]
+        v_l, v_r = v + a[:, 0], v + a[:, 1]
+        self.acc[1 + rows] += (v_l + v_r) / 2.0 - v
+        left = self.leg_on[rows, 0]
+        if left.any():  # the bipedal rotation (the server tests the left leg)
+            ux, uy = np.cos(body), np.sin(body)
+            omega = (
+                (v_l[:, 0] * ux + v_l[:, 1] * uy) - (v_r[:, 0] * ux + v_r[:, 1] * uy)
+            ) / (2.0 * self.psize[rows])
+            rnd = self.rand[1 + rows]
+            factor = 1.0 + self.rng.uniform(-rnd, rnd) if (rnd > 0).any() else 1.0
+            turned = normalize_angles(body + factor * omega)
+            self.body[rows] = np.where(left, turned, self.body[rows])
+        self.stamina[rows] = np.maximum(0.0, self.stamina[rows] - cons)
+
+    # -- turn ---------------------------------------------------------------------------------
+    def _turn(self, i: np.ndarray, moment: np.ndarray) -> None:
+        p = self.params
+        m = deg2rad(np.clip(moment, p.minmoment, p.maxmoment))
+        rnd = self.rand[1 + i]
+        if (rnd > 0).any():
+            m = (1.0 + self.rng.uniform(-rnd, rnd)) * m
+        speed = norms(self.vel[1 + i])
+        self.body[i] = normalize_angles(self.body_c[i] + m / (1.0 + self.inertia[i] * speed))
+        self.leg_busy[i] = True
+        self.command_done[i] = True
+
+    def _turn_neck(self, i: np.ndarray, moment: np.ndarray) -> None:
+        p = self.params
+        m = deg2rad(np.clip(moment, p.minneckmoment, p.maxneckmoment))
+        lo, hi = deg2rad(p.minneckang), deg2rad(p.maxneckang)
+        self.neck[i] = np.clip(self.neck_c[i] + m, lo, hi)
+        self.turn_neck_done[i] = True
+
+    # -- kick ---------------------------------------------------------------------------------
+    def _kick(self, i: np.ndarray, power: np.ndarray, direction: np.ndarray) -> None:
+        self.command_done[i] = True  # also when the kick then fails
+        if self.play_mode in KICK_REFUSED_MODES:
+            return
+        p = self.params
+        rel = self.pos[0] - self.pos[1 + i]
+        d2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
+        ok = d2 <= self.kickable_area[i] ** 2
+        if self.referee is not None:
+            for k in i[~ok]:
+                self.referee.failed_kick_taken(int(k))
+        if not ok.any():
+            return
+        i, rel, d2 = i[ok], rel[ok], d2[ok]
+        power = np.clip(power[ok], p.minpower, p.maxpower)
+        direction = deg2rad(np.clip(direction[ok], p.minmoment, p.maxmoment))
+        body = self.body_c[i]
+        dir_diff = np.abs(normalize_angles(np.arctan2(rel[:, 1], rel[:, 0]) - body))
+        dist_ball = np.sqrt(d2) - self.psize[i] - p.ball_size
+        km = self.kickable_margin[i]
+        eff = power * self.kick_power_rate[i] * (1.0 - 0.25 * dir_diff / PI - 0.25 * dist_ball / km)
+        ang = direction + body
+        acc = np.stack((eff * np.cos(ang), eff * np.sin(ang)), axis=1)
+        krand = self.kick_rand[i]
+        if (krand > 0).any():
+            pos_rate = 0.5 + 0.25 * (dir_diff / PI + dist_ball / km)
+            speed_rate = 0.5 + 0.5 * _speed(self.vel[0]) / (p.ball_speed_max * p.ball_decay)
+            max_rand = np.abs(krand * (power / p.maxpower) * (pos_rate + speed_rate))
+            acc += _polar_noise(self.rng, max_rand)
+        for k in range(len(i)):
+            self.ball_holder = -1
+            self.acc[0] += acc[k]
+            if self.referee is not None:
+                self.referee.kick_taken(int(i[k]), _speed(acc[k]))
+
+    # -- tackle -------------------------------------------------------------------------------
+    def _tackle(self, i: int, direction: float, foul: bool) -> None:
+        p = self.params
+        self.command_done[i] = True
+        self.leg_busy[i] = True
+        self.tackle_cycles[i] = p.tackle_cycles
+        rel = self.pos[0] - self.pos[1 + i]
+        body = float(self.body_c[i])
+        r, t = _speed(rel), math.atan2(rel[1], rel[0]) - body  # PVector::rotate(-body)
+        rx, ry = r * math.cos(t), r * math.sin(t)
+        td = p.tackle_dist if rx > 0.0 else p.tackle_back_dist
+        if abs(td) <= 1.0e-5:
+            return
+        exponent = p.tackle_exponent
+        if foul:
+            foul = self._opponent_has_ball(i)
+            if foul:
+                exponent = p.foul_exponent
+        prob = (abs(rx) / td) ** exponent + (abs(ry) / p.tackle_width) ** exponent
+        if prob >= 1.0 or not self.rng.random() < 1.0 - prob:
+            if self.referee is not None:
+                self.referee.failed_tackle_taken(i, foul)
+            return
+        if self.play_mode in KICK_REFUSED_MODES - {"catch_fault_l", "catch_fault_r"}:
+            return
+        if foul:
+            self.tackle_cycles[i] = 0
+        ang = deg2rad(min(max(direction, p.minmoment), p.maxmoment))
+        eff = (
+            p.max_back_tackle_power
+            + (p.max_tackle_power - p.max_back_tackle_power) * (1.0 - abs(ang) / PI)
+        ) * p.tackle_power_rate
+        eff *= 1.0 - 0.5 * abs(math.atan2(ry, rx)) / PI
+        acc = np.array([eff * math.cos(ang + body), eff * math.sin(ang + body)])
+        if self.kick_rand[i] > 0:
+            speed_rate = 0.5 + 0.5 * _speed(self.vel[0]) / (p.ball_speed_max * p.ball_decay)
+            max_rand = self.kick_rand[i] * p.tackle_rand_factor * (0.5 + 0.5 * (1.0 - prob) + speed_rate)
+            acc += _polar_noise(self.rng, np.array([max_rand]))[0]
+        self.ball_holder = -1
+        self.acc[0] += acc
+        if self.referee is not None:
+            self.referee.tackle_taken(i, _speed(acc), foul)
+
+    def kickable(self, i: int) -> bool:
+        """Whether the ball is within player ``i``'s kickable area."""
+        d = self.pos[0] - self.pos[1 + i]
+        return bool(d[0] * d[0] + d[1] * d[1] <= self.kickable_area[i] ** 2)
+
+    def _opponent_has_ball(self, i: int) -> bool:
+        return any(self.kickable(j) for j in np.flatnonzero(self.side != self.side[i]))
+
+    # -- catch --------------------------------------------------------------------------------
+    def _catch(self, i: int, direction: float) -> None:
+        p = self.params
+        self.command_done[i] = True
+        if (
+            not self.goalie[i]
+            or self.catch_ban[i] > 0
+            or (self.play_mode != "play_on" and not self.play_mode.startswith("penalty_"))
+        ):
+            return
+        self.catch_ban[i] = p.catch_ban_cycle
+        d = min(max(direction, p.min_catch_angle), p.max_catch_angle)
+        ang = float(self.body_c[i]) + deg2rad(d)
+        rel = self.pos[0] - self.pos[1 + i]
+        r, t = _speed(rel), math.atan2(rel[1], rel[0]) - ang
+        rx, ry = r * math.cos(t), r * math.sin(t)
+        delta = p.catchable_area_l * (self.catch_stretch[i] - 1.0)
+        l_max, l_min = p.catchable_area_l + delta, p.catchable_area_l - delta
+        half_w = p.catchable_area_w * 0.5
+        if not (0.0 <= rx <= l_max and -half_w <= ry <= half_w):
+            return
+        self.goalie_moves[i] = 0
+        cp = p.catch_probability
+        if rx <= l_min:
+            prob = cp
+        else:
+            prob = min(max(cp - cp * (rx - l_min) / (l_max - l_min), 0.0), 1.0)
+        if not (prob >= 1.0 or self.rng.random() < prob):
+            # a punch: the velocity component along the catch direction is reversed
+            v = self.vel[0]
+            vr, vt = _speed(v), math.atan2(v[1], v[0]) - ang
+            vx, vy = -vr * math.cos(vt), vr * math.sin(vt)
+            back = np.array([_speed((vx, vy)) * math.cos(math.atan2(vy, vx) + ang),
+                             _speed((vx, vy)) * math.sin(math.atan2(vy, vx) + ang)])
+            self.acc[0] += back - v
+            if self.referee is not None:
+                self.referee.ball_touched(i)
+                self.referee.ball_punched(i)
+            return
+        # success: the goalie steps next to the ball (PVector::normalize, sign quirk kept)
+        length = r - p.ball_size - self.psize[i]
+        step = rel * (length / max(r, EPS))
+        self.pos[1 + i] += step
+        self.body[i] = math.atan2(step[1], step[0])
+        self.vel[1 + i] = 0.0
+        self.collisions()
+        if self.referee is not None:
+            self.referee.ball_touched(i)
+            self.referee.ball_caught(i)
+        if self.play_mode in ("free_kick_l", "free_kick_r"):
+            self.ball_holder = i
+
+    # -- move ---------------------------------------------------------------------------------
+    def _move(self, i: int, x: float, y: float) -> None:
+        p = self.params
+        side = float(self.side[i])
+        if self.play_mode in MOVE_ALLOWED_MODES:
+            self.pos[1 + i] = (x * side, y * side)
+            self.collisions()
+        elif self.ball_holder == i and self.play_mode in ("free_kick_l", "free_kick_r"):
+            if p.goalie_max_moves < 0 or self.goalie_moves[i] < p.goalie_max_moves:
+                self.pos[1 + i] = (x * side, y * side)
+                self.goalie_moves[i] += 1
+        else:
+            return  # refused silently; the cycle's main command is not used up
+        self.leg_busy[i] = True
+        self.command_done[i] = True
+
+    # ------------------------------------------------------------------------------------
+    # trainer
+    def trainer(self, cmd: C.TrainerCommand | str) -> None:
+        """Apply a trainer command (typed or the server's string) at once."""
+        if isinstance(cmd, str):
+            for c in C.parse_trainer_command(cmd):
+                self.trainer(c)
+            return
+        if isinstance(cmd, C.MoveBall):  # Coach::parse_move, Stadium::moveBall
+            self.ball_holder = -1
+            self.pos[0] = (cmd.x, cmd.y)
+            self.vel[0] = (cmd.vx, cmd.vy) if cmd.vx is not None else 0.0
+            self.acc[0] = 0.0
+        elif isinstance(cmd, C.MovePlayer):  # Stadium::movePlayer: omitted values are kept
+            p = self.params
+            i = self.index(cmd.team, cmd.unum)
+            self.pos[1 + i] = (cmd.x, cmd.y)
+            if cmd.direction is not None:
+                b = deg2rad(min(max(cmd.direction, p.minmoment), p.maxmoment))
+            else:
+                b = self.body_c[i]
+            self.body[i] = self.body_c[i] = b
+            if cmd.vx is not None:
+                self.vel[1 + i] = (cmd.vx, cmd.vy)
+            self.collisions()
+        elif isinstance(cmd, C.ChangeMode):
+            self.change_mode(cmd.mode)
+        elif isinstance(cmd, C.Recover):
+            self.recover_all()
+        elif isinstance(cmd, C.Start):
+            self.kick_off()
+        else:
+            raise ValueError(f"not a trainer command: {cmd!r}")
+
+    def change_mode(self, mode: str) -> None:
+        """Set the play mode (``Stadium::change_play_mode``)."""
+        if mode not in C.PLAY_MODES:
+            raise ValueError(f"unknown play mode {mode!r}")
+        self.play_mode = mode
+        if self.referee is not None:
+            self.referee.play_mode_changed(mode)
+
+    def recover_all(self) -> None:
+        """Stamina to stamina_max, effort to effort_max, recovery and capacity reset."""
+        p = self.params
+        self.stamina[:] = p.stamina_max
+        self.effort[:] = self.effort_max
+        self.recovery[:] = 1.0  # Player::recoverAll sets a literal 1.0
+        self.capacity[:] = p.stamina_capacity
+
+    def kick_off(self) -> None:
+        """``Stadium::kickOff``: start a half if the clock is at its start."""
+        if self.referee is not None:
+            self.referee.kick_off()
+            return
+        ht = self.params.half_time_cycles
+        if self.play_mode != "before_kick_off" or (ht > 0 and self.time % ht != 0):
+            return
+        self.recover_all()
+        self.place_ball(0.0, 0.0)
+        half = self.time // ht if ht > 0 else 0
+        self.change_mode("kick_off_l" if half % 2 == 0 else "kick_off_r")
+
+    def place_ball(self, x: float, y: float) -> None:
+        """Put the ball at (x, y) at rest (``Stadium::placeBall``)."""
+        self.pos[0] = (x, y)
+        self.vel[0] = 0.0
+        self.acc[0] = 0.0
+
+    # ------------------------------------------------------------------------------------
+    # the cycle
+    def step(self) -> None:
+        """Simulate one 100 ms cycle in the server's order (``Stadium::step``)."""
+        self._apply_dash_effects()
+        self._reset_command_flags()
+        mode = self.play_mode
+        if mode == "before_kick_off":
+            self._turn_objects()
+            if self.referee is not None:
+                self.referee.analyse()
+        elif mode in STOPPAGE_MODES:
+            self.ball_holder = -1
+            self._move_objects()
+            if self.referee is not None and self.referee.analyse():
+                self.time += 1
+        elif mode != "time_over":
+            self._move_objects()
+            self.time += 1
+            if self.referee is not None:
+                self.referee.analyse()
+        self._update_stamina()
+        np.subtract(self.catch_ban, 1, out=self.catch_ban, where=self.catch_ban > 0)
+        self.cycle += 1
+
+    def _reset_command_flags(self) -> None:
+        """``Player::resetCommandFlags``: the legs and flags reset; freezes count down."""
+        self.leg_on[:] = False
+        self.leg_busy[:] = False
+        self.turn_neck_done[:] = False
+        np.subtract(self.dash_cycles, 1, out=self.dash_cycles, where=self.dash_cycles >= 0)
+        frozen = (self.tackle_cycles > 0) | (self.foul_cycles > 0)
+        if frozen.any():
+            np.subtract(self.tackle_cycles, 1, out=self.tackle_cycles, where=self.tackle_cycles > 0)
+            np.subtract(self.foul_cycles, 1, out=self.foul_cycles, where=self.foul_cycles > 0)
+            self.command_done[:] = (self.tackle_cycles > 0) | (self.foul_cycles > 0)
+        else:
+            self.command_done[:] = False
+
+    def _turn_objects(self) -> None:
+        """before_kick_off: players commit their angles and stop; the ball stays."""
+        self.body_c[:] = self.body
+        self.neck_c[:] = self.neck
+        self.vel[1:] = 0.0
+        self.acc[1:] = 0.0
+
+    def _move_objects(self) -> None:
+        """``incMovableObjects``: every object's ``_inc``, then collisions."""
+        self._accelerate()
+        self.body_c[:] = self.body
+        self.neck_c[:] = self.neck
+        self._add_noise_and_wind()
+        self.collided[:] = False
+        self.post_collided[:] = False
+        if self._pymunk is None:
+            self._advance_rcss()
+            self.vel *= self.decay[:, None]
+            self.acc[:] = 0.0
+            self.collisions()
+        else:
+            self._pymunk.advance(self)
+            self.vel *= self.decay[:, None]
+            self.acc[:] = 0.0
+        if self.ball_holder >= 0:
+            self._place_held_ball()
+
+    def _accelerate(self) -> None:
+        acc = self.acc
+        moving = np.flatnonzero((acc[:, 0] != 0.0) | (acc[:, 1] != 0.0))
+        if moving.size == 0:
+            return
+        a = acc[moving]
+        amax = self.accel_max[moving].copy()
+        smax = self.speed_max[moving].copy()
+        pl = moving > 0
+        if pl.any():  # slowness on top (pos.y < 0) for players
+            top = self.pos[moving, 1] < 0.0
+            slow = np.where(pl & top, self.slowness[np.maximum(moving - 1, 0)], 1.0)
+            amax *= slow
+            smax *= slow
+        r = np.sqrt(a[:, 0] * a[:, 0] + a[:, 1] * a[:, 1])
+        a *= np.where(r > amax, amax / np.where(r > 0, r, 1.0), 1.0)[:, None]
+        v = self.vel[moving] + a
+        s = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
+        v *= np.where(s > smax, smax / np.where(s > 0, s, 1.0), 1.0)[:, None]
+        self.vel[moving] = v
+
+    def _add_noise_and_wind(self) -> None:
+        if self._any_rand:
+            rmax = self.rand * norms(self.vel)
+            self.vel += _polar_noise(self.rng, rmax)
+        if self._wind_rand >= EPS:
+            speed = norms(self.vel)
+            rnd = self.rng.uniform(-self._wind_rand, self._wind_rand, size=(len(speed), 2))
+            self.vel += speed[:, None] * (self._wind_vec + rnd) / (
+                self.weight[:, None] * WIND_WEIGHT
+            )
+
+    @property
+    def _any_rand(self) -> bool:
+        return bool(self.rand.any())
+
+    def _init_wind(self) -> tuple[np.ndarray, float]:
+        p = self.params
+        if p.wind_none:
+            return np.zeros(2), 0.0
+        force, direction, rand = p.wind_force, p.wind_dir, p.wind_rand
+        if p.wind_random:
+            force = self.rng.uniform(0.0, 1.0)
+            direction = self.rng.uniform(-180.0, 180.0)
+            rand = self.rng.uniform(0.0, 1.0)
+        ang = deg2rad(direction)
+        return np.array([force * math.cos(ang), force * math.sin(ang)]), float(rand)
+
+    # -- rcss motion: goal posts and pos += vel -------------------------------------------
+    def _advance_rcss(self) -> None:
+        pos, vel = self.pos, self.vel
+        speed = norms(vel)
+        reach = GOAL_POST_RADIUS + self.size + speed + 1e-6
+        px, py = self.posts[1]
+        near = (np.abs(np.abs(pos[:, 0]) - px) < reach) & (np.abs(np.abs(pos[:, 1]) - py) < reach)
+        if self.n_players < len(near):
+            pass
+        if near.any():
+            for o in np.flatnonzero(near):
+                hit = _post_motion(pos[o], vel[o], self.size[o], px, py, self.rng)
+                if hit:
+                    self.post_collided[o] = True
+            far = ~near
+            pos[far] += vel[far]
+        else:
+            pos += vel
+
+    def collisions(self) -> None:
+        """``Stadium::collisions`` with the active collision model (spec §5)."""
+        if self._pymunk is not None:
+            self._pymunk.separate(self)
+            return
+        pos = self.pos
+        size = self.size
+        n = len(pos)
+        iu, ju = self._pairs()
+        collided = self.collided
+        for _ in range(10):
+            d = pos[iu] - pos[ju]
+            d2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+            hit = d2 < (size[iu] + size[ju]) ** 2
+            if self.ball_holder >= 0:
+                hit &= ~((iu == 0) & (ju == 1 + self.ball_holder))
+            if not hit.any():
+                break
+            a, b = iu[hit], ju[hit]
+            new_a, new_b = _separate(pos[a], pos[b], size[a], size[b], self.rng)
+            if self.play_mode != "play_on":
+                ball = a == 0
+                if ball.any():  # outside play_on the ball stays and the player is pushed
+                    bp, pp = pos[0], pos[b[ball]]
+                    new_a[ball] = bp
+                    new_b[ball] = _push_from(bp, pp, p_size=size[b[ball]], b_size=size[0],
+                                             rng=self.rng)
+            acc = np.zeros((n, 2))
+            cnt = np.zeros(n)
+            idx = np.concatenate((a, b))
+            np.add.at(acc, idx, np.concatenate((new_a, new_b)))
+            np.add.at(cnt, idx, 1.0)
+            moved = cnt > 0
+            pos[moved] = acc[moved] / cnt[moved][:, None]
+            collided[moved] = True
+            if self.referee is not None:
+                for k in b[a == 0]:
+                    self.referee.ball_touched(int(k) - 1)
+        self.vel[collided] *= -0.1
+        collided_now = collided.copy()
+        collided[:] = False
+        self._last_collided = collided_now
+
+    def _pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Object pairs in the server's order: ball–player (player order), then i < j."""
+        pairs = getattr(self, "_pair_cache", None)
+        if pairs is None:
+            n = self.n_players
+            ball = [(0, 1 + i) for i in range(n)]
+            players = [(1 + i, 1 + j) for i in range(n) for j in range(i + 1, n)]
+            arr = np.array(ball + players, dtype=np.int64).reshape(-1, 2)
+            pairs = self._pair_cache = (arr[:, 0].copy(), arr[:, 1].copy())
+        return pairs
+
+    def _place_held_ball(self) -> None:
+        i = self.ball_holder
+        r = self.psize[i] + self.params.ball_size
+        b = self.body_c[i]
+        self.pos[0] = (self.pos[1 + i, 0] + r * math.cos(b), self.pos[1 + i, 1] + r * math.sin(b))
+
+    # -- stamina ------------------------------------------------------------------------------
+    def _update_stamina(self) -> None:
+        """``Player::updateStamina`` for every player (spec §6)."""
+        p = self.params
+        st, eff, rec, cap = self.stamina, self.effort, self.recovery, self.capacity
+        low_rec = st <= p.recover_dec_thr * p.stamina_max
+        if low_rec.any():
+            rec[:] = np.where(low_rec, np.maximum(p.recover_min, rec - p.recover_dec), rec)
+        low_eff = st <= p.effort_dec_thr * p.stamina_max
+        if low_eff.any():
+            eff[:] = np.where(low_eff, np.maximum(self.effort_min, eff - p.effort_dec), eff)
+        high = st >= p.effort_inc_thr * p.stamina_max
+        if high.any():
+            eff[:] = np.where(high, np.minimum(self.effort_max, eff + p.effort_inc), eff)
+        inc = np.minimum(rec * self.stamina_inc_max, p.stamina_max - st)
+        if p.stamina_capacity >= 0:
+            inc = np.minimum(inc, cap)
+            cap[:] = np.maximum(0.0, cap - inc)
+        st[:] = np.minimum(p.stamina_max, st + inc)
+
+    # ------------------------------------------------------------------------------------
+    @property
+    def space(self):
+        """The pymunk Space of this match, synchronised with the current state."""
+        if self._pymunk is None:
+            self._pymunk = self._make_pymunk(active=False)
+        self._pymunk.sync(self)
+        return self._pymunk.space
+
+    def _make_pymunk(self, active: bool = True):
+        from soccer_env.pymunk_world import PymunkWorld
+
+        return PymunkWorld(self, active=active)
+
+
+# ----------------------------------------------------------------------------------------
+# helpers
+def _polar_noise(rng: np.random.Generator, rmax: np.ndarray) -> np.ndarray:
+    """polar(U[0, rmax], U[−π, π]) per row; rows with rmax = 0 draw nothing."""
+    out = np.zeros((len(rmax), 2))
+    draw = np.flatnonzero(rmax > 0)
+    if draw.size:
+        r = rng.uniform(0.0, rmax[draw])
+        th = rng.uniform(-PI, PI, size=draw.size)
+        out[draw, 0] = r * np.cos(th)
+        out[draw, 1] = r * np.sin(th)
+    return out
+
+
+def _speed(v) -> float:
+    """``PVector::r()`` of one vector."""
+    return math.sqrt(v[0] * v[0] + v[1] * v[1])
+
+
+def _separate(pa, pb, ra, rb, rng):
+    """``Stadium::calcCollisionPos`` for arrays of pairs."""
+    mid = (pa + pb) / 2.0
+    ma, mb = pa - mid, pb - mid
+    half = (ra + rb) / 2.0 + EPS
+    la = np.sqrt(ma[:, 0] ** 2 + ma[:, 1] ** 2)
+    lb = np.sqrt(mb[:, 0] ** 2 + mb[:, 1] ** 2)
+    same = ((pa[:, 0] == pb[:, 0]) & (pa[:, 1] == pb[:, 1])) | ((la < EPS) & (lb < EPS))
+    if same.any():
+        ang = rng.uniform(-PI, PI, size=int(same.sum()))
+        ma[same] = np.stack((np.cos(ang), np.sin(ang)), axis=1)
+        mb[same] = -ma[same]
+        la[same] = lb[same] = 1.0
+    ma = ma * (half / la)[:, None]
+    mb = mb * (half / lb)[:, None]
+    na, nb = mid + ma, mid + mb
+    need = (ra + rb) ** 2
+    for _ in range(10):
+        d = na - nb
+        close = d[:, 0] ** 2 + d[:, 1] ** 2 < need
+        if not close.any():
+            break
+        ma[close] *= 1.0001
+        mb[close] *= 1.0001
+        na[close] = mid[close] + ma[close]
+        nb[close] = mid[close] + mb[close]
+    return na, nb
+
+
+def _push_from(bp, pp, p_size, b_size, rng):
+    """Outside play_on: the player is put at ball_size + player_size + EPS from the ball."""
+    d = pp - bp
+    length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+    zero = length == 0
+    if zero.any():
+        ang = rng.uniform(-PI, PI, size=int(zero.sum()))
+        d[zero] = np.stack((np.cos(ang), np.sin(ang)), axis=1)
+        length[zero] = 1.0
+    return bp + d * ((b_size + p_size + EPS) / length)[:, None]
+
+
+def _nearest_post(x: float, y: float, px: float, py: float) -> tuple[float, float]:
+    """``nearestPost``: the post on the side of the signs of (x, y) (y > 0, x > 0 strict)."""
+    return (px if x > 0 else -px, py if y > 0 else -py)
+
+
+def _between(px, py, bx, by, ex, ey) -> bool:
+    """``PVector::between``: p inside the box spanned by b and e.
+
+    The server compares exactly, so for exactly axis-parallel motion its answer depends on
+    the last bit of the intersection arithmetic (spec §3); the recordings show such hits
+    bouncing, so the box is grown by ``_BOX_TOL`` to make the answer robust.
+    """
+    if bx > ex:
+        bx, by, ex, ey = ex, ey, bx, by
+    t = _BOX_TOL
+    if bx - t <= px <= ex + t:
+        if by < ey:
+            return by - t <= py <= ey + t
+        return by + t >= py >= ey - t
+    return False
+
+
+_BOX_TOL = 1.0e-9
+
+
+def _intersect(bx, by, ex, ey, cx, cy, r):
+    """The server's line-segment/circle ``intersect``; returns the hit point or None."""
+    if bx == ex and by == ey:
+        return None
+    if math.sqrt((bx - ex) ** 2 + (by - ey) ** 2) < math.sqrt((bx - cx) ** 2 + (by - cy) ** 2) - r:
+        return None
+    bx, by, ex, ey = bx - cx, by - cy, ex - cx, ey - cy
+    dx, dy = ex - bx, ey - by
+    dr = math.sqrt(dx * dx + dy * dy)
+    D = bx * ey - ex * by
+    disc = r * r * dr * dr - D * D
+    if disc <= 0.0:
+        return None
+    disc = math.sqrt(disc)
+    x1 = (D * dy + dx * disc) / (dr * dr)
+    x2 = (D * dy - dx * disc) / (dr * dr)
+    y1 = (-D * dx + abs(dy) * disc) / (dr * dr)
+    y2 = (-D * dx - abs(dy) * disc) / (dr * dr)
+    if dy < 0:
+        first, second = (x2, y1), (x1, y2)
+    else:
+        first, second = (x1, y1), (x2, y2)
+    f_in = _between(*first, bx, by, ex, ey)
+    s_in = _between(*second, bx, by, ex, ey)
+    if not f_in and not s_in:
+        return None
+    if not f_in:
+        inter, second = second, first
+    elif not s_in:
+        inter = first
+    else:
+        if math.sqrt((bx - first[0]) ** 2 + (by - first[1]) ** 2) < math.sqrt(
+            (bx - second[0]) ** 2 + (by - second[1]) ** 2
+        ):
+            inter = first
+        else:
+            inter, second = second, first
+    at_begin = abs(inter[0] - bx) <= _BOX_TOL and abs(inter[1] - by) <= _BOX_TOL
+    if at_begin and not _between(*second, bx, by, ex, ey):
+        return None  # tangent and moving away
+    return inter[0] + cx, inter[1] + cy
+
+
+def _rotate_reflect(vx: float, vy: float, nx: float, ny: float) -> tuple[float, float]:
+    """Rotate v by −th(n), negate x, rotate back (``PVector::rotate`` arithmetic)."""
+    th = math.atan2(ny, nx)
+    r = math.sqrt(vx * vx + vy * vy)
+    t = math.atan2(vy, vx)
+    # rotate(-th)
+    x, y = r * math.cos(t - th), r * math.sin(t - th)
+    x = -x
+    r = math.sqrt(x * x + y * y)
+    t = math.atan2(y, x)
+    return r * math.cos(t + th), r * math.sin(t + th)
+
+
+def _post_motion(pos: np.ndarray, vel: np.ndarray, size: float, px: float, py: float, rng) -> bool:
+    """Goal-post handling and ``pos += vel`` of ``MPObject::_inc`` for one object (in place)."""
+    radius = GOAL_POST_RADIUS + size
+    x, y = float(pos[0]), float(pos[1])
+    vx, vy = float(vel[0]), float(vel[1])
+    hit = False
+    cx, cy = _nearest_post(x, y, px, py)
+    while math.sqrt((x - cx) ** 2 + (y - cy) ** 2) < radius:
+        dx, dy = x - cx, y - cy
+        if dx == 0.0 and dy == 0.0:
+            a = rng.uniform(-PI, PI)
+            dx, dy = radius * math.cos(a), radius * math.sin(a)
+        else:
+            k = radius / math.sqrt(dx * dx + dy * dy)
+            dx, dy = dx * k, dy * k
+        x, y = cx + dx, cy + dy
+        while math.sqrt((x - cx) ** 2 + (y - cy) ** 2) < radius:
+            k = math.sqrt(dx * dx + dy * dy) * 1.01 / math.sqrt(dx * dx + dy * dy)
+            dx, dy = dx * k, dy * k
+            x, y = cx + dx, cy + dy
+        if vx != 0.0 or vy != 0.0:
+            vx, vy = _rotate_reflect(vx, vy, cx - x, cy - y)
+        cx, cy = _nearest_post(x, y, px, py)
+        hit = True
+    nx, ny = x + vx, y + vy
+    c2 = _nearest_post(nx, ny, px, py)
+    while not (x == nx and y == ny):
+        second = False
+        inter = _intersect(x, y, nx, ny, cx, cy, radius)
+        if inter is None and c2 != (cx, cy):
+            inter = _intersect(x, y, nx, ny, c2[0], c2[1], radius)
+            second = inter is not None
+        if inter is None:
+            break
+        x, y = inter
+        rx, ry = nx - x, ny - y
+        ccx, ccy = (c2 if second else (cx, cy))
+        rx, ry = _rotate_reflect(rx, ry, ccx - x, ccy - y)
+        nx, ny = x + rx, y + ry
+        cx, cy = _nearest_post(x, y, px, py)
+        c2 = _nearest_post(nx, ny, px, py)
+        speed = math.sqrt(vx * vx + vy * vy)
+        th = math.atan2(ry, rx)
+        vx, vy = speed * math.cos(th), speed * math.sin(th)
+        hit = True
+    pos[0], pos[1] = nx, ny
+    vel[0], vel[1] = vx, vy
+    return hit
+
+
+def player_keys(sim: Simulator) -> list[PlayerKey]:
+    """(side, unum) of every player index."""
+    return [PlayerKey(int(s), int(u)) for s, u in zip(sim.side, sim.unum)]
+
+
+__all__ = [
+    "CATCH", "DASH", "KICK", "LEFT", "MOVE", "NOOP", "RIGHT", "TACKLE", "TURN",
+    "PlayerKey", "Referee", "Simulator", "player_keys",
+]  # fmt: skip
+
+
+def _unused(*_: Iterable | Sequence) -> None:  # pragma: no cover
+    return None
