@@ -22,7 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from soccer_env.params import ServerParams
+import numpy as np
+
+from soccer_env.params import GOAL_POST_RADIUS, ServerParams
+from soccer_env.pymunk_world import touch_interval
 from soccer_env.simulator import LEFT, RIGHT, Simulator
 
 SCHEMA = "rcss-reference-trajectories/1"
@@ -110,12 +113,37 @@ def _player_key(key: str) -> tuple[int, int]:
     return (LEFT if key[0] == "l" else RIGHT), int(key[1:])
 
 
-def _has_contact(scenario: Mapping[str, Any]) -> bool:
+def _has_contact(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> bool:
+    """Whether anything touches in the scenario: a recorded contact flag, or two objects
+    (or an object and a goal post) whose straight paths between recorded states meet.
+
+    The geometric test catches what the server's own flags miss: its end-position overlap
+    test lets a fast ball pass through a player unflagged, and it flags no ball–post bounce.
+    """
     for state in scenario["states"]:
         for pl in state.get("players", {}).values():
             if CONTACT_FLAGS.intersection(pl.get("flags", ())):
                 return True
             if pl.get("sb", {}).get("collision"):
+                return True
+    sp = recording["server_param"]
+    params = ServerParams.from_server_messages(sp, recording.get("player_type_0"))
+    posts = np.asarray(params.goal_post_positions)
+    states = sorted(scenario["states"], key=lambda st: st["k"])
+    for a, b in zip(states, states[1:]):
+        keys = sorted(set(a.get("players", {})) & set(b.get("players", {})))
+        p0 = [a["ball"][:2]] + [a["players"][k]["pos"] for k in keys]
+        p1 = [b["ball"][:2]] + [b["players"][k]["pos"] for k in keys]
+        v0 = [a["ball"][2:]] + [a["players"][k]["vel"] for k in keys]
+        p0, p1, v0 = (np.asarray(x, dtype=float) for x in (p0, p1, v0))
+        size = np.array([params.ball_size] + [params.player_size] * len(keys))
+        iu, ju = np.triu_indices(len(size), 1)
+        for move in (p1 - p0, v0):  # the path taken, and the path a free object would take
+            obj = touch_interval(p0[iu] - p0[ju], move[iu] - move[ju], size[iu] + size[ju])
+            dp = (p0[:, None, :] - posts[None]).reshape(-1, 2)
+            dv = np.repeat(move, len(posts), axis=0)
+            post = touch_interval(dp, dv, np.repeat(size, len(posts)) + GOAL_POST_RADIUS)
+            if len(obj) or len(post):
                 return True
     return False
 
@@ -192,7 +220,7 @@ def replay_scenario(
 ) -> ScenarioResult:
     """Replay one scenario of ``recording`` and compare each recorded state."""
     referee_on = bool(recording.get("referee_active"))
-    contact = _has_contact(scenario)
+    contact = _has_contact(recording, scenario)
     name = scenario["name"]
     result = ScenarioResult(file, name, False, 0, contact)
     if referee_on and referee_factory is None:

@@ -38,6 +38,9 @@ def normalize_angle(a: float) -> float:
 
 def normalize_angles(a: np.ndarray) -> np.ndarray:
     """Vectorised :func:`normalize_angle`."""
+    big = np.abs(a) > PI
+    if not np.count_nonzero(big):
+        return a
     a = np.where(np.abs(a) > TWO_PI, np.fmod(a, TWO_PI), a)
     a = np.where(a < -PI, a + TWO_PI, a)
     return np.where(a > PI, a - TWO_PI, a)

@@ -95,7 +95,7 @@ class Simulator:
         n_left: players of the left team (0–11), uniform numbers 1..n_left.
         n_right: players of the right team (0–11).
         goalies: uniform numbers that are goalies, per side: ``(left_unum, right_unum)``,
-            ``None`` for no goalie on that side.
+            ``None`` for no goalie on that side. Default: uniform 1 of each non-empty side.
         team_names: names used by trainer ``(move (player TEAM UNUM) ...)`` commands.
         rng: the random generator for every noise draw (a seed or a Generator).
         play_mode: the initial play mode (the server starts in ``before_kick_off``).
@@ -109,7 +109,7 @@ class Simulator:
         *,
         n_left: int = 11,
         n_right: int = 11,
-        goalies: tuple[int | None, int | None] = (1, 1),
+        goalies: tuple[int | None, int | None] | None = None,
         team_names: tuple[str, str] = ("left", "right"),
         rng: np.random.Generator | int | None = None,
         play_mode: str = "before_kick_off",
@@ -130,6 +130,8 @@ class Simulator:
             list(range(1, self.n_left + 1)) + list(range(1, self.n_right + 1)), dtype=np.int64
         )
         self.goalie = np.zeros(n, dtype=bool)
+        if goalies is None:
+            goalies = (1 if self.n_left else None, 1 if self.n_right else None)
         for side, g in zip((LEFT, RIGHT), goalies):
             if g is not None:
                 self.goalie[self.index(side, g)] = True
@@ -165,6 +167,10 @@ class Simulator:
         self.effort_min = p.effort_min * ones
         self.catch_stretch = p.catchable_area_l_stretch * ones
         self.posts = np.array(p.goal_post_positions)
+        self._slow_on_top = bool(np.count_nonzero(self.slowness != 1.0))
+        self._negative_dash = p.min_dash_power < 0.0
+        self._player_rand = bool(np.count_nonzero(self.rand[1:] > 0))
+        self._any_rand = bool(np.count_nonzero(self.rand > 0))
         self._wind_vec, self._wind_rand = self._init_wind()
 
         # --- state ---------------------------------------------------------------------------
@@ -180,7 +186,9 @@ class Simulator:
         self.recovery = p.recover_init * ones
         self.capacity = p.stamina_capacity * ones
         self.leg_power = np.zeros((n, 2))  # left, right leg
-        self.leg_dir = np.zeros((n, 2))  # degrees, relative to the body
+        self.leg_dir = np.zeros((n, 2))  # radians, relative to the body
+        self.leg_rate = np.zeros((n, 2))  # direction rate of Leg::calcDashAccel
+        self._leg_buf = np.zeros((n, 2))
         self.leg_on = np.zeros((n, 2), dtype=bool)
         self.leg_busy = np.zeros((n, 2), dtype=bool)  # Leg::commandDone
         self.command_done = np.zeros(n, dtype=bool)
@@ -193,6 +201,7 @@ class Simulator:
         self.collided = np.zeros(n + 1, dtype=bool)  # collisions of the last step
         self.post_collided = np.zeros(n + 1, dtype=bool)
         self.ball_holder = -1
+        self.kicked_by: frozenset[int] = frozenset()  # kickers/tacklers of this cycle
         self.play_mode = play_mode
         self.time = 0  # the server clock
         self.cycle = 0  # steps simulated
@@ -285,7 +294,7 @@ class Simulator:
         if self.command_done[player]:
             return
         if isinstance(cmd, C.Dash):
-            for leg in (0, 1):
+            for leg in (0, 1):  # Player::dash → dashLeftLeg, dashRightLeg
                 if not self.leg_busy[player, leg]:
                     self._dash_leg(i, leg, np.array([cmd.power]), np.array([cmd.direction]))
         elif isinstance(cmd, C.Turn):
@@ -314,9 +323,7 @@ class Simulator:
         k = np.where(self.command_done, NOOP, kind)
         sel = np.flatnonzero(k == DASH)
         if sel.size:
-            a, b = arg0[sel], arg1[sel]
-            for leg in (0, 1):
-                self._dash_leg(sel, leg, a, b)
+            self._dash_leg(sel, slice(None), arg0[sel], arg1[sel])
         sel = np.flatnonzero(k == TURN)
         if sel.size:
             self._turn(sel, arg0[sel])
@@ -332,80 +339,88 @@ class Simulator:
                 self._move(int(i), float(arg0[i]), float(arg1[i]))
 
     # -- dash -------------------------------------------------------------------------------
-    def _dash_leg(self, i: np.ndarray, leg: int, power: np.ndarray, direction: np.ndarray) -> None:
-        """``Leg::dash``: store a leg's dash for the next step (clipped, direction rounded)."""
+    def _dash_leg(self, i: np.ndarray, leg: int | slice, power: np.ndarray, direction: np.ndarray) -> None:
+        """``Leg::dash``: store a leg's dash for the next step (clipped, direction rounded).
+
+        ``leg`` is 0 (left), 1 (right) or ``slice(None)`` for both legs.
+        """
         p = self.params
-        d = np.clip(direction, p.min_dash_angle, p.max_dash_angle)
+        d = _clip(direction, p.min_dash_angle, p.max_dash_angle)
         if p.dash_angle_step >= EPS:
             d = p.dash_angle_step * np.rint(d / p.dash_angle_step)
-        self.leg_power[i, leg] = np.clip(power, p.min_dash_power, p.max_dash_power)
-        self.leg_dir[i, leg] = d
+        if isinstance(leg, slice):
+            power, d = power[:, None], d[:, None]
+        # Leg::calcDashAccel's direction rate depends only on the direction: computed here
+        ad = np.abs(d)
+        side, back = p.side_dash_rate, p.back_dash_rate
+        rate = np.where(
+            ad > 90.0,
+            back - (back - side) * (1.0 - (ad - 90.0) / 90.0),
+            side + (1.0 - side) * (1.0 - ad / 90.0),
+        )
+        self.leg_power[i, leg] = _clip(power, p.min_dash_power, p.max_dash_power)
+        self.leg_dir[i, leg] = deg2rad(d)
+        self.leg_rate[i, leg] = _clip(rate, 0.0, 1.0)
         self.leg_on[i, leg] = True
         self.leg_busy[i, leg] = True
         self.command_done[i] = True
         self.dash_cycles[i] = 1
 
     def _apply_dash_effects(self) -> None:
-        """``Player::applyDashEffect`` for every player with a stored dash (spec §4.1)."""
+        """``Player::applyDashEffect`` for every player with a stored dash (spec §4.1).
+
+        Vectorised over all players; rows without a dash compute zeros and are masked.
+        """
         on = self.leg_on
-        rows = np.flatnonzero(on[:, 0] | on[:, 1])
-        if rows.size == 0:
+        if not np.count_nonzero(on):
             return
         p = self.params
-        power = self.leg_power[rows] * on[rows]  # an idle leg has power 0
-        cons_leg = np.where(power < 0, -power, power * 0.5)
-        cons = cons_leg[:, 0] + cons_leg[:, 1]
+        power = self.leg_power * on  # an idle leg has power 0
+        cons_leg = np.where(power < 0.0, -power, 0.5 * power)
+        c0, c1 = cons_leg[:, 0], cons_leg[:, 1]
+        cons = c0 + c1
         act = cons >= 1.0e-5
-        if not act.all():
-            rows, power, cons_leg, cons = rows[act], power[act], cons_leg[act], cons[act]
-            if rows.size == 0:
-                return
-        cons = np.minimum(cons, self.stamina[rows] + self.extra_stamina[rows])
-        cons_l = cons * cons_leg[:, 0] / (cons_leg[:, 0] + cons_leg[:, 1])
-        cons_r = cons * cons_leg[:, 1] / (cons_l + cons_leg[:, 1])  # the server's quirk
-        leg_cons = np.stack((cons_l, cons_r), axis=1)
-        leg_power = np.clip(
-            np.where(power < 0, -leg_cons, 2.0 * leg_cons), p.min_dash_power, p.max_dash_power
+        cons = np.minimum(cons, self.stamina + self.extra_stamina)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cons_l = cons * c0 / (c0 + c1)
+            cons_r = cons * c1 / (cons_l + c1)  # the server's quirk: uses the new cons_l
+        leg_cons = self._leg_buf
+        leg_cons[:, 0] = cons_l
+        leg_cons[:, 1] = cons_r
+        leg_power = _clip(
+            np.where(power < 0.0, -leg_cons, 2.0 * leg_cons), p.min_dash_power, p.max_dash_power
         )
-        d = np.abs(self.leg_dir[rows])
-        side, back = p.side_dash_rate, p.back_dash_rate
-        rate = np.where(
-            d > 90.0,
-            back - (back - side) * (1.0 - (d - 90.0) / 90.0),
-            side + (1.0 - side) * (1.0 - d / 90.0),
-        )
-        rate = np.clip(rate, 0.0, 1.0)
-        mag = np.abs(
-            self.effort[rows][:, None] * leg_power * rate * self.dash_power_rate[rows][:, None]
-        )
-        on_top = self.pos[1 + rows, 1] < 0.0
-        if on_top.any():
-            mag = mag / np.where(on_top, self.slowness[rows], 1.0)[:, None]
-        body = self.body_c[rows]
-        ang = normalize_angles(body[:, None] + deg2rad(self.leg_dir[rows]))
-        a = np.stack((mag * np.cos(ang), mag * np.sin(ang)), axis=-1)  # (rows, leg, xy)
-        a = np.where((power < 0)[..., None], -a, a)
-        v = self.vel[1 + rows]
-        v_l, v_r = v + a[:, 0], v + a[:, 1]
-        self.acc[1 + rows] += (v_l + v_r) / 2.0 - v
-        left = self.leg_on[rows, 0]
-        if left.any():  # the bipedal rotation (the server tests the left leg)
+        mag = np.abs((self.effort * self.dash_power_rate)[:, None] * leg_power * self.leg_rate)
+        if self._slow_on_top:
+            on_top = self.pos[1:, 1] < 0.0
+            mag = mag / np.where(on_top, self.slowness, 1.0)[:, None]
+        mag = np.where(act[:, None], mag, 0.0)
+        if self._negative_dash:
+            mag = np.where(power < 0.0, -mag, mag)
+        body = self.body_c
+        ang = normalize_angles(body[:, None] + self.leg_dir)
+        ax, ay = mag * np.cos(ang), mag * np.sin(ang)
+        v = self.vel[1:]
+        vlx, vly = v[:, 0] + ax[:, 0], v[:, 1] + ay[:, 0]
+        vrx, vry = v[:, 0] + ax[:, 1], v[:, 1] + ay[:, 1]
+        acc = self.acc[1:]
+        acc[:, 0] += (vlx + vrx) / 2.0 - v[:, 0]
+        acc[:, 1] += (vly + vry) / 2.0 - v[:, 1]
+        left = on[:, 0] & act
+        if np.count_nonzero(left):  # the bipedal rotation (the server tests the left leg)
             ux, uy = np.cos(body), np.sin(body)
-            omega = (
-                (v_l[:, 0] * ux + v_l[:, 1] * uy) - (v_r[:, 0] * ux + v_r[:, 1] * uy)
-            ) / (2.0 * self.psize[rows])
-            rnd = self.rand[1 + rows]
-            factor = 1.0 + self.rng.uniform(-rnd, rnd) if (rnd > 0).any() else 1.0
-            turned = normalize_angles(body + factor * omega)
-            self.body[rows] = np.where(left, turned, self.body[rows])
-        self.stamina[rows] = np.maximum(0.0, self.stamina[rows] - cons)
+            omega = ((vlx * ux + vly * uy) - (vrx * ux + vry * uy)) / (2.0 * self.psize)
+            if self._player_rand:
+                omega = (1.0 + self.rng.uniform(-self.rand[1:], self.rand[1:])) * omega
+            self.body[:] = np.where(left, normalize_angles(body + omega), self.body)
+        self.stamina[:] = np.where(act, np.maximum(0.0, self.stamina - cons), self.stamina)
 
     # -- turn ---------------------------------------------------------------------------------
     def _turn(self, i: np.ndarray, moment: np.ndarray) -> None:
         p = self.params
-        m = deg2rad(np.clip(moment, p.minmoment, p.maxmoment))
+        m = deg2rad(_clip(moment, p.minmoment, p.maxmoment))
         rnd = self.rand[1 + i]
-        if (rnd > 0).any():
+        if np.count_nonzero(rnd > 0):
             m = (1.0 + self.rng.uniform(-rnd, rnd)) * m
         speed = norms(self.vel[1 + i])
         self.body[i] = normalize_angles(self.body_c[i] + m / (1.0 + self.inertia[i] * speed))
@@ -414,9 +429,9 @@ class Simulator:
 
     def _turn_neck(self, i: np.ndarray, moment: np.ndarray) -> None:
         p = self.params
-        m = deg2rad(np.clip(moment, p.minneckmoment, p.maxneckmoment))
+        m = deg2rad(_clip(moment, p.minneckmoment, p.maxneckmoment))
         lo, hi = deg2rad(p.minneckang), deg2rad(p.maxneckang)
-        self.neck[i] = np.clip(self.neck_c[i] + m, lo, hi)
+        self.neck[i] = _clip(self.neck_c[i] + m, lo, hi)
         self.turn_neck_done[i] = True
 
     # -- kick ---------------------------------------------------------------------------------
@@ -431,11 +446,11 @@ class Simulator:
         if self.referee is not None:
             for k in i[~ok]:
                 self.referee.failed_kick_taken(int(k))
-        if not ok.any():
+        if not np.count_nonzero(ok):
             return
         i, rel, d2 = i[ok], rel[ok], d2[ok]
-        power = np.clip(power[ok], p.minpower, p.maxpower)
-        direction = deg2rad(np.clip(direction[ok], p.minmoment, p.maxmoment))
+        power = _clip(power[ok], p.minpower, p.maxpower)
+        direction = deg2rad(_clip(direction[ok], p.minmoment, p.maxmoment))
         body = self.body_c[i]
         dir_diff = np.abs(normalize_angles(np.arctan2(rel[:, 1], rel[:, 0]) - body))
         dist_ball = np.sqrt(d2) - self.psize[i] - p.ball_size
@@ -444,11 +459,12 @@ class Simulator:
         ang = direction + body
         acc = np.stack((eff * np.cos(ang), eff * np.sin(ang)), axis=1)
         krand = self.kick_rand[i]
-        if (krand > 0).any():
+        if np.count_nonzero(krand > 0):
             pos_rate = 0.5 + 0.25 * (dir_diff / PI + dist_ball / km)
             speed_rate = 0.5 + 0.5 * _speed(self.vel[0]) / (p.ball_speed_max * p.ball_decay)
             max_rand = np.abs(krand * (power / p.maxpower) * (pos_rate + speed_rate))
             acc += _polar_noise(self.rng, max_rand)
+        self.kicked_by = self.kicked_by | frozenset(int(k) for k in i)
         for k in range(len(i)):
             self.ball_holder = -1
             self.acc[0] += acc[k]
@@ -495,6 +511,7 @@ class Simulator:
             acc += _polar_noise(self.rng, np.array([max_rand]))[0]
         self.ball_holder = -1
         self.acc[0] += acc
+        self.kicked_by = self.kicked_by | {i}
         if self.referee is not None:
             self.referee.tackle_taken(i, _speed(acc), foul)
 
@@ -665,6 +682,7 @@ class Simulator:
             if self.referee is not None:
                 self.referee.analyse()
         self._update_stamina()
+        self.kicked_by = frozenset()
         np.subtract(self.catch_ban, 1, out=self.catch_ban, where=self.catch_ban > 0)
         self.cycle += 1
 
@@ -675,7 +693,7 @@ class Simulator:
         self.turn_neck_done[:] = False
         np.subtract(self.dash_cycles, 1, out=self.dash_cycles, where=self.dash_cycles >= 0)
         frozen = (self.tackle_cycles > 0) | (self.foul_cycles > 0)
-        if frozen.any():
+        if np.count_nonzero(frozen):
             np.subtract(self.tackle_cycles, 1, out=self.tackle_cycles, where=self.tackle_cycles > 0)
             np.subtract(self.foul_cycles, 1, out=self.foul_cycles, where=self.foul_cycles > 0)
             self.command_done[:] = (self.tackle_cycles > 0) | (self.foul_cycles > 0)
@@ -710,40 +728,38 @@ class Simulator:
             self._place_held_ball()
 
     def _accelerate(self) -> None:
-        acc = self.acc
-        moving = np.flatnonzero((acc[:, 0] != 0.0) | (acc[:, 1] != 0.0))
-        if moving.size == 0:
+        """Accel cap, ``vel += accel``, speed cap: only for objects with accel ≠ 0."""
+        acc, vel = self.acc, self.vel
+        ax, ay = acc[:, 0], acc[:, 1]
+        r = np.sqrt(ax * ax + ay * ay)
+        moving = r > 0.0
+        if not np.count_nonzero(moving):
             return
-        a = acc[moving]
-        amax = self.accel_max[moving].copy()
-        smax = self.speed_max[moving].copy()
-        pl = moving > 0
-        if pl.any():  # slowness on top (pos.y < 0) for players
-            top = self.pos[moving, 1] < 0.0
-            slow = np.where(pl & top, self.slowness[np.maximum(moving - 1, 0)], 1.0)
-            amax *= slow
-            smax *= slow
-        r = np.sqrt(a[:, 0] * a[:, 0] + a[:, 1] * a[:, 1])
-        a *= np.where(r > amax, amax / np.where(r > 0, r, 1.0), 1.0)[:, None]
-        v = self.vel[moving] + a
-        s = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
-        v *= np.where(s > smax, smax / np.where(s > 0, s, 1.0), 1.0)[:, None]
-        self.vel[moving] = v
+        amax, smax = self.accel_max, self.speed_max
+        if self._slow_on_top:  # caps × slowness for players with pos.y < 0
+            slow = np.ones(len(r))
+            slow[1:] = np.where(self.pos[1:, 1] < 0.0, self.slowness, 1.0)
+            amax, smax = amax * slow, smax * slow
+        scale = np.divide(amax, r, out=np.ones_like(r), where=r > amax)
+        v = vel + acc * scale[:, None]
+        sp = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
+        v *= np.divide(smax, sp, out=np.ones_like(sp), where=sp > smax)[:, None]
+        vel[:] = np.where(moving[:, None], v, vel)
 
     def _add_noise_and_wind(self) -> None:
-        if self._any_rand:
+        if self._any_rand:  # polar(U[0, rand·|vel|], U[−π, π]) for every object
             rmax = self.rand * norms(self.vel)
-            self.vel += _polar_noise(self.rng, rmax)
+            u = self.rng.random((len(rmax), 2))
+            r = rmax * u[:, 0]
+            th = (2.0 * u[:, 1] - 1.0) * PI
+            self.vel[:, 0] += r * np.cos(th)
+            self.vel[:, 1] += r * np.sin(th)
         if self._wind_rand >= EPS:
             speed = norms(self.vel)
             rnd = self.rng.uniform(-self._wind_rand, self._wind_rand, size=(len(speed), 2))
             self.vel += speed[:, None] * (self._wind_vec + rnd) / (
                 self.weight[:, None] * WIND_WEIGHT
             )
-
-    @property
-    def _any_rand(self) -> bool:
-        return bool(self.rand.any())
 
     def _init_wind(self) -> tuple[np.ndarray, float]:
         p = self.params
@@ -766,7 +782,7 @@ class Simulator:
         near = (np.abs(np.abs(pos[:, 0]) - px) < reach) & (np.abs(np.abs(pos[:, 1]) - py) < reach)
         if self.n_players < len(near):
             pass
-        if near.any():
+        if np.count_nonzero(near):
             for o in np.flatnonzero(near):
                 hit = _post_motion(pos[o], vel[o], self.size[o], px, py, self.rng)
                 if hit:
@@ -792,13 +808,13 @@ class Simulator:
             hit = d2 < (size[iu] + size[ju]) ** 2
             if self.ball_holder >= 0:
                 hit &= ~((iu == 0) & (ju == 1 + self.ball_holder))
-            if not hit.any():
+            if not np.count_nonzero(hit):
                 break
             a, b = iu[hit], ju[hit]
             new_a, new_b = _separate(pos[a], pos[b], size[a], size[b], self.rng)
             if self.play_mode != "play_on":
                 ball = a == 0
-                if ball.any():  # outside play_on the ball stays and the player is pushed
+                if np.count_nonzero(ball):  # outside play_on the ball stays and the player is pushed
                     bp, pp = pos[0], pos[b[ball]]
                     new_a[ball] = bp
                     new_b[ball] = _push_from(bp, pp, p_size=size[b[ball]], b_size=size[0],
@@ -842,13 +858,13 @@ class Simulator:
         p = self.params
         st, eff, rec, cap = self.stamina, self.effort, self.recovery, self.capacity
         low_rec = st <= p.recover_dec_thr * p.stamina_max
-        if low_rec.any():
+        if np.count_nonzero(low_rec):
             rec[:] = np.where(low_rec, np.maximum(p.recover_min, rec - p.recover_dec), rec)
         low_eff = st <= p.effort_dec_thr * p.stamina_max
-        if low_eff.any():
+        if np.count_nonzero(low_eff):
             eff[:] = np.where(low_eff, np.maximum(self.effort_min, eff - p.effort_dec), eff)
         high = st >= p.effort_inc_thr * p.stamina_max
-        if high.any():
+        if np.count_nonzero(high):
             eff[:] = np.where(high, np.minimum(self.effort_max, eff + p.effort_inc), eff)
         inc = np.minimum(rec * self.stamina_inc_max, p.stamina_max - st)
         if p.stamina_capacity >= 0:
@@ -885,6 +901,11 @@ def _polar_noise(rng: np.random.Generator, rmax: np.ndarray) -> np.ndarray:
     return out
 
 
+def _clip(x, lo, hi):
+    """``np.clip`` through the ufuncs (``np.clip`` has a slow Python wrapper)."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
 def _speed(v) -> float:
     """``PVector::r()`` of one vector."""
     return math.sqrt(v[0] * v[0] + v[1] * v[1])
@@ -898,7 +919,7 @@ def _separate(pa, pb, ra, rb, rng):
     la = np.sqrt(ma[:, 0] ** 2 + ma[:, 1] ** 2)
     lb = np.sqrt(mb[:, 0] ** 2 + mb[:, 1] ** 2)
     same = ((pa[:, 0] == pb[:, 0]) & (pa[:, 1] == pb[:, 1])) | ((la < EPS) & (lb < EPS))
-    if same.any():
+    if np.count_nonzero(same):
         ang = rng.uniform(-PI, PI, size=int(same.sum()))
         ma[same] = np.stack((np.cos(ang), np.sin(ang)), axis=1)
         mb[same] = -ma[same]
@@ -910,7 +931,7 @@ def _separate(pa, pb, ra, rb, rng):
     for _ in range(10):
         d = na - nb
         close = d[:, 0] ** 2 + d[:, 1] ** 2 < need
-        if not close.any():
+        if not np.count_nonzero(close):
             break
         ma[close] *= 1.0001
         mb[close] *= 1.0001
@@ -924,7 +945,7 @@ def _push_from(bp, pp, p_size, b_size, rng):
     d = pp - bp
     length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
     zero = length == 0
-    if zero.any():
+    if np.count_nonzero(zero):
         ang = rng.uniform(-PI, PI, size=int(zero.sum()))
         d[zero] = np.stack((np.cos(ang), np.sin(ang)), axis=1)
         length[zero] = 1.0
