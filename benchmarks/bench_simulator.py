@@ -31,13 +31,15 @@ def kickoff_positions(n: int, rng: np.random.Generator) -> np.ndarray:
     return np.stack((xs, ys), axis=1)
 
 
-def make_sim(n: int, model: str, seed: int) -> Simulator:
+def make_sim(n: int, model: str, seed: int, crowded: bool = False) -> Simulator:
     sim = Simulator(
         ServerParams(collision_model=model), n_left=n, n_right=n, rng=seed, play_mode="play_on"
     )
     rng = np.random.default_rng(seed)
     sim.pos[1 : 1 + n] = kickoff_positions(n, rng)
     sim.pos[1 + n :] = -kickoff_positions(n, rng)
+    if crowded:  # everybody within a few metres of the ball: contacts every cycle
+        sim.pos[1:] = rng.uniform(-0.6 * n, 0.6 * n, size=(2 * n, 2))
     sim.pos[0] = (0.0, 0.0)
     sim.collisions()
     return sim
@@ -50,18 +52,28 @@ def random_commands(n_players: int, cycles: int, rng: np.random.Generator):
     return kind, a0, a1
 
 
-def bench_sim(n: int, model: str, cycles: int, seed: int) -> float:
-    sim = make_sim(n, model, seed)
+def bench_sim(
+    n: int, model: str, cycles: int, seed: int, crowded: bool = False
+) -> tuple[float, float]:
+    """Cycles/s and the fraction of cycles that needed pymunk's solver."""
+    sim = make_sim(n, model, seed, crowded)
     kind, a0, a1 = random_commands(sim.n_players, cycles, np.random.default_rng(seed + 1))
+    for c in range(100):  # warm-up: numba's compiled kernels are loaded on first use
+        sim.act(kind[c], a0[c], a1[c])
+        sim.step()
+    world = sim._pymunk
+    solver0 = world.solver_cycles if world is not None else 0
     t0 = time.perf_counter()
     for c in range(cycles):
         sim.act(kind[c], a0[c], a1[c])
         # the ball is pulled back to the nearest player now and then, so kicks happen
-        if c % 50 == 0:
+        if c % (5 if crowded else 50) == 0:
             j = int(np.argmin(((sim.pos[1:] - sim.pos[0]) ** 2).sum(axis=1)))
             sim.pos[0] = sim.pos[1 + j] + (0.5, 0.0)
         sim.step()
-    return cycles / (time.perf_counter() - t0)
+    rate = cycles / (time.perf_counter() - t0)
+    solver = (world.solver_cycles - solver0) if world is not None else 0
+    return rate, solver / cycles
 
 
 def bench_bare_pymunk(n: int, cycles: int, seed: int, substep_length: float) -> float:
@@ -101,13 +113,21 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     length = ServerParams().pymunk_substep_length
-    print(f"{'match':<7}{'rcss c/s':>12}{'pymunk c/s':>12}{'bare pymunk c/s':>17}  (bare: "
-          f"{max(2, math.ceil(2.0 / length))} sub-steps/cycle, every cycle)")
+    print(f"{'match':<7}{'rcss c/s':>12}{'pymunk c/s':>12}{'solver cycles':>15}"
+          f"{'bare pymunk c/s':>17}")
     for n in SIZES:
-        rcss = bench_sim(n, "rcss", args.cycles, args.seed)
-        pm = bench_sim(n, "pymunk", args.cycles, args.seed)
+        rcss, _ = bench_sim(n, "rcss", args.cycles, args.seed)
+        pm, frac = bench_sim(n, "pymunk", args.cycles, args.seed)
         bare = bench_bare_pymunk(n, max(args.cycles // 10, 200), args.seed, length)
-        print(f"{f'{n}v{n}':<7}{rcss:>12,.0f}{pm:>12,.0f}{bare:>17,.0f}")
+        print(f"{f'{n}v{n}':<7}{rcss:>12,.0f}{pm:>12,.0f}{frac:>14.1%} {bare:>17,.0f}")
+    print("crowded: all players within 0.6·n m of the ball, the ball fed to them every 5 cycles")
+    for n in SIZES:
+        rcss, _ = bench_sim(n, "rcss", args.cycles, args.seed, crowded=True)
+        pm, frac = bench_sim(n, "pymunk", args.cycles, args.seed, crowded=True)
+        print(f"{f'{n}v{n}':<7}{rcss:>12,.0f}{pm:>12,.0f}{frac:>14.1%}")
+    print(f"(solver cycles: share of cycles in which a contact sent the pymunk model to "
+          f"pymunk's solver; bare pymunk: the same bodies stepped with "
+          f"{max(2, math.ceil(2.0 / length))} sub-steps every cycle, no game logic)")
 
 
 if __name__ == "__main__":

@@ -130,7 +130,7 @@ def _has_contact(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> b
     params = ServerParams.from_server_messages(sp, recording.get("player_type_0"))
     posts = np.asarray(params.goal_post_positions)
     states = sorted(scenario["states"], key=lambda st: st["k"])
-    for a, b in zip(states, states[1:]):
+    for a, b in zip(states, states[1:], strict=False):
         keys = sorted(set(a.get("players", {})) & set(b.get("players", {})))
         p0 = [a["ball"][:2]] + [a["players"][k]["pos"] for k in keys]
         p1 = [b["ball"][:2]] + [b["players"][k]["pos"] for k in keys]

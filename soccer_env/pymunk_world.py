@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pymunk
 
+from soccer_env import kernels as K
 from soccer_env.params import CYCLE_SECONDS, GOAL_POST_RADIUS
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -48,6 +49,7 @@ class PymunkWorld:
 
     def __init__(self, sim: Simulator, active: bool = True) -> None:
         self.active = active
+        self.solver_cycles = 0  # cycles that needed the contact solver
         space = self.space = pymunk.Space()
         space.gravity = (0.0, 0.0)
         space.collision_slop = SLOP
@@ -85,7 +87,6 @@ class PymunkWorld:
         iu, ju = np.triu_indices(n, 1)
         self._pi, self._pj = iu, ju
         self._radius_pairs = sim.size[iu] + sim.size[ju]
-        self._radius_posts = np.repeat(sim.size, len(sim.posts)) + GOAL_POST_RADIUS
         self._posts = np.asarray(sim.posts, dtype=float)
 
     # --- callbacks (they only record) ---------------------------------------------------
@@ -126,36 +127,16 @@ class PymunkWorld:
             shape.sensor = o == 0 and holder >= 0
 
     # --- the cycle ------------------------------------------------------------------------
-    def contact_times(
-        self, pos: np.ndarray, vel: np.ndarray, exempt: frozenset[int] = frozenset()
-    ) -> np.ndarray:
-        """Times in [0, 1) (fractions of the cycle) at which pairs start and stop touching.
-
-        Returns:
-            An (m, 2) array of (enter, exit) times of the pairs (object–object and
-            object–post) whose straight paths bring them into contact in this cycle.
-        """
-        pi, pj, radius = self._pi, self._pj, self._radius_pairs
-        if exempt:  # a kicker and the ball it kicks do not collide in that cycle
-            keep = ~((pi == 0) & np.isin(pj - 1, list(exempt)))
-            pi, pj, radius = pi[keep], pj[keep], radius[keep]
-        dp = pos[pi] - pos[pj]
-        dv = vel[pi] - vel[pj]
-        pair = touch_interval(dp, dv, radius)
-        dp = pos[:, None, :] - self._posts[None, :, :]
-        dv = np.broadcast_to(vel[:, None, :], dp.shape)
-        post = touch_interval(
-            dp.reshape(-1, 2), dv.reshape(-1, 2), self._radius_posts
-        )
-        return np.concatenate((pair, post))
-
     def advance(self, sim: Simulator) -> None:
         """Move every object through one cycle; contacts through pymunk's solver."""
         pos, vel = sim.pos, sim.vel
         if sim.ball_holder >= 0:  # the held ball goes where the goalie goes
             vel[0] = vel[1 + sim.ball_holder]
-        times = self.contact_times(pos, vel, sim.kicked_by)
-        if times.size == 0:
+        exempt = np.zeros(sim.n_players, dtype=bool)
+        for i in sim.kicked_by:  # a kicker and the ball it kicks do not collide that cycle
+            exempt[i] = True
+        enter, leave = K.first_contact(pos, vel, sim.size, self._posts, GOAL_POST_RADIUS, exempt)
+        if enter > 1.0:
             pos += vel
             return
         speed = float(np.sqrt((vel * vel).sum(axis=1)).max())
@@ -164,13 +145,14 @@ class PymunkWorld:
         # scaled by dt/prev_dt, so the sub-steps must be equal. Motion is straight until
         # the first contact: advance analytically by tau, then take n equal sub-steps
         # placed so that the first one ends inside the earliest contact interval.
-        first = int(np.argmin(times[:, 0]))
-        enter, leave = times[first]
-        n = min(MAX_SUBSTEPS, max(n, math.ceil(1.0 / max(leave, 1e-9)) if enter == 0.0 else n))
+        if enter == 0.0:
+            n = max(n, math.ceil(1.0 / max(leave, 1e-9)))
+        n = min(MAX_SUBSTEPS, n)
         sample = min(enter + 0.5 / n, 0.5 * (enter + leave))
         tau = max(0.0, (sample - 1.0 / n) / (1.0 - 1.0 / n))
         if tau > 0.0:
             pos += vel * tau
+        self.solver_cycles += 1
         self.sync(sim)
         self._touches.clear()
         self._post_hits.clear()

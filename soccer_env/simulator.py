@@ -34,15 +34,24 @@ Collision models (``ServerParams.collision_model``):
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
 from soccer_env import commands as C
-from soccer_env.geometry import PI, deg2rad, norms, normalize_angle, normalize_angles, rad2deg
-from soccer_env.params import EPS, GOAL_POST_RADIUS, PITCH_LENGTH, WIND_WEIGHT, ServerParams
+from soccer_env import kernels as K
+from soccer_env.geometry import (
+    PI,
+    deg2rad,
+    norms,
+    rad2deg,
+)
+from soccer_env.params import (
+    EPS,
+    GOAL_POST_RADIUS,
+    WIND_WEIGHT,
+    ServerParams,
+)
 
 LEFT, RIGHT = 1, -1
 
@@ -77,14 +86,6 @@ class Referee(Protocol):
     def analyse(self) -> bool:
         """Analyse the cycle; return True if the play mode changed."""
         ...
-
-
-@dataclass(frozen=True, slots=True)
-class PlayerKey:
-    """A player by side (``LEFT``/``RIGHT``) and uniform number."""
-
-    side: int
-    unum: int
 
 
 class Simulator:
@@ -132,7 +133,7 @@ class Simulator:
         self.goalie = np.zeros(n, dtype=bool)
         if goalies is None:
             goalies = (1 if self.n_left else None, 1 if self.n_right else None)
-        for side, g in zip((LEFT, RIGHT), goalies):
+        for side, g in zip((LEFT, RIGHT), goalies, strict=False):
             if g is not None:
                 self.goalie[self.index(side, g)] = True
 
@@ -167,6 +168,18 @@ class Simulator:
         self.effort_min = p.effort_min * ones
         self.catch_stretch = p.catchable_area_l_stretch * ones
         self.posts = np.array(p.goal_post_positions)
+        self._post_x, self._post_y = (float(v) for v in self.posts[1])
+        self._zeros_n = np.zeros(n)
+        self._zeros_n2 = np.zeros((n, 2))
+        self._kick_accel = np.zeros((n, 2))
+        self._kick_state = np.zeros(n, dtype=np.int64)
+        self._kick_rand = bool(np.count_nonzero(self.kick_rand > 0))
+        self._dash_limits = np.array(
+            [p.min_dash_power, p.max_dash_power, p.min_dash_angle, p.max_dash_angle,
+             p.dash_angle_step]
+        )  # fmt: skip
+        self._turn_limits = np.array([p.minmoment, p.maxmoment])
+        self._kick_limits = np.array([p.minpower, p.maxpower, p.minmoment, p.maxmoment])
         self._slow_on_top = bool(np.count_nonzero(self.slowness != 1.0))
         self._negative_dash = p.min_dash_power < 0.0
         self._player_rand = bool(np.count_nonzero(self.rand[1:] > 0))
@@ -293,14 +306,17 @@ class Simulator:
             raise ValueError(f"not a player command: {cmd!r}")
         if self.command_done[player]:
             return
-        if isinstance(cmd, C.Dash):
-            for leg in (0, 1):  # Player::dash → dashLeftLeg, dashRightLeg
-                if not self.leg_busy[player, leg]:
-                    self._dash_leg(i, leg, np.array([cmd.power]), np.array([cmd.direction]))
-        elif isinstance(cmd, C.Turn):
-            self._turn(i, np.array([cmd.moment]))
-        elif isinstance(cmd, C.Kick):
-            self._kick(i, np.array([cmd.power]), np.array([cmd.direction]))
+        if isinstance(cmd, (C.Dash, C.Turn, C.Kick)):
+            kind = np.zeros(self.n_players, dtype=np.int64)
+            a0 = np.zeros(self.n_players)
+            a1 = np.zeros(self.n_players)
+            if isinstance(cmd, C.Dash):
+                kind[player], a0[player], a1[player] = DASH, cmd.power, cmd.direction
+            elif isinstance(cmd, C.Turn):
+                kind[player], a0[player] = TURN, cmd.moment
+            else:
+                kind[player], a0[player], a1[player] = KICK, cmd.power, cmd.direction
+            self.act(kind, a0, a1)
         elif isinstance(cmd, C.Tackle):
             self._tackle(player, cmd.direction, cmd.foul)
         elif isinstance(cmd, C.Catch):
@@ -318,25 +334,63 @@ class Simulator:
             arg1: (n_players,) second argument (dash/kick direction, move y).
 
         Players that already gave a main command this cycle are skipped, as in
-        :meth:`command`.
+        :meth:`command`; the effects are those of :meth:`command`.
         """
-        k = np.where(self.command_done, NOOP, kind)
-        sel = np.flatnonzero(k == DASH)
-        if sel.size:
-            self._dash_leg(sel, slice(None), arg0[sel], arg1[sel])
-        sel = np.flatnonzero(k == TURN)
-        if sel.size:
-            self._turn(sel, arg0[sel])
-        sel = np.flatnonzero(k == KICK)
-        if sel.size:
-            self._kick(sel, arg0[sel], arg1[sel])
-        for i in np.flatnonzero(k >= TACKLE):
-            if k[i] == TACKLE:
-                self._tackle(int(i), float(arg0[i]), False)
-            elif k[i] == CATCH:
-                self._catch(int(i), float(arg0[i]))
-            else:
-                self._move(int(i), float(arg0[i]), float(arg1[i]))
+        kind = np.asarray(kind, dtype=np.int64)
+        arg0 = np.asarray(arg0, dtype=np.float64)
+        arg1 = np.asarray(arg1, dtype=np.float64)
+        n = self.n_players
+        if kind.shape != (n,) or arg0.shape != (n,) or arg1.shape != (n,):
+            raise ValueError(
+                f"act() needs three arrays of shape ({n},), got {kind.shape}, "
+                f"{arg0.shape}, {arg1.shape}"
+            )
+        if not (np.isfinite(arg0).all() and np.isfinite(arg1).all()):
+            bad = int(np.flatnonzero(~(np.isfinite(arg0) & np.isfinite(arg1)))[0])
+            raise ValueError(f"act(): non-finite argument for player index {bad}")
+        p = self.params
+        basic = (kind >= DASH) & (kind <= KICK)
+        if np.count_nonzero(basic):
+            rand_t = self.rng.random(n) if self._player_rand else self._zeros_n
+            kicks = np.count_nonzero(kind == KICK)
+            u_kick = self.rng.random((n, 2)) if kicks and self._kick_rand else self._zeros_n2
+            self._kick_accel[:] = 0.0
+            self._kick_state[:] = 0
+            K.main_commands(
+                kind, arg0, arg1, self.command_done, self.leg_on, self.leg_busy,
+                self.leg_power, self.leg_dir, self.leg_rate, self.dash_cycles, self.pos,
+                self.vel, self.acc, self.body, self.body_c, self.inertia, self.rand,
+                self.kickable_area, self.psize, self.kick_power_rate, self.kickable_margin,
+                self.kick_rand, self.play_mode not in KICK_REFUSED_MODES, rand_t, u_kick,
+                self._kick_accel, self._kick_state, self._dash_limits, self._turn_limits,
+                self._kick_limits, p.ball_size, p.ball_speed_max, p.ball_decay,
+                p.side_dash_rate, p.back_dash_rate,
+            )  # fmt: skip
+            if kicks:
+                self._after_kicks()
+        if np.count_nonzero(kind >= TACKLE):
+            for i in np.flatnonzero(kind >= TACKLE):
+                if self.command_done[i]:
+                    continue
+                if kind[i] == TACKLE:
+                    self._tackle(int(i), float(arg0[i]), False)
+                elif kind[i] == CATCH:
+                    self._catch(int(i), float(arg0[i]))
+                elif kind[i] == MOVE:
+                    self._move(int(i), float(arg0[i]), float(arg1[i]))
+
+    def _after_kicks(self) -> None:
+        """``Stadium::kickTaken`` / ``failedKickTaken`` for the kicks just given."""
+        taken = np.flatnonzero(self._kick_state == 1)
+        if taken.size:
+            self.ball_holder = -1
+            self.kicked_by = self.kicked_by | frozenset(int(k) for k in taken)
+        if self.referee is not None:
+            for i in np.flatnonzero(self._kick_state != 0):
+                if self._kick_state[i] == 1:
+                    self.referee.kick_taken(int(i), _speed(self._kick_accel[i]))
+                else:
+                    self.referee.failed_kick_taken(int(i))
 
     # -- dash -------------------------------------------------------------------------------
     def _dash_leg(self, i: np.ndarray, leg: int | slice, power: np.ndarray, direction: np.ndarray) -> None:
@@ -367,109 +421,25 @@ class Simulator:
         self.dash_cycles[i] = 1
 
     def _apply_dash_effects(self) -> None:
-        """``Player::applyDashEffect`` for every player with a stored dash (spec §4.1).
-
-        Vectorised over all players; rows without a dash compute zeros and are masked.
-        """
-        on = self.leg_on
-        if not np.count_nonzero(on):
+        """``Player::applyDashEffect`` for every player with a stored dash (spec §4.1)."""
+        if not np.count_nonzero(self.leg_on):
             return
         p = self.params
-        power = self.leg_power * on  # an idle leg has power 0
-        cons_leg = np.where(power < 0.0, -power, 0.5 * power)
-        c0, c1 = cons_leg[:, 0], cons_leg[:, 1]
-        cons = c0 + c1
-        act = cons >= 1.0e-5
-        cons = np.minimum(cons, self.stamina + self.extra_stamina)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cons_l = cons * c0 / (c0 + c1)
-            cons_r = cons * c1 / (cons_l + c1)  # the server's quirk: uses the new cons_l
-        leg_cons = self._leg_buf
-        leg_cons[:, 0] = cons_l
-        leg_cons[:, 1] = cons_r
-        leg_power = _clip(
-            np.where(power < 0.0, -leg_cons, 2.0 * leg_cons), p.min_dash_power, p.max_dash_power
-        )
-        mag = np.abs((self.effort * self.dash_power_rate)[:, None] * leg_power * self.leg_rate)
-        if self._slow_on_top:
-            on_top = self.pos[1:, 1] < 0.0
-            mag = mag / np.where(on_top, self.slowness, 1.0)[:, None]
-        mag = np.where(act[:, None], mag, 0.0)
-        if self._negative_dash:
-            mag = np.where(power < 0.0, -mag, mag)
-        body = self.body_c
-        ang = normalize_angles(body[:, None] + self.leg_dir)
-        ax, ay = mag * np.cos(ang), mag * np.sin(ang)
-        v = self.vel[1:]
-        vlx, vly = v[:, 0] + ax[:, 0], v[:, 1] + ay[:, 0]
-        vrx, vry = v[:, 0] + ax[:, 1], v[:, 1] + ay[:, 1]
-        acc = self.acc[1:]
-        acc[:, 0] += (vlx + vrx) / 2.0 - v[:, 0]
-        acc[:, 1] += (vly + vry) / 2.0 - v[:, 1]
-        left = on[:, 0] & act
-        if np.count_nonzero(left):  # the bipedal rotation (the server tests the left leg)
-            ux, uy = np.cos(body), np.sin(body)
-            omega = ((vlx * ux + vly * uy) - (vrx * ux + vry * uy)) / (2.0 * self.psize)
-            if self._player_rand:
-                omega = (1.0 + self.rng.uniform(-self.rand[1:], self.rand[1:])) * omega
-            self.body[:] = np.where(left, normalize_angles(body + omega), self.body)
-        self.stamina[:] = np.where(act, np.maximum(0.0, self.stamina - cons), self.stamina)
+        u = self.rng.random(self.n_players) if self._player_rand else self._zeros_n
+        K.dash_effects(
+            self.leg_on, self.leg_power, self.leg_dir, self.leg_rate, self.stamina,
+            self.extra_stamina, self.effort, self.dash_power_rate, self.pos, self.vel,
+            self.acc, self.body, self.body_c, self.psize, self.slowness, self.rand, u,
+            p.min_dash_power, p.max_dash_power,
+        )  # fmt: skip
 
     # -- turn ---------------------------------------------------------------------------------
-    def _turn(self, i: np.ndarray, moment: np.ndarray) -> None:
-        p = self.params
-        m = deg2rad(_clip(moment, p.minmoment, p.maxmoment))
-        rnd = self.rand[1 + i]
-        if np.count_nonzero(rnd > 0):
-            m = (1.0 + self.rng.uniform(-rnd, rnd)) * m
-        speed = norms(self.vel[1 + i])
-        self.body[i] = normalize_angles(self.body_c[i] + m / (1.0 + self.inertia[i] * speed))
-        self.leg_busy[i] = True
-        self.command_done[i] = True
-
     def _turn_neck(self, i: np.ndarray, moment: np.ndarray) -> None:
         p = self.params
         m = deg2rad(_clip(moment, p.minneckmoment, p.maxneckmoment))
         lo, hi = deg2rad(p.minneckang), deg2rad(p.maxneckang)
         self.neck[i] = _clip(self.neck_c[i] + m, lo, hi)
         self.turn_neck_done[i] = True
-
-    # -- kick ---------------------------------------------------------------------------------
-    def _kick(self, i: np.ndarray, power: np.ndarray, direction: np.ndarray) -> None:
-        self.command_done[i] = True  # also when the kick then fails
-        if self.play_mode in KICK_REFUSED_MODES:
-            return
-        p = self.params
-        rel = self.pos[0] - self.pos[1 + i]
-        d2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
-        ok = d2 <= self.kickable_area[i] ** 2
-        if self.referee is not None:
-            for k in i[~ok]:
-                self.referee.failed_kick_taken(int(k))
-        if not np.count_nonzero(ok):
-            return
-        i, rel, d2 = i[ok], rel[ok], d2[ok]
-        power = _clip(power[ok], p.minpower, p.maxpower)
-        direction = deg2rad(_clip(direction[ok], p.minmoment, p.maxmoment))
-        body = self.body_c[i]
-        dir_diff = np.abs(normalize_angles(np.arctan2(rel[:, 1], rel[:, 0]) - body))
-        dist_ball = np.sqrt(d2) - self.psize[i] - p.ball_size
-        km = self.kickable_margin[i]
-        eff = power * self.kick_power_rate[i] * (1.0 - 0.25 * dir_diff / PI - 0.25 * dist_ball / km)
-        ang = direction + body
-        acc = np.stack((eff * np.cos(ang), eff * np.sin(ang)), axis=1)
-        krand = self.kick_rand[i]
-        if np.count_nonzero(krand > 0):
-            pos_rate = 0.5 + 0.25 * (dir_diff / PI + dist_ball / km)
-            speed_rate = 0.5 + 0.5 * _speed(self.vel[0]) / (p.ball_speed_max * p.ball_decay)
-            max_rand = np.abs(krand * (power / p.maxpower) * (pos_rate + speed_rate))
-            acc += _polar_noise(self.rng, max_rand)
-        self.kicked_by = self.kicked_by | frozenset(int(k) for k in i)
-        for k in range(len(i)):
-            self.ball_holder = -1
-            self.acc[0] += acc[k]
-            if self.referee is not None:
-                self.referee.kick_taken(int(i[k]), _speed(acc[k]))
 
     # -- tackle -------------------------------------------------------------------------------
     def _tackle(self, i: int, direction: float, foul: bool) -> None:
@@ -708,58 +678,34 @@ class Simulator:
         self.acc[1:] = 0.0
 
     def _move_objects(self) -> None:
-        """``incMovableObjects``: every object's ``_inc``, then collisions."""
-        self._accelerate()
+        """``incMovableObjects``: every object's ``_inc`` (§3), then collisions (§5)."""
+        pos, vel, acc = self.pos, self.vel, self.acc
+        K.accelerate(acc, vel, pos, self.accel_max, self.speed_max, self.slowness)
         self.body_c[:] = self.body
         self.neck_c[:] = self.neck
-        self._add_noise_and_wind()
+        if self._any_rand:  # polar(U[0, rand·|vel|], U[−π, π]) per object
+            K.add_noise(vel, self.rand, self.rng.random((len(vel), 2)))
+        if self._wind_rand >= EPS:
+            self._add_wind()
         self.collided[:] = False
         self.post_collided[:] = False
         if self._pymunk is None:
-            self._advance_rcss()
-            self.vel *= self.decay[:, None]
-            self.acc[:] = 0.0
+            K.move_objects(
+                pos, vel, self.size, GOAL_POST_RADIUS, self._post_x, self._post_y,
+                self.post_collided, self.rng.random(),
+            )  # fmt: skip
+            K.decay(vel, acc, self.decay)
             self.collisions()
         else:
             self._pymunk.advance(self)
-            self.vel *= self.decay[:, None]
-            self.acc[:] = 0.0
+            K.decay(vel, acc, self.decay)
         if self.ball_holder >= 0:
             self._place_held_ball()
 
-    def _accelerate(self) -> None:
-        """Accel cap, ``vel += accel``, speed cap: only for objects with accel ≠ 0."""
-        acc, vel = self.acc, self.vel
-        ax, ay = acc[:, 0], acc[:, 1]
-        r = np.sqrt(ax * ax + ay * ay)
-        moving = r > 0.0
-        if not np.count_nonzero(moving):
-            return
-        amax, smax = self.accel_max, self.speed_max
-        if self._slow_on_top:  # caps × slowness for players with pos.y < 0
-            slow = np.ones(len(r))
-            slow[1:] = np.where(self.pos[1:, 1] < 0.0, self.slowness, 1.0)
-            amax, smax = amax * slow, smax * slow
-        scale = np.divide(amax, r, out=np.ones_like(r), where=r > amax)
-        v = vel + acc * scale[:, None]
-        sp = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
-        v *= np.divide(smax, sp, out=np.ones_like(sp), where=sp > smax)[:, None]
-        vel[:] = np.where(moving[:, None], v, vel)
-
-    def _add_noise_and_wind(self) -> None:
-        if self._any_rand:  # polar(U[0, rand·|vel|], U[−π, π]) for every object
-            rmax = self.rand * norms(self.vel)
-            u = self.rng.random((len(rmax), 2))
-            r = rmax * u[:, 0]
-            th = (2.0 * u[:, 1] - 1.0) * PI
-            self.vel[:, 0] += r * np.cos(th)
-            self.vel[:, 1] += r * np.sin(th)
-        if self._wind_rand >= EPS:
-            speed = norms(self.vel)
-            rnd = self.rng.uniform(-self._wind_rand, self._wind_rand, size=(len(speed), 2))
-            self.vel += speed[:, None] * (self._wind_vec + rnd) / (
-                self.weight[:, None] * WIND_WEIGHT
-            )
+    def _add_wind(self) -> None:
+        speed = norms(self.vel)
+        rnd = self.rng.uniform(-self._wind_rand, self._wind_rand, size=(len(speed), 2))
+        self.vel += speed[:, None] * (self._wind_vec + rnd) / (self.weight[:, None] * WIND_WEIGHT)
 
     def _init_wind(self) -> tuple[np.ndarray, float]:
         p = self.params
@@ -773,78 +719,23 @@ class Simulator:
         ang = deg2rad(direction)
         return np.array([force * math.cos(ang), force * math.sin(ang)]), float(rand)
 
-    # -- rcss motion: goal posts and pos += vel -------------------------------------------
-    def _advance_rcss(self) -> None:
-        pos, vel = self.pos, self.vel
-        speed = norms(vel)
-        reach = GOAL_POST_RADIUS + self.size + speed + 1e-6
-        px, py = self.posts[1]
-        near = (np.abs(np.abs(pos[:, 0]) - px) < reach) & (np.abs(np.abs(pos[:, 1]) - py) < reach)
-        if self.n_players < len(near):
-            pass
-        if np.count_nonzero(near):
-            for o in np.flatnonzero(near):
-                hit = _post_motion(pos[o], vel[o], self.size[o], px, py, self.rng)
-                if hit:
-                    self.post_collided[o] = True
-            far = ~near
-            pos[far] += vel[far]
-        else:
-            pos += vel
-
     def collisions(self) -> None:
         """``Stadium::collisions`` with the active collision model (spec §5)."""
         if self._pymunk is not None:
             self._pymunk.separate(self)
             return
-        pos = self.pos
-        size = self.size
-        n = len(pos)
-        iu, ju = self._pairs()
-        collided = self.collided
-        for _ in range(10):
-            d = pos[iu] - pos[ju]
-            d2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
-            hit = d2 < (size[iu] + size[ju]) ** 2
-            if self.ball_holder >= 0:
-                hit &= ~((iu == 0) & (ju == 1 + self.ball_holder))
-            if not np.count_nonzero(hit):
-                break
-            a, b = iu[hit], ju[hit]
-            new_a, new_b = _separate(pos[a], pos[b], size[a], size[b], self.rng)
-            if self.play_mode != "play_on":
-                ball = a == 0
-                if np.count_nonzero(ball):  # outside play_on the ball stays and the player is pushed
-                    bp, pp = pos[0], pos[b[ball]]
-                    new_a[ball] = bp
-                    new_b[ball] = _push_from(bp, pp, p_size=size[b[ball]], b_size=size[0],
-                                             rng=self.rng)
-            acc = np.zeros((n, 2))
-            cnt = np.zeros(n)
-            idx = np.concatenate((a, b))
-            np.add.at(acc, idx, np.concatenate((new_a, new_b)))
-            np.add.at(cnt, idx, 1.0)
-            moved = cnt > 0
-            pos[moved] = acc[moved] / cnt[moved][:, None]
-            collided[moved] = True
-            if self.referee is not None:
-                for k in b[a == 0]:
-                    self.referee.ball_touched(int(k) - 1)
-        self.vel[collided] *= -0.1
-        collided_now = collided.copy()
-        collided[:] = False
-        self._last_collided = collided_now
-
-    def _pairs(self) -> tuple[np.ndarray, np.ndarray]:
-        """Object pairs in the server's order: ball–player (player order), then i < j."""
-        pairs = getattr(self, "_pair_cache", None)
-        if pairs is None:
-            n = self.n_players
-            ball = [(0, 1 + i) for i in range(n)]
-            players = [(1 + i, 1 + j) for i in range(n) for j in range(i + 1, n)]
-            arr = np.array(ball + players, dtype=np.int64).reshape(-1, 2)
-            pairs = self._pair_cache = (arr[:, 0].copy(), arr[:, 1].copy())
-        return pairs
+        if not K.any_overlap(self.pos, self.size, self.ball_holder):
+            self.collided[:] = False
+            return
+        touched = np.zeros(self.n_players, dtype=np.int64)
+        self.collided[:] = False
+        K.collisions_rcss(
+            self.pos, self.vel, self.size, self.ball_holder, self.play_mode == "play_on",
+            self.collided, touched, self.rng.random(8),
+        )  # fmt: skip
+        if self.referee is not None:
+            for i in np.flatnonzero(touched):
+                self.referee.ball_touched(int(i))
 
     def _place_held_ball(self) -> None:
         i = self.ball_holder
@@ -856,21 +747,12 @@ class Simulator:
     def _update_stamina(self) -> None:
         """``Player::updateStamina`` for every player (spec §6)."""
         p = self.params
-        st, eff, rec, cap = self.stamina, self.effort, self.recovery, self.capacity
-        low_rec = st <= p.recover_dec_thr * p.stamina_max
-        if np.count_nonzero(low_rec):
-            rec[:] = np.where(low_rec, np.maximum(p.recover_min, rec - p.recover_dec), rec)
-        low_eff = st <= p.effort_dec_thr * p.stamina_max
-        if np.count_nonzero(low_eff):
-            eff[:] = np.where(low_eff, np.maximum(self.effort_min, eff - p.effort_dec), eff)
-        high = st >= p.effort_inc_thr * p.stamina_max
-        if np.count_nonzero(high):
-            eff[:] = np.where(high, np.minimum(self.effort_max, eff + p.effort_inc), eff)
-        inc = np.minimum(rec * self.stamina_inc_max, p.stamina_max - st)
-        if p.stamina_capacity >= 0:
-            inc = np.minimum(inc, cap)
-            cap[:] = np.maximum(0.0, cap - inc)
-        st[:] = np.minimum(p.stamina_max, st + inc)
+        K.update_stamina(
+            self.stamina, self.effort, self.recovery, self.capacity, self.effort_min,
+            self.effort_max, self.stamina_inc_max, p.stamina_max, p.recover_dec_thr,
+            p.recover_dec, p.recover_min, p.effort_dec_thr, p.effort_dec, p.effort_inc_thr,
+            p.effort_inc, p.stamina_capacity,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------------------------
     @property
@@ -911,188 +793,7 @@ def _speed(v) -> float:
     return math.sqrt(v[0] * v[0] + v[1] * v[1])
 
 
-def _separate(pa, pb, ra, rb, rng):
-    """``Stadium::calcCollisionPos`` for arrays of pairs."""
-    mid = (pa + pb) / 2.0
-    ma, mb = pa - mid, pb - mid
-    half = (ra + rb) / 2.0 + EPS
-    la = np.sqrt(ma[:, 0] ** 2 + ma[:, 1] ** 2)
-    lb = np.sqrt(mb[:, 0] ** 2 + mb[:, 1] ** 2)
-    same = ((pa[:, 0] == pb[:, 0]) & (pa[:, 1] == pb[:, 1])) | ((la < EPS) & (lb < EPS))
-    if np.count_nonzero(same):
-        ang = rng.uniform(-PI, PI, size=int(same.sum()))
-        ma[same] = np.stack((np.cos(ang), np.sin(ang)), axis=1)
-        mb[same] = -ma[same]
-        la[same] = lb[same] = 1.0
-    ma = ma * (half / la)[:, None]
-    mb = mb * (half / lb)[:, None]
-    na, nb = mid + ma, mid + mb
-    need = (ra + rb) ** 2
-    for _ in range(10):
-        d = na - nb
-        close = d[:, 0] ** 2 + d[:, 1] ** 2 < need
-        if not np.count_nonzero(close):
-            break
-        ma[close] *= 1.0001
-        mb[close] *= 1.0001
-        na[close] = mid[close] + ma[close]
-        nb[close] = mid[close] + mb[close]
-    return na, nb
-
-
-def _push_from(bp, pp, p_size, b_size, rng):
-    """Outside play_on: the player is put at ball_size + player_size + EPS from the ball."""
-    d = pp - bp
-    length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
-    zero = length == 0
-    if np.count_nonzero(zero):
-        ang = rng.uniform(-PI, PI, size=int(zero.sum()))
-        d[zero] = np.stack((np.cos(ang), np.sin(ang)), axis=1)
-        length[zero] = 1.0
-    return bp + d * ((b_size + p_size + EPS) / length)[:, None]
-
-
-def _nearest_post(x: float, y: float, px: float, py: float) -> tuple[float, float]:
-    """``nearestPost``: the post on the side of the signs of (x, y) (y > 0, x > 0 strict)."""
-    return (px if x > 0 else -px, py if y > 0 else -py)
-
-
-def _between(px, py, bx, by, ex, ey) -> bool:
-    """``PVector::between``: p inside the box spanned by b and e.
-
-    The server compares exactly, so for exactly axis-parallel motion its answer depends on
-    the last bit of the intersection arithmetic (spec §3); the recordings show such hits
-    bouncing, so the box is grown by ``_BOX_TOL`` to make the answer robust.
-    """
-    if bx > ex:
-        bx, by, ex, ey = ex, ey, bx, by
-    t = _BOX_TOL
-    if bx - t <= px <= ex + t:
-        if by < ey:
-            return by - t <= py <= ey + t
-        return by + t >= py >= ey - t
-    return False
-
-
-_BOX_TOL = 1.0e-9
-
-
-def _intersect(bx, by, ex, ey, cx, cy, r):
-    """The server's line-segment/circle ``intersect``; returns the hit point or None."""
-    if bx == ex and by == ey:
-        return None
-    if math.sqrt((bx - ex) ** 2 + (by - ey) ** 2) < math.sqrt((bx - cx) ** 2 + (by - cy) ** 2) - r:
-        return None
-    bx, by, ex, ey = bx - cx, by - cy, ex - cx, ey - cy
-    dx, dy = ex - bx, ey - by
-    dr = math.sqrt(dx * dx + dy * dy)
-    D = bx * ey - ex * by
-    disc = r * r * dr * dr - D * D
-    if disc <= 0.0:
-        return None
-    disc = math.sqrt(disc)
-    x1 = (D * dy + dx * disc) / (dr * dr)
-    x2 = (D * dy - dx * disc) / (dr * dr)
-    y1 = (-D * dx + abs(dy) * disc) / (dr * dr)
-    y2 = (-D * dx - abs(dy) * disc) / (dr * dr)
-    if dy < 0:
-        first, second = (x2, y1), (x1, y2)
-    else:
-        first, second = (x1, y1), (x2, y2)
-    f_in = _between(*first, bx, by, ex, ey)
-    s_in = _between(*second, bx, by, ex, ey)
-    if not f_in and not s_in:
-        return None
-    if not f_in:
-        inter, second = second, first
-    elif not s_in:
-        inter = first
-    else:
-        if math.sqrt((bx - first[0]) ** 2 + (by - first[1]) ** 2) < math.sqrt(
-            (bx - second[0]) ** 2 + (by - second[1]) ** 2
-        ):
-            inter = first
-        else:
-            inter, second = second, first
-    at_begin = abs(inter[0] - bx) <= _BOX_TOL and abs(inter[1] - by) <= _BOX_TOL
-    if at_begin and not _between(*second, bx, by, ex, ey):
-        return None  # tangent and moving away
-    return inter[0] + cx, inter[1] + cy
-
-
-def _rotate_reflect(vx: float, vy: float, nx: float, ny: float) -> tuple[float, float]:
-    """Rotate v by −th(n), negate x, rotate back (``PVector::rotate`` arithmetic)."""
-    th = math.atan2(ny, nx)
-    r = math.sqrt(vx * vx + vy * vy)
-    t = math.atan2(vy, vx)
-    # rotate(-th)
-    x, y = r * math.cos(t - th), r * math.sin(t - th)
-    x = -x
-    r = math.sqrt(x * x + y * y)
-    t = math.atan2(y, x)
-    return r * math.cos(t + th), r * math.sin(t + th)
-
-
-def _post_motion(pos: np.ndarray, vel: np.ndarray, size: float, px: float, py: float, rng) -> bool:
-    """Goal-post handling and ``pos += vel`` of ``MPObject::_inc`` for one object (in place)."""
-    radius = GOAL_POST_RADIUS + size
-    x, y = float(pos[0]), float(pos[1])
-    vx, vy = float(vel[0]), float(vel[1])
-    hit = False
-    cx, cy = _nearest_post(x, y, px, py)
-    while math.sqrt((x - cx) ** 2 + (y - cy) ** 2) < radius:
-        dx, dy = x - cx, y - cy
-        if dx == 0.0 and dy == 0.0:
-            a = rng.uniform(-PI, PI)
-            dx, dy = radius * math.cos(a), radius * math.sin(a)
-        else:
-            k = radius / math.sqrt(dx * dx + dy * dy)
-            dx, dy = dx * k, dy * k
-        x, y = cx + dx, cy + dy
-        while math.sqrt((x - cx) ** 2 + (y - cy) ** 2) < radius:
-            k = math.sqrt(dx * dx + dy * dy) * 1.01 / math.sqrt(dx * dx + dy * dy)
-            dx, dy = dx * k, dy * k
-            x, y = cx + dx, cy + dy
-        if vx != 0.0 or vy != 0.0:
-            vx, vy = _rotate_reflect(vx, vy, cx - x, cy - y)
-        cx, cy = _nearest_post(x, y, px, py)
-        hit = True
-    nx, ny = x + vx, y + vy
-    c2 = _nearest_post(nx, ny, px, py)
-    while not (x == nx and y == ny):
-        second = False
-        inter = _intersect(x, y, nx, ny, cx, cy, radius)
-        if inter is None and c2 != (cx, cy):
-            inter = _intersect(x, y, nx, ny, c2[0], c2[1], radius)
-            second = inter is not None
-        if inter is None:
-            break
-        x, y = inter
-        rx, ry = nx - x, ny - y
-        ccx, ccy = (c2 if second else (cx, cy))
-        rx, ry = _rotate_reflect(rx, ry, ccx - x, ccy - y)
-        nx, ny = x + rx, y + ry
-        cx, cy = _nearest_post(x, y, px, py)
-        c2 = _nearest_post(nx, ny, px, py)
-        speed = math.sqrt(vx * vx + vy * vy)
-        th = math.atan2(ry, rx)
-        vx, vy = speed * math.cos(th), speed * math.sin(th)
-        hit = True
-    pos[0], pos[1] = nx, ny
-    vel[0], vel[1] = vx, vy
-    return hit
-
-
-def player_keys(sim: Simulator) -> list[PlayerKey]:
-    """(side, unum) of every player index."""
-    return [PlayerKey(int(s), int(u)) for s, u in zip(sim.side, sim.unum)]
-
-
 __all__ = [
     "CATCH", "DASH", "KICK", "LEFT", "MOVE", "NOOP", "RIGHT", "TACKLE", "TURN",
-    "PlayerKey", "Referee", "Simulator", "player_keys",
+    "Referee", "Simulator",
 ]  # fmt: skip
-
-
-def _unused(*_: Iterable | Sequence) -> None:  # pragma: no cover
-    return None

@@ -3,7 +3,12 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from soccer_env.conformance import load_recording, main, replay_scenario, run_conformance
+from soccer_env.conformance import (
+    load_recording,
+    main,
+    replay_scenario,
+    run_conformance,
+)
 
 from .conftest import REFERENCE
 

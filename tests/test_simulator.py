@@ -83,7 +83,7 @@ def test_tackle_freezes_main_commands_for_ten_cycles():
     sim.trainer("(move (ball) 0.5 0)")
     sim.command(0, "(tackle 0)")
     accepted = []
-    for k in range(1, 13):
+    for _k in range(1, 13):
         sim.step()
         before = sim.leg_on[0].copy()
         sim.command(0, "(dash 100)")
