@@ -26,12 +26,13 @@ import numpy as np
 
 from soccer_env.params import GOAL_POST_RADIUS, ServerParams
 from soccer_env.pymunk_world import touch_interval
-from soccer_env.simulator import LEFT, RIGHT, Simulator
+from soccer_env.simulator import LEFT, RIGHT, STOPPAGE_MODES, Simulator
 
 SCHEMA = "rcss-reference-trajectories/1"
 CONTACT_FLAGS = frozenset(
     {"ball_collide", "player_collide", "post_collide", "ball_to_player", "player_to_ball"}
 )
+_CLOCK_STOPPED = frozenset({"before_kick_off", "time_over"}) | STOPPAGE_MODES
 ANGLE_TOL = 1.0e-3  # the monitor prints angles to 0.001 degree
 ABS_FLOOR = 1.0e-6  # values printed near zero carry no more than this
 
@@ -235,6 +236,9 @@ def replay_scenario(
     try:
         for text in scenario.get("setup_trainer_commands", ()):
             sim.trainer(text)
+        t0 = states[0]["time"] if 0 in states else None
+        if t0 is not None:  # the server's clock at the set-up step (half time depends on it)
+            sim.time = max(0, int(t0) - (0 if sim.play_mode in _CLOCK_STOPPED else 1))
         sim.step()
         if 0 in states:
             _compare_state(sim, states[0], worst, referee_on)

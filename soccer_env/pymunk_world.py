@@ -50,6 +50,26 @@ class PymunkWorld:
     def __init__(self, sim: Simulator, active: bool = True) -> None:
         self.active = active
         self.solver_cycles = 0  # cycles that needed the contact solver
+        self._weight = sim.weight.copy()
+        self._size = sim.size.copy()
+        self._posts = np.asarray(sim.posts, dtype=float)
+        self._touches: list[int] = []
+        self._exempt: frozenset[int] = frozenset()
+        self._post_hits: list[int] = []
+        self._contacts: list[tuple[int, int]] = []
+        self._build_space()
+        # pair tables for separate(): objects × objects (i < j)
+        iu, ju = np.triu_indices(len(sim.pos), 1)
+        self._pi, self._pj = iu, ju
+        self._radius_pairs = sim.size[iu] + sim.size[ju]
+
+    def _build_space(self) -> None:
+        """A fresh Space in a fixed insertion order: the ball, the players, the posts.
+
+        The model builds it anew for every cycle that needs the solver, so that no cached
+        contact (pymunk's warm start) carries from one cycle to another: a cycle's result
+        depends only on the simulator's state, which is what snapshots capture.
+        """
         space = self.space = pymunk.Space()
         space.gravity = (0.0, 0.0)
         space.collision_slop = SLOP
@@ -57,10 +77,10 @@ class PymunkWorld:
         space.iterations = 20
         self.bodies: list[pymunk.Body] = []
         self.shapes: list[pymunk.Circle] = []
-        for o in range(len(sim.pos)):
+        for o in range(len(self._size)):
             kind = BALL if o == 0 else PLAYER
-            body = pymunk.Body(float(sim.weight[o]), float("inf"))
-            shape = pymunk.Circle(body, float(sim.size[o]))
+            body = pymunk.Body(float(self._weight[o]), float("inf"))
+            shape = pymunk.Circle(body, float(self._size[o]))
             shape.elasticity = ELASTICITY[kind]
             shape.friction = 0.0
             shape.collision_type = kind
@@ -68,7 +88,7 @@ class PymunkWorld:
             self.bodies.append(body)
             self.shapes.append(shape)
         self.post_shapes = []
-        for x, y in sim.posts:
+        for x, y in self._posts:
             post = pymunk.Circle(space.static_body, GOAL_POST_RADIUS, offset=(float(x), float(y)))
             post.elasticity = ELASTICITY[POST]
             post.friction = 0.0
@@ -76,18 +96,8 @@ class PymunkWorld:
             space.add(post)
             self.post_shapes.append(post)
         self._index = {shape: o for o, shape in enumerate(self.shapes)}
-        self._touches: list[int] = []
-        self._exempt: frozenset[int] = frozenset()
-        self._post_hits: list[int] = []
-        self._contacts: list[tuple[int, int]] = []
         space.on_collision(BALL, PLAYER, begin=self._on_ball_player)
         space.on_collision(None, None, begin=self._on_any)
-        # pair tables for the contact-time test: objects × objects (i < j) and × posts
-        n = len(sim.pos)
-        iu, ju = np.triu_indices(n, 1)
-        self._pi, self._pj = iu, ju
-        self._radius_pairs = sim.size[iu] + sim.size[ju]
-        self._posts = np.asarray(sim.posts, dtype=float)
 
     # --- callbacks (they only record) ---------------------------------------------------
     def _on_ball_player(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
@@ -153,6 +163,7 @@ class PymunkWorld:
         if tau > 0.0:
             pos += vel * tau
         self.solver_cycles += 1
+        self._build_space()
         self.sync(sim)
         self._touches.clear()
         self._post_hits.clear()

@@ -755,6 +755,42 @@ class Simulator:
         )  # fmt: skip
 
     # ------------------------------------------------------------------------------------
+    # snapshots
+    _STATE_ARRAYS = (
+        "pos", "vel", "acc", "body", "body_c", "neck", "neck_c", "stamina", "effort",
+        "recovery", "capacity", "leg_power", "leg_dir", "leg_rate", "leg_on", "leg_busy",
+        "command_done", "turn_neck_done", "dash_cycles", "tackle_cycles", "foul_cycles",
+        "catch_ban", "goalie_moves", "collided", "post_collided",
+    )  # fmt: skip
+    _STATE_SCALARS = ("ball_holder", "kicked_by", "play_mode", "time", "cycle")
+
+    def get_state(self) -> dict:
+        """A snapshot of the whole dynamic state (arrays copied, RNG state included)."""
+        state = {name: getattr(self, name).copy() for name in self._STATE_ARRAYS}
+        state.update({name: getattr(self, name) for name in self._STATE_SCALARS})
+        state["rng"] = self.rng.bit_generator.state
+        if self.referee is not None and hasattr(self.referee, "get_state"):
+            state["referee"] = self.referee.get_state()
+        return state
+
+    def set_state(self, state: dict) -> None:
+        """Restore a snapshot of :meth:`get_state` (of a simulator built the same way)."""
+        for name in self._STATE_ARRAYS:
+            value = state[name]
+            target = getattr(self, name)
+            if value.shape != target.shape:
+                raise ValueError(
+                    f"snapshot field {name} has shape {value.shape}, expected {target.shape} "
+                    "(was it taken from a match with other team sizes?)"
+                )
+            target[...] = value
+        for name in self._STATE_SCALARS:
+            setattr(self, name, state[name])
+        self.rng.bit_generator.state = state["rng"]
+        if "referee" in state and self.referee is not None:
+            self.referee.set_state(state["referee"])
+
+    # ------------------------------------------------------------------------------------
     @property
     def space(self):
         """The pymunk Space of this match, synchronised with the current state."""

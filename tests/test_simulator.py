@@ -275,3 +275,51 @@ def test_sides_and_indexing():
         sim.index("middle", 1)
     with pytest.raises(ValueError, match="n_left"):
         Simulator(QUIET, n_left=12)
+
+
+def test_snapshot_restores_and_continues_bitwise():
+    sim = _random_play(5, ServerParams(), cycles=50)
+    snap = sim.get_state()
+    rng = np.random.default_rng(9)
+    cmds = [(rng.choice([NOOP, DASH, TURN, KICK], size=6), rng.uniform(-100, 100, 6),
+             rng.uniform(-180, 180, 6)) for _ in range(100)]
+
+    def run():
+        for kind, a0, a1 in cmds:
+            sim.act(kind, a0, a1)
+            sim.step()
+        return sim.pos.copy(), sim.vel.copy(), sim.body.copy(), sim.stamina.copy()
+
+    first = run()
+    sim.set_state(snap)
+    second = run()
+    for a, b in zip(first, second):
+        assert np.array_equal(a, b)
+    other = Simulator(ServerParams(), n_left=2, n_right=3)
+    with pytest.raises(ValueError, match="shape"):
+        other.set_state(snap)
+
+
+def test_pymunk_snapshot_restores_and_continues_bitwise():
+    sim = Simulator(PYMUNK, n_left=3, n_right=3, rng=0, play_mode="play_on")
+    sim.pos[1:] = np.array([[0, 0], [0.5, 0.2], [1.0, -0.3], [0.3, 0.6], [-0.4, 0.1], [2, 2]])
+    sim.pos[0] = (0.0, -0.5)
+    rng = np.random.default_rng(4)
+    cmds = [(rng.choice([DASH, TURN, KICK], size=6), rng.uniform(0, 100, 6),
+             rng.uniform(-180, 180, 6)) for _ in range(60)]
+    for kind, a0, a1 in cmds[:20]:
+        sim.act(kind, a0, a1)
+        sim.step()
+    snap = sim.get_state()
+
+    def run():
+        for kind, a0, a1 in cmds[20:]:
+            sim.act(kind, a0, a1)
+            sim.step()
+        return sim.pos.copy(), sim.vel.copy()
+
+    first = run()
+    assert sim._pymunk.solver_cycles > 0
+    sim.set_state(snap)
+    second = run()
+    assert np.array_equal(first[0], second[0]) and np.array_equal(first[1], second[1])
