@@ -225,8 +225,9 @@ def replay_scenario(
     name = scenario["name"]
     result = ScenarioResult(file, name, False, 0, contact)
     if referee_on and referee_factory is None:
-        result.reason = "needs the referee (referee_active), which is not available"
-        return result
+        from soccer_env.referee import Referee
+
+        referee_factory = Referee
     sim = make_simulator(recording, collision_model)
     if referee_on:
         sim.referee = referee_factory(sim)

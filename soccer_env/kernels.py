@@ -49,7 +49,7 @@ def normalize_angle(a):
 @njit(cache=True)
 def dash_effects(
     leg_on, leg_power, leg_dir, leg_rate, stamina, extra_stamina, effort, dash_power_rate,
-    pos, vel, acc, body, body_c, psize, slowness, rand, u, min_power, max_power,
+    pos, vel, acc, body, body_c, psize, slowness, rand, u, min_power, max_power, dash_count,
 ):  # fmt: skip
     """``Player::applyDashEffect`` for every player with a stored dash (spec §4.1).
 
@@ -59,6 +59,7 @@ def dash_effects(
         on_l, on_r = leg_on[i, 0], leg_on[i, 1]
         if not (on_l or on_r):
             continue
+        dash_count[i] += 1  # counted even when the dash has no effect
         p_l = leg_power[i, 0] if on_l else 0.0
         p_r = leg_power[i, 1] if on_r else 0.0
         c_l = -p_l if p_l < 0.0 else 0.5 * p_l

@@ -207,6 +207,7 @@ class Simulator:
         self.command_done = np.zeros(n, dtype=bool)
         self.turn_neck_done = np.zeros(n, dtype=bool)
         self.dash_cycles = np.zeros(n, dtype=np.int64)  # >= 0: dashed() (FoulRef)
+        self.dash_count = np.zeros(n, dtype=np.int64)  # dashes applied (FreeKickRef)
         self.tackle_cycles = np.zeros(n, dtype=np.int64)
         self.foul_cycles = np.zeros(n, dtype=np.int64)
         self.catch_ban = np.zeros(n, dtype=np.int64)
@@ -217,6 +218,7 @@ class Simulator:
         self.kicked_by: frozenset[int] = frozenset()  # kickers/tacklers of this cycle
         self.play_mode = play_mode
         self.time = 0  # the server clock
+        self.stoppage = 0  # cycles since the clock last advanced (Stadium's stoppage time)
         self.cycle = 0  # steps simulated
         self.pos[1:, 0] = -3.0 * self.unum * self.side  # off-pitch start spots (spec §7.2)
         self.pos[1:, 1] = -37.0
@@ -430,7 +432,7 @@ class Simulator:
             self.leg_on, self.leg_power, self.leg_dir, self.leg_rate, self.stamina,
             self.extra_stamina, self.effort, self.dash_power_rate, self.pos, self.vel,
             self.acc, self.body, self.body_c, self.psize, self.slowness, self.rand, u,
-            p.min_dash_power, p.max_dash_power,
+            p.min_dash_power, p.max_dash_power, self.dash_count,
         )  # fmt: skip
 
     # -- turn ---------------------------------------------------------------------------------
@@ -639,18 +641,24 @@ class Simulator:
         mode = self.play_mode
         if mode == "before_kick_off":
             self._turn_objects()
+            self.stoppage += 1
             if self.referee is not None:
                 self.referee.analyse()
         elif mode in STOPPAGE_MODES:
             self.ball_holder = -1
             self._move_objects()
+            self.stoppage += 1
             if self.referee is not None and self.referee.analyse():
                 self.time += 1
+                self.stoppage = 0
         elif mode != "time_over":
             self._move_objects()
             self.time += 1
+            self.stoppage = 0
             if self.referee is not None:
                 self.referee.analyse()
+        else:
+            self.stoppage += 1
         self._update_stamina()
         self.kicked_by = frozenset()
         np.subtract(self.catch_ban, 1, out=self.catch_ban, where=self.catch_ban > 0)
@@ -760,9 +768,9 @@ class Simulator:
         "pos", "vel", "acc", "body", "body_c", "neck", "neck_c", "stamina", "effort",
         "recovery", "capacity", "leg_power", "leg_dir", "leg_rate", "leg_on", "leg_busy",
         "command_done", "turn_neck_done", "dash_cycles", "tackle_cycles", "foul_cycles",
-        "catch_ban", "goalie_moves", "collided", "post_collided",
+        "catch_ban", "goalie_moves", "collided", "post_collided", "dash_count",
     )  # fmt: skip
-    _STATE_SCALARS = ("ball_holder", "kicked_by", "play_mode", "time", "cycle")
+    _STATE_SCALARS = ("ball_holder", "kicked_by", "play_mode", "time", "stoppage", "cycle")
 
     def get_state(self) -> dict:
         """A snapshot of the whole dynamic state (arrays copied, RNG state included)."""

@@ -1,0 +1,1166 @@
+"""The referee of rcssserver 19.0.0: play modes, set plays, goals, offside, goalie rules.
+
+:class:`Referee` attaches to a :class:`~soccer_env.simulator.Simulator` (``Referee(sim)``)
+and plays the part of the server's referees (``src/referee.cpp``), called in the
+server's order for every event and every cycle::
+
+    TimeRef → BallStuckRef → OffsideRef → FreeKickRef → TouchRef → CatchRef → FoulRef
+
+Each keeps its own state, as in the server. The façade also does what ``Stadium`` does for
+the referees: ``placeBall``, ``changePlayMode`` (with the kick-off side and the referee's
+audio messages, kept in :attr:`Referee.messages`), ``kickOff`` and ``callHalfTime``.
+
+Switches, with the server's defaults, are in the simulator's :class:`ServerParams`:
+``use_offside``, ``forbid_kick_off_offside``, ``offside_active_area_size``,
+``free_kick_faults``, ``back_passes``, ``drop_ball_time``, ``ball_stuck_area``,
+``half_time`` (seconds; ≤ 0 disables), ``nr_normal_halfs``, ``nr_extra_halfs``,
+``extra_half_time``, ``golden_goal``, ``proper_goal_kicks``, ``max_goal_kicks``,
+``stopped_ball_vel``, ``foul_detect_probability``, ``red_card_probability``.
+
+Not modelled: the penalty shoot-out (a match tied after extra time ends in
+``time_over``), keepaway, and illegal defence (inert at the default
+``illegal_defense_number = 0``). Fouls and cards of tackles are modelled (FoulRef).
+Positions and geometry are the server's global frame (+x towards the right goal).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from soccer_env.params import (
+    CENTER_CIRCLE_R,
+    EPS,
+    GOAL_AREA_LENGTH,
+    GOAL_AREA_WIDTH,
+    GOAL_POST_RADIUS,
+    PENALTY_AREA_LENGTH,
+    PENALTY_AREA_WIDTH,
+    PITCH_LENGTH,
+    PITCH_MARGIN,
+    PITCH_WIDTH,
+)
+
+if TYPE_CHECKING:  # pragma: no cover
+    from soccer_env.simulator import Simulator
+
+LEFT, NEUTRAL, RIGHT = 1, 0, -1
+HALF_L = PITCH_LENGTH / 2  # 52.5
+HALF_W = PITCH_WIDTH / 2  # 34
+PEN_X = HALF_L - PENALTY_AREA_LENGTH  # 36
+PEN_Y = PENALTY_AREA_WIDTH / 2  # 20.16
+GOAL_AREA_X = HALF_L - GOAL_AREA_LENGTH  # 47
+GOAL_AREA_Y = GOAL_AREA_WIDTH / 2  # 9.16
+AFTER_GOAL_WAIT = 50
+AFTER_OFFSIDE_WAIT = 30
+AFTER_BACKPASS_WAIT = 30
+AFTER_CATCH_FAULT_WAIT = 30
+AFTER_FREE_KICK_FAULT_WAIT = 30
+AFTER_FOUL_WAIT = 30
+CLEAR_PLAYER_TIME = 5  # players are cleared in the last 5 cycles of a wait
+
+STOPPED_MODES = frozenset(
+    {
+        "goal_l", "goal_r", "offside_l", "offside_r", "illegal_defense_l", "illegal_defense_r",
+        "foul_charge_l", "foul_charge_r", "foul_push_l", "foul_push_r", "back_pass_l",
+        "back_pass_r", "free_kick_fault_l", "free_kick_fault_r", "catch_fault_l", "catch_fault_r",
+    }
+)  # fmt: skip
+FAULT_MODES = STOPPED_MODES - {"goal_l", "goal_r"}
+AFTER_GOAL = frozenset({"goal_l", "goal_r"})
+FREE_KICKS = frozenset(
+    f"{m}_{s}" for m in ("kick_off", "kick_in", "free_kick", "corner_kick", "indirect_free_kick")
+    for s in "lr"
+)  # fmt: skip
+GOAL_KICKS = frozenset({"goal_kick_l", "goal_kick_r"})
+_KICK_OFF_SIDE = {
+    **{f"{m}_l": LEFT for m in ("kick_off", "kick_in", "free_kick", "indirect_free_kick",
+                                "corner_kick", "goal_kick")},
+    **{f"{m}_r": RIGHT for m in ("kick_off", "kick_in", "free_kick", "indirect_free_kick",
+                                 "corner_kick", "goal_kick")},
+    "illegal_defense_r": LEFT,
+    "illegal_defense_l": RIGHT,
+    "drop_ball": NEUTRAL,
+}  # fmt: skip
+
+
+def sfx(side: int) -> str:
+    """The play-mode suffix of a side."""
+    return "l" if side == LEFT else "r"
+
+
+# --- the server's areas (src/object.h) ---------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class RArea:
+    """An axis-aligned rectangle, edges inclusive (``RArea``)."""
+
+    left: float
+    right: float
+    top: float
+    bottom: float
+
+    @classmethod
+    def centred(cls, cx: float, cy: float, sx: float, sy: float) -> RArea:
+        return cls(cx - sx / 2, cx + sx / 2, cy - sy / 2, cy + sy / 2)
+
+    def contains(self, x: float, y: float) -> bool:
+        return self.left <= x <= self.right and self.top <= y <= self.bottom
+
+    def nearest_v_edge(self, x: float, y: float) -> tuple[float, float]:
+        ex = self.left if abs(x - self.left) < abs(x - self.right) else self.right
+        return ex, min(max(y, self.top), self.bottom)
+
+    def nearest_h_edge(self, x: float, y: float) -> tuple[float, float]:
+        ey = self.top if abs(y - self.top) < abs(y - self.bottom) else self.bottom
+        return min(max(x, self.left), self.right), ey
+
+    def nearest_edge(self, x: float, y: float) -> tuple[float, float]:
+        if min(abs(x - self.left), abs(x - self.right)) < min(abs(y - self.top), abs(y - self.bottom)):
+            return self.nearest_v_edge(x, y)
+        return self.nearest_h_edge(x, y)
+
+
+def _circle_edge(cx: float, cy: float, r: float, x: float, y: float) -> tuple[float, float]:
+    """``CArea::nearestEdge``: the point of the circle nearest to (x, y)."""
+    dx, dy = x - cx, y - cy
+    if dx == 0.0 and dy == 0.0:
+        dx, dy = EPS, EPS
+    k = r / math.sqrt(dx * dx + dy * dy)
+    return cx + dx * k, cy + dy * k
+
+
+def truncate_to_pitch(x: float, y: float) -> tuple[float, float]:
+    """``Referee::truncateToPitch``."""
+    return min(max(x, -HALF_L), HALF_L), min(max(y, -HALF_W), HALF_W)
+
+
+def move_out_of_penalty(side: int, x: float, y: float) -> tuple[float, float]:
+    """``Referee::moveOutOfPenalty``: out of ``side``'s penalty area (NEUTRAL: both)."""
+    if side != RIGHT and x <= -PEN_X and abs(y) <= PEN_Y:
+        x = -PEN_X + EPS
+        y = PEN_Y + EPS if y > 0 else -(PEN_Y + EPS)
+    if side != LEFT and x >= PEN_X and abs(y) <= PEN_Y:
+        x = PEN_X - EPS
+        y = PEN_Y + EPS if y > 0 else -(PEN_Y + EPS)
+    return x, y
+
+
+def move_out_of_goal_area(side: int, x: float, y: float) -> tuple[float, float]:
+    """``Referee::moveOutOfGoalArea``."""
+    if side != RIGHT and x <= -GOAL_AREA_X and abs(y) <= GOAL_AREA_Y:
+        x = -GOAL_AREA_X + EPS
+    if side != LEFT and x >= GOAL_AREA_X and abs(y) <= GOAL_AREA_Y:
+        x = GOAL_AREA_X - EPS
+    return x, y
+
+
+def in_penalty_area(side: int, x: float, y: float, ball_size: float) -> bool:
+    """``Referee::inPenaltyArea``: ``side``'s area grown by the ball size (NEUTRAL: either)."""
+    sx, sy = PENALTY_AREA_LENGTH + 2 * ball_size, PENALTY_AREA_WIDTH + 2 * ball_size
+    cx = HALF_L - PENALTY_AREA_LENGTH / 2
+    if side != RIGHT and RArea.centred(-cx, 0.0, sx, sy).contains(x, y):
+        return True
+    return side != LEFT and RArea.centred(cx, 0.0, sx, sy).contains(x, y)
+
+
+class _Part:
+    """One of the server's referees: shares the façade and the simulator."""
+
+    def __init__(self, ref: Referee) -> None:
+        self.ref = ref
+
+    @property
+    def sim(self) -> Simulator:
+        return self.ref.sim
+
+    # hooks (no-ops unless overridden)
+    def kick_taken(self, i: int, accel: float) -> None: ...
+    def failed_kick_taken(self, i: int) -> None: ...
+    def tackle_taken(self, i: int, accel: float, foul: bool) -> None:
+        self.kick_taken(i, accel)
+
+    def failed_tackle_taken(self, i: int, foul: bool) -> None: ...
+    def ball_touched(self, i: int) -> None: ...
+    def ball_caught(self, i: int) -> None: ...
+    def ball_punched(self, i: int) -> None: ...
+    def play_mode_change(self, mode: str) -> None: ...
+    def analyse(self) -> None: ...
+
+    def state(self) -> dict[str, Any]:
+        return {k: copy.copy(v) for k, v in vars(self).items() if k != "ref"}
+
+    def restore(self, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            setattr(self, k, copy.copy(v))
+
+
+# --- TimeRef --------------------------------------------------------------------------------
+class TimeRef(_Part):
+    """Half time, extra time, time over (``TimeRef::analyse``)."""
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.half_time_count = 0
+
+    def analyse(self) -> None:
+        sim, p, ref = self.sim, self.sim.params, self.ref
+        if sim.play_mode in ("before_kick_off", "time_over") or sim.play_mode in STOPPED_MODES:
+            return
+        ht = p.half_time_cycles
+        if ht <= 0:
+            return
+        normal = ht * p.nr_normal_halfs
+        extra = p.extra_half_time_cycles
+        maximum = normal + extra * p.nr_extra_halfs
+        t = sim.time
+        tied = ref.score[0] == ref.score[1]
+        if t >= maximum:
+            # a tied match would go to the penalty shoot-out, which is not modelled
+            ref.audio("time_up")
+            ref.change_mode("time_over")
+        elif t >= normal:
+            extra_count = self.half_time_count + 1 - p.nr_normal_halfs
+            if sim.n_left == 0 or sim.n_right == 0:
+                ref.audio("time_up_without_a_team")
+                ref.change_mode("time_over")
+            elif p.golden_goal and not tied:
+                ref.audio("time_up")
+                ref.change_mode("time_over")
+            elif t >= normal + extra * extra_count:
+                if extra_count == 0 and not tied:
+                    ref.audio("time_up")
+                    ref.change_mode("time_over")
+                else:
+                    self.half_time_count += 1
+                    ref.audio("time_extended")
+                    side = LEFT if self.half_time_count % 2 == 0 else RIGHT
+                    ref.call_half_time(side, self.half_time_count)
+                    ref.place_players_in_their_field()
+        elif t >= ht * (self.half_time_count + 1):
+            self.half_time_count += 1
+            side = LEFT if self.half_time_count % 2 == 0 else RIGHT
+            ref.audio("half_time")
+            ref.call_half_time(side, self.half_time_count)
+            ref.place_players_in_their_field()
+
+
+# --- BallStuckRef ---------------------------------------------------------------------------
+class BallStuckRef(_Part):
+    """A ball that stays within ``ball_stuck_area`` for ``drop_ball_time`` cycles is dropped."""
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.last = (0.0, 0.0)
+        self.counter = 0
+
+    def analyse(self) -> None:
+        sim, p = self.sim, self.sim.params
+        if p.ball_stuck_area <= 0 or p.drop_ball_time <= 0:
+            return
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        if sim.play_mode != "play_on":
+            self.last, self.counter = (bx, by), 0
+            return
+        dx, dy = bx - self.last[0], by - self.last[1]
+        if dx * dx + dy * dy <= p.ball_stuck_area**2:
+            self.counter += 1
+            if self.counter >= p.drop_ball_time:
+                self.last, self.counter = (bx, by), 0
+                self.ref.award_drop_ball(bx, by)
+        else:
+            self.last, self.counter = (bx, by), 0
+
+
+# --- OffsideRef -----------------------------------------------------------------------------
+class OffsideRef(_Part):
+    """Offside marks at every kick and touch, and the offside call (``OffsideRef``)."""
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.last_kick_time = -1
+        self.last_kick_stoppage = -1
+        self.last_kick_accel = 0.0
+        self.last_kicker_side = NEUTRAL
+        self.candidates: list[tuple[int, float, float]] = []  # (player, line x, player y)
+        self.offside_pos = (0.0, 0.0)
+        self.after_time = 0
+
+    def kick_taken(self, i: int, accel: float) -> None:
+        self._mark(i, accel)
+
+    def ball_touched(self, i: int) -> None:
+        self._mark(i, 0.0)
+
+    def failed_kick_taken(self, i: int) -> None:
+        self._intentional(i)
+
+    def failed_tackle_taken(self, i: int, foul: bool) -> None:
+        self._intentional(i)
+
+    def play_mode_change(self, mode: str) -> None:
+        if mode != "play_on":
+            self.candidates = []
+
+    def _intentional(self, i: int) -> None:
+        sim = self.sim
+        if not sim.params.use_offside:
+            return
+        area = sim.params.offside_active_area_size
+        for c, lx, ly in list(self.candidates):
+            d = sim.pos[0] - sim.pos[1 + c]
+            if c == i and d[0] * d[0] + d[1] * d[1] < area * area:
+                self.offside_pos = (lx, ly)
+                self._call()
+
+    def _mark(self, i: int, accel: float) -> None:
+        sim = self.sim
+        if not sim.params.use_offside:
+            return
+        if self.last_kick_time == sim.time and self.last_kick_stoppage == sim.stoppage:
+            self.last_kicker_side = NEUTRAL  # a second kick or touch in the same cycle
+            self.candidates = []
+            return
+        if self.last_kick_time != sim.time:
+            self.last_kick_accel = 0.0
+        self.last_kick_time, self.last_kick_stoppage = sim.time, sim.stoppage
+        side = int(sim.side[i])
+        if self.last_kick_accel < accel:
+            self.last_kicker_side, self.last_kick_accel = side, accel
+        for c, lx, ly in self.candidates:
+            if c == i:
+                self.offside_pos = (lx, ly)
+                self._call()
+                return
+        self.candidates = []
+        mode = sim.play_mode
+        if mode.startswith(("goal_kick_", "kick_in_", "corner_kick_")):
+            return
+        ball_x = float(sim.pos[0, 0])
+        first = second = 0.0
+        xs = sim.pos[1:, 0] * side  # in the kicker's attacking direction
+        for j in np.flatnonzero(sim.side == -side):
+            x = float(xs[j])
+            if x > second:
+                second = x
+                if second > first:
+                    first, second = second, first
+        line = max(second, ball_x * side)
+        for j in np.flatnonzero(sim.side == side):
+            if xs[j] > line and sim.unum[j] != sim.unum[i]:
+                self.candidates.append((int(j), line * side, float(sim.pos[1 + j, 1])))
+
+    def _call(self) -> None:
+        """``OffsideRef::callOffside``: the ball to the offence point, offside_x."""
+        ref = self.ref
+        if self.last_kicker_side == NEUTRAL:
+            return
+        ox, oy = self.offside_pos
+        sign = 1.0 if oy > 0 else -1.0
+        pt = RArea.centred(0.0, 0.0, PITCH_LENGTH - 2.0, PITCH_WIDTH - 2.0)
+        g_r = RArea(GOAL_AREA_X, HALF_L, -GOAL_AREA_Y, GOAL_AREA_Y)
+        g_l = RArea(-HALF_L, -GOAL_AREA_X, -GOAL_AREA_Y, GOAL_AREA_Y)
+        if ox > HALF_L or g_r.contains(ox, oy):
+            pos = (GOAL_AREA_X, sign * GOAL_AREA_Y)
+        elif ox < -HALF_L or g_l.contains(ox, oy):
+            pos = (-GOAL_AREA_X, sign * GOAL_AREA_Y)
+        elif not pt.contains(ox, oy):
+            pos = pt.nearest_edge(ox, oy)
+        else:
+            pos = (ox, oy)
+        side = self.last_kicker_side
+        ref.place_ball(f"offside_{sfx(side)}", -side, *pos)
+        self.sim.ball_holder = -1
+        self.candidates = []
+        ref.place_players_in_field()
+        self.after_time = 0
+
+    def analyse(self) -> None:
+        sim, ref = self.sim, self.ref
+        if not sim.params.use_offside:
+            return
+        mode = sim.play_mode
+        if mode in ("before_kick_off", "kick_off_l", "kick_off_r"):
+            if sim.params.forbid_kick_off_offside:
+                ref.place_players_in_their_field()
+            return
+        if mode in ("offside_l", "offside_r"):
+            side = LEFT if mode == "offside_l" else RIGHT
+            self.after_time += 1
+            if self.after_time > AFTER_OFFSIDE_WAIT - CLEAR_PLAYER_TIME:
+                ref.clear_players_from_ball(side)
+                self._check_players_after_offside(side)
+            if self.after_time > AFTER_OFFSIDE_WAIT:
+                ref.change_mode(f"free_kick_{sfx(-side)}")
+            return
+        if mode != "play_on":
+            self.candidates = []
+
+    def _check_players_after_offside(self, side: int) -> None:
+        sim = self.sim
+        ox, oy = self.offside_pos
+        if side == LEFT:
+            fld = RArea(-HALF_L, ox, -HALF_W, HALF_W)
+        else:
+            fld = RArea(ox, HALF_L, -HALF_W, HALF_W)
+        area = sim.params.offside_active_area_size
+        clear = sim.params.offside_kick_margin
+        for j in np.flatnonzero(sim.side == side):
+            x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
+            if math.hypot(x - ox, y - oy) <= area:
+                x, y = _circle_edge(ox, oy, area, x, y)
+            if not fld.contains(x, y):
+                ex, ey = fld.nearest_v_edge(x, y)
+                x, y = ex - clear * side, ey
+            sim.pos[1 + j] = (x, y)
+
+
+# --- FreeKickRef ------------------------------------------------------------------------------
+class FreeKickRef(_Part):
+    """Set plays: clearing, the first kick → play_on, timeouts, goal kicks, faults."""
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.timer = -1
+        self.kick_taken_flag = False
+        self.goal_kick_count = 0
+        self.taker = -1
+        self.taker_dashes = 0
+        self.after_fault_time = 0
+
+    def kick_taken(self, i: int, accel: float) -> None:
+        sim, ref, p = self.sim, self.ref, self.sim.params
+        mode = sim.play_mode
+        side = int(sim.side[i])
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        if mode in GOAL_KICKS:
+            if (mode == "goal_kick_l") != (side == LEFT):  # an opponent kicks: retaken
+                ref.award_goal_kick(-side, bx, by)
+                self.goal_kick_count = -1
+                self.kick_taken_flag = False
+                return
+            if self.kick_taken_flag:
+                taker_side = int(sim.side[self.taker])
+                if i != self.taker:
+                    if p.proper_goal_kicks:
+                        ref.award_goal_kick(taker_side, bx, by)
+                elif self.taker_dashes != sim.dash_count[self.taker]:
+                    if p.free_kick_faults:
+                        self._fault(side, bx, by)
+                    elif p.proper_goal_kicks:
+                        ref.award_goal_kick(taker_side, bx, by)
+            self.kick_taken_flag, self.taker = True, i
+            self.taker_dashes = int(sim.dash_count[i])
+        elif mode in ("offside_l", "offside_r"):
+            pass
+        elif mode != "play_on":
+            self.kick_taken_flag, self.taker = True, i
+            self.taker_dashes = int(sim.dash_count[i])
+            ref.change_mode("play_on")
+        elif self.kick_taken_flag:
+            if self.taker == i and p.free_kick_faults:
+                if sim.dash_count[i] > self.taker_dashes:
+                    self._fault(int(sim.side[self.taker]), bx, by)
+            else:
+                self.kick_taken_flag = False
+
+    def ball_touched(self, i: int) -> None:
+        sim, ref = self.sim, self.ref
+        mode = sim.play_mode
+        side = int(sim.side[i])
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        if mode in GOAL_KICKS and (mode == "goal_kick_l") != (side == LEFT):
+            ref.award_goal_kick(-side, bx, by)
+            self.goal_kick_count = -1
+            self.kick_taken_flag = False
+            return
+        if self.kick_taken_flag:
+            if self.taker == i and sim.params.free_kick_faults:
+                if sim.dash_count[i] > self.taker_dashes:
+                    self._fault(int(sim.side[self.taker]), bx, by)
+            else:
+                self.kick_taken_flag = False
+
+    def _fault(self, side: int, x: float, y: float) -> None:
+        """``callFreeKickFault``: ``side`` committed it."""
+        x, y = move_out_of_penalty(side, *truncate_to_pitch(x, y))
+        self.sim.ball_holder = -1
+        self.ref.place_ball(f"free_kick_fault_{sfx(side)}", -side, x, y)
+        self.after_fault_time = 0
+
+    def play_mode_change(self, mode: str) -> None:
+        ref = self.ref
+        if mode != "play_on":
+            self.kick_taken_flag = False
+        if mode in FREE_KICKS or mode in GOAL_KICKS:
+            ref.clear_players_from_ball(RIGHT if mode.endswith("_l") else LEFT)
+        elif mode == "drop_ball":
+            ref.clear_players_from_ball(NEUTRAL)
+        drop = self.sim.params.drop_ball_time
+        if mode in GOAL_KICKS:
+            self.timer = drop
+            self.goal_kick_count += 1
+        else:
+            self.goal_kick_count = 0
+        if mode in FREE_KICKS:
+            self.timer = drop
+        if mode not in FREE_KICKS and mode not in GOAL_KICKS:
+            self.timer = -1
+        if mode.startswith("free_kick_fault_"):
+            self.sim.ball_holder = -1
+            self.after_fault_time = 0
+
+    def _countdown(self) -> None:
+        if self.timer > -1:
+            self.timer -= 1
+        if self.timer == 0:
+            self.ref.award_drop_ball(float(self.sim.pos[0, 0]), float(self.sim.pos[0, 1]))
+
+    def analyse(self) -> None:
+        sim, ref, p = self.sim, self.ref, self.sim.params
+        mode = sim.play_mode
+        if mode in ("free_kick_fault_l", "free_kick_fault_r"):
+            side = LEFT if mode.endswith("_l") else RIGHT
+            self.after_fault_time += 1
+            if self.after_fault_time > AFTER_FREE_KICK_FAULT_WAIT - CLEAR_PLAYER_TIME:
+                ref.clear_players_from_ball(side)
+            if self.after_fault_time > AFTER_FREE_KICK_FAULT_WAIT:
+                ref.change_mode(f"free_kick_{sfx(-side)}")
+            return
+        if mode.startswith(("back_pass_", "catch_fault_")):
+            return
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        if mode in GOAL_KICKS:
+            self._place_players_for_goal_kick(mode)
+            ref.place_players_in_field()
+            if not in_penalty_area(NEUTRAL, bx, by, p.ball_size):
+                ref.change_mode("play_on")
+            elif self.kick_taken_flag and p.proper_goal_kicks:
+                if math.hypot(*sim.vel[0]) < p.stopped_ball_vel:
+                    taker_side = int(sim.side[self.taker])
+                    if self.goal_kick_count >= p.max_goal_kicks:
+                        ref.award_free_kick(-taker_side, bx, by)
+                    else:
+                        ref.award_goal_kick(taker_side, bx, by)
+            else:
+                self._countdown()
+            return
+        if (
+            mode not in ("play_on", "before_kick_off", "time_over")
+            and mode not in AFTER_GOAL
+            and mode not in FAULT_MODES
+            and (sim.vel[0, 0] != 0.0 or sim.vel[0, 1] != 0.0)
+        ):
+            ref.change_mode("play_on")
+        ref.place_players_in_field()
+        if mode not in ("play_on", "time_over") and mode not in GOAL_KICKS and mode not in FAULT_MODES:
+            ref.clear_players_from_ball(-ref.kick_off_side)
+        if mode in FREE_KICKS:
+            self._countdown()
+
+    def _place_players_for_goal_kick(self, mode: str) -> None:
+        sim = self.sim
+        if mode == "goal_kick_l":
+            opp, area = RIGHT, RArea(-HALF_L, -PEN_X, -PEN_Y, PEN_Y)
+        else:
+            opp, area = LEFT, RArea(PEN_X, HALF_L, -PEN_Y, PEN_Y)
+        for j in np.flatnonzero(sim.side == opp):
+            s = float(sim.psize[j])
+            grown = RArea(area.left - s, area.right + s, area.top - s, area.bottom + s)
+            x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
+            if grown.contains(x, y):
+                nx, ny = grown.nearest_edge(x, y)
+                if nx * opp >= HALF_L:
+                    nx = (HALF_L - PENALTY_AREA_LENGTH - s) * opp
+                sim.pos[1 + j] = (nx, ny)
+
+
+# --- TouchRef -----------------------------------------------------------------------------------
+class TouchRef(_Part):
+    """Goals, ball out of play, the last toucher, the wait after a goal."""
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.last_touched = -1
+        self.last_touched_time = 0
+        self.last_touched_accel = 0.0
+        self.last_indirect_kicker = -1
+        self.indirect_mode = False
+        self.after_goal_time = 0
+        self.prev_ball = (0.0, 0.0)
+
+    def kick_taken(self, i: int, accel: float) -> None:
+        sim = self.sim
+        if abs(sim.pos[0, 0]) > HALF_L + sim.params.ball_size:
+            return
+        if sim.play_mode == "play_on" and self.last_indirect_kicker not in (-1, i):
+            self.last_indirect_kicker = -1
+            self.indirect_mode = False
+        if self.indirect_mode:
+            self.last_indirect_kicker = i
+        if self.last_touched_time == sim.time and self.last_touched_accel <= accel:
+            self.last_touched, self.last_touched_accel = i, accel
+        elif self.last_touched_time < sim.time:
+            self.last_touched, self.last_touched_time, self.last_touched_accel = i, sim.time, accel
+
+    def ball_touched(self, i: int) -> None:
+        self.kick_taken(i, 0.0)
+
+    def play_mode_change(self, mode: str) -> None:
+        if mode != "play_on":
+            self.last_touched = -1
+        if mode.startswith("indirect_free_kick_"):
+            self.last_indirect_kicker = -1
+            self.indirect_mode = True
+        elif mode not in ("play_on", "drop_ball"):
+            self.last_indirect_kicker = -1
+            self.indirect_mode = False
+
+    def analyse(self) -> None:
+        self._analyse()
+        self.prev_ball = (float(self.sim.pos[0, 0]), float(self.sim.pos[0, 1]))
+
+    def _analyse(self) -> None:
+        sim, ref = self.sim, self.ref
+        mode = sim.play_mode
+        if mode in AFTER_GOAL:
+            self.after_goal_time += 1
+            if self.after_goal_time > AFTER_GOAL_WAIT:
+                kicker = RIGHT if mode == "goal_l" else LEFT
+                ref.place_ball(f"kick_off_{sfx(kicker)}", kicker, 0.0, 0.0)
+                ref.place_players_in_their_field()
+            return
+        if self._check_goal() or mode == "time_over":
+            return
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        bs = sim.params.ball_size
+        if abs(bx) > HALF_L + bs:
+            side = int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
+            if bx > HALF_L + bs:
+                if side == RIGHT:
+                    ref.award_corner_kick(LEFT, bx, by)
+                elif sim.ball_holder < 0:
+                    ref.award_goal_kick(RIGHT, bx, by)
+            elif bx < HALF_L - bs:
+                if side == LEFT:
+                    ref.award_corner_kick(RIGHT, bx, by)
+                elif sim.ball_holder < 0:
+                    ref.award_goal_kick(LEFT, bx, by)
+        elif abs(by) > HALF_W + bs:
+            side = int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
+            if side == NEUTRAL:
+                ref.award_drop_ball(bx, by)
+            else:
+                ref.award_kick_in(-side, bx, by)
+
+    def _cross_goal_line(self, side: int) -> bool:
+        """``Referee::crossGoalLine``: the ball entered ``side``'s goal in this cycle."""
+        sim = self.sim
+        px, py = self.prev_ball
+        cx, cy = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        line = HALF_L + sim.params.ball_size
+        if px == cx or abs(cx) <= line or abs(px) > line or side * cx >= 0:
+            return False
+        if abs(py) > sim.params.goal_width / 2 + GOAL_POST_RADIUS and abs(px) > HALF_L:
+            return False
+        x = line * -side
+        y = py + (cy - py) / (cx - px) * (x - px)
+        return abs(y) <= sim.params.goal_width / 2 + GOAL_POST_RADIUS
+
+    def _check_goal(self) -> bool:
+        sim, ref = self.sim, self.ref
+        if sim.play_mode in AFTER_GOAL or sim.play_mode == "time_over" or self.indirect_mode:
+            return False
+        if abs(sim.pos[0, 0]) <= HALF_L + sim.params.ball_size:
+            return False
+        holder_side = int(sim.side[sim.ball_holder]) if sim.ball_holder >= 0 else NEUTRAL
+        for goal_side in (LEFT, RIGHT):
+            if holder_side in (NEUTRAL, goal_side) and self._cross_goal_line(goal_side):
+                scorer = -goal_side
+                if (sim.n_right if scorer == RIGHT else sim.n_left) > 0:
+                    ref.score[0 if scorer == LEFT else 1] += 1
+                ref.audio(f"goal_{sfx(scorer)}_{ref.score[0 if scorer == LEFT else 1]}")
+                ref.goals.append((sim.cycle, scorer, self.last_touched))
+                self.after_goal_time = 0
+                ref.place_ball_only(goal_side, float(sim.pos[0, 0]), float(sim.pos[0, 1]))
+                p = sim.params
+                if p.half_time > 0 and p.golden_goal and sim.time >= p.half_time_cycles * p.nr_normal_halfs:
+                    ref.change_mode("time_over")
+                else:
+                    ref.change_mode(f"goal_{sfx(scorer)}")
+                return True
+        return False
+
+
+# --- CatchRef -----------------------------------------------------------------------------------
+class CatchRef(_Part):
+    """Goalie catches: catch fault outside the area, back pass, the goalie's free kick."""
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.last_passer = -1
+        self.before_last_passer = -1
+        self.last_passer_time = 0
+        self.touched = [False, False]  # left, right, in this cycle
+        self.after_back_pass_time = 0
+        self.after_catch_fault_time = 0
+
+    def _touch(self, i: int) -> bool:
+        self.touched[0 if self.sim.side[i] == LEFT else 1] = True
+        if all(self.touched):
+            self.last_passer = self.before_last_passer = -1
+            return False
+        return True
+
+    def kick_taken(self, i: int, accel: float) -> None:
+        if not self._touch(i):
+            return
+        if self.last_passer != i:
+            self.before_last_passer = self.last_passer
+            self.last_passer = i
+        self.last_passer_time = self.sim.time
+
+    def ball_touched(self, i: int) -> None:
+        self._touch(i)
+
+    def play_mode_change(self, mode: str) -> None:
+        if mode != "play_on":
+            self.last_passer = self.before_last_passer = -1
+
+    def _same_team(self, a: int, b: int) -> bool:
+        return a >= 0 and b >= 0 and self.sim.side[a] == self.sim.side[b]
+
+    def ball_caught(self, c: int) -> None:
+        sim, ref = self.sim, self.ref
+        side = int(sim.side[c])
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        stopped = sim.play_mode in AFTER_GOAL or sim.play_mode == "time_over"
+        if not stopped and not in_penalty_area(side, bx, by, sim.params.ball_size):
+            self._catch_fault(side, bx, by)
+            return
+        last, before = self.last_passer, self.before_last_passer
+        if sim.params.back_passes and not stopped and self._same_team(last, c):
+            if last == c and before >= 0 and not self._same_team(before, c):
+                pass  # the goalie's own kick after an opponent's
+            elif sim.time == self.last_passer_time and (before < 0 or not self._same_team(before, c)):
+                pass  # kick and catch in the same cycle
+            else:
+                self._back_pass(side)
+                return
+        self.last_passer = self.before_last_passer = -1
+        ref.award_free_kick(side, bx, by)
+
+    def ball_punched(self, c: int) -> None:
+        sim = self.sim
+        side = int(sim.side[c])
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        stopped = sim.play_mode in AFTER_GOAL or sim.play_mode == "time_over"
+        if not stopped and not in_penalty_area(side, bx, by, sim.params.ball_size):
+            self._catch_fault(side, bx, by)
+            return
+        last, before = self.last_passer, self.before_last_passer
+        if (
+            not stopped
+            and sim.time != self.last_passer_time
+            and self._same_team(last, c)
+            and sim.params.back_passes
+        ):
+            if not (last == c and before >= 0 and not self._same_team(before, c)):
+                self._back_pass(side)
+            return
+        self.last_passer = self.before_last_passer = -1
+
+    def _catch_fault(self, side: int, x: float, y: float) -> None:
+        x, y = move_out_of_penalty(side, *truncate_to_pitch(x, y))
+        self.sim.ball_holder = -1
+        self.ref.place_ball(f"catch_fault_{sfx(side)}", -side, x, y)
+        self.after_catch_fault_time = 0
+
+    def _back_pass(self, side: int) -> None:
+        sim = self.sim
+        x, y = truncate_to_pitch(float(sim.pos[0, 0]), float(sim.pos[0, 1]))
+        x, y = move_out_of_goal_area(side, x, y)
+        sim.ball_holder = -1
+        self.ref.place_ball(f"back_pass_{sfx(side)}", -side, x, y)
+        self.last_passer = -1
+        self.after_back_pass_time = 0
+
+    def analyse(self) -> None:
+        sim, ref = self.sim, self.ref
+        self.touched = [False, False]
+        mode = sim.play_mode
+        if mode in ("back_pass_l", "back_pass_r"):
+            side = LEFT if mode.endswith("_l") else RIGHT
+            self.after_back_pass_time += 1
+            if self.after_back_pass_time > AFTER_BACKPASS_WAIT - CLEAR_PLAYER_TIME:
+                ref.clear_players_from_ball(side)
+            if self.after_back_pass_time > AFTER_BACKPASS_WAIT:
+                ref.change_mode(f"indirect_free_kick_{sfx(-side)}")
+            return
+        if mode in ("catch_fault_l", "catch_fault_r"):
+            side = LEFT if mode.endswith("_l") else RIGHT
+            self.after_catch_fault_time += 1
+            if self.after_catch_fault_time > AFTER_CATCH_FAULT_WAIT - CLEAR_PLAYER_TIME:
+                ref.clear_players_from_ball(side)
+            if self.after_catch_fault_time > AFTER_CATCH_FAULT_WAIT:
+                ref.change_mode(f"free_kick_{sfx(-side)}")
+            return
+        c = sim.ball_holder
+        if c >= 0 and mode not in AFTER_GOAL and mode != "time_over":
+            side = int(sim.side[c])
+            bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+            if not in_penalty_area(side, bx, by, sim.params.ball_size):
+                self._catch_fault(side, bx, by)
+
+
+# --- FoulRef ------------------------------------------------------------------------------------
+class FoulRef(_Part):
+    """Fouls of successful tackles, yellow and red cards (``FoulRef``, ``Referee::checkFoul``)."""
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.after_foul_time = 0
+        self.cards: dict[int, list[str]] = {}
+
+    def tackle_taken(self, t: int, accel: float, foul: bool) -> None:
+        sim, p = self.sim, self.sim.params
+        side = int(sim.side[t])
+        rng = sim.rng
+        tp, bp = sim.pos[1 + t], sim.pos[0]
+        to_ball = bp - tp
+        ang = math.atan2(to_ball[1], to_ball[0])
+        charge = yellow = red = False
+        for j in np.flatnonzero(sim.side == -side):
+            j = int(j)
+            if not sim.kickable(j):
+                continue
+            pre = False
+            if foul:
+                sim.foul_cycles[j] = p.foul_cycles
+                sim.command_done[j] = True
+                if rng.random() < p.foul_detect_probability:
+                    pre = charge = True
+            if sim.dash_cycles[j] < 0:
+                continue
+            d = sim.pos[1 + j] - tp
+            if d @ d > to_ball @ to_ball:
+                continue
+            r, th = math.hypot(*d), math.atan2(d[1], d[0]) - ang
+            rx, ry = r * math.cos(th), r * math.sin(th)
+            if rx < 0.0 or abs(ry) > sim.psize[j] + sim.psize[t]:
+                continue
+            rel = (sim.body_c[j] - ang + math.pi) % (2 * math.pi) - math.pi
+            if abs(rel) > math.pi / 2:
+                continue
+            if foul:
+                if pre:
+                    yellow = True
+                    if rng.random() < p.red_card_probability:
+                        yellow, red = False, True
+            elif rng.random() < p.foul_detect_probability:
+                charge = True
+                if rng.random() < p.red_card_probability:
+                    yellow = True
+        if red or yellow or charge:
+            self._call_foul(t)
+            if red or yellow:
+                self._card(t, "red" if red else "yellow")
+
+    def _call_foul(self, t: int) -> None:
+        sim = self.sim
+        side = int(sim.side[t])
+        x, y = truncate_to_pitch(float(sim.pos[1 + t, 0]), float(sim.pos[1 + t, 1]))
+        x, y = move_out_of_goal_area(NEUTRAL, x, y)
+        sim.ball_holder = -1
+        x, y = move_out_of_penalty(-side, x, y)
+        self.ref.place_ball(f"foul_charge_{sfx(side)}", -side, x, y)
+        self.after_foul_time = 0
+
+    def _card(self, t: int, colour: str) -> None:
+        sim = self.sim
+        cards = self.cards.setdefault(t, [])
+        who = f"{sfx(int(sim.side[t]))}_{int(sim.unum[t])}"
+        self.ref.audio(f"{colour}_card_{who}")
+        cards.append(colour)
+        if colour == "yellow" and cards.count("yellow") >= 2:
+            self.ref.audio(f"red_card_{who}")
+            cards.append("red")
+
+    def play_mode_change(self, mode: str) -> None:
+        if mode.startswith(("foul_charge_", "foul_push_")):
+            self.after_foul_time = 0
+
+    def analyse(self) -> None:
+        sim, ref = self.sim, self.ref
+        mode = sim.play_mode
+        if not mode.startswith(("foul_charge_", "foul_push_")):
+            return
+        side = LEFT if mode.endswith("_l") else RIGHT
+        self.after_foul_time += 1
+        if self.after_foul_time > AFTER_FOUL_WAIT - CLEAR_PLAYER_TIME:
+            ref.clear_players_from_ball(side)
+        if self.after_foul_time > AFTER_FOUL_WAIT:
+            bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+            kind = "indirect_free_kick" if in_penalty_area(side, bx, by, sim.params.ball_size) else "free_kick"
+            ref.change_mode(f"{kind}_{sfx(-side)}")
+
+
+# --- the façade -----------------------------------------------------------------------------------
+class Referee:
+    """All of rcssserver's referees for one match; attaches itself to ``sim``.
+
+    Attributes:
+        score: [left goals, right goals].
+        goals: (cycle, scoring side, last toucher index or −1) per goal.
+        messages: the referee's audio messages as (time, message), e.g. (120, "kick_in_r").
+        kick_off_side: the side that takes the current set play (``Stadium``'s kickOffSide).
+    """
+
+    def __init__(self, sim: Simulator) -> None:
+        self.sim = sim
+        self.score = [0, 0]
+        self.goals: list[tuple[int, int, int]] = []
+        self.messages: list[tuple[int, str]] = []
+        self.kick_off_side = LEFT
+        self.time_ref = TimeRef(self)
+        self.ball_stuck_ref = BallStuckRef(self)
+        self.offside_ref = OffsideRef(self)
+        self.free_kick_ref = FreeKickRef(self)
+        self.touch_ref = TouchRef(self)
+        self.catch_ref = CatchRef(self)
+        self.foul_ref = FoulRef(self)
+        self.parts: tuple[_Part, ...] = (
+            self.time_ref, self.ball_stuck_ref, self.offside_ref, self.free_kick_ref,
+            self.touch_ref, self.catch_ref, self.foul_ref,
+        )  # fmt: skip
+        sim.referee = self
+
+    # --- hooks called by the simulator ---------------------------------------------------
+    def kick_taken(self, player: int, accel: float) -> None:
+        for part in self.parts:
+            part.kick_taken(player, accel)
+
+    def failed_kick_taken(self, player: int) -> None:
+        for part in self.parts:
+            part.failed_kick_taken(player)
+
+    def tackle_taken(self, player: int, accel: float, foul: bool) -> None:
+        for part in self.parts:
+            part.tackle_taken(player, accel, foul)
+
+    def failed_tackle_taken(self, player: int, foul: bool) -> None:
+        for part in self.parts:
+            part.failed_tackle_taken(player, foul)
+
+    def ball_touched(self, player: int) -> None:
+        for part in self.parts:
+            part.ball_touched(player)
+
+    def ball_caught(self, player: int) -> None:
+        self.audio(f"goalie_catch_ball_{sfx(int(self.sim.side[player]))}")
+        for part in self.parts:
+            part.ball_caught(player)
+
+    def ball_punched(self, player: int) -> None:
+        for part in self.parts:
+            part.ball_punched(player)
+
+    def play_mode_changed(self, mode: str) -> None:
+        """``Stadium::changePlayMode`` after the mode is set: hooks, kick-off side, audio."""
+        for part in self.parts:
+            part.play_mode_change(mode)
+        if mode in _KICK_OFF_SIDE:
+            self.kick_off_side = _KICK_OFF_SIDE[mode]
+        if mode not in AFTER_GOAL:
+            self.audio(mode)
+
+    def analyse(self) -> bool:
+        """Every referee's analysis of the cycle; True if the play mode changed."""
+        before = self.sim.play_mode
+        for part in self.parts:
+            part.analyse()
+        return self.sim.play_mode != before
+
+    def kick_off(self) -> None:
+        """``Stadium::kickOff`` (the trainer's ``(start)``): start a half if it is due."""
+        sim, p = self.sim, self.sim.params
+        ht, extra = p.half_time_cycles, p.extra_half_time_cycles
+        normal = ht * p.nr_normal_halfs
+        t = sim.time
+        due = (
+            ht <= 0
+            or (t <= normal and t % ht == 0)
+            or (t > normal and extra > 0 and (t - normal) % extra == 0)
+        )
+        if not due:
+            return
+        cur, h = (t - normal, extra) if t > normal else (t, ht)
+        side = LEFT if h <= 0 or (cur // h) % 2 == 0 else RIGHT
+        if p.nr_normal_halfs >= 0 and t < ht * p.nr_normal_halfs:
+            sim.recover_all()
+        self.place_ball(f"kick_off_{sfx(side)}", side, 0.0, 0.0)
+
+    # --- Stadium's helpers ------------------------------------------------------------------
+    def audio(self, message: str) -> None:
+        """A referee message, heard by every player (``sendRefereeAudio``)."""
+        self.messages.append((self.sim.time, message))
+
+    def change_mode(self, mode: str) -> None:
+        """``Stadium::changePlayMode``."""
+        self.sim.change_mode(mode)
+
+    def place_ball_only(self, side: int, x: float, y: float) -> None:
+        """``Stadium::placeBall(side, pos)``: the ball at rest at (x, y); kick-off side."""
+        self.sim.place_ball(x, y)
+        self.kick_off_side = side
+
+    def place_ball(self, mode: str, side: int, x: float, y: float) -> None:
+        """``Stadium::placeBall(pm, side, pos)``: place the ball, then change the mode."""
+        self.place_ball_only(side, x, y)
+        self.change_mode(mode)
+
+    def call_half_time(self, side: int, count: int) -> None:
+        """``Stadium::callHalfTime``."""
+        sim, p = self.sim, self.sim.params
+        sim.ball_holder = -1
+        self.place_ball("before_kick_off", side, 0.0, 0.0)
+        ht = p.half_time_cycles
+        if count < p.nr_normal_halfs:
+            sim.time = ht * count
+        else:
+            sim.time = ht * p.nr_normal_halfs + p.extra_half_time_cycles * (count - p.nr_normal_halfs)
+        if count == p.nr_normal_halfs:
+            sim.capacity[:] = p.stamina_capacity
+
+    def award_free_kick(self, side: int, x: float, y: float) -> None:
+        x, y = move_out_of_penalty(-side, *truncate_to_pitch(x, y))
+        self.place_ball(f"free_kick_{sfx(side)}", side, x, y)
+
+    def award_goal_kick(self, side: int, x: float, y: float) -> None:
+        self.sim.ball_holder = -1
+        y = GOAL_AREA_Y if y > 0 else -GOAL_AREA_Y
+        x = -GOAL_AREA_X if side == LEFT else GOAL_AREA_X
+        self.place_ball(f"goal_kick_{sfx(side)}", side, x, y)
+
+    def award_corner_kick(self, side: int, x: float, y: float) -> None:
+        self.sim.ball_holder = -1
+        m = self.sim.params.ckick_margin
+        y = HALF_W - m if y > 0 else -HALF_W + m
+        x = HALF_L - m if side == LEFT else -HALF_L + m
+        self.place_ball(f"corner_kick_{sfx(side)}", side, x, y)
+
+    def award_kick_in(self, side: int, x: float, y: float) -> None:
+        self.sim.ball_holder = -1
+        self.place_ball(f"kick_in_{sfx(side)}", side, *truncate_to_pitch(x, y))
+
+    def award_drop_ball(self, x: float, y: float) -> None:
+        self.sim.ball_holder = -1
+        x, y = move_out_of_penalty(NEUTRAL, *truncate_to_pitch(x, y))
+        self.place_ball("drop_ball", NEUTRAL, x, y)
+        self.place_players_in_field()
+        self.change_mode("play_on")
+
+    def place_players_in_field(self) -> None:
+        """``Stadium::placePlayersInField``: players beyond pitch + 5 m onto its edge."""
+        sim = self.sim
+        fld = RArea.centred(0.0, 0.0, PITCH_LENGTH + 2 * PITCH_MARGIN, PITCH_WIDTH + 2 * PITCH_MARGIN)
+        pos = sim.pos
+        out = (np.abs(pos[1:, 0]) > fld.right) | (np.abs(pos[1:, 1]) > fld.bottom)
+        for j in np.flatnonzero(out):
+            pos[1 + j] = fld.nearest_edge(float(pos[1 + j, 0]), float(pos[1 + j, 1]))
+
+    def place_players_in_their_field(self) -> None:
+        """``Referee::placePlayersInTheirField``: each team in its half; the other side out
+        of the centre circle."""
+        sim = self.sim
+        rng = sim.rng
+        kick_off_offside = sim.params.forbid_kick_off_offside and sim.play_mode in (
+            "kick_off_l", "kick_off_r"
+        )  # fmt: skip
+        for j in range(sim.n_players):
+            side = int(sim.side[j])
+            size = float(sim.psize[j])
+            x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
+            if side * x > 0:  # in the opponent half
+                if kick_off_offside:
+                    x = -size * side
+                else:
+                    x = rng.uniform(-HALF_L, 0.0) if side == LEFT else rng.uniform(0.0, HALF_L)
+                    y = rng.uniform(-HALF_W, HALF_W)  # RArea::randomize: x, then y
+            if side != self.kick_off_side:
+                r = CENTER_CIRCLE_R + size
+                if math.sqrt(x * x + y * y) <= r:
+                    x, y = _circle_edge(0.0, 0.0, r, x, y)
+            sim.pos[1 + j] = (x, y)
+
+    def clear_players_from_ball(self, side: int) -> None:
+        """``Referee::clearPlayersFromBall``: ``side``'s players (NEUTRAL: all) off the ball."""
+        sim = self.sim
+        mode = sim.play_mode
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        bs = sim.params.ball_size
+        near = mode.startswith(("illegal_defense_", "back_pass_")) or (
+            mode in ("foul_charge_l", "foul_push_l") and in_penalty_area(LEFT, bx, by, bs)
+        ) or (mode in ("foul_charge_r", "foul_push_r") and in_penalty_area(RIGHT, bx, by, bs))
+        clear = GOAL_AREA_LENGTH if near else CENTER_CIRCLE_R
+        indirect = mode.startswith(("back_pass_", "foul_charge_", "foul_push_", "indirect_free_kick_"))
+        max_x, max_y = HALF_L + PITCH_MARGIN, HALF_W + PITCH_MARGIN
+        at_corner = abs(bx) > max_x - clear and abs(by) > max_y - clear
+        for _ in range(10):
+            moved = False
+            for j in range(sim.n_players):
+                if side != NEUTRAL and sim.side[j] != side:
+                    continue
+                x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
+                if indirect and abs(x) >= HALF_L:
+                    continue  # defenders may stand on their goal line
+                r = clear + float(sim.psize[j])
+                if math.sqrt((x - bx) ** 2 + (y - by) ** 2) > r:
+                    continue
+                nx, ny = _circle_edge(bx, by, r + 1.0e-5, x, y)
+                if at_corner and abs(nx) > HALF_L and abs(ny) > HALF_W:
+                    nx, ny = 2 * bx - nx, 2 * by - ny
+                if indirect and abs(nx) > HALF_L:
+                    t = (ny - by) / (nx - bx)
+                    nx = HALF_L if nx > 0 else -HALF_L
+                    ny = by + t * (nx - bx)
+                if abs(nx) > max_x:
+                    ty = abs(r * math.sin(math.acos(min(1.0, (max_x - abs(bx)) / r))))
+                    nx = -max_x if nx < 0 else max_x
+                    ny = by + (-ty - 1.0e-5 if ny < by else ty + 1.0e-5)
+                if abs(ny) > max_y:
+                    tx = abs(r * math.sin(math.acos(min(1.0, (max_y - abs(by)) / r))))
+                    nx = bx + (-tx - 1.0e-5 if nx < bx else tx + 1.0e-5)
+                    ny = -max_y if ny < 0 else max_y
+                if abs(nx) > max_x or abs(ny) > max_y:
+                    nx, ny = 2 * bx - nx, 2 * by - ny
+                sim.pos[1 + j] = (nx, ny)  # Player::place: at rest
+                sim.vel[1 + j] = 0.0
+                sim.acc[1 + j] = 0.0
+                moved = True
+            if not moved:
+                break
+            sim.collisions()
+
+    # --- snapshots -----------------------------------------------------------------------
+    def get_state(self) -> dict[str, Any]:
+        """The referee's whole state (for :meth:`Simulator.get_state`)."""
+        return {
+            "score": list(self.score),
+            "goals": list(self.goals),
+            "messages": list(self.messages),
+            "kick_off_side": self.kick_off_side,
+            "parts": [part.state() for part in self.parts],
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`get_state`."""
+        self.score = list(state["score"])
+        self.goals = list(state["goals"])
+        self.messages = list(state["messages"])
+        self.kick_off_side = state["kick_off_side"]
+        for part, s in zip(self.parts, state["parts"]):
+            part.restore(s)
