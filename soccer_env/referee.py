@@ -190,6 +190,18 @@ class _Part:
     def play_mode_change(self, mode: str) -> None: ...
     def analyse(self) -> None: ...
 
+    def wait(self, counter: str, side: int, wait: int, next_mode: str, clearing=None) -> None:
+        """One cycle of a stoppage: count; clear ``side`` from the ball in its last
+        ``CLEAR_PLAYER_TIME`` cycles; after ``wait`` cycles go to ``next_mode``."""
+        t = getattr(self, counter) + 1
+        setattr(self, counter, t)
+        if t > wait - CLEAR_PLAYER_TIME:
+            self.ref.clear_players_from_ball(side)
+            if clearing is not None:
+                clearing(side)
+        if t > wait:
+            self.ref.change_mode(next_mode)
+
     def state(self) -> dict[str, Any]:
         return {k: copy.copy(v) for k, v in vars(self).items() if k != "ref"}
 
@@ -389,12 +401,10 @@ class OffsideRef(_Part):
             return
         if mode in ("offside_l", "offside_r"):
             side = LEFT if mode == "offside_l" else RIGHT
-            self.after_time += 1
-            if self.after_time > AFTER_OFFSIDE_WAIT - CLEAR_PLAYER_TIME:
-                ref.clear_players_from_ball(side)
-                self._check_players_after_offside(side)
-            if self.after_time > AFTER_OFFSIDE_WAIT:
-                ref.change_mode(f"free_kick_{sfx(-side)}")
+            self.wait(
+                "after_time", side, AFTER_OFFSIDE_WAIT, f"free_kick_{sfx(-side)}",
+                clearing=self._check_players_after_offside,
+            )  # fmt: skip
             return
         if mode != "play_on":
             self.candidates = []
@@ -524,11 +534,7 @@ class FreeKickRef(_Part):
         mode = sim.play_mode
         if mode in ("free_kick_fault_l", "free_kick_fault_r"):
             side = LEFT if mode.endswith("_l") else RIGHT
-            self.after_fault_time += 1
-            if self.after_fault_time > AFTER_FREE_KICK_FAULT_WAIT - CLEAR_PLAYER_TIME:
-                ref.clear_players_from_ball(side)
-            if self.after_fault_time > AFTER_FREE_KICK_FAULT_WAIT:
-                ref.change_mode(f"free_kick_{sfx(-side)}")
+            self.wait("after_fault_time", side, AFTER_FREE_KICK_FAULT_WAIT, f"free_kick_{sfx(-side)}")
             return
         if mode.startswith(("back_pass_", "catch_fault_")):
             return
@@ -789,24 +795,19 @@ class CatchRef(_Part):
         self.after_back_pass_time = 0
 
     def analyse(self) -> None:
-        sim, ref = self.sim, self.ref
+        sim, _ref = self.sim, self.ref
         self.touched = [False, False]
         mode = sim.play_mode
         if mode in ("back_pass_l", "back_pass_r"):
             side = LEFT if mode.endswith("_l") else RIGHT
-            self.after_back_pass_time += 1
-            if self.after_back_pass_time > AFTER_BACKPASS_WAIT - CLEAR_PLAYER_TIME:
-                ref.clear_players_from_ball(side)
-            if self.after_back_pass_time > AFTER_BACKPASS_WAIT:
-                ref.change_mode(f"indirect_free_kick_{sfx(-side)}")
+            self.wait(
+                "after_back_pass_time", side, AFTER_BACKPASS_WAIT,
+                f"indirect_free_kick_{sfx(-side)}",
+            )  # fmt: skip
             return
         if mode in ("catch_fault_l", "catch_fault_r"):
             side = LEFT if mode.endswith("_l") else RIGHT
-            self.after_catch_fault_time += 1
-            if self.after_catch_fault_time > AFTER_CATCH_FAULT_WAIT - CLEAR_PLAYER_TIME:
-                ref.clear_players_from_ball(side)
-            if self.after_catch_fault_time > AFTER_CATCH_FAULT_WAIT:
-                ref.change_mode(f"free_kick_{sfx(-side)}")
+            self.wait("after_catch_fault_time", side, AFTER_CATCH_FAULT_WAIT, f"free_kick_{sfx(-side)}")
             return
         c = sim.ball_holder
         if c >= 0 and mode not in AFTER_GOAL and mode != "time_over":
@@ -894,18 +895,14 @@ class FoulRef(_Part):
             self.after_foul_time = 0
 
     def analyse(self) -> None:
-        sim, ref = self.sim, self.ref
+        sim, _ref = self.sim, self.ref
         mode = sim.play_mode
         if not mode.startswith(("foul_charge_", "foul_push_")):
             return
         side = LEFT if mode.endswith("_l") else RIGHT
-        self.after_foul_time += 1
-        if self.after_foul_time > AFTER_FOUL_WAIT - CLEAR_PLAYER_TIME:
-            ref.clear_players_from_ball(side)
-        if self.after_foul_time > AFTER_FOUL_WAIT:
-            bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-            kind = "indirect_free_kick" if in_penalty_area(side, bx, by, sim.params.ball_size) else "free_kick"
-            ref.change_mode(f"{kind}_{sfx(-side)}")
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        kind = "indirect_free_kick" if in_penalty_area(side, bx, by, sim.params.ball_size) else "free_kick"
+        self.wait("after_foul_time", side, AFTER_FOUL_WAIT, f"{kind}_{sfx(-side)}")
 
 
 # --- the façade -----------------------------------------------------------------------------------
@@ -1162,5 +1159,5 @@ class Referee:
         self.goals = list(state["goals"])
         self.messages = list(state["messages"])
         self.kick_off_side = state["kick_off_side"]
-        for part, s in zip(self.parts, state["parts"]):
+        for part, s in zip(self.parts, state["parts"], strict=False):
             part.restore(s)
