@@ -795,7 +795,7 @@ class CatchRef(_Part):
         self.after_back_pass_time = 0
 
     def analyse(self) -> None:
-        sim, _ref = self.sim, self.ref
+        sim = self.sim
         self.touched = [False, False]
         mode = sim.play_mode
         if mode in ("back_pass_l", "back_pass_r"):
@@ -895,7 +895,7 @@ class FoulRef(_Part):
             self.after_foul_time = 0
 
     def analyse(self) -> None:
-        sim, _ref = self.sim, self.ref
+        sim = self.sim
         mode = sim.play_mode
         if not mode.startswith(("foul_charge_", "foul_push_")):
             return
