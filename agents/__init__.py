@@ -1,0 +1,69 @@
+"""Team policies for ``soccer_env``: the CAT Finland action-map team and baselines.
+
+``make_policy(name, *, env, side, seed=None, **kw)`` builds a team policy by name (the
+interface: :mod:`agents.base`); :func:`play_match` plays two of them against each other.
+
+Registered policies:
+
+* ``"action_map"`` — the action-map team of Riekki et al. (1998), :mod:`agents.action_map`;
+* ``"chaser"`` — everybody runs to the ball and kicks it at the goal;
+* ``"random"`` — uniform random actions.
+
+Register more with :func:`register_policy`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from agents.base import Policy, TeamPolicy
+
+_REGISTRY: dict[str, Callable[..., Policy]] = {}
+
+
+def register_policy(name: str, factory: Callable[..., Policy]) -> None:
+    """Make ``factory(env=..., side=..., seed=..., **kw)`` available as ``name``."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"a policy name must be a non-empty string, got {name!r}")
+    _REGISTRY[name] = factory
+
+
+def list_policies() -> list[str]:
+    """Names of the registered policies."""
+    _builtin()
+    return sorted(_REGISTRY)
+
+
+def make_policy(name: str, *, env: Any, side: str, seed: int | None = None, **kw: Any) -> Policy:
+    """Build the team policy ``name`` for ``side`` ("left"/"right") of ``env``.
+
+    Raises:
+        ValueError: an unknown name (the message lists the known ones) or side.
+    """
+    _builtin()
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown policy {name!r}; known: {sorted(_REGISTRY)}")
+    return _REGISTRY[name](env=env, side=side, seed=seed, **kw)
+
+
+def _builtin() -> None:
+    if "action_map" in _REGISTRY:
+        return
+    from agents.action_map import ActionMapPolicy
+    from agents.baselines import ChaserPolicy, RandomPolicy
+
+    _REGISTRY.setdefault("action_map", ActionMapPolicy)
+    _REGISTRY.setdefault("chaser", ChaserPolicy)
+    _REGISTRY.setdefault("random", RandomPolicy)
+
+
+def play_match(*args: Any, **kwargs: Any) -> dict[str, Any]:
+    """Play one match (see :func:`agents.match.play_match`)."""
+    from agents.match import play_match as _play
+
+    return _play(*args, **kwargs)
+
+
+__all__ = ["Policy", "TeamPolicy", "list_policies", "make_policy", "play_match",
+           "register_policy"]  # fmt: skip

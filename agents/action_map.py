@@ -1,0 +1,224 @@
+"""``action_map``: the CAT Finland team (Riekki et al. 1998) as a team policy.
+
+Every cycle, from the team's "full" observations alone:
+
+1. :func:`~agents.world.build_world` — one batched decode into a team-frame world model;
+   ball prediction and every player's interception step, once for the team.
+2. Team facts (:class:`~agents.arbiter.TeamShared`): default locations that shift with
+   the ball (:class:`~agents.formation.Formation`), the designated set-piece kicker,
+   and three things the observation does not show and the team remembers from its own
+   commands: who played the ball last (the back-pass rule for the goalie's catch), the
+   set-piece taker who may not touch the ball again before somebody else, the goalie's
+   catch ban.
+3. Per player: the :class:`~agents.arbiter.Arbiter` picks the task; the task's
+   composite action map (:mod:`agents.composites`) is built from the primitive maps
+   (:mod:`agents.primitives`) and its heaviest action becomes a turn, dash, kick or catch
+   (:mod:`agents.control`), encoded in the env's action kind.
+
+The effort (which the observation does not show) is tracked from the observed stamina
+with the server's rule. ``policy.last`` keeps the decisions of the last cycle (task,
+map, chosen cell) for inspection (``soccer maps``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from soccer_env import commands as C
+
+from agents.arbiter import (
+    OUR_SET_PLAYS,
+    Arbiter,
+    ArbiterConfig,
+    Decision,
+    TeamShared,
+)
+from agents.base import TeamPolicy
+from agents.formation import Formation
+from agents.physics import make_model
+from agents.primitives import MapConfig, MapContext
+from agents.world import World, build_world
+
+TOUCH_NOISE = 0.06  # ball velocity change beyond ball_rand·|v| that counts as a touch
+
+
+class ActionMapPolicy(TeamPolicy):
+    """The action-map team (module docs).
+
+    Args:
+        env, side, seed: as :class:`~agents.base.TeamPolicy` (the team is deterministic
+            given its observations; the seed is kept for the interface).
+        maps: map configuration (grids, horizons, filters); ``MapConfig.fast()`` for the
+            reduced grids.
+        arbiter: task thresholds.
+    """
+
+    name = "action_map"
+
+    def __init__(self, env: Any, side: str, seed: int | None = None,
+                 maps: MapConfig | None = None, arbiter: ArbiterConfig | None = None) -> None:  # fmt: skip
+        super().__init__(env, side, seed)
+        self.model = make_model(self.params)
+        self.map_cfg = maps or MapConfig()
+        self.arbiter = Arbiter(arbiter)
+        goalie = np.asarray(self.env.roster.goalie)[
+            [self.env.possible_agents.index(a) for a in self.agents]]  # fmt: skip
+        self.formation = Formation(goalie, self.model.goal_half_width)
+        self.index = {a: k for k, a in enumerate(self.agents)}
+        self.reset(seed)
+
+    def reset(self, seed: int | None = None) -> None:
+        super().reset(seed)
+        n = len(self.agents)
+        self.prev_task: list[str | None] = [None] * n
+        self.effort = np.full(n, self.model.effort_max)
+        self.last_stamina = np.full(n, self.model.stamina_max)
+        self.mode = ""
+        self.mode_cycles = 0
+        self.taker_lock = -1
+        self.last_touch_us = False
+        self.catch_ban = 0
+        self.kicked: set[int] = set()
+        self.stuck_ref = np.zeros(2)
+        self.stuck_count = 0
+        self.prev_world: World | None = None
+        self.last: dict[str, Decision] = {}
+        self.world: World | None = None
+        self.team: TeamShared | None = None
+
+    # ----------------------------------------------------------------------- the cycle
+    def act(self, observations: Mapping[str, np.ndarray]) -> dict[str, Any]:
+        agents = self.own(observations)
+        if not agents:
+            return {}
+        rows = [self.index[a] for a in agents]
+        view = self.decode(observations, agents)
+        w = build_world(view, rows, self.agents, self.model, bool(self.params.use_offside))
+        self.world = w
+        self._update_memory(w)
+        team = self.team = self._team(w)
+        out: dict[str, Any] = {}
+        self.last = {}
+        self.kicked = set()
+        for a, k in zip(agents, rows):
+            ctx = MapContext(w, k, self.map_cfg, float(self.effort[k]))
+            d = self.arbiter.decide(ctx, team, k, self.prev_task[k])
+            self.prev_task[k] = d.task
+            self.last[a] = d
+            cmd = d.command
+            if isinstance(cmd, C.Kick) and w.us_kickable[k]:
+                self.kicked.add(k)
+                if w.mode in OUR_SET_PLAYS or (w.mode == "free_kick_us" and w.held_us):
+                    self.taker_lock = k
+            if isinstance(cmd, C.Catch):
+                self.catch_ban = int(self.params.catch_ban_cycle) + 1
+            out[a] = self.encode(cmd)
+        self.prev_world = w
+        return out
+
+    def context(self, agent: str) -> MapContext:
+        """The map context of one of our agents in the last observed cycle."""
+        if self.world is None:
+            raise RuntimeError("context() before the first act()")
+        k = self.index[agent]
+        return MapContext(self.world, k, self.map_cfg, float(self.effort[k]))
+
+    # ----------------------------------------------------------------------- memory
+    def _update_memory(self, w: World) -> None:
+        m = self.model
+        # effort from the stamina (Player::updateStamina), recovery at half time
+        st = w.us_stamina
+        rec = st > self.last_stamina + m.stamina_inc_max + 1.0
+        self.effort = np.where(st <= m.effort_dec_thr * m.stamina_max,
+                               np.maximum(m.effort_min, self.effort - m.effort_dec), self.effort)
+        self.effort = np.where(st >= m.effort_inc_thr * m.stamina_max,
+                               np.minimum(m.effort_max, self.effort + m.effort_inc), self.effort)
+        self.effort = np.where(rec, m.effort_max, self.effort)
+        self.last_stamina = st.copy()
+        # play mode clock
+        if w.mode != self.mode:
+            self.mode = w.mode
+            self.mode_cycles = 0
+            if w.mode != "play_on":
+                self.taker_lock = -1
+                self.last_touch_us = False
+        else:
+            self.mode_cycles += 1
+        self.catch_ban = max(0, self.catch_ban - 1)
+        # BallStuckRef: a ball kept within ball_stuck_area for drop_ball_time cycles is
+        # dropped (play goes on at once, so the mode never shows it): that resets the
+        # referee's memory of the set-piece taker and of the last passer
+        p = self.params
+        if w.mode != "play_on" or math.hypot(*(w.ball - self.stuck_ref)) > p.ball_stuck_area:
+            self.stuck_ref, self.stuck_count = w.ball.copy(), 0
+        else:
+            self.stuck_count += 1
+            if p.drop_ball_time > 0 and self.stuck_count >= p.drop_ball_time:
+                self.stuck_ref, self.stuck_count = w.ball.copy(), 0
+                self.taker_lock = -1
+                self.last_touch_us = False
+        # who played the ball last: our kicks are known, other touches are inferred from
+        # a ball velocity the free-ball model does not explain
+        prev = self.prev_world
+        touch_us, touch_them = self._touches(prev, w)
+        ours_kicked = set(self.kicked)
+        if ours_kicked or touch_us.any():
+            self.last_touch_us = True
+        if touch_them.any() and not ours_kicked:
+            self.last_touch_us = False
+        if w.held_them:
+            self.last_touch_us = False
+        # the set-piece taker is free once somebody else has played the ball
+        if self.taker_lock >= 0:
+            others = ours_kicked - {self.taker_lock}
+            touch_us[self.taker_lock] = False
+            if others or touch_us.any() or touch_them.any():
+                self.taker_lock = -1
+
+    def _touches(self, prev: World | None, w: World) -> tuple[np.ndarray, np.ndarray]:
+        """Players (ours, theirs) who may have touched the ball in the last cycle: near
+        it while its velocity changed beyond the ball noise."""
+        m = self.model
+        if prev is None:
+            return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
+        expected = prev.ball_vel * m.ball_decay
+        change = float(np.hypot(*(w.ball_vel - expected)))
+        speed = float(np.hypot(*prev.ball_vel))
+        moved = change > TOUCH_NOISE * speed + 0.03 and not (w.held_us or w.held_them)
+        reach = m.kickable_area + 0.2
+        near_us = np.hypot(*(prev.us_pos - prev.ball).T) <= reach
+        near_them = (np.hypot(*(prev.them_pos - prev.ball).T) <= reach if prev.n_them
+                     else np.zeros(0, bool))  # fmt: skip
+        if not moved or len(near_them) != w.n_them:
+            return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
+        return near_us, near_them
+
+    def _team(self, w: World) -> TeamShared:
+        focus = w.focus_point() if w.mode == "play_on" else w.ball
+        t = w.intercepts()
+        we_own = bool(t[: w.n_us].min() < (t[w.n_us :].min() if w.n_them else math.inf))
+        deflocs = self.formation.locations(focus, w.offside_line(), we_own)
+        return TeamShared(world=w, formation=self.formation, kicker=designated_kicker(w),
+                          deflocs=deflocs, mode_cycles=self.mode_cycles,
+                          taker_lock=self.taker_lock, last_touch_us=self.last_touch_us,
+                          catch_ban=self.catch_ban)  # fmt: skip
+
+
+def designated_kicker(w: World) -> int:
+    """Our set-piece kicker: the goalie for goal kicks and balls it holds, otherwise the
+    field player nearest the ball (lowest uniform number on a tie)."""
+    goalies = np.flatnonzero(w.us_goalie)
+    if goalies.size and (w.mode == "goal_kick_us" or w.held_us):
+        return int(goalies[0])
+    d = np.hypot(*(w.us_pos - w.ball).T)
+    field = np.flatnonzero(~w.us_goalie)
+    if field.size:
+        return int(field[np.argmin(d[field])])
+    return int(np.argmin(d)) if d.size else -1
+
+
+__all__ = ["ActionMapPolicy", "designated_kicker"]

@@ -1,0 +1,219 @@
+"""Command-line entry points of ``agents`` (wired into ``soccer`` by the lead):
+
+* ``soccer rollout --scenario NAME --left POLICY --right POLICY [--seed S] [--cycles N]
+  [--video out.mp4|out.gif]`` — play a match, print the score (:func:`rollout_main`);
+* ``soccer maps --scenario NAME [--seed S] --cycle C --player AGENT --out DIR
+  [--maps EXPR;EXPR...] [--opponent POLICY]`` — play to cycle C and draw that player's
+  action maps beside the situation (:func:`maps_main`).
+
+Both return a process exit status.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _progress(total: int, label: str) -> tuple[Any, Any]:
+    """(update(cycle, score), close()) with tqdm or rich if installed, else plain text."""
+    try:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, desc=label, unit="cycle", leave=False)
+
+        def update(c: int, score: tuple[int, int]) -> None:
+            bar.update(1)
+            if c % 50 == 0:
+                bar.set_postfix(score=f"{score[0]}-{score[1]}")
+
+        return update, bar.close
+    except ImportError:
+        pass
+    try:
+        from rich.progress import Progress
+
+        prog = Progress(transient=True)
+        prog.start()
+        task = prog.add_task(label, total=total)
+
+        def update(c: int, score: tuple[int, int]) -> None:
+            prog.update(task, advance=1, description=f"{label} {score[0]}-{score[1]}")
+
+        return update, prog.stop
+    except ImportError:
+        pass
+    step = max(total // 10, 1)
+
+    def update(c: int, score: tuple[int, int]) -> None:
+        if c % step == 0:
+            print(f"  cycle {c}/{total}  score {score[0]}-{score[1]}", file=sys.stderr)
+
+    return update, lambda: None
+
+
+def rollout_parser() -> argparse.ArgumentParser:
+    from agents import list_policies
+
+    p = argparse.ArgumentParser(prog="soccer rollout", description="Play one match.")
+    p.add_argument("--scenario", default="3v3", help="scenario name or TOML path")
+    p.add_argument("--left", default="action_map", help=f"policy: {', '.join(list_policies())}")
+    p.add_argument("--right", default="chaser", help="policy of the right team")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--cycles", type=int, default=None, help="max cycles (default: scenario's)")
+    p.add_argument("--video", default=None, help="write a video (.mp4 or .gif)")
+    p.add_argument("--fps", type=int, default=10)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def rollout_main(argv: list[str] | None = None) -> int:
+    """``soccer rollout``: play a match between two named policies and print the score."""
+    from agents import play_match
+    from soccer_env.config import make_config
+
+    args = rollout_parser().parse_args(argv)
+    try:
+        cfg = make_config(args.scenario)
+    except ValueError as e:
+        print(f"soccer rollout: {e}", file=sys.stderr)
+        return 2
+    cycles = args.cycles or cfg.max_cycles
+    frames: list[np.ndarray] = []
+    overrides: dict[str, Any] = {}
+    render = None
+    if args.video:
+        if Path(args.video).suffix.lower() not in (".mp4", ".gif"):
+            print("soccer rollout: --video must end in .mp4 or .gif", file=sys.stderr)
+            return 2
+        overrides["render_mode"] = "rgb_array"
+
+        def render(env: Any) -> None:
+            frames.append(env.render())
+
+    update, close = (None, lambda: None) if args.quiet else _progress(cycles, "rollout")
+    try:
+        res = play_match(args.left, args.right, scenario=args.scenario, seed=args.seed,
+                         max_cycles=cycles, render=render, progress=update, **overrides)  # fmt: skip
+    except ValueError as e:
+        close()
+        print(f"soccer rollout: {e}", file=sys.stderr)
+        return 2
+    close()
+    l, r = res["score"]
+    print(f"{res['left']} {l} - {r} {res['right']}  ({res['cycles']} cycles, "
+          f"{res['seconds']:.1f} s, scenario {args.scenario}, seed {args.seed})")  # fmt: skip
+    for cycle, side in res["goals"]:
+        print(f"  goal {side} at cycle {cycle}")
+    if args.video and frames:
+        from soccer_env.render import write_video
+
+        write_video(frames, args.video, fps=args.fps)
+        print(f"video: {args.video} ({len(frames)} frames)")
+    return 0
+
+
+def maps_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="soccer maps",
+                                description="Draw a player's action maps at one cycle.")
+    p.add_argument("--scenario", default="3v3", help="scenario name or TOML path")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--cycle", type=int, required=True, help="cycle at which to draw")
+    p.add_argument("--player", required=True, help="agent name, e.g. left_2")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--opponent", default="chaser", help="policy of the other team")
+    p.add_argument("--maps", default=None,
+                   help="';'-separated map expressions (default: every primitive and "
+                        "composite map), e.g. 'GotoBall;filter(GotoBall, 11)'")  # fmt: skip
+    p.add_argument("--name", default=None, help="file name for a single-figure output")
+    p.add_argument("--window", type=float, default=None, help="half-width of the drawing (m)")
+    return p
+
+
+def maps_main(argv: list[str] | None = None) -> int:
+    """``soccer maps``: play to ``--cycle`` with the player's team on action maps, then
+    draw its maps. Writes one PNG per map and an overview (or one figure with all the
+    ``--maps`` given when ``--name`` is set)."""
+    import soccer_env
+    from agents import make_policy
+    from agents import plotting as PL
+    from agents.inspect import MapNames
+
+    args = maps_parser().parse_args(argv)
+    m = re.fullmatch(r"(left|right)_(\d+)", args.player)
+    if not m:
+        print(f"soccer maps: --player must be like left_2, got {args.player!r}", file=sys.stderr)
+        return 2
+    side = m.group(1)
+    other = "right" if side == "left" else "left"
+    try:
+        env = soccer_env.parallel_env(args.scenario, max_cycles=max(args.cycle + 1, 1))
+    except ValueError as e:
+        print(f"soccer maps: {e}", file=sys.stderr)
+        return 2
+    if args.player not in env.possible_agents:
+        print(f"soccer maps: no agent {args.player!r} ({env.possible_agents})", file=sys.stderr)
+        return 2
+    team = make_policy("action_map", env=env, side=side, seed=args.seed)
+    has_other = any(a.startswith(other) for a in env.possible_agents)
+    opp = make_policy(args.opponent, env=env, side=other, seed=args.seed + 1) if has_other else None
+    obs, _ = env.reset(seed=args.seed)
+    team.reset(args.seed)
+    if opp is not None:
+        opp.reset(args.seed + 1)
+    for _ in range(args.cycle):
+        actions = team.act(obs)
+        if opp is not None:
+            actions.update(opp.act(obs))
+        obs, *_ = env.step(actions)
+        if not env.agents:
+            print("soccer maps: the episode ended before that cycle", file=sys.stderr)
+            return 2
+    team.act(obs)  # the decision at the requested cycle
+    ctx = team.context(args.player)
+    k = ctx.k
+    defloc = team.team.deflocs[k]
+    names = MapNames(ctx, defloc)
+    decision = team.last.get(args.player)
+    marks = {"defloc": defloc}
+    if env.sim is not None and decision is not None and decision.subtask == "MovetoSpecloc":
+        marks["specloc"] = names.specloc
+    exprs = [e for e in (args.maps.split(";") if args.maps else names.names()) if e.strip()]
+    impulse_ok = bool(ctx.world.us_kickable[k]) or args.maps is not None
+    out = Path(args.out)
+    maps = []
+    for e in exprs:
+        try:
+            mp = names(e)
+        except ValueError as err:
+            print(f"soccer maps: {err}", file=sys.stderr)
+            return 2
+        if mp.kind == "impulse" and not impulse_ok:
+            continue  # impulse maps mean nothing without a kickable ball
+        maps.append(mp)
+    task = f"task {decision.task}" if decision else ""
+    if args.name:
+        fig = PL.map_figure(ctx.world, k, maps, marks=marks, window=args.window,
+                            title=f"{args.player} cycle {args.cycle} {task}")  # fmt: skip
+        path = PL.save(fig, out / args.name)
+        print(path)
+        return 0
+    stem = f"{args.player}_c{args.cycle}"
+    for mp in maps:
+        fig = PL.map_figure(ctx.world, k, [mp], marks=marks, window=args.window)
+        print(PL.save(fig, out / f"{stem}_{_safe(mp.name)}.png"))
+    print(PL.save(PL.grid_figure(ctx.world, k, maps, marks=marks), out / f"{stem}_all.png"))
+    print(f"{args.player} at cycle {args.cycle}: {task}")
+    return 0
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_]+", "_", name).strip("_")
+
+
+__all__ = ["maps_main", "maps_parser", "rollout_main", "rollout_parser"]

@@ -1,0 +1,75 @@
+"""Play one match between two team policies: :func:`play_match`."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import soccer_env
+
+from agents.base import Policy
+
+
+def play_match(left: str | Policy, right: str | Policy, scenario: str = "3v3", seed: int = 0,
+               max_cycles: int = 3000, *, left_kwargs: dict | None = None,
+               right_kwargs: dict | None = None, render: Callable[[Any], None] | None = None,
+               progress: Callable[[int, tuple[int, int]], None] | None = None,
+               **env_overrides: Any) -> dict[str, Any]:  # fmt: skip
+    """Play a match from kick-off and return its result.
+
+    Args:
+        left, right: policy names (see :func:`agents.list_policies`) or ready policies
+            (built for an env with the same roster; they are reset).
+        scenario: the env scenario (``configs/scenarios``).
+        seed: seeds the env (``reset(seed)``) and the policies (left ``seed``, right
+            ``seed + 1``).
+        max_cycles: steps before truncation (the env's ``max_cycles``).
+        left_kwargs, right_kwargs: extra keyword arguments of :func:`agents.make_policy`.
+        render: called with the env after every step (e.g. to collect frames).
+        progress: called with (cycle, score) after every step.
+        **env_overrides: further env configuration (``use_offside=False``, ...).
+
+    Returns:
+        ``{"score": (left, right), "goals": [(cycle, "left"|"right"), ...], "cycles": n,
+        "left": name, "right": name, "seed": seed, "seconds": wall time}``.
+    """
+    from agents import make_policy
+
+    env = soccer_env.parallel_env(scenario, max_cycles=max_cycles, **env_overrides)
+    pols = []
+    for side, pol, kw, s in (("left", left, left_kwargs, seed), ("right", right, right_kwargs,
+                                                               seed + 1)):  # fmt: skip
+        if isinstance(pol, str):
+            pol = make_policy(pol, env=env, side=side, seed=s, **(kw or {}))
+        pols.append(pol)
+    lp, rp = pols
+    obs, infos = env.reset(seed=seed)
+    lp.reset(seed)
+    rp.reset(seed + 1)
+    goals: list[tuple[int, str]] = []
+    score = (0, 0)
+    cycles = 0
+    t0 = time.perf_counter()
+    while env.agents:
+        actions = lp.act(obs)
+        actions.update(rp.act(obs))
+        obs, _, _, _, infos = env.step(actions)
+        cycles += 1
+        if infos:
+            new = tuple(next(iter(infos.values()))["score"])
+            for side, before, after in (("left", score[0], new[0]), ("right", score[1], new[1])):
+                goals.extend([(cycles, side)] * (after - before))
+            score = new
+        if render is not None:
+            render(env)
+        if progress is not None:
+            progress(cycles, score)
+    return {
+        "score": (int(score[0]), int(score[1])), "goals": goals, "cycles": cycles,
+        "left": getattr(lp, "name", str(left)), "right": getattr(rp, "name", str(right)),
+        "seed": seed, "seconds": time.perf_counter() - t0,
+    }  # fmt: skip
+
+
+__all__ = ["play_match"]

@@ -1,0 +1,243 @@
+"""A team's world model for one cycle, built from its agents' "full" observations alone.
+
+Everything is in the team's own frame (it attacks +x; own goal at x = −52.5), as the
+env's observations are. :func:`build_world` stacks the team's observations, decodes them
+in one batch and arranges players by uniform number; :class:`World` then holds the
+shared predictions every agent's maps use (ball path, interception steps of all
+players), computed once per cycle (spec §10.3).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from agents import kernels as KN
+from agents.physics import (
+    HALF_LENGTH,
+    Model,
+    ball_path,
+    in_penalty_area,
+)
+
+BALL_HORIZON = 100
+OPP_BONUS = 0  # extra cycles granted to opponents in reach tests (full observations)
+
+
+@dataclass
+class World:
+    """One team's view of the pitch in one cycle (team frame, server units).
+
+    Players of our team are in uniform order (index k is uniform k + 1); ``agents[k]``
+    is the env agent name, ``None`` if that player gave no observation this cycle.
+    """
+
+    model: Model
+    mode: str
+    ball: np.ndarray
+    ball_vel: np.ndarray
+    us_pos: np.ndarray
+    us_vel: np.ndarray
+    us_body: np.ndarray
+    us_stamina: np.ndarray
+    us_goalie: np.ndarray
+    us_kickable: np.ndarray
+    them_pos: np.ndarray
+    them_vel: np.ndarray
+    them_body: np.ndarray
+    them_goalie: np.ndarray
+    held_us: bool
+    held_them: bool
+    agents: list[str | None]
+    score: tuple[int, int] = (0, 0)
+    use_offside: bool = True
+    ball_pos_count: int = 0  # cycles since the ball was seen ("full": always 0)
+    self_pos_count: int = 0
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    # ----------------------------------------------------------------------- basics
+    @property
+    def n_us(self) -> int:
+        return len(self.us_pos)
+
+    @property
+    def n_them(self) -> int:
+        return len(self.them_pos)
+
+    @property
+    def all_pos(self) -> np.ndarray:
+        """(n_us + n_them, 2): our players, then theirs."""
+        return np.concatenate([self.us_pos, self.them_pos])
+
+    @property
+    def all_vel(self) -> np.ndarray:
+        return np.concatenate([self.us_vel, self.them_vel])
+
+    @property
+    def all_body(self) -> np.ndarray:
+        return np.concatenate([self.us_body, self.them_body])
+
+    @property
+    def them_kickable(self) -> np.ndarray:
+        d = np.hypot(*(self.them_pos - self.ball).T) if self.n_them else np.zeros(0)
+        return d <= self.model.kickable_area
+
+    def ball_dist(self, k: int) -> float:
+        return float(math.hypot(*(self.ball - self.us_pos[k])))
+
+    def offside_line(self) -> float:
+        """x of the second-last opponent (never behind the half-way line)."""
+        if not self.use_offside or self.n_them < 2:
+            return HALF_LENGTH
+        xs = np.sort(self.them_pos[:, 0])
+        return float(max(xs[-2], 0.0))
+
+    # ----------------------------------------------------------------------- predictions
+    def ball_path(self, horizon: int = BALL_HORIZON) -> np.ndarray:
+        """Free-ball prediction (T+1, 2), held balls stay put."""
+        key = ("ball", horizon)
+        if key not in self._cache:
+            vel = np.zeros(2) if (self.held_us or self.held_them) else self.ball_vel
+            self._cache[key] = ball_path(self.ball, vel, horizon, self.model.ball_decay)
+        return self._cache[key]
+
+    def intercepts(self) -> np.ndarray:
+        """Steps at which every player reaches the free ball, ``(n_us + n_them,)``
+        (ours: turn cycles counted; theirs: conservative, no turn cycles)."""
+        if "icpt" not in self._cache:
+            m = self.model
+            n_us, n_them = self.n_us, self.n_them
+            pos = self.all_pos
+            goalie = np.concatenate([self.us_goalie, self.them_goalie])
+            own = np.concatenate([np.ones(n_us, bool), np.zeros(n_them, bool)])
+            in_area = np.where(own, in_penalty_area(pos, own=True),
+                               in_penalty_area(pos, own=False)) & goalie  # fmt: skip
+            radius = np.where(in_area, max(m.catch_reach, m.kickable_area) - 0.1,
+                              np.where(own, m.kickable_area - 0.1, m.kickable_area))
+            bonus = np.where(own, 0, OPP_BONUS).astype(np.int64)
+            delay = np.zeros(n_us + n_them, dtype=np.int64)
+            out = np.empty(n_us + n_them)
+            KN.intercept_steps(
+                self.ball_path(), np.ascontiguousarray(pos), np.ascontiguousarray(self.all_vel),
+                np.ascontiguousarray(self.all_body), radius.astype(np.float64), bonus, delay,
+                own, m.player_decay, math.radians(m.maxmoment), m.inertia_moment,
+                m.dash_table, m.v_max, out,
+            )  # fmt: skip
+            self._cache["icpt"] = out
+        return self._cache["icpt"]
+
+    def self_min(self, k: int) -> float:
+        return float(self.intercepts()[k])
+
+    def mate_min(self, k: int) -> float:
+        """Fastest teammate other than ``k`` (goalie included)."""
+        t = self.intercepts()[: self.n_us]
+        others = np.delete(t, k)
+        return float(others.min()) if others.size else math.inf
+
+    def fastest_mate(self) -> int:
+        return int(np.argmin(self.intercepts()[: self.n_us]))
+
+    def opp_min(self) -> float:
+        t = self.intercepts()[self.n_us :]
+        return float(t.min()) if t.size else math.inf
+
+    def focus_point(self) -> np.ndarray:
+        """The ball where the first player gets it (helios-base's formation focus)."""
+        t = self.intercepts()
+        tmin = float(t.min()) if t.size else math.inf
+        path = self.ball_path()
+        idx = int(min(tmin, len(path) - 1)) if math.isfinite(tmin) else len(path) - 1
+        return path[idx]
+
+
+def build_world(view: object, rows: list[int], agents: list[str | None], model: Model,
+                use_offside: bool) -> World:  # fmt: skip
+    """Arrange a batch of decoded observations of our team's agents into a :class:`World`.
+
+    Args:
+        view: a FullView decoded from the stacked observations of our agents (leading
+            axis: the agents of ``rows``).
+        rows: the uniform index (0-based) of each row of ``view``.
+        agents: agent names by uniform index.
+        model: the server model.
+        use_offside: whether the referee calls offside.
+    """
+    n_us = len(agents)
+    k0 = rows[0]
+    # our team from the first agent's view (mates in uniform order, self left out) ...
+    order = [k for k in range(n_us) if k != k0]
+    mates_present = np.asarray(view.mates_present[0])
+    us_pos = np.zeros((n_us, 2))
+    us_vel = np.zeros((n_us, 2))
+    us_body = np.zeros(n_us)
+    us_stamina = np.full(n_us, model.stamina_max)
+    us_goalie = np.zeros(n_us, dtype=bool)
+    slots = [s for s in range(min(len(order), len(mates_present))) if mates_present[s]]
+    if slots:
+        ks = [order[s] for s in slots]
+        us_pos[ks] = view.mates_pos[0][slots]
+        us_vel[ks] = view.mates_vel[0][slots]
+        us_body[ks] = view.mates_body[0][slots]
+        us_stamina[ks] = view.mates_stamina[0][slots]
+        us_goalie[ks] = view.mates_goalie[0][slots]
+    # ... and every agent's own view of itself (its kickable flag too)
+    us_pos[rows] = view.pos
+    us_vel[rows] = view.vel
+    us_body[rows] = view.body
+    us_stamina[rows] = view.stamina
+    us_goalie[rows] = view.goalie
+    us_kickable = np.zeros(n_us, dtype=bool)
+    us_kickable[rows] = view.kickable
+    present = np.asarray(view.opps_present[0])
+    return World(
+        model=model, mode=str(view.play_mode[0]),
+        ball=np.array(view.ball_pos[0], dtype=np.float64),
+        ball_vel=np.array(view.ball_vel[0], dtype=np.float64), us_pos=us_pos,
+        us_vel=us_vel, us_body=us_body, us_stamina=us_stamina, us_goalie=us_goalie,
+        us_kickable=us_kickable,
+        them_pos=np.ascontiguousarray(view.opps_pos[0][present], dtype=np.float64),
+        them_vel=np.ascontiguousarray(view.opps_vel[0][present], dtype=np.float64),
+        them_body=np.ascontiguousarray(view.opps_body[0][present], dtype=np.float64),
+        them_goalie=np.asarray(view.opps_goalie[0][present]).astype(bool),
+        held_us=bool(view.ball_held_us[0]), held_them=bool(view.ball_held_them[0]),
+        agents=agents, score=(int(view.score_us[0]), int(view.score_them[0])),
+        use_offside=use_offside,
+    )  # fmt: skip
+
+
+def make_world(model: Model, ball: tuple[float, float], us: list[tuple[float, ...]],
+               them: list[tuple[float, ...]] = (), ball_vel: tuple[float, float] = (0.0, 0.0),
+               mode: str = "play_on", us_goalie: int | None = None,
+               them_goalie: int | None = None, stamina: float | None = None,
+               use_offside: bool = True) -> World:  # fmt: skip
+    """A constructed situation (tests, figures): players as ``(x, y, body_deg[, vx, vy])``
+    in the team frame; kickable flags follow from the distances."""
+
+    def players(rows: list[tuple[float, ...]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        arr = np.zeros((len(rows), 5))
+        for r, row in enumerate(rows):
+            arr[r, : len(row)] = row
+        return arr[:, :2].copy(), arr[:, 3:5].copy(), np.radians(arr[:, 2])
+
+    up, uv, ub = players(list(us))
+    tp, tv, tb = players(list(them))
+    b = np.asarray(ball, dtype=np.float64)
+    ug = np.zeros(len(up), bool)
+    if us_goalie is not None:
+        ug[us_goalie] = True
+    tg = np.zeros(len(tp), bool)
+    if them_goalie is not None:
+        tg[them_goalie] = True
+    kick = np.hypot(*(up - b).T) <= model.kickable_area if len(up) else np.zeros(0, bool)
+    st = np.full(len(up), model.stamina_max if stamina is None else stamina)
+    return World(model=model, mode=mode, ball=b, ball_vel=np.asarray(ball_vel, float),
+                 us_pos=up, us_vel=uv, us_body=ub, us_stamina=st, us_goalie=ug,
+                 us_kickable=kick, them_pos=tp, them_vel=tv, them_body=tb, them_goalie=tg,
+                 held_us=False, held_them=False, agents=[f"left_{k + 1}" for k in range(len(up))],
+                 use_offside=use_offside)  # fmt: skip
+
+
+__all__ = ["BALL_HORIZON", "World", "build_world", "make_world"]

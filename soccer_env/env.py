@@ -1,0 +1,587 @@
+"""
+# Soccer
+
+| Import             | `import soccer_env; soccer_env.parallel_env("3v3")`                 |
+|--------------------|----------------------------------------------------------------------|
+| Registry           | `pettingzoo.make("parallel", "soccer_env/Soccer-v0", scenario="3v3")` (after `import soccer_env`) |
+| Actions            | Continuous (`"commands"`, default) or discrete (`"discrete"`)        |
+| Parallel API       | Yes (the AEC form: `soccer_env.env(...)`)                            |
+| Manual Control     | No                                                                   |
+| Agents             | `agents = ["left_1", ..., "left_N", "right_1", ..., "right_M"]`      |
+| Agents (number)    | 1–22 (`team_size` 1–11 per side; a drill may field 0 on one side)   |
+| Action Shape       | `(13,)` (`"commands"`) or `()` (`"discrete"`, 56 ids)                |
+| Action Values      | `Box(-1, 1, (13,), float32)` or `Discrete(56)`                       |
+| Observation Shape  | `(18 + 9·(2S−1) + 57 + 4,)`, S = player slots per team (268 for 11v11) |
+| Observation Values | finite `Box`, float32 (bounds in `soccer_env.observations`)          |
+| State Shape        | `(4 + 9·n_players + 57 + 4,)`                                        |
+
+A multi-agent soccer match with the dynamics of the RoboCup soccer server (rcssserver
+19.0.0, :class:`soccer_env.Simulator`) and, by default, its referee. One `step` is one
+100 ms server cycle for every player at once; the roster is fixed and every agent
+acts every cycle.
+
+### Observations
+
+One shared `Box` for all agents; its layout depends on the observation kind
+(`obs_kind`). Each team sees the world turned so that it attacks +x: for the right team
+(x, y) → (−x, −y) and body angles + π, as the server turns the world for its right-side
+clients, so one policy can play either side. Kind `"full"` (default): self (position,
+velocity, body angle as cos/sin, stamina, goalie, kickable, frozen), the ball (position,
+velocity, position relative to self, held), every teammate and opponent in uniform order
+(present, position, velocity, body, stamina, goalie), the play mode one-hot in the team's
+own frame (`kick_in_us` / `kick_in_them` ...), the score (ours, theirs) and the time.
+The exact layout is in `soccer_env.observations`; `env.decode_observation(obs)` returns a
+structured view (metres, radians) so scripted agents can act from observations alone.
+`state()` is the global state in the server's frame (`soccer_env.observations.global_state`).
+
+### Actions
+
+Kind `"commands"`: a score for each of no-op, dash, turn, kick, tackle, catch (the largest
+wins) and the arguments dash power and direction, turn moment, kick power and direction,
+tackle direction, catch direction, each in [−1, 1] and mapped onto the server's range;
+catch is a no-op for field players. Kind `"discrete"`: 56 fixed commands (no-op, dashes
+in 8 directions × 2 powers, 7 turns, kicks in 10 directions × 3 powers, tackle, catch).
+Directions are body-relative, as in the server, so the right team needs no mirroring.
+Out-of-range values are clipped as the server clips them; NaN/inf or a wrong shape raise
+ValueError naming the agent; an agent missing from the action dict (or given `None`)
+does nothing that cycle. `env.action_kind.encode(cmd)` / `.decode(action)` convert to and
+from the typed commands of `soccer_env.commands`. Layouts: `soccer_env.actions`.
+
+### Rewards
+
+By default +1 to every player of the scoring team and −1 to every player of the other
+team when a goal is scored. Shaped terms are selected and weighted in the `[rewards]`
+table (`rewards={"ball_progress": 0.1}`): `scoring`, `ball_progress`, `possession`,
+`first_touch`, `checkpoints` (GRF). Each selected term's unweighted value is in
+`infos[agent]["reward_terms"]`; `infos[agent]["score"]` is (left goals, right goals).
+
+### Starting State
+
+The scenario's `[start]` table: a kick-off (players at formation spots in their own
+halves, the ball at the centre, the referee's kick-off) or placed players and ball with
+play on (drills); optional uniform jitter drawn from `np_random`.
+
+### Episode End
+
+All agents end together. Termination: the referee's `time_over` (the match is over);
+the first goal if `end_on_goal`; play stopping if `end_on_out_of_play`; a change of
+possession if `end_on_possession_change`. Truncation: after `max_cycles` steps
+(`infos[agent]["TimeLimit.truncated"] = True`). `step` before `reset` or after the end
+raises RuntimeError.
+
+### Referee
+
+With `referee = true` (default) `soccer_env.referee.Referee` runs the match: out of play,
+set pieces, fouls, offside, back passes, half time; goals and the score come from its play
+mode (`goal_l` / `goal_r`) and `referee.score`, and every ServerParams switch
+(`use_offside`, `back_passes`, `free_kick_faults`, `half_time`, ...) passes through. With
+`referee = false` the env is pure physics: `play_on` throughout, no out-of-play handling;
+the env detects goals itself (the ball crossing a goal line between the posts, the
+server's `crossGoalLine`) and, unless the episode ends, restarts from kick-off spots.
+
+### Arguments
+
+``` python
+soccer_env.parallel_env(
+    scenario=None,            # a name in configs/scenarios ("11v11", "3v3", "academy_penalty", ...) or a TOML path
+    render_mode=None,         # None, "rgb_array" or "human"
+    team_size=11,             # or team_size_left / team_size_right (0–11)
+    goalies=True,             # or goalie_left / goalie_right
+    max_cycles=8000,
+    noise=True,
+    collision_model="rcss",   # or "pymunk"
+    obs_kind="full",
+    action_kind="commands",   # or "discrete"
+    obs_team_slots=0,         # 0: the bigger team's size; 11: one layout for every size
+    rewards={"scoring": 1.0},
+    referee=True,
+    end_on_goal=False,
+    end_on_out_of_play=False,
+    end_on_possession_change=False,
+    start={...},              # the [start] table: mode, ball, ball_vel, left, right, jitter, ball_jitter
+    **server_params,          # any ServerParams name: use_offside=False, half_time=300, ...
+)
+```
+
+`get_state()` / `set_state(s)` snapshot and restore the whole match (simulator, referee,
+random generators); the restored env continues bitwise identically.
+
+### Version History
+
+* v0: initial release.
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+from collections.abc import Mapping
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium.utils import EzPickle, seeding
+from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
+from pettingzoo.utils.wrappers import OrderEnforcingWrapper
+
+from soccer_env import obs_kernels as OK
+from soccer_env.actions import ACTION_KINDS
+from soccer_env.config import EnvConfig, Roster, make_config
+from soccer_env.observations import (
+    OBSERVATION_KINDS,
+    MatchView,
+    global_state,
+    state_space,
+)
+from soccer_env.params import GOAL_POST_RADIUS, PITCH_LENGTH, PITCH_WIDTH
+from soccer_env.rewards import Rewards, StepEvents
+from soccer_env.scenarios import put_ball, put_players
+from soccer_env.simulator import Simulator
+
+FPS = 10  # one cycle is 100 ms
+RENDER_WIDTH = 840
+
+__all__ = ["SoccerParallelEnv", "env", "parallel_env", "raw_env"]
+
+
+def parallel_env(
+    scenario: str | None = None, *, render_mode: str | None = None, **overrides: Any
+) -> SoccerParallelEnv:
+    """The soccer environment, PettingZoo Parallel API (arguments: module docs)."""
+    return SoccerParallelEnv(scenario, render_mode=render_mode, **overrides)
+
+
+def raw_env(
+    scenario: str | None = None, *, render_mode: str | None = None, **overrides: Any
+) -> parallel_to_aec_wrapper:
+    """The AEC form without the order-enforcing wrapper."""
+    return parallel_to_aec_wrapper(parallel_env(scenario, render_mode=render_mode, **overrides))
+
+
+def env(
+    scenario: str | None = None, *, render_mode: str | None = None, **overrides: Any
+) -> OrderEnforcingWrapper:
+    """The AEC form (``parallel_to_aec`` of :func:`parallel_env`, order enforced)."""
+    return OrderEnforcingWrapper(raw_env(scenario, render_mode=render_mode, **overrides))
+
+
+class SoccerParallelEnv(ParallelEnv, EzPickle):
+    """A soccer match as a PettingZoo ParallelEnv (spec: the module docstring).
+
+    Args:
+        scenario: a scenario name (``configs/scenarios``), a TOML path, or ``None`` for
+            the defaults (``configs/env/default.toml``).
+        render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
+        config: a ready :class:`~soccer_env.config.EnvConfig` (instead of ``scenario``).
+        **overrides: configuration keys (module docs, :mod:`soccer_env.config`).
+
+    Raises:
+        ValueError: an unknown scenario, key or render mode, or a bad value.
+    """
+
+    metadata = {
+        "render_modes": ["human", "rgb_array"],
+        "name": "soccer_v0",
+        "is_parallelizable": True,
+        "render_fps": FPS,
+    }
+
+    def __init__(
+        self,
+        scenario: str | None = None,
+        *,
+        render_mode: str | None = None,
+        config: EnvConfig | None = None,
+        **overrides: Any,
+    ) -> None:
+        EzPickle.__init__(self, scenario, render_mode=render_mode, config=config, **overrides)
+        if config is not None:
+            if scenario is not None:
+                raise ValueError(f"give a scenario ({scenario!r}) or a config, not both")
+            if not isinstance(config, EnvConfig):
+                raise ValueError(f"config must be an EnvConfig, got {config!r}")
+            cfg = config.replace(**overrides) if overrides else config
+        else:
+            cfg = make_config(scenario, **overrides)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode: {render_mode!r} is not supported; use one of "
+                f"{self.metadata['render_modes']} or None"
+            )
+        if cfg.referee and importlib.util.find_spec("soccer_env.referee") is None:
+            raise ValueError(
+                "referee = true needs soccer_env.referee, which is not available; "
+                "pass referee=False for pure physics"
+            )
+        self.config = cfg
+        self.render_mode = render_mode
+        self.params = cfg.params()
+        self.roster = roster = Roster.from_config(cfg)
+        self.possible_agents = list(roster.agents)
+        self.agents: list[str] = []
+        self.max_cycles = cfg.max_cycles
+        self.observation_kind = OBSERVATION_KINDS[cfg.obs_kind](roster, self.params)
+        self.action_kind = ACTION_KINDS[cfg.action_kind](roster, self.params)
+        obs_space, act_space = self.observation_kind.space, self.action_kind.space
+        self.observation_spaces = dict.fromkeys(self.possible_agents, obs_space)
+        self.action_spaces = dict.fromkeys(self.possible_agents, act_space)
+        self.state_space = state_space(roster)
+        self._rewards = Rewards(roster, self.params, cfg.rewards)
+        n = roster.n
+        self._buf = self.action_kind.new_buffer()
+        self._kind = np.zeros(n, dtype=np.int64)
+        self._a0 = np.zeros(n)
+        self._a1 = np.zeros(n)
+        self._area2 = np.full(n, self.params.kickable_area**2)
+        self._side = roster.side
+        self._match = MatchView(n, self.max_cycles)
+        self._events = StepEvents()
+        self._goal_x = PITCH_LENGTH / 2.0 + self.params.ball_size
+        self._out_y = PITCH_WIDTH / 2.0 + self.params.ball_size
+        self._goal_y = self.params.goal_width / 2.0 + GOAL_POST_RADIUS
+        self._max_ball_step2 = (2.0 * self.params.ball_speed_max) ** 2
+        self._human = render_mode == "human"
+        self.sim: Simulator | None = None
+        self._score = [0, 0]
+        self._possession = 0
+        self._renderer: Any = None
+        self._window: Any = None
+        self.np_random, self.np_random_seed = seeding.np_random(None)
+
+    # ------------------------------------------------------------------------------------
+    # spaces
+    def observation_space(self, agent: str) -> gymnasium.spaces.Space:
+        """The (shared) observation space; ``ValueError`` for an unknown agent."""
+        try:
+            return self.observation_spaces[agent]
+        except KeyError:
+            raise ValueError(f"unknown agent {agent!r} (agents: {self.possible_agents})") from None
+
+    def action_space(self, agent: str) -> gymnasium.spaces.Space:
+        """The (shared) action space; ``ValueError`` for an unknown agent."""
+        try:
+            return self.action_spaces[agent]
+        except KeyError:
+            raise ValueError(f"unknown agent {agent!r} (agents: {self.possible_agents})") from None
+
+    # ------------------------------------------------------------------------------------
+    # episode
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        """Build a new match in the scenario's start state.
+
+        Args:
+            seed: reseeds ``np_random`` (every random draw of the episode derives from it).
+            options: ``{"start": {...}}`` overrides the ``[start]`` table for this episode;
+                other keys are ignored with a warning.
+
+        Returns:
+            Observations and infos of every agent.
+        """
+        if seed is not None:
+            self.np_random, self.np_random_seed = seeding.np_random(seed)
+        cfg = self.config
+        if options:
+            for key in options:
+                if key != "start":
+                    gymnasium.logger.warn(f"reset(): ignoring unknown option {key!r}")
+            if "start" in options:
+                cfg = cfg.replace(start=options["start"])
+        rng = np.random.default_rng(int(self.np_random.integers(0, 2**63 - 1)))
+        referee = cfg.referee
+        sim = Simulator(
+            self.params, n_left=cfg.team_size_left, n_right=cfg.team_size_right,
+            goalies=cfg.goalies, team_names=("left", "right"), rng=rng,
+            play_mode="before_kick_off" if referee else "play_on",
+        )  # fmt: skip
+        if referee:
+            from soccer_env.referee import Referee
+
+            ref = Referee(sim)
+            if sim.referee is None:
+                sim.referee = ref
+        kick_off = cfg.start.mode == "kick_off"
+        put_players(sim, cfg, self.np_random, kick_off_side=1 if kick_off else 0)
+        put_ball(sim, cfg, self.np_random)
+        if referee:
+            if kick_off:
+                sim.kick_off()
+            else:
+                sim.change_mode("play_on")
+        self.sim = sim
+        self._episode_config = cfg
+        self._score = [0, 0]
+        self._cycle = 0
+        m = self._match
+        m.score, m.cycle, m.max_cycles = self._current_score(), 0, self.max_cycles
+        # the player with the ball at his feet at the start owns it
+        m.possessor = OK.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
+        self._possession = int(self._side[m.possessor]) if m.possessor >= 0 else 0
+        self._rewards.reset(sim)
+        self.observation_kind.reset(sim, self.np_random)
+        self.agents = self.possible_agents[:]
+        obs = self.observation_kind.observe(sim, m)
+        score = m.score
+        infos = {a: {"score": score} for a in self.agents}
+        if self._human:
+            self.render()
+        return dict(zip(self.agents, obs)), infos
+
+    def step(self, actions: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        """One server cycle for every agent (actions: agent → action; missing: no-op).
+
+        Raises:
+            RuntimeError: before :meth:`reset`, or after the episode ended.
+            ValueError: an unknown agent, or a malformed or non-finite action (the
+                message names the agent).
+        """
+        sim = self.sim
+        if sim is None:
+            raise RuntimeError("step() called before reset(); call reset() first")
+        if not self.agents:
+            raise RuntimeError("step() called after the episode ended; call reset()")
+        if type(actions) is not dict and not isinstance(actions, Mapping):
+            raise ValueError(f"actions must be a dict of agent -> action, got {actions!r}")
+        act = self.action_kind
+        act.fill(actions, self._buf)
+        act.to_sim(self._buf, self._kind, self._a0, self._a1)
+        prev_mode = sim.play_mode
+        pbx, pby = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        sim.act(self._kind, self._a0, self._a1)
+        kicked = sim.kicked_by  # successful kicks and tackles of this cycle
+        sim.step()
+        self._cycle += 1
+        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        cfg = self._episode_config
+        mode = sim.play_mode
+        goal = 0
+        restarted = False
+        out_of_play = False
+        if sim.referee is not None:
+            if mode != prev_mode:
+                if mode == "goal_l":
+                    goal = 1
+                elif mode == "goal_r":
+                    goal = -1
+                restarted = mode != "play_on"
+                out_of_play = prev_mode == "play_on" and mode != "play_on"
+            if mode == "before_kick_off":
+                self._start_half()
+                restarted = True
+        else:
+            if abs(bx) > self._goal_x:
+                goal = self._crossed_goal_line(pbx, pby, bx, by)
+            out_of_play = abs(bx) > self._goal_x or abs(by) > self._out_y
+            if goal:
+                self._score[0 if goal > 0 else 1] += 1
+                if not cfg.end_on_goal and not cfg.end_on_out_of_play:
+                    self._restart(kick_off_side=-goal)
+                    restarted = True
+        if not restarted:  # a ball moved further than physics can: the referee placed it
+            dx, dy = bx - pbx, by - pby
+            restarted = dx * dx + dy * dy > self._max_ball_step2
+        m = self._match
+        ref = sim.referee
+        if ref is not None:
+            score = (int(ref.score[0]), int(ref.score[1]))
+        else:
+            score = (self._score[0], self._score[1])
+        m.score = score
+        m.cycle = self._cycle
+        OK.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
+        if sim.ball_holder < 0 and not kicked and not sim.collided[0]:
+            toucher = -1
+        else:
+            toucher = self._toucher(kicked)
+        prev_possession = self._possession
+        if toucher >= 0:
+            m.possessor = toucher
+            self._possession = int(self._side[toucher])
+        ev = self._events
+        ev.goal, ev.prev_ball, ev.ball, ev.restarted = goal, (pbx, pby), (bx, by), restarted
+        ev.toucher, ev.possessor, ev.kicked = toucher, m.possessor, kicked
+        ev.possession, ev.prev_possession = self._possession, prev_possession
+        terminated = (
+            (goal != 0 and cfg.end_on_goal)
+            or sim.play_mode == "time_over"
+            or (out_of_play and cfg.end_on_out_of_play)
+            or (cfg.end_on_possession_change and prev_possession != 0
+                and self._possession != prev_possession)
+        )  # fmt: skip
+        truncated = not terminated and self._cycle >= self.max_cycles
+        obs = self.observation_kind.observe(sim, m)
+        total, terms = self._rewards.compute(sim, ev)
+        agents = self.agents
+        observations = dict(zip(agents, obs))
+        rewards = dict(zip(agents, total))
+        terminations = dict.fromkeys(agents, terminated)
+        truncations = dict.fromkeys(agents, truncated)
+        names = tuple(terms)
+        if len(names) == 1:
+            t0 = names[0]
+            infos = {a: {"reward_terms": {t0: v}, "score": score}
+                     for a, v in zip(agents, terms[t0])}  # fmt: skip
+        else:
+            infos = {a: {"reward_terms": dict(zip(names, row)), "score": score}
+                     for a, row in zip(agents, zip(*terms.values()))}  # fmt: skip
+        if truncated:
+            for info in infos.values():
+                info["TimeLimit.truncated"] = True
+        if terminated or truncated:
+            self.agents = []
+        if self._human:
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    # ------------------------------------------------------------------------------------
+    def _toucher(self, kicked: frozenset[int]) -> int:
+        """The player who touched the ball this cycle (−1: nobody): the goalie holding
+        it, else the nearest player who collided with it, else the nearest kicker."""
+        sim = self.sim
+        if sim.ball_holder >= 0:
+            return int(sim.ball_holder)
+        collided = sim.collided
+        if collided[0]:
+            candidates = np.flatnonzero(collided[1:])
+        elif kicked:
+            candidates = np.fromiter(kicked, dtype=np.int64)
+        else:
+            return -1
+        if candidates.size == 0:
+            return -1
+        if candidates.size == 1:
+            return int(candidates[0])
+        d = sim.pos[1 + candidates] - sim.pos[0]
+        return int(candidates[np.argmin(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])])
+
+    def _current_score(self) -> tuple[int, int]:
+        ref = self.sim.referee if self.sim is not None else None
+        if ref is not None:
+            left, right = ref.score
+            return (int(left), int(right))
+        return (self._score[0], self._score[1])
+
+    def _crossed_goal_line(self, pbx: float, pby: float, bx: float, by: float) -> int:
+        """``Referee::crossGoalLine``: +1 the ball went into the right goal (the left team
+        scored), −1 into the left goal, 0 no goal."""
+        gx = self._goal_x
+        if pbx == bx or abs(bx) <= gx or abs(pbx) > gx:
+            return 0
+        if abs(pby) > self._goal_y and abs(pbx) > PITCH_LENGTH / 2.0:
+            return 0
+        gradient = (by - pby) / (bx - pbx)
+        offset = pby - gradient * pbx
+        x = gx if bx > 0 else -gx
+        if abs(gradient * x + offset) <= self._goal_y:
+            return 1 if bx > 0 else -1
+        return 0
+
+    def _restart(self, kick_off_side: int) -> None:
+        """No referee: after a goal, kick-off spots again and the ball at the centre."""
+        sim = self.sim
+        put_players(sim, self._episode_config, self.np_random, kick_off_side)
+        sim.place_ball(0.0, 0.0)
+        sim.ball_holder = -1
+
+    def _start_half(self) -> None:
+        """The referee stopped for half time: players to their spots, then the kick-off."""
+        sim = self.sim
+        ht = self.params.half_time_cycles
+        half = sim.time // ht if ht > 0 else 0
+        put_players(sim, self._episode_config, self.np_random, 1 if half % 2 == 0 else -1)
+        sim.kick_off()
+
+    # ------------------------------------------------------------------------------------
+    def state(self) -> np.ndarray:
+        """The global state (server frame; layout: ``soccer_env.observations.global_state``)."""
+        if self.sim is None:
+            raise RuntimeError("state() called before reset()")
+        return global_state(self.sim, self._match)
+
+    def decode_observation(self, obs: np.ndarray) -> Any:
+        """A structured view of an observation (see the observation kind's ``decode``)."""
+        return self.observation_kind.decode(obs)
+
+    @property
+    def score(self) -> tuple[int, int]:
+        """Goals (left, right) of the current episode."""
+        return self._match.score
+
+    def get_state(self) -> dict[str, Any]:
+        """A snapshot of the whole match: simulator (every array, the referee, the pymunk
+        world), random generators and the env's own counters.
+
+        Raises:
+            RuntimeError: before :meth:`reset`.
+        """
+        if self.sim is None:
+            raise RuntimeError("get_state() called before reset()")
+        m = self._match
+        obs_state = getattr(self.observation_kind, "get_state", lambda: None)()
+        return copy.deepcopy({
+            "sim": self.sim, "np_random": self.np_random, "cycle": self._cycle,
+            "score": list(self._score), "possession": self._possession,
+            "agents": list(self.agents), "rewards": self._rewards,
+            "episode_config": self._episode_config, "max_cycles": self.max_cycles,
+            "match": (m.score, m.cycle, m.max_cycles, m.kickable.copy(), m.possessor),
+            "obs_kind": obs_state,
+        })  # fmt: skip
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        """Restore a :meth:`get_state` snapshot (it stays reusable); ``env.sim`` becomes a
+        new object."""
+        if not isinstance(state, Mapping) or "sim" not in state:
+            raise ValueError("set_state() needs a snapshot from get_state()")
+        s = copy.deepcopy(dict(state))
+        if s["sim"].n_players != self.roster.n:
+            raise ValueError("the snapshot is of a match with another roster")
+        self.sim = s["sim"]
+        self.np_random = s["np_random"]
+        self._cycle = s["cycle"]
+        self._score = s["score"]
+        self._possession = s["possession"]
+        self.agents = s["agents"]
+        self._rewards = s["rewards"]
+        self._episode_config = s["episode_config"]
+        self.max_cycles = s["max_cycles"]
+        m = self._match
+        m.score, m.cycle, m.max_cycles, kick, m.possessor = s["match"]
+        m.kickable[:] = kick
+        if hasattr(self.observation_kind, "set_state"):
+            self.observation_kind.set_state(s["obs_kind"])
+
+    # ------------------------------------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        """``"rgb_array"``: an (H, W, 3) uint8 frame; ``"human"``: show it in a window."""
+        if self.render_mode is None:
+            gymnasium.logger.warn(
+                "You are calling render method without specifying any render mode. "
+                'Construct the env with render_mode="rgb_array" or "human".'
+            )
+            return None
+        if self.sim is None:
+            raise RuntimeError("render() called before reset()")
+        try:
+            from soccer_env import render as R
+        except ImportError as e:  # pragma: no cover - depends on the installation
+            raise gymnasium.error.DependencyNotInstalled(
+                f"rendering needs soccer_env.render and its dependencies ({e}); "
+                'install them with pip install "soccer-env[render]"'
+            ) from e
+        if self._renderer is None:
+            self._renderer = R.Renderer(width=RENDER_WIDTH)
+        frame = self._renderer.frame(self.sim, score=self._match.score)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = R.HumanWindow(title="soccer_env")
+        self._window.show(frame, fps=FPS)
+        return None
+
+    def close(self) -> None:
+        """Close the render window, if one is open."""
+        if self._window is not None:
+            self._window.close()
+            self._window = None

@@ -1,0 +1,318 @@
+"""``soccer eval``: matches between two policies, and a league (Elo) of several.
+
+::
+
+    soccer eval --left sb3:runs/1v1_raw/final.zip --right action_map --scenario 1v1 \\
+        --episodes 20 --seed 0 [--json]
+    soccer eval --league action_map chaser random --scenario 1v1 --episodes 4
+
+A POLICY is a registered name (``agents.list_policies()``) or ``sb3:PATH``. In a
+two-policy evaluation the sides swap in half of the matches (odd matches: ``--left``
+plays on the right); all numbers are from ``--left``'s point of view: wins, draws,
+losses, goals for and against, and the mean goal difference per match with a 95%
+confidence interval (normal approximation, ``1.96·s/√n``). ``--json`` prints the same
+as one JSON object.
+
+League mode plays every pair ``--episodes`` times (sides swapping) and rates the
+policies with Elo (K = 32, start 1500, matches in a fixed order), printing one table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+
+import soccer_env
+from training.opponents import make_team_policy
+
+
+@dataclass
+class MatchResult:
+    """One match, from policy A's point of view."""
+
+    goals_for: int
+    goals_against: int
+    a_side: str
+    seed: int
+    cycles: int
+
+
+@dataclass
+class Summary:
+    """Results of A against B over several matches (module docs)."""
+
+    a: str
+    b: str
+    scenario: str
+    episodes: int
+    wins: int
+    draws: int
+    losses: int
+    goals_for: int
+    goals_against: int
+    goal_diff_mean: float
+    goal_diff_ci95: tuple[float, float]
+    win_rate: float
+    seconds: float
+    matches: list[dict[str, Any]] = field(default_factory=list)
+
+    def text(self) -> str:
+        lo, hi = self.goal_diff_ci95
+        return (
+            f"{self.a} vs {self.b} ({self.scenario}, {self.episodes} matches, sides "
+            f"swapped in half)\n  W/D/L {self.wins}/{self.draws}/{self.losses}  "
+            f"goals {self.goals_for}:{self.goals_against}  goal difference "
+            f"{self.goal_diff_mean:+.2f} per match, 95% CI [{lo:+.2f}, {hi:+.2f}]  "
+            f"({self.seconds:.1f} s)"
+        )
+
+
+def mean_ci95(x: np.ndarray) -> tuple[float, tuple[float, float]]:
+    """Mean and normal-approximation 95% CI (a zero-width interval for n < 2)."""
+    x = np.asarray(x, dtype=np.float64)
+    m = float(x.mean()) if x.size else 0.0
+    if x.size < 2:
+        return m, (m, m)
+    h = 1.96 * float(x.std(ddof=1)) / math.sqrt(x.size)
+    return m, (m - h, m + h)
+
+
+def play(
+    a: str | Any,
+    b: str | Any,
+    scenario: str,
+    seed: int,
+    a_side: str = "left",
+    max_cycles: int | None = None,
+    **overrides: Any,
+) -> MatchResult:
+    """One match of A (a spec, or a callable ``(env, side) -> policy``) on ``a_side``
+    against B; the env is seeded with ``seed``, A's policy with ``seed``, B's ``seed + 1``."""
+    if max_cycles is not None:
+        overrides["max_cycles"] = max_cycles
+    env = soccer_env.parallel_env(scenario, **overrides)
+    b_side = "right" if a_side == "left" else "left"
+    pa = _build(a, env, a_side, seed)
+    pb = _build(b, env, b_side, seed + 1)
+    obs, _ = env.reset(seed=seed)
+    pa.reset(seed)
+    pb.reset(seed + 1)
+    cycles = 0
+    while env.agents:
+        actions = pa.act(obs)
+        actions.update(pb.act(obs))
+        obs, *_ = env.step(actions)
+        cycles += 1
+    left, right = env.score
+    gf, ga = (left, right) if a_side == "left" else (right, left)
+    return MatchResult(int(gf), int(ga), a_side, seed, cycles)
+
+
+def _build(spec: str | Any, env: Any, side: str, seed: int) -> Any:
+    if isinstance(spec, str):
+        return make_team_policy(spec, env=env, side=side, seed=seed)
+    return spec(env, side)
+
+
+def evaluate(
+    a: str | Any,
+    b: str | Any,
+    scenario: str = "1v1",
+    episodes: int = 10,
+    seed: int = 0,
+    max_cycles: int | None = None,
+    a_name: str | None = None,
+    b_name: str | None = None,
+    **overrides: Any,
+) -> Summary:
+    """Play ``episodes`` matches, A on the left in the even ones (match k seed:
+    ``seed + 2k``), and summarise them from A's point of view."""
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    t0 = time.perf_counter()
+    results = [
+        play(
+            a,
+            b,
+            scenario,
+            seed + 2 * k,
+            "left" if k % 2 == 0 else "right",
+            max_cycles,
+            **overrides,
+        )
+        for k in range(episodes)
+    ]
+    gd = np.array([r.goals_for - r.goals_against for r in results])
+    m, ci = mean_ci95(gd)
+    return Summary(
+        a=a_name or str(a),
+        b=b_name or str(b),
+        scenario=scenario,
+        episodes=episodes,
+        wins=int((gd > 0).sum()),
+        draws=int((gd == 0).sum()),
+        losses=int((gd < 0).sum()),
+        goals_for=sum(r.goals_for for r in results),
+        goals_against=sum(r.goals_against for r in results),
+        goal_diff_mean=m,
+        goal_diff_ci95=ci,
+        win_rate=float((gd > 0).mean()),
+        seconds=time.perf_counter() - t0,
+        matches=[asdict(r) for r in results],
+    )
+
+
+def league(
+    policies: list[str],
+    scenario: str = "1v1",
+    episodes: int = 2,
+    seed: int = 0,
+    max_cycles: int | None = None,
+    k_factor: float = 32.0,
+    **overrides: Any,
+) -> list[dict[str, Any]]:
+    """Round robin; Elo ratings (start 1500) updated match by match. Returns rows sorted
+    by rating: ``policy, elo, played, wins, draws, losses, goals_for, goals_against``."""
+    if len(set(policies)) < 2:
+        raise ValueError(
+            f"a league needs at least two different policies, got {policies}"
+        )
+    rows = {
+        p: {
+            "policy": p,
+            "elo": 1500.0,
+            "played": 0,
+            "wins": 0,
+            "draws": 0,
+            "losses": 0,
+            "goals_for": 0,
+            "goals_against": 0,
+        }
+        for p in policies
+    }
+    for n, (a, b) in enumerate(combinations(policies, 2)):
+        for k in range(episodes):
+            r = play(
+                a,
+                b,
+                scenario,
+                seed + 1000 * n + 2 * k,
+                "left" if k % 2 == 0 else "right",
+                max_cycles,
+                **overrides,
+            )
+            ra, rb = rows[a], rows[b]
+            s = (
+                1.0
+                if r.goals_for > r.goals_against
+                else 0.5
+                if r.goals_for == r.goals_against
+                else 0.0
+            )
+            e = 1.0 / (1.0 + 10 ** ((rb["elo"] - ra["elo"]) / 400.0))
+            ra["elo"] += k_factor * (s - e)
+            rb["elo"] -= k_factor * (s - e)
+            for row, gf, ga in (
+                (ra, r.goals_for, r.goals_against),
+                (rb, r.goals_against, r.goals_for),
+            ):
+                row["played"] += 1
+                row["goals_for"] += gf
+                row["goals_against"] += ga
+                row["wins" if gf > ga else "draws" if gf == ga else "losses"] += 1
+    return sorted(rows.values(), key=lambda r: -r["elo"])
+
+
+def league_text(rows: list[dict[str, Any]]) -> str:
+    """The league table as text."""
+    w = max(8, *(len(r["policy"]) for r in rows))
+    out = [
+        f"{'policy':<{w}}  {'elo':>7}  {'P':>3}  {'W':>3}  {'D':>3}  {'L':>3}  {'GF':>4}  {'GA':>4}"
+    ]
+    for r in rows:
+        out.append(
+            f"{r['policy']:<{w}}  {r['elo']:7.1f}  {r['played']:3d}  {r['wins']:3d}  "
+            f"{r['draws']:3d}  {r['losses']:3d}  {r['goals_for']:4d}  "
+            f"{r['goals_against']:4d}"
+        )
+    return "\n".join(out)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="soccer eval", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument("--left", help="policy A: a registered name or sb3:PATH")
+    p.add_argument("--right", help="policy B")
+    p.add_argument(
+        "--league", nargs="+", metavar="POLICY", help="rate several policies (Elo)"
+    )
+    p.add_argument("--scenario", default="1v1", help="env scenario (default 1v1)")
+    p.add_argument(
+        "--episodes", type=int, default=10, help="matches (per pair in a league)"
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--max-cycles", type=int, default=None, help="truncate matches earlier"
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``soccer eval`` (module docs). Returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        if args.league:
+            rows = league(
+                args.league, args.scenario, args.episodes, args.seed, args.max_cycles
+            )
+            print(
+                json.dumps({"league": rows, "scenario": args.scenario})
+                if args.json
+                else league_text(rows)
+            )
+            return 0
+        if not args.left or not args.right:
+            print(
+                "soccer eval: give --left and --right, or --league P1 P2 ...",
+                file=sys.stderr,
+            )
+            return 2
+        s = evaluate(
+            args.left,
+            args.right,
+            args.scenario,
+            args.episodes,
+            args.seed,
+            args.max_cycles,
+        )
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"soccer eval: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(asdict(s)) if args.json else s.text())
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
+
+
+__all__ = [
+    "MatchResult",
+    "Summary",
+    "evaluate",
+    "league",
+    "league_text",
+    "main",
+    "mean_ci95",
+    "play",
+]

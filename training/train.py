@@ -1,0 +1,460 @@
+"""``soccer train``: PPO / MaskablePPO on soccer matches, one TOML config per run.
+
+::
+
+    soccer train --config configs/train/1v1_raw.toml [--total-timesteps N] [--seed S]
+                 [--out DIR] [--resume CHECKPOINT.zip] [--no-progress]
+
+Read top to bottom (CleanRL style): the config dataclass :class:`TrainConfig` (one
+field per knob, documented), the env (:class:`training.vec_env.SoccerVecEnv`, one slot
+per learning player, opponents from a pool), the algorithm (``PPO`` for ``prior="raw"``
+and ``"maps_obs"``, ``MaskablePPO`` for the masked ``"options"`` and ``"grid"``), the
+callbacks, and :func:`train`.
+
+A run writes to ``OUT/NAME__sSEED/``: ``config.json`` (the resolved config),
+``tb/`` (TensorBoard: SB3's ``rollout/``, ``train/``, plus ``team/`` win rate and goal
+difference of the finished training episodes and ``eval/`` of the periodic matches
+against ``eval_opponent``), ``eval.jsonl`` (one line per evaluation),
+``checkpoints/step_N.zip``, ``snapshots/`` (self-play), ``final.zip``, and on Ctrl-C
+``interrupted.zip``. Every saved zip has a ``.json`` sidecar (algorithm, prior,
+scenario), so ``soccer eval --left sb3:OUT/.../final.zip`` works. ``--resume`` continues
+from a checkpoint, counting its timesteps towards ``total_timesteps``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib.util
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.vec_env import VecMonitor
+
+from soccer_env.scenarios import CONFIG_DIR
+from training.evaluate import evaluate
+from training.opponents import SB3TeamPolicy, load_model_meta, save_model_meta
+from training.priors import PRIOR_NAMES
+from training.vec_env import SoccerVecEnv
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+MASKED_PRIORS = ("options", "grid")
+
+
+@dataclass
+class TrainConfig:
+    """One training run. TOML: the keys of every table but ``[env]`` map to these
+    fields (the tables only group them); ``[env]`` is passed to the env."""
+
+    name: str = "run"
+    """run name; the run directory is ``out/NAME__sSEED``"""
+    scenario: str = "1v1"
+    """env scenario (``configs/scenarios``)"""
+    prior: str = "raw"
+    """action-map prior: raw, options, grid, maps_obs"""
+    algo: str = ""
+    """PPO or MaskablePPO; empty: MaskablePPO for options/grid, else PPO"""
+    learners: str = "left"
+    """left, right (that team learns, all its players share the policy) or both"""
+    n_envs: int = 4
+    """matches played side by side"""
+    total_timesteps: int = 1_000_000
+    """env steps of all slots together (SB3's count)"""
+    seed: int = 0
+    """seeds torch, numpy, the env and the opponents"""
+    out: str = "runs"
+    """where run directories go"""
+    torch_threads: int = 1
+    """torch CPU threads (1: reproducible and fast for small MLPs)"""
+    env: dict[str, Any] = field(default_factory=dict)
+    """env overrides (``max_cycles``, ``rewards``, server parameters, ...)"""
+    # opponents
+    opponents: list[str] = field(default_factory=lambda: ["action_map"])
+    """opponent pool (policy specs: action_map, chaser, random, sb3:PATH)"""
+    opponent_weights: list[float] = field(default_factory=list)
+    """draw weights of the pool (empty: uniform)"""
+    self_play: bool = False
+    """add snapshots of the learner to the opponent pool"""
+    snapshot_every: int = 100_000
+    """timesteps between self-play snapshots"""
+    max_snapshots: int = 5
+    """snapshots kept in the pool (the oldest are dropped)"""
+    # PPO
+    learning_rate: float = 3e-4
+    n_steps: int = 512
+    """steps per slot per rollout"""
+    batch_size: int = 256
+    n_epochs: int = 5
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.01
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    net_arch: list[int] = field(default_factory=lambda: [128, 128])
+    # evaluation and checkpoints
+    eval_every: int = 50_000
+    """timesteps between evaluation matches (0: never)"""
+    eval_episodes: int = 4
+    eval_opponent: str = "action_map"
+    eval_max_cycles: int = 0
+    """truncate evaluation matches (0: the scenario's max_cycles)"""
+    checkpoint_every: int = 100_000
+    """timesteps between checkpoints (0: never)"""
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> TrainConfig:
+        """Read a config; unknown keys are an error that lists the known ones."""
+        path = Path(path)
+        if not path.is_file() and path.suffix != ".toml":  # a name in configs/train
+            path = CONFIG_DIR / "train" / f"{path}.toml"
+        if not path.is_file():
+            raise ValueError(
+                f"config {str(path)!r} does not exist (see configs/train/)"
+            )
+        with path.open("rb") as f:
+            data = tomllib.load(f)
+        flat: dict[str, Any] = {}
+        for key, value in data.items():
+            if isinstance(value, dict) and key != "env":
+                flat.update(value)
+            else:
+                flat[key] = value
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(flat) - known)
+        if unknown:
+            raise ValueError(f"{path}: unknown keys {unknown}; known: {sorted(known)}")
+        cfg = cls(**flat)
+        cfg.check()
+        return cfg
+
+    def check(self) -> None:
+        """Raise ``ValueError`` for values that cannot work, saying what to use."""
+        if self.prior not in PRIOR_NAMES:
+            raise ValueError(f"prior {self.prior!r}: use one of {list(PRIOR_NAMES)}")
+        if self.algo not in ("", "PPO", "MaskablePPO"):
+            raise ValueError(
+                f"algo {self.algo!r}: use PPO or MaskablePPO (or leave it empty)"
+            )
+        if self.resolved_algo == "MaskablePPO" and self.prior not in MASKED_PRIORS:
+            raise ValueError(
+                f"MaskablePPO needs a masked prior {MASKED_PRIORS}, got {self.prior!r}"
+            )
+        if self.self_play and self.learners == "both":
+            raise ValueError(
+                "self_play snapshots need one learning side (learners = 'left')"
+            )
+
+    @property
+    def resolved_algo(self) -> str:
+        return self.algo or ("MaskablePPO" if self.prior in MASKED_PRIORS else "PPO")
+
+    def run_dir(self) -> Path:
+        return Path(self.out) / f"{self.name}__s{self.seed}"
+
+
+def algo_class(name: str) -> type:
+    if name == "MaskablePPO":
+        from sb3_contrib import MaskablePPO
+
+        return MaskablePPO
+    return PPO
+
+
+def make_vec_env(cfg: TrainConfig) -> VecMonitor:
+    """The training env: ``SoccerVecEnv`` under SB3's ``VecMonitor``."""
+    venv = SoccerVecEnv(
+        cfg.scenario,
+        cfg.n_envs,
+        learners=cfg.learners,
+        opponents=cfg.opponents,
+        opponent_weights=cfg.opponent_weights or None,
+        prior=cfg.prior,
+        **cfg.env,
+    )
+    return VecMonitor(venv)
+
+
+def save(model: Any, path: Path, cfg: TrainConfig) -> Path:
+    """Save a model zip and its sidecar (so ``sb3:PATH`` can load and play it)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model.save(path)
+    zip_path = path if path.suffix == ".zip" else path.with_suffix(".zip")
+    save_model_meta(
+        zip_path,
+        algo=cfg.resolved_algo,
+        prior=cfg.prior,
+        scenario=cfg.scenario,
+        timesteps=int(model.num_timesteps),
+        seed=cfg.seed,
+        name=cfg.name,
+    )
+    return zip_path
+
+
+# ---------------------------------------------------------------------------- callbacks
+class TeamStatsCallback(BaseCallback):
+    """Logs ``team/win_rate``, ``team/goal_diff`` of the training episodes that ended
+    in each rollout (one entry per match, from the first learning slot)."""
+
+    def __init__(self, n_learners: int) -> None:
+        super().__init__()
+        self.n_learners = n_learners
+        self._outcomes: list[int] = []
+        self._gd: list[int] = []
+
+    def _on_step(self) -> bool:
+        for k, info in enumerate(self.locals.get("infos", [])):
+            if k % self.n_learners == 0 and "outcome" in info:
+                self._outcomes.append(info["outcome"])
+                self._gd.append(info["score"][0] - info["score"][1])
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self._outcomes:
+            self.logger.record(
+                "team/win_rate", float(np.mean(np.array(self._outcomes) > 0))
+            )
+            self.logger.record("team/goal_diff", float(np.mean(self._gd)))
+            self.logger.record("team/episodes", len(self._outcomes))
+            self._outcomes, self._gd = [], []
+
+
+class MatchEvalCallback(BaseCallback):
+    """Every ``every`` timesteps: ``episodes`` matches of the current policy against
+    ``cfg.eval_opponent`` (sides swap), logged to ``eval/`` and ``eval.jsonl``."""
+
+    def __init__(self, cfg: TrainConfig, run_dir: Path) -> None:
+        super().__init__()
+        self.cfg = cfg
+        self.path = run_dir / "eval.jsonl"
+        self._next = cfg.eval_every
+
+    def _init_callback(self) -> None:
+        self._next = (
+            self.num_timesteps // self.cfg.eval_every + 1
+        ) * self.cfg.eval_every
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self._next:
+            self._next += self.cfg.eval_every
+            self.run_eval()
+        return True
+
+    def run_eval(self) -> dict[str, Any]:
+        cfg = self.cfg
+        model = self.model
+
+        def learner(env: Any, side: str) -> SB3TeamPolicy:
+            return SB3TeamPolicy(env, side, "current", model=model, prior=cfg.prior)
+
+        overrides = dict(cfg.env)
+        if cfg.eval_max_cycles:
+            overrides["max_cycles"] = cfg.eval_max_cycles
+        s = evaluate(
+            learner,
+            cfg.eval_opponent,
+            cfg.scenario,
+            cfg.eval_episodes,
+            seed=10_000 + cfg.seed,
+            a_name="learner",
+            b_name=cfg.eval_opponent,
+            **overrides,
+        )
+        self.logger.record("eval/win_rate", s.win_rate)
+        self.logger.record("eval/goal_diff", s.goal_diff_mean)
+        self.logger.record("eval/goals_for", s.goals_for / s.episodes)
+        self.logger.record("eval/goals_against", s.goals_against / s.episodes)
+        row = {
+            "timesteps": int(self.num_timesteps),
+            "win_rate": s.win_rate,
+            "goal_diff": s.goal_diff_mean,
+            "goal_diff_ci95": list(s.goal_diff_ci95),
+            "wdl": [s.wins, s.draws, s.losses],
+            "opponent": cfg.eval_opponent,
+        }
+        with self.path.open("a") as f:
+            f.write(json.dumps(row) + "\n")
+        return row
+
+
+class CheckpointAndSnapshotCallback(BaseCallback):
+    """Checkpoints (with sidecars) every ``checkpoint_every`` timesteps and, for
+    self-play, snapshots added to the opponent pool every ``snapshot_every``."""
+
+    def __init__(self, cfg: TrainConfig, run_dir: Path, venv: SoccerVecEnv) -> None:
+        super().__init__()
+        self.cfg, self.run_dir, self.venv = cfg, run_dir, venv
+        self.snapshots: list[str] = []
+
+    def _init_callback(self) -> None:
+        c, t = self.cfg, self.num_timesteps
+        self._next_ckpt = (
+            (t // c.checkpoint_every + 1) * c.checkpoint_every
+            if c.checkpoint_every
+            else None
+        )
+        self._next_snap = (
+            (t // c.snapshot_every + 1) * c.snapshot_every if c.self_play else None
+        )
+
+    def _on_step(self) -> bool:
+        t = self.num_timesteps
+        if self._next_ckpt is not None and t >= self._next_ckpt:
+            self._next_ckpt += self.cfg.checkpoint_every
+            save(self.model, self.run_dir / "checkpoints" / f"step_{t}.zip", self.cfg)
+        if self._next_snap is not None and t >= self._next_snap:
+            self._next_snap += self.cfg.snapshot_every
+            path = save(
+                self.model, self.run_dir / "snapshots" / f"snap_{t}.zip", self.cfg
+            )
+            self.snapshots = [*self.snapshots, f"sb3:{path}"][-self.cfg.max_snapshots :]
+            base = list(self.cfg.opponents)
+            w = list(self.cfg.opponent_weights or [1.0] * len(base)) + [1.0] * len(
+                self.snapshots
+            )
+            self.venv.set_opponent_pool(base + self.snapshots, w)
+            self.logger.record("self_play/pool_size", len(base) + len(self.snapshots))
+        return True
+
+
+# ---------------------------------------------------------------------------- the run
+def train(
+    cfg: TrainConfig, resume: str | None = None, progress_bar: bool = True
+) -> Path:
+    """Train (or resume) one run; returns the path of the final (or interrupted) model."""
+    cfg.check()
+    run_dir = cfg.run_dir()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2))
+
+    # TRY NOT TO MODIFY: seeding (PPO(seed=) seeds random, numpy, torch and the env)
+    torch.set_num_threads(cfg.torch_threads)
+    torch.backends.cudnn.deterministic = True
+
+    venv = make_vec_env(cfg)
+    Algo = algo_class(cfg.resolved_algo)
+    if resume:
+        meta = load_model_meta(resume)
+        if meta and (meta.get("prior"), meta.get("algo")) != (
+            cfg.prior,
+            cfg.resolved_algo,
+        ):
+            raise ValueError(
+                f"{resume} was trained with prior {meta.get('prior')!r} / "
+                f"{meta.get('algo')}, the config says {cfg.prior!r} / "
+                f"{cfg.resolved_algo}; resume with the run's own config"
+            )
+        model = Algo.load(
+            resume, env=venv, device="cpu", tensorboard_log=str(run_dir / "tb")
+        )
+        model.set_random_seed(cfg.seed)
+        reset = False
+    else:
+        model = Algo(
+            "MlpPolicy",
+            venv,
+            learning_rate=cfg.learning_rate,
+            n_steps=cfg.n_steps,
+            batch_size=cfg.batch_size,
+            n_epochs=cfg.n_epochs,
+            gamma=cfg.gamma,
+            gae_lambda=cfg.gae_lambda,
+            clip_range=cfg.clip_range,
+            ent_coef=cfg.ent_coef,
+            vf_coef=cfg.vf_coef,
+            max_grad_norm=cfg.max_grad_norm,
+            policy_kwargs={"net_arch": list(cfg.net_arch)},
+            seed=cfg.seed,
+            device="cpu",
+            tensorboard_log=str(run_dir / "tb"),
+            verbose=0,
+        )
+        reset = True
+    inner: SoccerVecEnv = venv.venv  # type: ignore[assignment]
+    callbacks: list[BaseCallback] = [
+        TeamStatsCallback(inner.n_learners),
+        CheckpointAndSnapshotCallback(cfg, run_dir, inner),
+    ]
+    if cfg.eval_every:
+        callbacks.append(MatchEvalCallback(cfg, run_dir))
+    if progress_bar and not all(importlib.util.find_spec(m) for m in ("tqdm", "rich")):
+        print(
+            "soccer train: the progress bar needs tqdm and rich "
+            "(pip install tqdm rich); training without it",
+            file=sys.stderr,
+        )
+        progress_bar = False
+    remaining = max(0, cfg.total_timesteps - (0 if reset else int(model.num_timesteps)))
+    t0 = time.perf_counter()
+    try:
+        model.learn(
+            remaining,
+            callback=CallbackList(callbacks),
+            progress_bar=progress_bar,
+            reset_num_timesteps=reset,
+            tb_log_name="ppo",
+        )
+    except KeyboardInterrupt:
+        path = save(model, run_dir / "interrupted.zip", cfg)
+        print(
+            f"\ninterrupted at {model.num_timesteps} timesteps; saved {path} "
+            f"(continue with --resume {path})",
+            file=sys.stderr,
+        )
+        venv.close()
+        return path
+    path = save(model, run_dir / "final.zip", cfg)
+    print(
+        f"trained {model.num_timesteps} timesteps in {time.perf_counter() - t0:.0f} s; "
+        f"saved {path}"
+    )
+    venv.close()
+    return path
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="soccer train", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument("--config", required=True, help="a TOML file (configs/train/*.toml)")
+    p.add_argument("--total-timesteps", type=int, help="override total_timesteps")
+    p.add_argument("--seed", type=int, help="override seed")
+    p.add_argument("--out", help="override out (the parent of the run directory)")
+    p.add_argument("--resume", help="continue from a checkpoint zip")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``soccer train`` (module docs). Returns the exit status (130 after Ctrl-C)."""
+    args = build_parser().parse_args(argv)
+    try:
+        cfg = TrainConfig.from_toml(args.config)
+        for key in ("total_timesteps", "seed", "out"):
+            if getattr(args, key) is not None:
+                setattr(cfg, key, getattr(args, key))
+        path = train(cfg, resume=args.resume, progress_bar=not args.no_progress)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"soccer train: {exc}", file=sys.stderr)
+        return 2
+    return 130 if path.stem == "interrupted" else 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
+
+
+__all__ = ["TrainConfig", "main", "make_vec_env", "save", "train"]
