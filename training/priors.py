@@ -19,7 +19,7 @@ env's action). The designs are those of ``action-maps-spec.md`` §9:
   means "turn towards direction i" (the turn-only actions; i = 0 is the no-op). Masked:
   velocity cells where MAV(AvoidOpp_all, AvoidTeam_all) (filtered to 10 cycles) is
   negative or the stamina mask is 0; impulse cells unless the ball is kickable, outside
-  the ForbiddenSector, feasible, and no opponent reaches the ball within
+  the ForbiddenSector, feasible, not into our own goal, and no opponent reaches the ball within
   ``dont_kick_horizon`` cycles (the filtered DontKicktoOpp_all map). Speed-0 cells are
   always legal, so the mask is never empty.
 * ``"maps_obs"`` (R3) — raw actions; the observation is the env's with the weights of
@@ -167,6 +167,14 @@ class _MapPrior(Prior):
         return self.team.encode(cmd)
 
 
+def kick_mask(ctx: MapContext) -> np.ndarray:
+    """The impulse cells a kick may use: outside the ForbiddenSector, feasible, and (where
+    the map code provides it) not rolling into our own goal."""
+    mask = ctx.forbidden_sector() * ctx.feasible()
+    own_goal = getattr(ctx, "own_goal_mask", None)
+    return mask * own_goal() if own_goal is not None else mask
+
+
 def _kick_decision(s: AR.Situation, m: ActionMap) -> Any:
     cell = best_action(m)
     if cell is None:
@@ -191,9 +199,7 @@ class OptionsPrior(_MapPrior):
         key = ("PassTo", j)
         if key not in s._memo:  # the situation's cache
             m = mav(ctx.kickto_team(j), ctx.dont_kickto_opp_all())
-            s._memo[key] = filter_mask(
-                m, ctx.forbidden_sector() * ctx.feasible(), f"Pass_{j + 1}"
-            )
+            s._memo[key] = filter_mask(m, kick_mask(ctx), f"Pass_{j + 1}")
         return s._memo[key]
 
     def mask(self, agent: str) -> np.ndarray:
@@ -286,9 +292,7 @@ class GridPrior(_MapPrior):
             dont = filter_time(
                 ctx.dont_kickto_opp_all(), self.dont_kick_horizon, ctx.cfg.tau
             )
-            imp = (ctx.forbidden_sector() * ctx.feasible() > 0.0) & (
-                dont.weights >= 0.0
-            )
+            imp = (kick_mask(ctx) > 0.0) & (dont.weights >= 0.0)
         else:
             imp = np.zeros(ctx.igrid.shape, dtype=bool)
         return np.concatenate([vel.ravel(), imp.ravel()])
