@@ -629,12 +629,86 @@ def _check_frame(frame: np.ndarray, shape: tuple[int, ...] | None) -> np.ndarray
     return a
 
 
-def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: int = 10) -> Path:
-    """Write RGB frames to a video file.
+class VideoWriter:
+    """Write RGB frames to a video file one at a time (a context manager).
 
-    ``.gif`` is written with Pillow (consecutive identical frames are merged into one
-    longer frame, as Pillow does); ``.mp4`` with imageio and imageio-ffmpeg (H.264,
-    yuv420p; an odd width or height is padded by one pixel, which the codec needs).
+    ``.gif`` is written with Pillow when the writer closes (consecutive identical frames
+    are merged into one longer frame, as Pillow does; a GIF keeps its frames in memory
+    as palette images); ``.mp4`` is streamed with imageio and imageio-ffmpeg (H.264,
+    yuv420p; an odd width or height is padded by one pixel, which the codec needs), so a
+    long match needs no more memory than one frame.
+
+    Raises:
+        ValueError: for a suffix other than ``.gif``/``.mp4``, frames of the wrong or of
+            differing shapes, ``fps <= 0``, or closing with no frame written.
+        RenderDependencyError: if the writer's package is not installed.
+    """
+
+    def __init__(self, path: str | Path, fps: int = 10) -> None:
+        self.path = Path(path)
+        self.suffix = self.path.suffix.lower()
+        if self.suffix not in (".gif", ".mp4"):
+            raise ValueError(f"unsupported video format {self.path.suffix!r}: use .gif or .mp4")
+        if not fps or fps <= 0:
+            raise ValueError(f"fps must be > 0, got {fps!r}")
+        self.fps = fps
+        self.count = 0
+        self._shape: tuple[int, ...] | None = None
+        self._images: list[Any] = []
+        self._writer: Any = None
+        if self.suffix == ".gif":
+            self._image_cls = _pil()[0]
+        else:
+            _require("imageio_ffmpeg", "imageio-ffmpeg", "Writing .mp4 videos")
+            _require("imageio", "imageio", "Writing .mp4 videos")
+
+    def append(self, frame: np.ndarray) -> None:
+        """Add one (H, W, 3) uint8 RGB frame."""
+        a = _check_frame(frame, self._shape)
+        self._shape = a.shape
+        self.count += 1
+        if self.suffix == ".gif":
+            self._images.append(self._image_cls.fromarray(a).quantize(colors=255))
+            return
+        h, w = a.shape[:2]
+        if h % 2 or w % 2:
+            a = np.pad(a, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
+        if self._writer is None:
+            import imageio.v2 as iio
+
+            self._writer = iio.get_writer(
+                self.path, format="FFMPEG", mode="I", fps=self.fps, codec="libx264",
+                pixelformat="yuv420p", macro_block_size=1,
+            )  # fmt: skip
+        self._writer.append_data(a)
+
+    def close(self) -> Path:
+        """Finish the file; returns its path."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+        elif self._images:
+            first, rest = self._images[0], self._images[1:]
+            first.save(self.path, save_all=True, append_images=rest,
+                       duration=round(1000 / self.fps), loop=0)  # fmt: skip
+            self._images = []
+        elif self.count == 0:
+            raise ValueError("no frames to write")
+        return self.path
+
+    def __enter__(self) -> VideoWriter:
+        return self
+
+    def __exit__(self, exc_type, *exc) -> None:
+        if exc_type is None:
+            self.close()
+        elif self._writer is not None:
+            self._writer.close()
+            self._writer = None
+
+
+def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: int = 10) -> Path:
+    """Write RGB frames to a video file (see :class:`VideoWriter`).
 
     Args:
         frames: ``(H, W, 3)`` uint8 RGB images, all of one shape.
@@ -643,58 +717,8 @@ def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: int = 10) -
 
     Returns:
         The path written.
-
-    Raises:
-        ValueError: for a suffix other than ``.gif``/``.mp4``, no frames, frames of
-            the wrong or of differing shapes, or ``fps <= 0``.
-        RenderDependencyError: if the writer's package is not installed.
     """
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in (".gif", ".mp4"):
-        raise ValueError(f"unsupported video format {path.suffix!r}: use .gif or .mp4")
-    if not fps or fps <= 0:
-        raise ValueError(f"fps must be > 0, got {fps!r}")
-    if suffix == ".gif":
-        Image, _, _ = _pil()
-        images = []
-        shape = None
-        for f in frames:
-            a = _check_frame(f, shape)
-            shape = a.shape
-            images.append(Image.fromarray(a))
-        if not images:
-            raise ValueError("no frames to write")
-        images[0].save(
-            path,
-            save_all=True,
-            append_images=images[1:],
-            duration=round(1000 / fps),
-            loop=0,
-        )
-        return path
-    _require("imageio_ffmpeg", "imageio-ffmpeg", "Writing .mp4 videos")
-    _require("imageio", "imageio", "Writing .mp4 videos")
-    import imageio.v2 as iio
-
-    writer = None
-    shape = None
-    try:
-        for f in frames:
-            a = _check_frame(f, shape)
-            shape = a.shape
-            h, w = a.shape[:2]
-            if h % 2 or w % 2:
-                a = np.pad(a, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
-            if writer is None:
-                writer = iio.get_writer(
-                    path, format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                    pixelformat="yuv420p", macro_block_size=1,
-                )  # fmt: skip
-            writer.append_data(a)
-    finally:
-        if writer is not None:
-            writer.close()
-    if writer is None:
-        raise ValueError("no frames to write")
-    return path
+    with VideoWriter(path, fps) as writer:
+        for frame in frames:
+            writer.append(frame)
+    return writer.path
