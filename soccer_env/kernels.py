@@ -405,6 +405,15 @@ def collisions_rcss(pos, vel, size, holder, play_on, collided, touched, u):
             vel[o, 1] *= -0.1
 
 
+@njit(cache=True)
+def any_outside(pos, max_x, max_y):
+    """Whether any player (rows 1..) is outside [−max_x, max_x] × [−max_y, max_y]."""
+    for o in range(1, pos.shape[0]):
+        if abs(pos[o, 0]) > max_x or abs(pos[o, 1]) > max_y:
+            return True
+    return False
+
+
 # --- step 3: stamina --------------------------------------------------------------------
 @njit(cache=True)
 def update_stamina(
@@ -427,6 +436,24 @@ def update_stamina(
         stamina[i] = min(stamina_max, st + inc)
         if stamina_capacity >= 0.0:
             capacity[i] = max(0.0, capacity[i] - inc)
+
+
+@njit(cache=True)
+def reset_command_flags(
+    leg_on, leg_busy, turn_neck_done, dash_cycles, tackle_cycles, foul_cycles, command_done
+):  # fmt: skip
+    """``Player::resetCommandFlags``: legs and flags reset; tackle/foul freezes count down."""
+    for i in range(command_done.shape[0]):
+        leg_on[i, 0] = leg_on[i, 1] = False
+        leg_busy[i, 0] = leg_busy[i, 1] = False
+        turn_neck_done[i] = False
+        if dash_cycles[i] >= 0:
+            dash_cycles[i] -= 1
+        if tackle_cycles[i] > 0:
+            tackle_cycles[i] -= 1
+        if foul_cycles[i] > 0:
+            foul_cycles[i] -= 1
+        command_done[i] = tackle_cycles[i] > 0 or foul_cycles[i] > 0
 
 
 # --- commands (parse time) ----------------------------------------------------------------

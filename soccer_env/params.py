@@ -77,6 +77,10 @@ def _decay(v: float) -> bool:
     return math.isfinite(v) and 0 <= v < 1
 
 
+def _open_decay(v: float) -> bool:
+    return math.isfinite(v) and 0 < v < 1
+
+
 def _angle(v: float) -> bool:
     return math.isfinite(v) and -180 <= v <= 180
 
@@ -87,6 +91,7 @@ _CHECKS = {
     "non_negative": (_non_negative, "a finite number >= 0"),
     "unit": (_unit, "a number in [0, 1]"),
     "decay": (_decay, "a number in [0, 1)"),
+    "open_decay": (_open_decay, "a number in (0, 1)"),
     "angle": (_angle, "an angle in [-180, 180] degrees"),
 }
 
@@ -108,7 +113,7 @@ class ServerParams:
     ckick_margin: float = _p(1.0, "non_negative")
     # ball
     ball_size: float = _p(0.085, "positive")
-    ball_decay: float = _p(0.94, "decay")
+    ball_decay: float = _p(0.94, "open_decay")
     ball_rand: float = _p(0.05, "non_negative", "ball velocity noise rate")
     ball_weight: float = _p(0.2, "positive")
     ball_speed_max: float = _p(3.0, "positive")
@@ -125,7 +130,7 @@ class ServerParams:
     kick_power_rate: float = _p(0.027, "non_negative")
     kickable_margin: float = _p(0.7, "positive")
     kick_rand: float = _p(0.1, "non_negative", "kick noise rate")
-    maxpower: float = _p(100.0)
+    maxpower: float = _p(100.0, "positive")
     minpower: float = _p(-100.0)
     max_dash_power: float = _p(100.0)
     min_dash_power: float = _p(0.0)

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from soccer_env import kernels as K
 from soccer_env.params import (
     CENTER_CIRCLE_R,
     EPS,
@@ -172,10 +173,7 @@ class _Part:
 
     def __init__(self, ref: Referee) -> None:
         self.ref = ref
-
-    @property
-    def sim(self) -> Simulator:
-        return self.ref.sim
+        self.sim: Simulator = ref.sim
 
     # hooks (no-ops unless overridden)
     def kick_taken(self, i: int, accel: float) -> None: ...
@@ -203,7 +201,7 @@ class _Part:
             self.ref.change_mode(next_mode)
 
     def state(self) -> dict[str, Any]:
-        return {k: copy.copy(v) for k, v in vars(self).items() if k != "ref"}
+        return {k: copy.copy(v) for k, v in vars(self).items() if k not in ("ref", "sim")}
 
     def restore(self, state: dict[str, Any]) -> None:
         for k, v in state.items():
@@ -1063,11 +1061,15 @@ class Referee:
     def place_players_in_field(self) -> None:
         """``Stadium::placePlayersInField``: players beyond pitch + 5 m onto its edge."""
         sim = self.sim
-        fld = RArea.centred(0.0, 0.0, PITCH_LENGTH + 2 * PITCH_MARGIN, PITCH_WIDTH + 2 * PITCH_MARGIN)
+        max_x, max_y = HALF_L + PITCH_MARGIN, HALF_W + PITCH_MARGIN
+        if not K.any_outside(sim.pos, max_x, max_y):  # the common case, checked in one call
+            return
+        fld = RArea(-max_x, max_x, -max_y, max_y)
         pos = sim.pos
-        out = (np.abs(pos[1:, 0]) > fld.right) | (np.abs(pos[1:, 1]) > fld.bottom)
-        for j in np.flatnonzero(out):
-            pos[1 + j] = fld.nearest_edge(float(pos[1 + j, 0]), float(pos[1 + j, 1]))
+        for j in range(sim.n_players):
+            x, y = float(pos[1 + j, 0]), float(pos[1 + j, 1])
+            if not fld.contains(x, y):
+                pos[1 + j] = fld.nearest_edge(x, y)
 
     def place_players_in_their_field(self) -> None:
         """``Referee::placePlayersInTheirField``: each team in its half; the other side out

@@ -347,13 +347,14 @@ class Simulator:
                 f"act() needs three arrays of shape ({n},), got {kind.shape}, "
                 f"{arg0.shape}, {arg1.shape}"
             )
-        if not (np.isfinite(arg0).all() and np.isfinite(arg1).all()):
+        if not np.isfinite(arg0 + arg1).all():  # one check: a NaN or inf in either
             bad = int(np.flatnonzero(~(np.isfinite(arg0) & np.isfinite(arg1)))[0])
             raise ValueError(f"act(): non-finite argument for player index {bad}")
         p = self.params
         basic = (kind >= DASH) & (kind <= KICK)
         if np.count_nonzero(basic):
-            rand_t = self.rng.random(n) if self._player_rand else self._zeros_n
+            turns = self._player_rand and np.count_nonzero(kind == TURN)
+            rand_t = self.rng.random(n) if turns else self._zeros_n
             kicks = np.count_nonzero(kind == KICK)
             u_kick = self.rng.random((n, 2)) if kicks and self._kick_rand else self._zeros_n2
             self._kick_accel[:] = 0.0
@@ -666,17 +667,10 @@ class Simulator:
 
     def _reset_command_flags(self) -> None:
         """``Player::resetCommandFlags``: the legs and flags reset; freezes count down."""
-        self.leg_on[:] = False
-        self.leg_busy[:] = False
-        self.turn_neck_done[:] = False
-        np.subtract(self.dash_cycles, 1, out=self.dash_cycles, where=self.dash_cycles >= 0)
-        frozen = (self.tackle_cycles > 0) | (self.foul_cycles > 0)
-        if np.count_nonzero(frozen):
-            np.subtract(self.tackle_cycles, 1, out=self.tackle_cycles, where=self.tackle_cycles > 0)
-            np.subtract(self.foul_cycles, 1, out=self.foul_cycles, where=self.foul_cycles > 0)
-            self.command_done[:] = (self.tackle_cycles > 0) | (self.foul_cycles > 0)
-        else:
-            self.command_done[:] = False
+        K.reset_command_flags(
+            self.leg_on, self.leg_busy, self.turn_neck_done, self.dash_cycles,
+            self.tackle_cycles, self.foul_cycles, self.command_done,
+        )  # fmt: skip
 
     def _turn_objects(self) -> None:
         """before_kick_off: players commit their angles and stop; the ball stays."""

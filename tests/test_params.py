@@ -60,6 +60,8 @@ def test_derived_values():
         ({"collision_model": "bullet"}, ["collision_model", "bullet"]),
         ({"minpower": 200}, ["minpower", "200"]),
         ({"ball_deacy": 0.9}, ["ball_deacy", "0.9"]),
+        ({"ball_decay": 0.0}, ["ball_decay", "0.0"]),  # the kick noise divides by it
+        ({"maxpower": 0.0}, ["maxpower", "0.0"]),
     ],
 )
 def test_bad_values_and_names_raise_valueerror_naming_them(overrides, words):
