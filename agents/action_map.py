@@ -28,8 +28,6 @@ from typing import Any
 
 import numpy as np
 
-from soccer_env import commands as C
-
 from agents.arbiter import (
     OUR_SET_PLAYS,
     Arbiter,
@@ -42,6 +40,7 @@ from agents.formation import Formation
 from agents.physics import make_model
 from agents.primitives import MapConfig, MapContext
 from agents.world import World, build_world
+from soccer_env import commands as C
 
 TOUCH_NOISE = 0.06  # ball velocity change beyond ball_rand·|v| that counts as a touch
 
@@ -65,9 +64,7 @@ class ActionMapPolicy(TeamPolicy):
         self.model = make_model(self.params)
         self.map_cfg = maps or MapConfig()
         self.arbiter = Arbiter(arbiter)
-        goalie = np.asarray(self.env.roster.goalie)[
-            [self.env.possible_agents.index(a) for a in self.agents]]  # fmt: skip
-        self.formation = Formation(goalie, self.model.goal_half_width)
+        self.formation: Formation | None = None  # built from the observed goalie flags
         self.index = {a: k for k, a in enumerate(self.agents)}
         self.reset(seed)
 
@@ -198,6 +195,8 @@ class ActionMapPolicy(TeamPolicy):
         return near_us, near_them
 
     def _team(self, w: World) -> TeamShared:
+        if self.formation is None or not np.array_equal(self.formation.goalie, w.us_goalie):
+            self.formation = Formation(w.us_goalie, self.model.goal_half_width)
         focus = w.focus_point() if w.mode == "play_on" else w.ball
         t = w.intercepts()
         we_own = bool(t[: w.n_us].min() < (t[w.n_us :].min() if w.n_them else math.inf))

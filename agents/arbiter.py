@@ -18,19 +18,19 @@ prioritised set: SetPieceKick, MovetoSpecloc, MovetoDefloc, TurntoBall.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from soccer_env.commands import PlayerCommand
 
 from agents import composites as CM
 from agents import control as CT
 from agents.formation import Formation
 from agents.maps import ActionMap, Cell, best_action, weights_from_times
 from agents.physics import HALF_LENGTH, HALF_WIDTH, in_penalty_area
-from agents.primitives import MapConfig, MapContext
+from agents.primitives import MapContext
 from agents.world import World
+from soccer_env.commands import PlayerCommand
 
 TASKS = ("SpecialSituation", "LookAround", "MakeGoal", "Pass", "Dribble", "CatchBall",
          "MovetoDefloc", "TurntoBall")  # fmt: skip
@@ -55,6 +55,7 @@ THEIR_SET_PLAYS = frozenset({"kick_off_them", "kick_in_them", "free_kick_them",
 KICK_OFF_MODES = frozenset({"before_kick_off", "goal_us", "goal_them", "kick_off_us",
                             "kick_off_them", "first_half_over"})  # fmt: skip
 CLEAR_DISTANCE = 9.15 + 0.5  # KICK_OFF_CLEAR_DISTANCE + a margin [design]
+SPECLOC_RADIUS = 0.3  # the set-piece kicker's GotoLoc radius: it must end at the ball
 
 
 @dataclass(frozen=True)
@@ -294,7 +295,9 @@ def _least_bad(s: Situation, m: ActionMap, task: str) -> Decision:
     """The last kicking task must do something with a kickable ball [design]: the cell
     whose ball an opponent gets last, preferring balls that stay on the pitch."""
     ctx = s.ctx
-    mask = ctx.forbidden_sector() * ctx.feasible()
+    mask = ctx.forbidden_sector() * ctx.feasible() * ctx.own_goal_mask()
+    if not mask.any():
+        mask = ctx.feasible() * ctx.own_goal_mask()
     if not mask.any():
         mask = ctx.feasible()
     imp = ctx.impulse()
@@ -428,10 +431,11 @@ def run_special(s: Situation) -> Decision:
         return Decision("SpecialSituation", _turn_to_ball(s), subtask="SetPieceKick")
     if kicker and (ours or mode in OUR_NEXT) and not w.held_us:
         loc = specloc(w)
-        if float(math.hypot(*(loc - s.ctx.p))) > 0.3 or not s.kickable:
+        if float(math.hypot(*(loc - s.ctx.p))) > SPECLOC_RADIUS or not s.kickable:
+            s.ctx.loc_radius_override = SPECLOC_RADIUS  # the kick needs the spot [design]
             m = s.composite("MovetoSpecloc", loc)
-            d = _move(s, m, "SpecialSituation", "MovetoSpecloc")
-            return d
+            return _move(s, m, "SpecialSituation", "MovetoSpecloc")
+        return Decision("SpecialSituation", _turn_to_ball(s), subtask="TurntoBall")
     loc = special_defloc(s)
     if float(math.hypot(*(loc - s.ctx.p))) > max(1.0, 0.1 * s.ctx.d_ball):
         return run_defloc(s, "SpecialSituation", loc, "MovetoDefloc")
@@ -497,14 +501,12 @@ def _outside(loc: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
 # ------------------------------------------------------------------------- the arbiter
 @dataclass(frozen=True)
 class TaskSpec:
+    """A task of the arbiter: its conditions and what it does."""
+
     name: str
-    enter: object
-    keep: object
-    run: object
-
-
-def _same(f):
-    return f
+    enter: Callable[[Situation], bool]
+    keep: Callable[[Situation], bool]
+    run: Callable[[Situation], Decision]
 
 
 FIELD = (
@@ -564,11 +566,7 @@ class Arbiter:
         return self.choose(s).run(s)
 
 
-def make_context(world: World, k: int, cfg: MapConfig, effort: float) -> MapContext:
-    return MapContext(world, k, cfg, effort)
-
-
 __all__ = [
     "GOALIE_TASKS", "SPECIAL_TASKS", "TASKS", "Arbiter", "ArbiterConfig", "Decision",
-    "Situation", "TeamShared", "make_context", "special_defloc", "specloc",
+    "Situation", "TeamShared", "special_defloc", "specloc",
 ]  # fmt: skip

@@ -83,6 +83,7 @@ class TeamPolicy:
         self.obs_kind = self.env.observation_kind
         self.action_kind = self.env.action_kind
         self._discrete = getattr(self.action_kind, "name", "") == "discrete"
+        self._table: list[C.PlayerCommand | None] | None = None
         self.seed = seed
         self.rng = np.random.default_rng(seed)
 
@@ -110,36 +111,34 @@ class TeamPolicy:
         action kind the nearest table entry is used."""
         if not self._discrete:
             return self.action_kind.encode(cmd)
-        return nearest_discrete(cmd)
+        if self._table is None:
+            n = self.action_kind.space.n
+            self._table = [self.action_kind.decode(i) for i in range(n)]
+        return nearest_discrete(cmd, self._table)
 
 
-def nearest_discrete(cmd: C.PlayerCommand | None) -> int:
-    """The id of the ``"discrete"`` table entry closest to ``cmd`` (same command kind)."""
-    from soccer_env.actions import DISCRETE_TABLE
-    from soccer_env.simulator import CATCH, DASH, KICK, NOOP, TACKLE, TURN
+def nearest_discrete(cmd: C.PlayerCommand | None, table: list[C.PlayerCommand | None]) -> int:
+    """The id of the ``"discrete"`` table entry closest to ``cmd`` (same command kind).
 
-    if cmd is None:
+    Args:
+        cmd: a typed command (``None``: the no-op, id 0).
+        table: the typed command of every id (``action_kind.decode(i)``).
+    """
+    if cmd is None or (isinstance(cmd, C.Dash) and cmd.power < 25.0):
         return 0
-    if isinstance(cmd, C.Dash):
-        kind, a0, a1 = DASH, cmd.power, cmd.direction
-        if a0 < 25.0:
-            return 0
-    elif isinstance(cmd, C.Turn):
-        kind, a0, a1 = TURN, cmd.moment, 0.0
-    elif isinstance(cmd, C.Kick):
-        kind, a0, a1 = KICK, cmd.power, cmd.direction
-    elif isinstance(cmd, C.Tackle):
-        kind, a0, a1 = TACKLE, cmd.direction, 0.0
-    elif isinstance(cmd, C.Catch):
-        kind, a0, a1 = CATCH, cmd.direction, 0.0
-    else:
-        return NOOP
     best, best_d = 0, np.inf
-    for i, (k, b0, b1) in enumerate(DISCRETE_TABLE):
-        if k != kind:
+    for i, entry in enumerate(table):
+        if type(entry) is not type(cmd):
             continue
-        da = ((a1 - b1 + 180.0) % 360.0) - 180.0
-        d = abs(a0 - b0) / 100.0 + abs(da) / 45.0 if kind != TURN else abs(a0 - b0)
+        if isinstance(cmd, C.Turn):
+            d = abs(cmd.moment - entry.moment)
+        elif isinstance(cmd, (C.Dash, C.Kick)):
+            da = ((cmd.direction - entry.direction + 180.0) % 360.0) - 180.0
+            d = abs(cmd.power - entry.power) / 100.0 + abs(da) / 45.0
+        elif isinstance(cmd, (C.Tackle, C.Catch)):
+            d = abs(cmd.direction - entry.direction)
+        else:
+            continue
         if d < best_d:
             best, best_d = i, d
     return best

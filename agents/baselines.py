@@ -20,10 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from soccer_env.commands import Dash, Kick, Turn
-
 from agents.base import TeamPolicy
 from agents.physics import HALF_LENGTH, ball_path, make_model
+from soccer_env.commands import Dash, Kick, Turn
 
 
 class RandomPolicy(TeamPolicy):

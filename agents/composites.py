@@ -12,7 +12,8 @@
 
 ``F1 = filter(·, 10 cycles)`` (the paper's filtered opponent Avoid maps; 10 cycles and the
 extension to teammates are [design]). Impulse composites are also multiplied by the
-Feasible mask and velocity composites by the stamina mask ([design], spec §5.2).
+Feasible mask and by an own-goal mask (no impulse whose ball would roll into our goal),
+velocity composites by the stamina mask ([design], spec §5.2).
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ def _velocity(ctx: MapContext, goto: ActionMap, name: str, *extra: ActionMap) ->
 
 
 def _impulse(ctx: MapContext, m: ActionMap, name: str) -> ActionMap:
-    return filter_mask(m, ctx.forbidden_sector() * ctx.feasible(), name)
+    mask = ctx.forbidden_sector() * ctx.feasible() * ctx.own_goal_mask()
+    return filter_mask(m, mask, name)
 
 
 def moveto_specloc(ctx: MapContext, loc: np.ndarray, fused: bool = True) -> ActionMap:

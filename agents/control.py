@@ -18,10 +18,9 @@ import math
 
 import numpy as np
 
-from soccer_env.commands import Catch, Dash, Kick, Turn
-
 from agents.maps import Cell
 from agents.physics import Model
+from soccer_env.commands import Catch, Dash, Kick, Turn
 
 
 def turn_moment(angle: float, speed: float, model: Model) -> float:

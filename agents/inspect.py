@@ -64,7 +64,7 @@ class MapNames:
 
     def __call__(self, expr: str) -> ActionMap:
         expr = expr.strip()
-        m = re.match(r"^(MAV|filter|Avoid)\((.*)\)$", expr, re.S)
+        m = re.match(r"^(MAV|filter|Avoid)\((.*)\)$", expr, re.DOTALL)
         if m:
             args = _split(m.group(2))
             if m.group(1) == "Avoid":

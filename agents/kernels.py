@@ -423,15 +423,16 @@ SIN15 = math.sin(math.radians(15.0))
 @njit(cache=True)
 def impulse_table(bx, by, bvx, bvy, body, dirs, mags, ball_decay, ball_speed_max, T,
                   P, U, pbody, radius, bonus, delay, realistic, group, decay, max_turn,
-                  inertia, table, v_max, goal_x, goal_half, reach_out, goal_out,
-                  vel_out):  # fmt: skip
+                  inertia, table, v_max, goal_x, goal_half, own_half, reach_out, goal_out,
+                  own_out, vel_out):  # fmt: skip
     """Reach times of every kicked ball (impulse cell) by every player, and goal times.
 
     For cell (i, k) the ball gets ``v' = v_b + m_k ê(body + φ_i)`` (clipped to
     ball_speed_max) and rolls freely for ``T`` cycles. ``reach_out[q, i, k]`` is the
     first step at which player q reaches it (the reach test of :func:`intercept_steps`),
-    ``goal_out[i, k]`` the time the ball crosses x = goal_x with |y| ≤ goal_half, and
-    ``vel_out[i, k]`` is v'.
+    ``goal_out[i, k]`` the time the ball crosses x = goal_x with |y| ≤ goal_half,
+    ``own_out[i, k]`` the time it crosses x = −goal_x with |y| ≤ own_half (our goal),
+    and ``vel_out[i, k]`` is v'.
 
     ``group[q]`` > 0 marks players of which only the earliest matters (the opponents):
     within such a group a player's scan stops at the group's best time so far, and its
@@ -510,6 +511,16 @@ def impulse_table(bx, by, bvx, bvy, body, dirs, mags, ball_decay, ball_speed_max
                     yg = by + vy * dist_x / vx
                     if abs(yg) <= goal_half and tg <= T:
                         goal_out[i, k] = tg
+            # own goal: the line x = −goal_x between the posts (widened by own_half)
+            own_out[i, k] = INF
+            if vx < -1e-9 and bx > -goal_x:
+                dist_x = bx + goal_x
+                frac = dist_x / (-vx) * (1.0 - ball_decay)
+                if frac < 1.0:
+                    tg = math.log(1.0 - frac) / math.log(ball_decay)
+                    yg = by + vy * dist_x / (-vx)
+                    if abs(yg) <= own_half and tg <= T:
+                        own_out[i, k] = tg
             for g in range(n_groups + 1):
                 best[g] = INF
             for oi in range(n):
@@ -645,10 +656,11 @@ def avoid_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, iner
                 break
         if not near:
             continue
-        # an obstacle already within the radius would make every action collide at
-        # t = 0 and freeze the player: it counts only for approaching it further
+        # an obstacle already within the radius (bin tolerance included) would make every
+        # action collide at t = 0 and freeze the player: it counts only for approaching
+        # it further
         d0 = math.sqrt(dx * dx + dy * dy)
-        rq = r if d0 > r else 0.8 * d0
+        rq = min(r, 0.8 * d0 / (1.0 + tanhalf))
         if rq < 1e-6:
             continue
         reach_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia,

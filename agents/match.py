@@ -7,7 +7,6 @@ from collections.abc import Callable
 from typing import Any
 
 import soccer_env
-
 from agents.base import Policy
 
 

@@ -5,7 +5,8 @@ does not). A map is drawn in the player's body frame, direction 0 (straight ahea
 pointing up, positive directions clockwise (as on the rendered pitch, whose +y points
 down, a positive angle is to the player's right), the radius
 the speed (velocity maps) or the impulse magnitude (impulse maps). Colours: red for
-positive weights (targets), blue for negative (obstacles), white for 0; masks in grey.
+positive weights (targets), blue for negative (obstacles), white for 0; masks black
+where 0 (forbidden) and light grey where 1.
 The star marks the heaviest cell.
 """
 
@@ -50,8 +51,8 @@ def draw_map(ax: Any, m: ActionMap, *, mask: bool | None = None, title: str | No
                                                   and m.name in ("ForbiddenSector", "Feasible",
                                                                  "Stamina"))  # fmt: skip
     if is_mask:
-        mesh = ax.pcolormesh(th_edges, r_edges, w.T, cmap="Greys", vmin=0, vmax=1.6,
-                             shading="flat")  # fmt: skip
+        mesh = ax.pcolormesh(th_edges, r_edges, w.T, cmap="Greys_r", vmin=-0.25, vmax=1.15,
+                             shading="flat")  # fmt: skip (0: black, 1: light grey)
     else:
         lim = max(float(np.abs(w).max()), 1e-9)
         mesh = ax.pcolormesh(th_edges, r_edges, w.T, cmap="RdBu_r", vmin=-lim, vmax=lim,
@@ -96,7 +97,8 @@ def draw_situation(ax: Any, w: World, k: int, *, marks: dict[str, np.ndarray] | 
                 ax.annotate("", pos[q] + vel[q] / w.model.player_decay * 3, pos[q],
                             arrowprops={"arrowstyle": "->", "color": colour})  # fmt: skip
     ax.add_patch(_circle(p, w.model.kickable_area, "none", edge="white"))
-    ax.add_patch(_circle(w.ball, 0.35, "white", edge="black"))
+    span = window if window is not None else 20.0
+    ax.add_patch(_circle(w.ball, max(w.model.ball_size, span / 60.0), "white", edge="black"))
     if np.hypot(*w.ball_vel) > 1e-3:
         ax.annotate("", w.ball + w.ball_vel * 4, w.ball,
                     arrowprops={"arrowstyle": "->", "color": "white"})  # fmt: skip

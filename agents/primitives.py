@@ -39,12 +39,11 @@ import numpy as np
 from agents import kernels as KN
 from agents.maps import (
     ActionMap,
-    bin_penalties,
     ImpulseGrid,
     VelocityGrid,
     avoid_map,
+    bin_penalties,
     dont_map,
-    goto_map,
     propagate,
     reach_times,
     weights_from_times,
@@ -56,7 +55,6 @@ from agents.physics import (
     obstacle_path,
 )
 from agents.world import World
-
 
 MAX_TURN_CYCLES = 3  # a half turn at full speed (spec §1.6.2)
 
@@ -90,10 +88,12 @@ class MapConfig:
     near_max_time: float = 20.0
     far_progress: float = 15.0
     post_margin: float = 0.3
+    own_goal_margin: float = 2.0  # impulses whose ball would enter our goal ± this are masked
     mate_radius_margin: float = 0.2
     opp_bonus: int = 0
-    stamina_low: float = 0.4  # fraction of stamina_max below which speeds are capped
+    stamina_low: float = 0.5  # fraction of stamina_max below which speeds are capped
     stamina_low_speed: float = 0.6  # fraction of v_max allowed then
+    stamina_critical: float = 0.35  # below this only the sustainable speed (no net loss)
     cull_margin: float = 1.0
 
     @classmethod
@@ -212,8 +212,8 @@ class MapContext:
         path = self.player_paths(h)[idx]
         r = 2.0 * self.model.player_size + self.cfg.player_radius_margin
         d0 = float(math.hypot(*(path[0] - self.p)))
-        if avoid and d0 <= r:
-            r = 0.8 * d0
+        if avoid:
+            r = min(r, 0.8 * d0 / (1.0 + math.tan(self.vgrid.bin_width / 2.0)))
         return self._times(("player", idx, h, r), path, r)
 
     def obstacles(self, side: str) -> list[int]:
@@ -243,6 +243,8 @@ class MapContext:
     def avoid_ball(self) -> ActionMap:
         c = self.cfg
         r = self.model.player_size + self.model.ball_size + c.avoid_ball_margin
+        # as for players: a ball already that close counts only for approaching it
+        r = min(r, 0.8 * self.d_ball / (1.0 + math.tan(self.vgrid.bin_width / 2.0)))
         t = self.times_ball(c.avoid_ball_horizon + MAX_TURN_CYCLES, r)
         tp = self._prop(("avoid_ball", r), t, True)
         return ActionMap(-weights_from_times(tp, c.tau), self.vgrid, "AvoidBall")
@@ -357,8 +359,7 @@ class MapContext:
         pda, psa = bin_penalties(self.vgrid, c.pen_dir_avoid, c.pen_speed_avoid)
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)
         ball_r = m.player_size + m.ball_size + c.avoid_ball_margin
-        low = w.us_stamina[self.k] < c.stamina_low * m.stamina_max
-        v_cap = c.stamina_low_speed * m.v_max if low else np.inf
+        v_cap = self.speed_cap()
         out = np.empty(self.vgrid.shape)
         KN.velocity_composite(
             float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]), self.body,
@@ -371,13 +372,24 @@ class MapContext:
         )  # fmt: skip
         return ActionMap(out, self.vgrid)
 
+    def speed_cap(self) -> float:
+        """The fastest speed the stamina allows (spec §1.6.2, two levels [design]):
+        below ``stamina_low`` of the maximum ``stamina_low_speed·v_max``; below
+        ``stamina_critical`` the speed a dash can hold on the stamina recovered per
+        cycle (``stamina_inc_max·dash_power_rate·effort/(1 − decay)``, 0.45 m/cycle), so
+        that the stamina never falls to the threshold where the recovery drops for good."""
+        c, m = self.cfg, self.model
+        f = float(self.world.us_stamina[self.k]) / m.stamina_max
+        if f < c.stamina_critical:
+            return m.stamina_inc_max * m.dash_power_rate * self.effort / (1.0 - m.player_decay)
+        if f < c.stamina_low:
+            return c.stamina_low_speed * m.v_max
+        return math.inf
+
     def stamina_mask(self) -> np.ndarray:
-        """1 for allowed speeds: above ``stamina_low_speed·v_max`` only with stamina
-        ≥ ``stamina_low·stamina_max`` (spec §1.6.2)."""
-        c = self.cfg
+        """1 for the speeds the stamina allows (:meth:`speed_cap`), 0 above."""
         mask = np.ones(self.vgrid.shape)
-        if self.world.us_stamina[self.k] < c.stamina_low * self.model.stamina_max:
-            mask[:, self.vgrid.speeds > c.stamina_low_speed * self.model.v_max + 1e-9] = 0.0
+        mask[:, self.vgrid.speeds > self.speed_cap() + 1e-9] = 0.0
         return mask
 
     # ----------------------------------------------------------------------- impulses
@@ -389,6 +401,12 @@ class MapContext:
         dir_diff = abs(math.remainder(math.atan2(rel[1], rel[0]) - self.body, 2 * math.pi))
         dist_ball = dist - m.player_size - m.ball_size
         return 1.0 - 0.25 * dir_diff / math.pi - 0.25 * dist_ball / m.kickable_margin
+
+    def own_goal_mask(self) -> np.ndarray:
+        """0 for impulses whose free ball would cross our own goal line between the
+        posts (widened by ``own_goal_margin``) within the impulse horizon [design: a
+        failed reception there is a goal]."""
+        return np.isinf(self.impulse()["own_goal"]).astype(np.float64)
 
     def m_eff(self) -> float:
         """The largest impulse the kick can give now."""
@@ -430,6 +448,7 @@ class MapContext:
         T = c.impulse_horizon
         reach = np.empty((n,) + g.shape)
         goal = np.empty(g.shape)
+        own_goal = np.empty(g.shape)
         vel = np.empty(g.shape + (2,))
         held = w.held_us or w.held_them
         bv = np.zeros(2) if held else w.ball_vel
@@ -439,11 +458,12 @@ class MapContext:
             g.dirs, g.mags, m.ball_decay, m.ball_speed_max, T, pos,
             np.ascontiguousarray(w.all_vel), np.ascontiguousarray(w.all_body), radius, bonus,
             delay, own, group, m.player_decay, math.radians(m.maxmoment), m.inertia_moment,
-            m.dash_table, m.v_max, HALF_LENGTH, half, reach, goal, vel,
+            m.dash_table, m.v_max, HALF_LENGTH, half, m.goal_half_width + c.own_goal_margin,
+            reach, goal, own_goal, vel,
         )  # fmt: skip
         fac = (1.0 - m.ball_decay ** np.arange(T + 1)) / (1.0 - m.ball_decay)
         self._cache["impulse"] = out = {"vel": vel, "reach": reach, "goal": goal,
-                                        "fac": fac, "own": own}  # fmt: skip
+                                        "own_goal": own_goal, "fac": fac, "own": own}  # fmt: skip
         return out
 
     def ball_at(self, t: np.ndarray) -> np.ndarray:
@@ -580,4 +600,4 @@ class MapContext:
         return who
 
 
-__all__ = ["MapConfig", "MapContext", "goto_map"]
+__all__ = ["MAX_TURN_CYCLES", "MapConfig", "MapContext"]

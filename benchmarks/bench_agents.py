@@ -24,20 +24,19 @@ import os
 for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import argparse
+import platform
+import sys
+import time
+from pathlib import Path
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import soccer_env  # noqa: E402
-
-import agents  # noqa: E402
-from agents.primitives import MapConfig  # noqa: E402
+import agents
+import soccer_env
+from agents.primitives import MapConfig
 
 
 def _stats(ms: np.ndarray) -> str:

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import soccer_env
-
 import agents
+import soccer_env
 from agents.base import TeamPolicy, nearest_discrete
 from agents.physics import make_model
 from agents.world import build_world
@@ -84,10 +83,14 @@ def test_world_from_observations_matches_the_simulator():
 def test_nearest_discrete_command():
     from soccer_env.commands import Dash, Kick, Turn
 
-    assert nearest_discrete(None) == 0
-    assert nearest_discrete(Dash(100.0)) == 9
-    assert nearest_discrete(Turn(40.0)) == 21
-    assert nearest_discrete(Kick(90.0, 5.0)) == 44
+    env = soccer_env.parallel_env("1v1", action_kind="discrete")
+    table = [env.action_kind.decode(i) for i in range(env.action_kind.space.n)]
+    assert nearest_discrete(None, table) == 0
+    assert table[nearest_discrete(Dash(100.0), table)] == Dash(100.0, 0.0)
+    assert table[nearest_discrete(Turn(40.0), table)] == Turn(45.0)
+    assert table[nearest_discrete(Kick(90.0, 5.0), table)] == Kick(100.0, 0.0)
+    policy = agents.make_policy("chaser", env=env, side="left")
+    assert policy.encode(Turn(-80.0)) == table.index(Turn(-90.0))
 
 
 def test_action_map_scores_against_random_1v1():

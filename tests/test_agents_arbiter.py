@@ -7,14 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from soccer_env import commands as C
-
 from agents.action_map import designated_kicker
 from agents.arbiter import Arbiter, ArbiterConfig, TeamShared, specloc
 from agents.formation import Formation, formation_roles, goalie_location
 from agents.physics import make_model
 from agents.primitives import MapContext
 from agents.world import make_world
+from soccer_env import commands as C
 
 MODEL = make_model()
 
@@ -112,7 +111,7 @@ def test_goalie_positions_between_ball_and_goal():
 
 
 def test_formations_for_every_team_size():
-    for n in range(0, 11):
+    for n in range(11):
         roles = formation_roles(n)
         assert len(roles) == n
         xs = [r.home[0] for r in roles]
@@ -151,3 +150,26 @@ def test_strict_sticky_keeps_the_active_task():
     d = decide(w, 0, "Dribble", cfg)
     assert d.task == "Dribble"
     assert decide(w, 0, "Dribble").task == "MakeGoal"
+
+
+@pytest.mark.parametrize("gap", [0.3, 0.6, 0.81, 0.9])
+def test_players_standing_close_together_do_not_freeze(gap):
+    """Two teammates within (or just outside) each other's avoid radius: moving away
+    stays possible (regression: both stood still for the rest of a match)."""
+    w = make_world(MODEL, ball=(-30.0, 0.0), ball_vel=(-1.7, 0.0),
+                   us=[(-51.8, -8.8, 0.0), (-51.8 + gap, -8.8, 0.0), (-10.0, 5.0, 0.0)],
+                   them=[(-23.0, 0.0, 180.0)], us_goalie=0)  # fmt: skip
+    for k in (0, 1):
+        d = decide(w, k)
+        assert d.task in ("CatchBall", "MovetoDefloc")
+        assert isinstance(d.command, (C.Dash, C.Turn))
+
+
+def test_low_stamina_caps_the_speed():
+    w = make_world(MODEL, ball=(20.0, 0.0), us=[(0.0, 0.0, 0.0)], them=[(40.0, 0.0, 0.0)],
+                   stamina=0.2 * MODEL.stamina_max)  # fmt: skip
+    ctx = MapContext(w, 0)
+    cap = ctx.speed_cap()
+    assert 0.4 < cap < 0.5  # the dash the recovery can sustain
+    d = decide(w)
+    assert d.task == "CatchBall" and d.cell.value <= cap + 1e-9

@@ -7,10 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from soccer_env import commands as C
-from soccer_env.params import ServerParams
-from soccer_env.simulator import Simulator
-
 from agents import control as CT
 from agents.maps import (
     ActionMap,
@@ -33,6 +29,9 @@ from agents.maps import (
 from agents.physics import ball_path, make_model, trajectory_table, turn_cycles
 from agents.primitives import MapContext
 from agents.world import make_world
+from soccer_env import commands as C
+from soccer_env.params import ServerParams
+from soccer_env.simulator import Simulator
 
 MODEL = make_model()
 GRID = VelocityGrid(72, 11, MODEL.v_max)
@@ -137,7 +136,7 @@ def test_fig1_goto_map_of_a_stationary_target():
     # propagation: positive everywhere, decreasing away from the wedge
     assert (m.weights > 0).all()
     i0 = best.i
-    ring = [m.weights[(i0 + d) % GRID.n_dir, best.j] for d in range(0, 12)]
+    ring = [m.weights[(i0 + d) % GRID.n_dir, best.j] for d in range(12)]
     assert all(a > b for a, b in zip(ring, ring[1:]))
 
 
@@ -176,7 +175,7 @@ def _fig3(obstacle):
 
 
 def test_fig3_mav_obstacle_in_front_forbids_the_intercept_directions():
-    ctx, goto, avoid, m = _fig3((6.0, -1.0, 0.0))  # on the way to the interception
+    ctx, goto, _, m = _fig3((6.0, -1.0, 0.0))  # on the way to the interception
     t_goto = ctx.times_ball()
     best_unobstructed = best_action(goto)
     assert m.weights[best_unobstructed.i, best_unobstructed.j] < 0
@@ -188,7 +187,7 @@ def test_fig3_mav_obstacle_in_front_forbids_the_intercept_directions():
 
 
 def test_fig3_mav_obstacle_behind_forbids_nothing_that_matters():
-    ctx, goto, avoid, m = _fig3((-6.0, 3.0, 0.0))  # behind the agent
+    ctx, goto, _, m = _fig3((-6.0, 3.0, 0.0))  # behind the agent
     b_goto, b_mav = best_action(goto), best_action(m)
     assert (b_goto.i, b_goto.j) == (b_mav.i, b_mav.j)
     reach = np.isfinite(ctx.times_ball())
