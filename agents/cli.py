@@ -84,17 +84,21 @@ def rollout_main(argv: list[str] | None = None) -> int:
         print(f"soccer rollout: {e}", file=sys.stderr)
         return 2
     cycles = args.cycles or cfg.max_cycles
-    frames: list[np.ndarray] = []
     overrides: dict[str, Any] = {}
     render = None
+    video = None
     if args.video:
-        if Path(args.video).suffix.lower() not in (".mp4", ".gif"):
-            print("soccer rollout: --video must end in .mp4 or .gif", file=sys.stderr)
+        from soccer_env.render import VideoWriter
+
+        try:
+            video = VideoWriter(args.video, fps=args.fps)  # streams: one frame in memory
+        except ValueError as e:
+            print(f"soccer rollout: --video: {e}", file=sys.stderr)
             return 2
         overrides["render_mode"] = "rgb_array"
 
         def render(env: Any) -> None:
-            frames.append(env.render())
+            video.append(env.render())
 
     update, close = (None, lambda: None) if args.quiet else _progress(cycles, "rollout")
     try:
@@ -110,11 +114,9 @@ def rollout_main(argv: list[str] | None = None) -> int:
           f"{res['seconds']:.1f} s, scenario {args.scenario}, seed {args.seed})")  # fmt: skip
     for cycle, side in res["goals"]:
         print(f"  goal {side} at cycle {cycle}")
-    if args.video and frames:
-        from soccer_env.render import write_video
-
-        write_video(frames, args.video, fps=args.fps)
-        print(f"video: {args.video} ({len(frames)} frames)")
+    if video is not None and video.count:
+        video.close()
+        print(f"video: {args.video} ({video.count} frames)")
     return 0
 
 

@@ -303,8 +303,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             if sim.referee is None:
                 sim.referee = ref
         kick_off = cfg.start.mode == "kick_off"
+        put_ball(sim, cfg, self.np_random)  # first: placing players resolves collisions
         put_players(sim, cfg, self.np_random, kick_off_side=1 if kick_off else 0)
-        put_ball(sim, cfg, self.np_random)
         if referee:
             if kick_off:
                 sim.kick_off()
