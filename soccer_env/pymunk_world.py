@@ -47,8 +47,7 @@ MAX_SUBSTEPS = 400
 class PymunkWorld:
     """One pymunk Space with a body per simulator object and the four posts."""
 
-    def __init__(self, sim: Simulator, active: bool = True) -> None:
-        self.active = active
+    def __init__(self, sim: Simulator) -> None:
         self.solver_cycles = 0  # cycles that needed the contact solver
         self._weight = sim.weight.copy()
         self._size = sim.size.copy()

@@ -222,7 +222,8 @@ class Simulator:
         self.cycle = 0  # steps simulated
         self.pos[1:, 0] = -3.0 * self.unum * self.side  # off-pitch start spots (spec §7.2)
         self.pos[1:, 1] = -37.0
-        self._pymunk = None
+        self._pymunk = None  # the "pymunk" collision model's world
+        self._mirror = None  # the Space mirrored on demand in the "rcss" model
         if p.collision_model == "pymunk":
             self._pymunk = self._make_pymunk()
 
@@ -795,16 +796,19 @@ class Simulator:
     # ------------------------------------------------------------------------------------
     @property
     def space(self):
-        """The pymunk Space of this match, synchronised with the current state."""
-        if self._pymunk is None:
-            self._pymunk = self._make_pymunk(active=False)
-        self._pymunk.sync(self)
-        return self._pymunk.space
+        """The pymunk Space of this match (ball, players, posts), synchronised with the
+        current state. In the ``"rcss"`` model it is a mirror for queries and drawing; it
+        never changes which collision model runs."""
+        world = self._pymunk if self._pymunk is not None else self._mirror
+        if world is None:
+            world = self._mirror = self._make_pymunk()
+        world.sync(self)
+        return world.space
 
-    def _make_pymunk(self, active: bool = True):
+    def _make_pymunk(self):
         from soccer_env.pymunk_world import PymunkWorld
 
-        return PymunkWorld(self, active=active)
+        return PymunkWorld(self)
 
 
 # ----------------------------------------------------------------------------------------

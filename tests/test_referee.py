@@ -307,7 +307,7 @@ def test_players_beyond_pitch_plus_5_are_put_on_its_edge():
     sim, ref = match()
     sim.trainer("(move (player L 1) -70 50 0 0 0)")
     sim.step()
-    assert tuple(sim.player_pos[0]) == (-57.5, 39.0) or sim.player_pos[0, 1] == 39.0
+    assert tuple(sim.player_pos[0]) == (-57.5, 39.0)
 
 
 # --- half time and the end -------------------------------------------------------------------------

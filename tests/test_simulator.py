@@ -208,6 +208,14 @@ def test_the_pymunk_space_holds_ball_players_and_posts():
     assert tuple(ball.position) == tuple(sim.ball_pos)
     player = next(s.body for s in space.shapes if s.radius == QUIET.player_size)
     assert player.mass == QUIET.player_weight
+    # looking at the Space does not switch the "rcss" model to pymunk's solver
+    sim.change_mode("play_on")
+    sim.pos[0] = (20.0, 20.0)
+    sim.pos[1] = (0.0, 0.0)
+    sim.pos[2] = (0.5, 0.0)
+    sim.collisions()
+    assert math.hypot(*(sim.pos[1] - sim.pos[2])) == pytest.approx(0.6, abs=1e-6)
+    assert sim._pymunk is None
 
 
 # --- the pymunk collision model -------------------------------------------------------
@@ -245,9 +253,6 @@ def test_pymunk_respects_masses():
 
 
 def test_pymunk_without_contact_moves_exactly_like_rcss():
-    a = _random_play(3, QUIET, cycles=50)
-    b = _random_play(3, PYMUNK, cycles=50)
-    assert np.allclose(a.pos, b.pos) or not np.array_equal(a.pos, b.pos)  # contacts differ
     sim_r = Simulator(QUIET, n_left=1, n_right=0, goalies=(None, None), play_mode="play_on")
     sim_p = Simulator(PYMUNK, n_left=1, n_right=0, goalies=(None, None), play_mode="play_on")
     for s in (sim_r, sim_p):
