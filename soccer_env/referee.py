@@ -494,9 +494,7 @@ class FreeKickRef(_Part):
 
     def _fault(self, side: int, x: float, y: float) -> None:
         """``callFreeKickFault``: ``side`` committed it."""
-        x, y = move_out_of_penalty(side, *truncate_to_pitch(x, y))
-        self.sim.ball_holder = -1
-        self.ref.place_ball(f"free_kick_fault_{sfx(side)}", -side, x, y)
+        self.ref.call_fault("free_kick_fault", side, x, y)
         self.after_fault_time = 0
 
     def play_mode_change(self, mode: str) -> None:
@@ -778,9 +776,8 @@ class CatchRef(_Part):
         self.last_passer = self.before_last_passer = -1
 
     def _catch_fault(self, side: int, x: float, y: float) -> None:
-        x, y = move_out_of_penalty(side, *truncate_to_pitch(x, y))
-        self.sim.ball_holder = -1
-        self.ref.place_ball(f"catch_fault_{sfx(side)}", -side, x, y)
+        """``callCatchFault``: the goalie of ``side`` caught outside his area."""
+        self.ref.call_fault("catch_fault", side, x, y)
         self.after_catch_fault_time = 0
 
     def _back_pass(self, side: int) -> None:
@@ -1029,6 +1026,13 @@ class Referee:
             sim.time = ht * p.nr_normal_halfs + p.extra_half_time_cycles * (count - p.nr_normal_halfs)
         if count == p.nr_normal_halfs:
             sim.capacity[:] = p.stamina_capacity
+
+    def call_fault(self, kind: str, side: int, x: float, y: float) -> None:
+        """A fault of ``side`` (``callFreeKickFault`` / ``callCatchFault``): the ball at
+        (x, y) truncated to the pitch and moved out of ``side``'s penalty area."""
+        x, y = move_out_of_penalty(side, *truncate_to_pitch(x, y))
+        self.sim.ball_holder = -1
+        self.place_ball(f"{kind}_{sfx(side)}", -side, x, y)
 
     def award_free_kick(self, side: int, x: float, y: float) -> None:
         x, y = move_out_of_penalty(-side, *truncate_to_pitch(x, y))
