@@ -200,3 +200,15 @@ def test_ctrl_c_saves_a_resumable_model(tmp_path, monkeypatch):
     for _ in range(10):
         _, _, term, trunc, _ = env.step(env.action_space.sample())
     assert term or trunc
+
+
+def test_the_shipped_checkpoint_plays_against_the_action_map_team(capsys):
+    pytest.importorskip("sb3_contrib")
+    ckpt = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1_options_maskable_ppo.zip"
+    assert ckpt.exists()
+    code = EV.main(["--left", "action_map", "--right", f"sb3:{ckpt}", "--scenario", "1v1",
+                    "--episodes", "2", "--seed", "0", "--max-cycles", "60", "--json"])
+    assert code == 0
+    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert result["episodes"] == 2 and len(result["matches"]) == 2
+    assert all(m["cycles"] == 60 for m in result["matches"])
