@@ -327,7 +327,7 @@ def test_half_time_and_alternating_kick_off_and_time_over():
     sim.command(1, "(kick 20 90)")
     run(sim, 25)
     assert sim.play_mode == "time_over" and sim.time == 40
-    assert modes  # the first half was played
+    assert "play_on" in modes  # the kick-off kick started play in the first half
 
 
 def test_referee_snapshot_round_trip():
