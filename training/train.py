@@ -4,6 +4,7 @@
 
     soccer train --config configs/train/1v1_raw.toml [--total-timesteps N] [--seed S]
                  [--out DIR] [--resume CHECKPOINT.zip] [--no-progress]
+                 [--set KEY=VALUE ...]
 
 Read top to bottom (CleanRL style): the config dataclass :class:`TrainConfig` (one
 field per knob, documented), the env (:class:`training.vec_env.SoccerVecEnv`, one slot
@@ -14,11 +15,13 @@ callbacks, and :func:`train`.
 A run writes to ``OUT/NAME__sSEED/``: ``config.json`` (the resolved config),
 ``tb/`` (TensorBoard: SB3's ``rollout/``, ``train/``, plus ``team/`` win rate and goal
 difference of the finished training episodes and ``eval/`` of the periodic matches
-against ``eval_opponent``), ``eval.jsonl`` (one line per evaluation),
+against ``eval_opponent``), ``train.jsonl`` (the ``team/`` figures, one line per
+rollout), ``eval.jsonl`` (one line per evaluation),
 ``checkpoints/step_N.zip``, ``snapshots/`` (self-play), ``final.zip``, and on Ctrl-C
 ``interrupted.zip``. Every saved zip has a ``.json`` sidecar (algorithm, prior,
 scenario), so ``soccer eval --left sb3:OUT/.../final.zip`` works. ``--resume`` continues
-from a checkpoint, counting its timesteps towards ``total_timesteps``.
+from a checkpoint, counting its timesteps towards ``total_timesteps``. ``--set`` overrides
+any config field with a TOML value (``--set eval_every=20_000 --set 'net_arch=[64, 64]'``).
 """
 
 from __future__ import annotations
@@ -209,9 +212,10 @@ class TeamStatsCallback(BaseCallback):
     """Logs ``team/win_rate``, ``team/goal_diff`` of the training episodes that ended
     in each rollout (one entry per match, from the first learning slot)."""
 
-    def __init__(self, n_learners: int) -> None:
+    def __init__(self, n_learners: int, path: Path | None = None) -> None:
         super().__init__()
         self.n_learners = n_learners
+        self.path = path
         self._outcomes: list[int] = []
         self._gd: list[int] = []
 
@@ -224,11 +228,17 @@ class TeamStatsCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         if self._outcomes:
-            self.logger.record(
-                "team/win_rate", float(np.mean(np.array(self._outcomes) > 0))
-            )
-            self.logger.record("team/goal_diff", float(np.mean(self._gd)))
-            self.logger.record("team/episodes", len(self._outcomes))
+            row = {
+                "timesteps": int(self.num_timesteps),
+                "win_rate": float(np.mean(np.array(self._outcomes) > 0)),
+                "goal_diff": float(np.mean(self._gd)),
+                "episodes": len(self._outcomes),
+            }
+            for key in ("win_rate", "goal_diff", "episodes"):
+                self.logger.record(f"team/{key}", row[key])
+            if self.path is not None:
+                with self.path.open("a") as f:
+                    f.write(json.dumps(row) + "\n")
             self._outcomes, self._gd = [], []
 
 
@@ -385,7 +395,7 @@ def train(
         reset = True
     inner: SoccerVecEnv = venv.venv  # type: ignore[assignment]
     callbacks: list[BaseCallback] = [
-        TeamStatsCallback(inner.n_learners),
+        TeamStatsCallback(inner.n_learners, run_dir / "train.jsonl"),
         CheckpointAndSnapshotCallback(cfg, run_dir, inner),
     ]
     if cfg.eval_every:
@@ -435,7 +445,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="override out (the parent of the run directory)")
     p.add_argument("--resume", help="continue from a checkpoint zip")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config field with a TOML value, e.g. --set eval_every=20_000",
+    )
     return p
+
+
+def apply_overrides(cfg: TrainConfig, items: list[str]) -> TrainConfig:
+    """Apply ``KEY=VALUE`` overrides (VALUE in TOML syntax; a bare word is a string)."""
+    known = {f.name for f in dataclasses.fields(TrainConfig)}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or key not in known:
+            raise ValueError(
+                f"--set {item!r}: use KEY=VALUE with KEY one of {sorted(known)}"
+            )
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text.strip()
+        setattr(cfg, key, value)
+    cfg.check()
+    return cfg
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -446,6 +482,7 @@ def main(argv: list[str] | None = None) -> int:
         for key in ("total_timesteps", "seed", "out"):
             if getattr(args, key) is not None:
                 setattr(cfg, key, getattr(args, key))
+        apply_overrides(cfg, args.set)
         path = train(cfg, resume=args.resume, progress_bar=not args.no_progress)
     except (ValueError, FileNotFoundError) as exc:
         print(f"soccer train: {exc}", file=sys.stderr)
@@ -457,4 +494,4 @@ if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
 
 
-__all__ = ["TrainConfig", "main", "make_vec_env", "save", "train"]
+__all__ = ["TrainConfig", "apply_overrides", "main", "make_vec_env", "save", "train"]
