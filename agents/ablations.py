@@ -1,5 +1,23 @@
 """Ablations of the action-map team: the paper's claims (spec §11) as matches.
 
+::
+
+    soccer ablations --config configs/experiments/ablations.toml [--matches N] [--jobs N]
+                     [--only NAME ...] [--json OUT.json] [--doc docs/results.md]
+
+Each variant is the action-map team with some :class:`~agents.primitives.MapConfig` and
+:class:`~agents.arbiter.ArbiterConfig` fields changed (the config's ``[variant.NAME]``
+tables). It plays ``matches`` matches against the unchanged team, sides alternating
+(the variant is left in even matches), match k seeded ``seed + k``. Per variant, from
+the variant's point of view: the mean goal difference per match with a 95% confidence
+interval (normal approximation, ``1.96·s/√n``), W/D/L, and two of the spec's side
+metrics — balls the team put out of play (kick-ins, corners and goal kicks awarded to
+the other team) and collision cycles of its players (a player in a collision with
+another player or the ball, per match).
+
+The unchanged team against itself is the control: its interval shows the spread that
+side and seed alone produce.
+
 Also home of :func:`write_section`, which (re)writes one generated section of a
 markdown file between ``<!-- BEGIN generated:KEY -->`` and ``<!-- END generated:KEY -->``
 and leaves the hand-written rest alone (``docs/results.md``).
@@ -7,7 +25,208 @@ and leaves the hand-written rest alone (``docs/results.md``).
 
 from __future__ import annotations
 
+import argparse
+import json
+import math
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+OUT_MODES = ("kick_in", "corner_kick", "goal_kick")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One ablation: a name, the spec §11 claim it tests, and the changed fields."""
+
+    name: str
+    claim: str = ""
+    description: str = ""
+    maps: dict[str, Any] = field(default_factory=dict)
+    arbiter: dict[str, Any] = field(default_factory=dict)
+
+    def policy_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of ``make_policy("action_map", ...)`` (raises ValueError
+        naming an unknown field)."""
+        from agents.arbiter import ArbiterConfig
+        from agents.primitives import MapConfig
+
+        out: dict[str, Any] = {}
+        for key, cls, values in (("maps", MapConfig, self.maps),
+                                 ("arbiter", ArbiterConfig, self.arbiter)):  # fmt: skip
+            known = set(cls.__dataclass_fields__)
+            bad = sorted(set(values) - known)
+            if bad:
+                raise ValueError(
+                    f"variant {self.name!r}: {cls.__name__} has no field {bad}; "
+                    f"known: {sorted(known)}"
+                )
+            if values:
+                conv = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+                out[key] = cls(**conv)
+        return out
+
+
+@dataclass
+class AblationConfig:
+    """Matches per variant and where they are played (``[ablations]``)."""
+
+    name: str = "ablations"
+    scenario: str = "3v3"
+    matches: int = 20
+    seed: int = 0
+    jobs: int = 2
+    max_cycles: int = 3000
+    variants: list[Variant] = field(default_factory=list)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> AblationConfig:
+        with Path(path).open("rb") as f:
+            data = tomllib.load(f)
+        flat = dict(data.get("ablations", {}))
+        known = set(cls.__dataclass_fields__) - {"variants"}
+        bad = sorted(set(flat) - known)
+        if bad:
+            raise ValueError(f"{path}: [ablations] has unknown keys {bad}; known: {sorted(known)}")
+        variants = []
+        for name, table in data.get("variant", {}).items():
+            extra = sorted(set(table) - {"claim", "description", "maps", "arbiter"})
+            if extra:
+                raise ValueError(f"{path}: [variant.{name}] has unknown keys {extra}")
+            v = Variant(name, str(table.get("claim", "")), table.get("description", ""),
+                        dict(table.get("maps", {})), dict(table.get("arbiter", {})))  # fmt: skip
+            v.policy_kwargs()  # fail early on a bad field
+            variants.append(v)
+        if not variants:
+            raise ValueError(f"{path}: no [variant.NAME] tables")
+        return cls(variants=variants, **flat)
+
+
+# ---------------------------------------------------------------------------- a match
+def play_ablation(variant: Variant, scenario: str, seed: int, max_cycles: int) -> dict[str, Any]:
+    """One match of ``variant`` (left for even seeds) against the unchanged team."""
+    import soccer_env
+    from agents import make_policy
+
+    env = soccer_env.parallel_env(scenario, max_cycles=max_cycles)
+    v_side = "left" if seed % 2 == 0 else "right"
+    b_side = "right" if v_side == "left" else "left"
+    pv = make_policy("action_map", env=env, side=v_side, seed=seed, **variant.policy_kwargs())
+    pb = make_policy("action_map", env=env, side=b_side, seed=seed + 1)
+    obs, _ = env.reset(seed=seed)
+    pv.reset(seed)
+    pb.reset(seed + 1)
+    sim = env.sim
+    ours = env.roster.side == (1 if v_side == "left" else -1)
+    n = len(ours)
+    mode = sim.play_mode
+    out_by = {"us": 0, "them": 0}
+    collisions = {"us": 0, "them": 0}
+    t0 = time.perf_counter()
+    cycles = 0
+    while env.agents:
+        actions = pv.act(obs)
+        actions.update(pb.act(obs))
+        obs, *_ = env.step(actions)
+        cycles += 1
+        hit = sim.collided[:n]
+        collisions["us"] += int(hit[ours].sum())
+        collisions["them"] += int(hit[~ours].sum())
+        new = sim.play_mode
+        if new != mode and new.startswith(OUT_MODES):
+            awarded = "left" if new.endswith("_l") else "right"
+            out_by["them" if awarded == v_side else "us"] += 1
+        mode = new
+    left, right = env.score
+    gf, ga = (left, right) if v_side == "left" else (right, left)
+    return {"variant": variant.name, "seed": seed, "side": v_side, "for": int(gf),
+            "against": int(ga), "out_us": out_by["us"], "out_them": out_by["them"],
+            "coll_us": collisions["us"], "coll_them": collisions["them"], "cycles": cycles,
+            "seconds": time.perf_counter() - t0}  # fmt: skip
+
+
+def _job(args: tuple[Variant, str, int, int]) -> dict[str, Any]:
+    return play_ablation(*args)
+
+
+def mean_ci95(x: Any) -> tuple[float, float, float]:
+    """Mean and its normal-approximation 95% interval (zero width for n < 2)."""
+    x = np.asarray(x, dtype=np.float64)
+    m = float(x.mean())
+    h = 1.96 * float(x.std(ddof=1)) / math.sqrt(x.size) if x.size > 1 else 0.0
+    return m, m - h, m + h
+
+
+def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per variant (config order)."""
+    rows = []
+    for v in cfg.variants:
+        ms = [m for m in matches if m["variant"] == v.name]
+        if not ms:
+            continue
+        gd = np.array([m["for"] - m["against"] for m in ms])
+        m, lo, hi = mean_ci95(gd)
+        rows.append({
+            "variant": v.name, "claim": v.claim, "description": v.description,
+            "matches": len(ms), "gd": m, "gd_ci95": [lo, hi],
+            "wdl": [int((gd > 0).sum()), int((gd == 0).sum()), int((gd < 0).sum())],
+            "goals_for": int(sum(x["for"] for x in ms)),
+            "goals_against": int(sum(x["against"] for x in ms)),
+            "out_us": float(np.mean([x["out_us"] for x in ms])),
+            "out_them": float(np.mean([x["out_them"] for x in ms])),
+            "coll_us": float(np.mean([x["coll_us"] for x in ms])),
+            "coll_them": float(np.mean([x["coll_them"] for x in ms])),
+        })  # fmt: skip
+    return rows
+
+
+def report(cfg: AblationConfig, rows: list[dict[str, Any]], config_path: str) -> str:
+    """The markdown table of :func:`summarize`'s rows."""
+    head = (
+        f"Generated by `soccer ablations --config {config_path}`: {cfg.scenario}, "
+        f"{cfg.matches} matches per variant against the unchanged action-map team (sides "
+        f"alternating, seeds {cfg.seed}…{cfg.seed + cfg.matches - 1}). GD: the variant's "
+        "mean goal difference per match, 95% CI (normal approximation). Out: balls the "
+        "team put out of play per match (variant / unchanged). Coll.: collision cycles "
+        "of the team's players per match (variant / unchanged)."
+    )
+    lines = [
+        head,
+        "",
+        "| claim | variant | GD per match [95% CI] | W/D/L | goals | out | coll. |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lo, hi = r["gd_ci95"]
+        sig = " **(CI excludes 0)**" if r["matches"] > 1 and (lo > 0 or hi < 0) else ""
+        w, d, lo_ = r["wdl"]
+        lines.append(
+            f"| {r['claim']} | `{r['variant']}`: {r['description']} | {r['gd']:+.2f} "
+            f"[{lo:+.2f}, {hi:+.2f}]{sig} | {w}/{d}/{lo_} | {r['goals_for']}:"
+            f"{r['goals_against']} | {r['out_us']:.1f} / {r['out_them']:.1f} | "
+            f"{r['coll_us']:.0f} / {r['coll_them']:.0f} |"
+        )
+    return "\n".join(lines)
+
+
+def run(cfg: AblationConfig, jobs: int) -> list[dict[str, Any]]:
+    """Play every variant's matches, ``jobs`` processes at a time."""
+    work = [(v, cfg.scenario, cfg.seed + k, cfg.max_cycles)
+            for v in cfg.variants for k in range(cfg.matches)]  # fmt: skip
+    if jobs <= 1:
+        return [_job(w) for w in work]
+    with ProcessPoolExecutor(max_workers=jobs) as ex:
+        return list(ex.map(_job, work))
 
 
 def write_section(path: str | Path, key: str, text: str) -> None:
@@ -26,4 +245,49 @@ def write_section(path: str | Path, key: str, text: str) -> None:
     path.write_text(new)
 
 
-__all__ = ["write_section"]
+# ---------------------------------------------------------------------------- the CLI
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="soccer ablations", description=__doc__.split("\n\n")[0])
+    p.add_argument("--config", required=True, help="configs/experiments/ablations.toml")
+    p.add_argument("--matches", type=int, help="override matches per variant")
+    p.add_argument("--jobs", type=int, help="override jobs (processes)")
+    p.add_argument("--only", nargs="+", metavar="NAME", help="play only these variants")
+    p.add_argument("--json", help="write the matches and the summary to this file")
+    p.add_argument("--doc", help="(re)write the 'ablations' section of this markdown file")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``soccer ablations`` (module docs). Returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        cfg = AblationConfig.from_toml(args.config)
+        if args.matches:
+            cfg.matches = args.matches
+        if args.only:
+            names = {v.name for v in cfg.variants}
+            bad = sorted(set(args.only) - names)
+            if bad:
+                raise ValueError(f"--only: no variant {bad}; the config has {sorted(names)}")
+            cfg.variants = [v for v in cfg.variants if v.name in args.only]
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"soccer ablations: {exc}", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    matches = run(cfg, args.jobs or cfg.jobs)
+    rows = summarize(cfg, matches)
+    text = report(cfg, rows, args.config)
+    print(text)
+    print(f"\n{len(matches)} matches in {time.perf_counter() - t0:.0f} s")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"summary": rows, "matches": matches}, indent=1))
+    if args.doc:
+        write_section(args.doc, cfg.name, text)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
+
+
+__all__ = ["AblationConfig", "Variant", "main", "play_ablation", "summarize", "write_section"]

@@ -14,6 +14,13 @@
 extension to teammates are [design]). Impulse composites are also multiplied by the
 Feasible mask and by an own-goal mask (no impulse whose ball would roll into our goal),
 velocity composites by the stamina mask ([design], spec §5.2).
+
+The ablation switches of :class:`~agents.primitives.MapConfig` (spec §11) act here:
+``avoid_opp``/``avoid_team`` drop the Avoid maps, ``avoid_boundary`` adds AvoidLoc maps of
+the nearest boundary points, ``combine="sum"`` sums the maps instead of MAV,
+``use_forbidden_sector=False`` drops that mask, ``propagate=False`` leaves non-reaching
+cells without weight. The compiled velocity composite covers the defaults and the
+switches it can (:attr:`MapConfig.fusable`); the others use the operator form.
 """
 
 from __future__ import annotations
@@ -24,22 +31,33 @@ from agents.maps import ActionMap, filter_mask, mav, weights_from_times
 from agents.primitives import MapContext
 
 
+def combine(ctx: MapContext, *maps: ActionMap, name: str) -> ActionMap:
+    """MAV [paper], or with ``MapConfig.combine = "sum"`` the sum of the weights (DAMN's
+    votes, spec §11 claim 7)."""
+    if ctx.cfg.combine == "sum":
+        return ActionMap(np.sum([m.weights for m in maps], axis=0), maps[0].grid, name)
+    return mav(*maps, name=name)
+
+
 def _velocity(ctx: MapContext, goto: ActionMap, name: str, *extra: ActionMap) -> ActionMap:
     """The operator form of a velocity composite (the reference of the fused kernel)."""
     c = ctx.cfg
-    m = mav(goto, ctx.avoid_group("them", c.t_avoid_opp), ctx.avoid_group("us", c.t_avoid_team),
-            *extra, name=name)  # fmt: skip
-    return filter_mask(m, ctx.stamina_mask(), name)
+    parts = [goto, ctx.avoid_group("them", c.t_avoid_opp), ctx.avoid_group("us", c.t_avoid_team),
+             *extra]  # fmt: skip
+    if c.avoid_boundary:
+        parts.append(ctx.avoid_boundary())
+    return filter_mask(combine(ctx, *parts, name=name), ctx.stamina_mask(), name)
 
 
 def _impulse(ctx: MapContext, m: ActionMap, name: str) -> ActionMap:
-    mask = ctx.forbidden_sector() * ctx.feasible() * ctx.own_goal_mask()
+    fs = ctx.forbidden_sector() if ctx.cfg.use_forbidden_sector else 1.0
+    mask = fs * ctx.feasible() * ctx.own_goal_mask()
     return filter_mask(m, mask, name)
 
 
 def moveto_specloc(ctx: MapContext, loc: np.ndarray, fused: bool = True) -> ActionMap:
     """Towards a set-piece location; the ball avoided only for hits within 1.5 s."""
-    if fused:
+    if fused and ctx.cfg.fusable:
         return ctx.velocity_composite("loc", loc, avoid_ball=True).renamed("MovetoSpecloc")
     return _velocity(ctx, ctx.goto_loc(loc), "MovetoSpecloc", _filtered_avoid_ball(ctx))
 
@@ -56,34 +74,36 @@ def _filtered_avoid_ball(ctx: MapContext) -> ActionMap:
 
 
 def catch_ball(ctx: MapContext, fused: bool = True) -> ActionMap:
-    if fused:
+    if fused and ctx.cfg.fusable:
         return ctx.velocity_composite("ball").renamed("CatchBall")
     return _velocity(ctx, ctx.goto_ball(), "CatchBall")
 
 
 def moveto_defloc(ctx: MapContext, loc: np.ndarray, fused: bool = True) -> ActionMap:
-    if fused:
+    if fused and ctx.cfg.fusable:
         return ctx.velocity_composite("loc", loc).renamed("MovetoDefloc")
     return _velocity(ctx, ctx.goto_defloc(loc), "MovetoDefloc")
 
 
 def make_goal(ctx: MapContext) -> ActionMap:
-    m = mav(ctx.kickto_goal(), ctx.dont_kickto_opp_all(), ctx.dont_kickto_team_all())
+    m = combine(ctx, ctx.kickto_goal(), ctx.dont_kickto_opp_all(), ctx.dont_kickto_team_all(),
+                name="MakeGoal")  # fmt: skip
     return _impulse(ctx, m, "MakeGoal")
 
 
 def pass_map(ctx: MapContext) -> ActionMap:
-    m = mav(ctx.kickto_team_all(), ctx.dont_kickto_opp_all())
+    m = combine(ctx, ctx.kickto_team_all(), ctx.dont_kickto_opp_all(), name="Pass")
     return _impulse(ctx, m, "Pass")
 
 
 def dribble(ctx: MapContext) -> ActionMap:
-    m = mav(ctx.kick_near(), ctx.dont_kickto_team_all(), ctx.dont_kickto_opp_all())
+    m = combine(ctx, ctx.kick_near(), ctx.dont_kickto_team_all(), ctx.dont_kickto_opp_all(),
+                name="Dribble")  # fmt: skip
     return _impulse(ctx, m, "Dribble")
 
 
 def clear(ctx: MapContext) -> ActionMap:
-    m = mav(ctx.kick_far(), ctx.dont_kickto_opp_all())
+    m = combine(ctx, ctx.kick_far(), ctx.dont_kickto_opp_all(), name="Clear")
     return _impulse(ctx, m, "Clear")
 
 
@@ -94,6 +114,13 @@ COMPOSITES = {
 }  # fmt: skip
 
 __all__ = [
-    "COMPOSITES", "catch_ball", "clear", "dribble", "make_goal", "moveto_defloc",
-    "moveto_specloc", "pass_map",
+    "COMPOSITES",
+    "catch_ball",
+    "clear",
+    "combine",
+    "dribble",
+    "make_goal",
+    "moveto_defloc",
+    "moveto_specloc",
+    "pass_map",
 ]  # fmt: skip

@@ -57,6 +57,7 @@ from agents.physics import (
 from agents.world import World
 
 MAX_TURN_CYCLES = 3  # a half turn at full speed (spec §1.6.2)
+NO_PROPAGATION = 1e12  # a propagation penalty that leaves no weight (exp(−1e12/τ) = 0)
 
 
 @dataclass(frozen=True)
@@ -95,6 +96,32 @@ class MapConfig:
     stamina_low_speed: float = 0.6  # fraction of v_max allowed then
     stamina_critical: float = 0.35  # below this only the sustainable speed (no net loss)
     cull_margin: float = 1.0
+    # ablation switches (spec §11); the defaults are the team of the paper
+    avoid_opp: bool = True  # AvoidOpp maps in the velocity composites (claim 1)
+    avoid_team: bool = True  # AvoidTeam maps in the velocity composites
+    avoid_boundary: bool = False  # AvoidLoc maps of the nearest boundary points (claim 3)
+    t_avoid_boundary: float = 10.0  # their filter, cycles
+    combine: str = "mav"  # "mav" [paper] or "sum" (DAMN-style summed votes, claim 7)
+    propagate: bool = True  # propagation for non-reaching actions (spec §3, claim 8)
+    use_forbidden_sector: bool = True  # the ForbiddenSector mask (claim 9)
+
+    def __post_init__(self) -> None:
+        if self.combine not in ("mav", "sum"):
+            raise ValueError(f"MapConfig.combine: use 'mav' or 'sum', got {self.combine!r}")
+
+    @property
+    def fusable(self) -> bool:
+        """The compiled velocity composite covers this configuration."""
+        return self.combine == "mav" and not self.avoid_boundary
+
+    def penalties(self, avoid: bool) -> tuple[float, float]:
+        """Propagation penalties (per 5°, per 0.1 m/cycle) of Goto (``avoid=False``) or
+        Avoid maps; with ``propagate=False`` penalties so large that no non-reaching cell
+        keeps a weight."""
+        if not self.propagate:
+            return NO_PROPAGATION, NO_PROPAGATION
+        return (self.pen_dir_avoid, self.pen_speed_avoid) if avoid else (self.pen_dir,
+                                                                        self.pen_speed)  # fmt: skip
 
     @classmethod
     def fast(cls) -> MapConfig:
@@ -155,8 +182,7 @@ class MapContext:
     def _prop(self, key: object, t: np.ndarray, avoid: bool) -> np.ndarray:
         pk = ("prop", key)
         if pk not in self._cache:
-            c = self.cfg
-            pd, ps = (c.pen_dir_avoid, c.pen_speed_avoid) if avoid else (c.pen_dir, c.pen_speed)
+            pd, ps = self.cfg.penalties(avoid)
             self._cache[pk] = propagate(t, self.vgrid, pd, ps)
         return self._cache[pk]
 
@@ -282,6 +308,25 @@ class MapContext:
     def avoid_defloc(self, loc: np.ndarray) -> ActionMap:
         return avoid_map(self.goto_defloc(loc), "AvoidDefloc")
 
+    def avoid_boundary(self) -> ActionMap:
+        """``MAV`` of ``filter(AvoidLoc(b), t_avoid_boundary)`` over the nearest point of
+        each boundary line (touch lines, goal lines) — the boundary handling the paper's
+        team played better without (spec §11, claim 3) [design]."""
+        if "avoid_boundary" in self._cache:
+            return self._cache["avoid_boundary"]
+        x, y = float(self.p[0]), float(self.p[1])
+        hl, hw = HALF_LENGTH, HALF_WIDTH
+        points = ((min(max(x, -hl), hl), hw), (min(max(x, -hl), hl), -hw),
+                  (hl, min(max(y, -hw), hw)), (-hl, min(max(y, -hw), hw)))  # fmt: skip
+        lim = self.cfg.t_avoid_boundary + self.turn_cycles()[:, None] + 1e-9
+        t = np.full(self.vgrid.shape, np.inf)
+        for b in points:
+            tb = self.times_loc(np.array(b), radius=self.model.player_size)
+            t = np.minimum(t, np.where(tb <= lim, tb, np.inf))
+        res = ActionMap(-weights_from_times(t, self.cfg.tau), self.vgrid, "AvoidBoundary")
+        self._cache["avoid_boundary"] = res
+        return res
+
     def turn_cycles(self) -> np.ndarray:
         """(D,) turn cycles before each direction row starts moving."""
         if "nturn" not in self._cache:
@@ -310,14 +355,14 @@ class MapContext:
         paths = self.player_paths(h)
         n_us = w.n_us
         sl = slice(0, n_us) if side == "us" else slice(n_us, n_us + w.n_them)
-        use = np.ones(sl.stop - sl.start, dtype=bool)
+        use = np.full(sl.stop - sl.start, c.avoid_team if side == "us" else c.avoid_opp)
         if side == "us":
             use[self.k] = False
         r = 2.0 * m.player_size + c.player_radius_margin
         vel = w.all_vel[sl]
         cull = (m.v_max + np.hypot(vel[:, 0], vel[:, 1]) / m.player_decay) * h + r + c.cull_margin
         out = np.empty(self.vgrid.shape)
-        pd, ps = bin_penalties(self.vgrid, c.pen_dir_avoid, c.pen_speed_avoid)
+        pd, ps = bin_penalties(self.vgrid, *c.penalties(True))
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)
         KN.avoid_times(float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]),
                        self.body, self.vgrid.dirs, self.vgrid.speeds, a_max, m.player_decay,
@@ -353,10 +398,11 @@ class MapContext:
             bpath = np.ascontiguousarray(w.ball_path(c.avoid_ball_horizon + MAX_TURN_CYCLES))
             shared = w._cache[("vc_shared", h)] = (paths, cull, use_opp, obs_r, bpath)
         paths, cull, use_opp, obs_r, bpath = shared
-        use_team = ~use_opp
+        use_team = ~use_opp & c.avoid_team
         use_team[self.k] = False
-        pd, ps = bin_penalties(self.vgrid, c.pen_dir, c.pen_speed)
-        pda, psa = bin_penalties(self.vgrid, c.pen_dir_avoid, c.pen_speed_avoid)
+        use_opp = use_opp & c.avoid_opp
+        pd, ps = bin_penalties(self.vgrid, *c.penalties(False))
+        pda, psa = bin_penalties(self.vgrid, *c.penalties(True))
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)
         ball_r = m.player_size + m.ball_size + c.avoid_ball_margin
         v_cap = self.speed_cap()

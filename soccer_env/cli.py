@@ -16,8 +16,10 @@ SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
     "conformance": ("soccer_env.conformance", "main", "replay rcssserver recordings and compare"),
     "rollout": ("agents.cli", "rollout_main", "play a match between two policies"),
     "maps": ("agents.cli", "maps_main", "draw a player's action maps"),
+    "ablations": ("agents.ablations", "main", "the paper's claims as ablations of the action-map team"),
     "train": ("training.train", "main", "train a policy with Stable-Baselines3"),
     "eval": ("training.evaluate", "main", "evaluate policies against each other"),
+    "experiment": ("training.experiment", "main", "the priors experiment: train, evaluate, report"),
 }
 
 

@@ -342,3 +342,107 @@ def test_fused_velocity_composites_equal_the_operator_form():
                            (CM.moveto_defloc(ctx, loc), CM.moveto_defloc(ctx, loc, fused=False)),
                            (CM.moveto_specloc(ctx, loc), CM.moveto_specloc(ctx, loc, fused=False))):
             assert np.allclose(fused.weights, ref.weights, rtol=1e-9, atol=1e-12)
+
+
+# ------------------------------------------------------------------ ablation switches
+def _crowded_world(rng):
+    us = [tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180), 0.0, 0.0) for _ in range(3)]
+    them = [tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180), 0.0, 0.0) for _ in range(3)]
+    them[0] = (us[0][0] + 2.0, us[0][1] + 1.0, 0.0, 0.0, 0.0)
+    us[1] = (us[0][0] - 1.5, us[0][1] - 2.0, 0.0, 0.0, 0.0)
+    return make_world(MODEL, ball=tuple(rng.uniform(-15, 15, 2)),
+                      ball_vel=tuple(rng.uniform(-1, 1, 2)), us=us, them=them)  # fmt: skip
+
+
+@pytest.mark.parametrize("switch", [{"avoid_opp": False}, {"avoid_team": False},
+                                    {"avoid_opp": False, "avoid_team": False},
+                                    {"propagate": False}])  # fmt: skip
+def test_switched_fused_composites_equal_the_operator_form(switch):
+    from agents import composites as CM
+    from agents.primitives import MapConfig
+
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        w = _crowded_world(rng)
+        ctx = MapContext(w, 0, MapConfig(**switch))
+        assert ctx.cfg.fusable
+        loc = np.array(rng.uniform(-25, 25, 2))
+        for fused, ref in ((CM.catch_ball(ctx), CM.catch_ball(ctx, fused=False)),
+                           (CM.moveto_defloc(ctx, loc), CM.moveto_defloc(ctx, loc, fused=False))):
+            assert np.allclose(fused.weights, ref.weights, rtol=1e-9, atol=1e-12)
+
+
+def test_without_avoid_opp_the_opponent_leaves_no_negative_cell():
+    from agents import composites as CM
+    from agents.primitives import MapConfig
+
+    w = make_world(MODEL, ball=(12.0, -8.0), ball_vel=(0.0, 0.8), us=[(0.0, 0.0, 0.0)],
+                   them=[(6.0, -1.0, 0.0)])  # fmt: skip
+    with_avoid = CM.catch_ball(MapContext(w, 0))
+    without = CM.catch_ball(MapContext(w, 0, MapConfig(avoid_opp=False)))
+    assert (with_avoid.weights < 0).any()
+    assert not (without.weights < 0).any()
+    assert np.allclose(without.weights, MapContext(w, 0).goto_ball().weights)
+
+
+def test_without_propagation_only_reaching_cells_have_weight():
+    from agents.primitives import MapConfig
+
+    w = make_world(MODEL, ball=(12.0, -8.0), ball_vel=(0.0, 0.8), us=[(0.0, 0.0, 0.0)])
+    ctx = MapContext(w, 0, MapConfig(propagate=False))
+    reach = np.isfinite(ctx.times_ball())
+    g = ctx.goto_ball().weights
+    assert reach.any() and not reach.all()
+    assert (g[reach] > 0).all() and (g[~reach] == 0).all()
+    assert (MapContext(w, 0).goto_ball().weights[~reach] > 0).any()  # the default propagates
+
+
+def test_summed_votes_are_the_sum_of_the_maps():
+    from agents import composites as CM
+    from agents.primitives import MapConfig
+
+    w = _crowded_world(np.random.default_rng(3))
+    ctx = MapContext(w, 0, MapConfig(combine="sum"))
+    assert not ctx.cfg.fusable
+    c = ctx.cfg
+    total = (ctx.goto_ball().weights + ctx.avoid_group("them", c.t_avoid_opp).weights
+             + ctx.avoid_group("us", c.t_avoid_team).weights)  # fmt: skip
+    expect = total * ctx.stamina_mask()
+    assert np.allclose(CM.catch_ball(ctx).weights, expect)
+    with pytest.raises(ValueError, match="combine"):
+        MapConfig(combine="max")
+
+
+def test_forbidden_sector_switch():
+    from agents import composites as CM
+    from agents.primitives import MapConfig
+
+    # the ball just behind a player who faces the goal: shots go through the player
+    w = make_world(MODEL, ball=(39.5, 0.0), ball_vel=(0.0, 0.0), us=[(40.0, 0.0, 0.0)])
+    ctx = MapContext(w, 0)
+    fs = ctx.forbidden_sector()
+    assert (fs == 0).any()
+    off = CM.make_goal(MapContext(w, 0, MapConfig(use_forbidden_sector=False)))
+    on = CM.make_goal(ctx)
+    assert (on.weights[fs == 0] == 0).all()
+    assert (off.weights[fs == 0] != 0).any()
+
+
+def test_boundary_avoid_maps_push_away_from_the_touch_line():
+    from agents import composites as CM
+    from agents.physics import HALF_WIDTH
+    from agents.primitives import MapConfig
+
+    # a player 1 m inside the touch line, the ball beyond it (a chase out of the pitch)
+    w = make_world(MODEL, ball=(0.0, HALF_WIDTH + 3.0), ball_vel=(0.0, 0.0),
+                   us=[(0.0, HALF_WIDTH - 1.0, 90.0)])  # fmt: skip
+    ctx = MapContext(w, 0, MapConfig(avoid_boundary=True))
+    b = ctx.avoid_boundary()
+    g = ctx.vgrid
+    out = int(np.argmin(np.abs(g.dirs - 0.0)))  # body faces +y: direction 0 runs outwards
+    assert (b.weights[out, 1:] < 0).any()
+    back = int(np.argmin(np.abs(np.abs(g.dirs) - math.pi)))
+    assert (b.weights[back] == 0).all()
+    m = CM.catch_ball(ctx)
+    assert (m.weights[out] < 0).any()
+    assert not (CM.catch_ball(MapContext(w, 0)).weights[out] < 0).any()
