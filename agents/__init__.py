@@ -9,17 +9,23 @@ Registered policies:
 * ``"chaser"`` — everybody runs to the ball and kicks it at the goal;
 * ``"random"`` — uniform random actions.
 
-Register more with :func:`register_policy`.
+Register more with :func:`register_policy`. A name ``PREFIX:ARG`` is built by the factory
+registered for ``PREFIX`` (:func:`register_prefix`, or an installed package's entry point
+in the group ``soccer_env.policy_prefixes``): ``training`` provides ``sb3:PATH``, a saved
+Stable-Baselines3 model, without ``agents`` importing it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from importlib.metadata import entry_points
 from typing import Any
 
 from agents.base import Policy, TeamPolicy
 
 _REGISTRY: dict[str, Callable[..., Policy]] = {}
+_PREFIXES: dict[str, Callable[..., Policy]] = {}
+PREFIX_GROUP = "soccer_env.policy_prefixes"
 
 
 def register_policy(name: str, factory: Callable[..., Policy]) -> None:
@@ -27,6 +33,25 @@ def register_policy(name: str, factory: Callable[..., Policy]) -> None:
     if not isinstance(name, str) or not name:
         raise ValueError(f"a policy name must be a non-empty string, got {name!r}")
     _REGISTRY[name] = factory
+
+
+def register_prefix(prefix: str, factory: Callable[..., Policy]) -> None:
+    """Make ``factory(arg, env=..., side=..., seed=..., **kw)`` build ``"prefix:arg"``."""
+    if not isinstance(prefix, str) or not prefix.isidentifier():
+        raise ValueError(f"a policy prefix must be an identifier, got {prefix!r}")
+    _PREFIXES[prefix] = factory
+
+
+def _prefix_factory(prefix: str) -> Callable[..., Policy]:
+    if prefix not in _PREFIXES:
+        for ep in entry_points(group=PREFIX_GROUP):
+            if ep.name == prefix:
+                _PREFIXES[prefix] = ep.load()
+    if prefix not in _PREFIXES:
+        known = sorted({*_PREFIXES, *(ep.name for ep in entry_points(group=PREFIX_GROUP))})
+        hint = " (sb3: needs the train extra: pip install -e '.[train]')" if prefix == "sb3" else ""
+        raise ValueError(f"unknown policy prefix {prefix + ':'!r}; known: {known}{hint}")
+    return _PREFIXES[prefix]
 
 
 def list_policies() -> list[str]:
@@ -42,8 +67,12 @@ def make_policy(name: str, *, env: Any, side: str, seed: int | None = None, **kw
         ValueError: an unknown name (the message lists the known ones) or side.
     """
     _builtin()
+    if isinstance(name, str) and ":" in name:
+        prefix, arg = name.split(":", 1)
+        return _prefix_factory(prefix)(arg, env=env, side=side, seed=seed, **kw)
     if name not in _REGISTRY:
-        raise ValueError(f"unknown policy {name!r}; known: {sorted(_REGISTRY)}")
+        raise ValueError(f"unknown policy {name!r}; known: {sorted(_REGISTRY)} "
+                         "(or PREFIX:ARG, e.g. sb3:PATH)")  # fmt: skip
     return _REGISTRY[name](env=env, side=side, seed=seed, **kw)
 
 
@@ -66,4 +95,4 @@ def play_match(*args: Any, **kwargs: Any) -> dict[str, Any]:
 
 
 __all__ = ["Policy", "TeamPolicy", "list_policies", "make_policy", "play_match",
-           "register_policy"]  # fmt: skip
+           "register_policy", "register_prefix"]  # fmt: skip

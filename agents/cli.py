@@ -62,7 +62,8 @@ def rollout_parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="soccer rollout", description="Play one match.")
     p.add_argument("--scenario", default="3v3", help="scenario name or TOML path")
-    p.add_argument("--left", default="action_map", help=f"policy: {', '.join(list_policies())}")
+    p.add_argument("--left", default="action_map",
+                   help=f"policy: {', '.join(list_policies())} or sb3:PATH (a saved model)")
     p.add_argument("--right", default="chaser", help="policy of the right team")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--cycles", type=int, default=None, help="max cycles (default: scenario's)")
@@ -104,7 +105,7 @@ def rollout_main(argv: list[str] | None = None) -> int:
     try:
         res = play_match(args.left, args.right, scenario=args.scenario, seed=args.seed,
                          max_cycles=cycles, render=render, progress=update, **overrides)  # fmt: skip
-    except ValueError as e:
+    except (ValueError, FileNotFoundError) as e:
         close()
         print(f"soccer rollout: {e}", file=sys.stderr)
         return 2

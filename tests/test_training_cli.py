@@ -212,3 +212,25 @@ def test_the_shipped_checkpoint_plays_against_the_action_map_team(capsys):
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert result["episodes"] == 2 and len(result["matches"]) == 2
     assert all(m["cycles"] == 60 for m in result["matches"])
+
+
+def test_soccer_rollout_plays_a_saved_model_through_the_sb3_prefix(capsys):
+    pytest.importorskip("sb3_contrib")
+    from agents.cli import rollout_main
+
+    ckpt = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1_options_maskable_ppo.zip"
+    code = rollout_main(["--scenario", "1v1", "--left", f"sb3:{ckpt}", "--right", "action_map",
+                         "--cycles", "40", "--quiet"])  # fmt: skip
+    assert code == 0
+    assert "sb3:1v1_options_maskable_ppo" in capsys.readouterr().out
+
+
+def test_an_unknown_policy_prefix_is_a_clear_error():
+    import agents
+    import soccer_env
+
+    env = soccer_env.parallel_env("1v1")
+    with pytest.raises(ValueError, match=r"unknown policy prefix 'xyz:'.*sb3"):
+        agents.make_policy("xyz:thing", env=env, side="left")
+    with pytest.raises(FileNotFoundError, match="no saved model"):
+        agents.make_policy("sb3:/nonexistent/model.zip", env=env, side="left")

@@ -237,8 +237,15 @@ def _plot(cfg: ExperimentConfig, scenario: str, path: Path) -> None:
 
 
 def _ov(cfg: ExperimentConfig, scenario: str, key: str) -> Any:
-    """A ``[train]`` override as it applies to ``scenario``."""
-    return cfg.train.get(scenario, {}).get(key, cfg.train.get(key))
+    """A train-config field as the experiment's runs of ``scenario`` use it."""
+    if key in cfg.train.get(scenario, {}):
+        return cfg.train[scenario][key]
+    if key in cfg.train:
+        return cfg.train[key]
+    from training.train import TrainConfig
+
+    path = CONFIG_DIR / "train" / f"{scenario}_{cfg.priors[0]}.toml"
+    return getattr(TrainConfig.from_toml(path), key)
 
 
 def report(cfg: ExperimentConfig, doc: Path) -> str:

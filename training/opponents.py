@@ -152,6 +152,12 @@ class SB3TeamPolicy:
         return {a: self.prior.to_env(a, act) for a, act in zip(own, actions)}
 
 
+def sb3_policy(path: str, *, env: Any, side: str, seed: int | None = None,
+               **kw: Any) -> SB3TeamPolicy:  # fmt: skip
+    """The ``sb3:`` prefix of ``agents.make_policy`` (entry point in pyproject.toml)."""
+    return SB3TeamPolicy(env, side, path, seed=seed, **kw)
+
+
 def make_team_policy(
     spec: str, *, env: Any, side: str, seed: int | None = None, **kw: Any
 ) -> Any:
@@ -173,4 +179,5 @@ __all__ = [
     "meta_path",
     "resolve_model_path",
     "save_model_meta",
+    "sb3_policy",
 ]
