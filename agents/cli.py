@@ -17,7 +17,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 
 def _progress(total: int, label: str) -> tuple[Any, Any]:

@@ -8,8 +8,8 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from training.experiment import ExperimentConfig, main, report  # noqa: E402
-from training.train import TrainConfig, apply_overrides  # noqa: E402
+from training.experiment import ExperimentConfig, main, report
+from training.train import TrainConfig, apply_overrides
 
 
 def _fake_run(cfg, scenario, prior, seed, curve, final_gd):
