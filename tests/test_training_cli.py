@@ -169,6 +169,9 @@ def test_smoke_train_save_reload_evaluate_resume(tmp_path, capsys):
         == 0
     )
     assert json.loads((run / "final.json").read_text())["timesteps"] >= 2560
+    # the resumed run evaluates on its own schedule, counted from the checkpoint's steps
+    rows = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines()]
+    assert [r["timesteps"] for r in rows[2:]] == [2048]  # eval_every 1024: 2048, (3072)
 
 
 def test_ctrl_c_saves_a_resumable_model(tmp_path, monkeypatch):

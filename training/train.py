@@ -253,13 +253,14 @@ class MatchEvalCallback(BaseCallback):
         self._next = cfg.eval_every
 
     def _init_callback(self) -> None:
-        self._next = (
-            self.num_timesteps // self.cfg.eval_every + 1
-        ) * self.cfg.eval_every
+        # the model's count: a resumed run continues from its checkpoint's timesteps
+        t = self.model.num_timesteps
+        self._next = (t // self.cfg.eval_every + 1) * self.cfg.eval_every
 
     def _on_step(self) -> bool:
         if self.num_timesteps >= self._next:
-            self._next += self.cfg.eval_every
+            every = self.cfg.eval_every
+            self._next = (self.num_timesteps // every + 1) * every
             self.run_eval()
         return True
 
@@ -310,7 +311,7 @@ class CheckpointAndSnapshotCallback(BaseCallback):
         self.snapshots: list[str] = []
 
     def _init_callback(self) -> None:
-        c, t = self.cfg, self.num_timesteps
+        c, t = self.cfg, self.model.num_timesteps
         self._next_ckpt = (
             (t // c.checkpoint_every + 1) * c.checkpoint_every
             if c.checkpoint_every
