@@ -10,20 +10,23 @@ import soccer_env
 from agents.base import Policy
 
 
-def play_match(left: str | Policy, right: str | Policy, scenario: str = "3v3", seed: int = 0,
-               max_cycles: int = 3000, *, left_kwargs: dict | None = None,
+def play_match(left: str | Policy | Callable[[Any, str], Policy],
+               right: str | Policy | Callable[[Any, str], Policy], scenario: str = "3v3", seed: int = 0,
+               max_cycles: int | None = None, *, left_kwargs: dict | None = None,
                right_kwargs: dict | None = None, render: Callable[[Any], None] | None = None,
                progress: Callable[[int, tuple[int, int]], None] | None = None,
                **env_overrides: Any) -> dict[str, Any]:  # fmt: skip
     """Play a match from kick-off and return its result.
 
     Args:
-        left, right: policy names (see :func:`agents.list_policies`) or ready policies
-            (built for an env with the same roster; they are reset).
+        left, right: policy names (see :func:`agents.list_policies`; ``PREFIX:ARG`` such
+            as ``sb3:PATH`` included), ready policies (built for an env with the same
+            roster; they are reset), or factories ``(env, side) -> policy``.
         scenario: the env scenario (``configs/scenarios``).
         seed: seeds the env (``reset(seed)``) and the policies (left ``seed``, right
             ``seed + 1``).
-        max_cycles: steps before truncation (the env's ``max_cycles``).
+        max_cycles: steps before truncation (the env's ``max_cycles``; ``None``: the
+            scenario's).
         left_kwargs, right_kwargs: extra keyword arguments of :func:`agents.make_policy`.
         render: called with the env after every step (e.g. to collect frames).
         progress: called with (cycle, score) after every step.
@@ -35,12 +38,16 @@ def play_match(left: str | Policy, right: str | Policy, scenario: str = "3v3", s
     """
     from agents import make_policy
 
-    env = soccer_env.parallel_env(scenario, max_cycles=max_cycles, **env_overrides)
+    if max_cycles is not None:
+        env_overrides["max_cycles"] = max_cycles
+    env = soccer_env.parallel_env(scenario, **env_overrides)
     pols = []
     for side, pol, kw, s in (("left", left, left_kwargs, seed), ("right", right, right_kwargs,
                                                                seed + 1)):  # fmt: skip
         if isinstance(pol, str):
             pol = make_policy(pol, env=env, side=side, seed=s, **(kw or {}))
+        elif not hasattr(pol, "act") and callable(pol):
+            pol = pol(env, side)
         pols.append(pol)
     lp, rp = pols
     obs, infos = env.reset(seed=seed)

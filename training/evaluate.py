@@ -30,8 +30,8 @@ from typing import Any
 
 import numpy as np
 
-import soccer_env
-from training.opponents import make_team_policy
+import agents
+import training.opponents  # noqa: F401  (registers the sb3: prefix without the entry point)
 
 
 @dataclass
@@ -95,31 +95,15 @@ def play(
     **overrides: Any,
 ) -> MatchResult:
     """One match of A (a spec, or a callable ``(env, side) -> policy``) on ``a_side``
-    against B; the env is seeded with ``seed``, A's policy with ``seed``, B's ``seed + 1``."""
+    against B (:func:`agents.play_match`); the env is seeded with ``seed``, the left
+    policy with ``seed`` and the right one with ``seed + 1``."""
     if max_cycles is not None:
         overrides["max_cycles"] = max_cycles
-    env = soccer_env.parallel_env(scenario, **overrides)
-    b_side = "right" if a_side == "left" else "left"
-    pa = _build(a, env, a_side, seed)
-    pb = _build(b, env, b_side, seed + 1)
-    obs, _ = env.reset(seed=seed)
-    pa.reset(seed)
-    pb.reset(seed + 1)
-    cycles = 0
-    while env.agents:
-        actions = pa.act(obs)
-        actions.update(pb.act(obs))
-        obs, *_ = env.step(actions)
-        cycles += 1
-    left, right = env.score
-    gf, ga = (left, right) if a_side == "left" else (right, left)
-    return MatchResult(int(gf), int(ga), a_side, seed, cycles)
-
-
-def _build(spec: str | Any, env: Any, side: str, seed: int) -> Any:
-    if isinstance(spec, str):
-        return make_team_policy(spec, env=env, side=side, seed=seed)
-    return spec(env, side)
+    left, right = (a, b) if a_side == "left" else (b, a)
+    res = agents.play_match(left, right, scenario, seed, **overrides)
+    l, r = res["score"]
+    gf, ga = (l, r) if a_side == "left" else (r, l)
+    return MatchResult(int(gf), int(ga), a_side, seed, int(res["cycles"]))
 
 
 def evaluate(

@@ -158,6 +158,9 @@ def sb3_policy(path: str, *, env: Any, side: str, seed: int | None = None,
     return SB3TeamPolicy(env, side, path, seed=seed, **kw)
 
 
+agents.register_prefix("sb3", sb3_policy)  # also without the installed entry point
+
+
 def make_team_policy(
     spec: str, *, env: Any, side: str, seed: int | None = None, **kw: Any
 ) -> Any:
