@@ -4,6 +4,7 @@
 
     soccer ablations --config configs/experiments/ablations.toml [--matches N] [--jobs N]
                      [--only NAME ...] [--json OUT.json] [--doc docs/results.md]
+                     [--from-json OUT.json]
 
 Each variant is the action-map team with some :class:`~agents.primitives.MapConfig` and
 :class:`~agents.arbiter.ArbiterConfig` fields changed (the config's ``[variant.NAME]``
@@ -254,6 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="+", metavar="NAME", help="play only these variants")
     p.add_argument("--json", help="write the matches and the summary to this file")
     p.add_argument("--doc", help="(re)write the 'ablations' section of this markdown file")
+    p.add_argument("--from-json", metavar="FILE",
+                   help="report the matches of an earlier --json file instead of playing")  # fmt: skip
     return p
 
 
@@ -274,11 +277,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"soccer ablations: {exc}", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    matches = run(cfg, args.jobs or cfg.jobs)
+    if args.from_json:
+        matches = json.loads(Path(args.from_json).read_text())["matches"]
+        names = {v.name for v in cfg.variants}
+        matches = [m for m in matches if m["variant"] in names]
+        cfg.matches = max((sum(m["variant"] == n for m in matches) for n in names), default=0)
+    else:
+        matches = run(cfg, args.jobs or cfg.jobs)
     rows = summarize(cfg, matches)
     text = report(cfg, rows, args.config)
     print(text)
-    print(f"\n{len(matches)} matches in {time.perf_counter() - t0:.0f} s")
+    if not args.from_json:
+        print(f"\n{len(matches)} matches in {time.perf_counter() - t0:.0f} s")
     if args.json:
         Path(args.json).write_text(json.dumps({"summary": rows, "matches": matches}, indent=1))
     if args.doc:
