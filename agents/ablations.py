@@ -116,44 +116,34 @@ class AblationConfig:
 # ---------------------------------------------------------------------------- a match
 def play_ablation(variant: Variant, scenario: str, seed: int, max_cycles: int) -> dict[str, Any]:
     """One match of ``variant`` (left for even seeds) against the unchanged team."""
-    import soccer_env
-    from agents import make_policy
+    from agents.match import play_match
 
-    env = soccer_env.parallel_env(scenario, max_cycles=max_cycles)
     v_side = "left" if seed % 2 == 0 else "right"
-    b_side = "right" if v_side == "left" else "left"
-    pv = make_policy("action_map", env=env, side=v_side, seed=seed, **variant.policy_kwargs())
-    pb = make_policy("action_map", env=env, side=b_side, seed=seed + 1)
-    obs, _ = env.reset(seed=seed)
-    pv.reset(seed)
-    pb.reset(seed + 1)
-    sim = env.sim
-    ours = env.roster.side == (1 if v_side == "left" else -1)
-    n = len(ours)
-    mode = sim.play_mode
-    out_by = {"us": 0, "them": 0}
-    collisions = {"us": 0, "them": 0}
-    t0 = time.perf_counter()
-    cycles = 0
-    while env.agents:
-        actions = pv.act(obs)
-        actions.update(pb.act(obs))
-        obs, *_ = env.step(actions)
-        cycles += 1
-        hit = sim.collided[:n]
-        collisions["us"] += int(hit[ours].sum())
-        collisions["them"] += int(hit[~ours].sum())
-        new = sim.play_mode
-        if new != mode and new.startswith(OUT_MODES):
-            awarded = "left" if new.endswith("_l") else "right"
-            out_by["them" if awarded == v_side else "us"] += 1
-        mode = new
-    left, right = env.score
+    tally = {"out_us": 0, "out_them": 0, "coll_us": 0, "coll_them": 0}
+    state: dict[str, Any] = {}
+
+    def count(env: Any) -> None:  # after every step
+        sim = env.sim
+        if not state:
+            state["ours"] = env.roster.side == (1 if v_side == "left" else -1)
+            state["mode"] = ""
+        ours = state["ours"]
+        hit = sim.collided[: len(ours)]
+        tally["coll_us"] += int(hit[ours].sum())
+        tally["coll_them"] += int(hit[~ours].sum())
+        mode = sim.play_mode
+        if mode != state["mode"] and mode.startswith(OUT_MODES):
+            awarded = "left" if mode.endswith("_l") else "right"
+            tally["out_them" if awarded == v_side else "out_us"] += 1
+        state["mode"] = mode
+
+    kw = {f"{v_side}_kwargs": variant.policy_kwargs()}
+    res = play_match("action_map", "action_map", scenario, seed, max_cycles, render=count, **kw)
+    left, right = res["score"]
     gf, ga = (left, right) if v_side == "left" else (right, left)
     return {"variant": variant.name, "seed": seed, "side": v_side, "for": int(gf),
-            "against": int(ga), "out_us": out_by["us"], "out_them": out_by["them"],
-            "coll_us": collisions["us"], "coll_them": collisions["them"], "cycles": cycles,
-            "seconds": time.perf_counter() - t0}  # fmt: skip
+            "against": int(ga), **tally, "cycles": res["cycles"],
+            "seconds": res["seconds"]}  # fmt: skip
 
 
 def _job(args: tuple[Variant, str, int, int]) -> dict[str, Any]:
