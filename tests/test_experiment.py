@@ -37,7 +37,7 @@ def test_report_finds_when_a_prior_reaches_the_raw_baseline(tmp_path):
                   [1, 2, 1, 2])  # fmt: skip
     text = report(cfg, tmp_path / "doc" / "results.md")
     assert (tmp_path / "doc" / "results" / "priors_1v1.png").is_file()
-    assert "| options | 1,000 (0.10) | 2,000 (0.20) | yes |" in text  # raw never won
+    assert "| options | ≤ 1,000 (0.10) | 2,000 (0.20) | yes |" in text  # raw never won
     assert "CI above 0 against action_map: options" in text
     assert "| raw commands | 2 | 0.00 | -2.00" in text
 

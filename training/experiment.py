@@ -146,6 +146,8 @@ def _eval_one(cfg: ExperimentConfig, scenario: str, prior: str, seed: int) -> st
     out = run_dir / "final_eval.json"
     if out.is_file():
         return f"{out}: done"
+    if not (run_dir / "final.zip").is_file():
+        return f"{run_dir}: not trained yet (run the train stage)"
     cmd = [
         sys.executable, "-m", "training.evaluate",
         "--left", f"sb3:{run_dir / 'final.zip'}", "--right", cfg.eval_opponent,
@@ -225,6 +227,7 @@ def _plot(cfg: ExperimentConfig, scenario: str, path: Path) -> None:
     axes[1].set_ylabel(f"goal difference per match vs {cfg.eval_opponent}")
     axes[1].axhline(0.0, color="grey", lw=0.8)
     for ax in axes:
+        ax.xaxis.set_major_formatter(lambda x, _: f"{x / 1000:.0f}k")
         ax.set_xlabel("env steps (all learning players)")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
@@ -343,14 +346,22 @@ def _targets(
         sw = _first_reach(c["steps"], c["win"].mean(0), raw["win"])
         sg = _first_reach(c["steps"], c["gd"].mean(0), raw["gd"])
 
-        def fmt(s: float | None) -> str:
-            return "not reached" if s is None else f"{s:,.0f} ({s / budget:.2f})"
+        first, limit = float(c["steps"][0]), cfg.fifth * budget
 
-        met = sg is not None and sg <= cfg.fifth * budget
-        if raw["win"] > 0:
-            met = met and sw is not None and sw <= cfg.fifth * budget
-        out.append(f"| {PRIOR_LABELS.get(prior, prior)} | {fmt(sw)} | {fmt(sg)} | "
-                   f"{'yes' if met else 'no'} |")  # fmt: skip
+        def fmt(s: float | None) -> str:
+            if s is None:
+                return "not reached"
+            at = "≤ " if s == first else ""  # reached by the first evaluation
+            return f"{at}{s:,.0f} ({s / budget:.2f})"
+
+        needed = [sg] + ([sw] if raw["win"] > 0 else [])
+        if any(x is None or x > limit and x > first for x in needed):
+            met = "no"
+        elif all(x <= limit for x in needed):
+            met = "yes"
+        else:  # reached by the first evaluation, which comes after the limit
+            met = f"undetermined (first evaluation at {first / budget:.2f})"
+        out.append(f"| {PRIOR_LABELS.get(prior, prior)} | {fmt(sw)} | {fmt(sg)} | {met} |")
     if raw["win"] == 0:
         out += ["", ("The raw baseline won no final match, so reaching its win rate is "
                 "trivial; the goal difference decides the target.")]  # fmt: skip
