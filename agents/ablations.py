@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -37,6 +36,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from agents.match import mean_ci95
 
 try:
     import tomllib
@@ -150,14 +151,6 @@ def _job(args: tuple[Variant, str, int, int]) -> dict[str, Any]:
     return play_ablation(*args)
 
 
-def mean_ci95(x: Any) -> tuple[float, float, float]:
-    """Mean and its normal-approximation 95% interval (zero width for n < 2)."""
-    x = np.asarray(x, dtype=np.float64)
-    m = float(x.mean())
-    h = 1.96 * float(x.std(ddof=1)) / math.sqrt(x.size) if x.size > 1 else 0.0
-    return m, m - h, m + h
-
-
 def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """One row per variant (config order)."""
     rows = []
@@ -166,7 +159,7 @@ def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[s
         if not ms:
             continue
         gd = np.array([m["for"] - m["against"] for m in ms])
-        m, lo, hi = mean_ci95(gd)
+        m, (lo, hi) = mean_ci95(gd)
         rows.append({
             "variant": v.name, "claim": v.claim, "description": v.description,
             "matches": len(ms), "gd": m, "gd_ci95": [lo, hi],

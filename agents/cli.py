@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any
 
 
-
 def _progress(total: int, label: str) -> tuple[Any, Any]:
     """(update(cycle, score), close()) with tqdm or rich if installed, else plain text."""
     try:

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import Any
+
+import numpy as np
 
 import soccer_env
 from agents.base import Policy
@@ -78,4 +81,15 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
     }  # fmt: skip
 
 
-__all__ = ["play_match"]
+def mean_ci95(x: Any) -> tuple[float, tuple[float, float]]:
+    """Mean of per-match figures and its 95% CI (normal approximation, ``1.96·s/√n``;
+    a zero-width interval for n < 2)."""
+    x = np.asarray(x, dtype=np.float64)
+    m = float(x.mean()) if x.size else 0.0
+    if x.size < 2:
+        return m, (m, m)
+    h = 1.96 * float(x.std(ddof=1)) / math.sqrt(x.size)
+    return m, (m - h, m + h)
+
+
+__all__ = ["mean_ci95", "play_match"]

@@ -398,9 +398,10 @@ class MapContext:
             bpath = np.ascontiguousarray(w.ball_path(c.avoid_ball_horizon + MAX_TURN_CYCLES))
             shared = w._cache[("vc_shared", h)] = (paths, cull, use_opp, obs_r, bpath)
         paths, cull, use_opp, obs_r, bpath = shared
-        use_team = ~use_opp & c.avoid_team
+        use_team = ~use_opp if c.avoid_team else np.zeros_like(use_opp)
         use_team[self.k] = False
-        use_opp = use_opp & c.avoid_opp
+        if not c.avoid_opp:
+            use_opp = np.zeros_like(use_opp)
         pd, ps = bin_penalties(self.vgrid, *c.penalties(False))
         pda, psa = bin_penalties(self.vgrid, *c.penalties(True))
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)

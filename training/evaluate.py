@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -32,6 +31,7 @@ import numpy as np
 
 import agents
 import training.opponents  # noqa: F401  (registers the sb3: prefix without the entry point)
+from agents.match import mean_ci95
 
 
 @dataclass
@@ -73,16 +73,6 @@ class Summary:
             f"{self.goal_diff_mean:+.2f} per match, 95% CI [{lo:+.2f}, {hi:+.2f}]  "
             f"({self.seconds:.1f} s)"
         )
-
-
-def mean_ci95(x: np.ndarray) -> tuple[float, tuple[float, float]]:
-    """Mean and normal-approximation 95% CI (a zero-width interval for n < 2)."""
-    x = np.asarray(x, dtype=np.float64)
-    m = float(x.mean()) if x.size else 0.0
-    if x.size < 2:
-        return m, (m, m)
-    h = 1.96 * float(x.std(ddof=1)) / math.sqrt(x.size)
-    return m, (m - h, m + h)
 
 
 def play(

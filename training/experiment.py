@@ -319,6 +319,14 @@ def report(cfg: ExperimentConfig, doc: Path) -> str:
     return "\n".join(lines)
 
 
+def _reach(s: float | None, first: float, budget: int) -> str:
+    """A first-reach step for the targets table ("≤": by the first evaluation)."""
+    if s is None:
+        return "not reached"
+    at = "≤ " if s == first else ""
+    return f"{at}{s:,.0f} ({s / budget:.2f})"
+
+
 def _targets(
     cfg: ExperimentConfig, scenario: str, summary: dict[str, dict[str, float]]
 ) -> list[str]:
@@ -348,12 +356,6 @@ def _targets(
 
         first, limit = float(c["steps"][0]), cfg.fifth * budget
 
-        def fmt(s: float | None) -> str:
-            if s is None:
-                return "not reached"
-            at = "≤ " if s == first else ""  # reached by the first evaluation
-            return f"{at}{s:,.0f} ({s / budget:.2f})"
-
         needed = [sg] + ([sw] if raw["win"] > 0 else [])
         if any(x is None or x > limit and x > first for x in needed):
             met = "no"
@@ -361,7 +363,8 @@ def _targets(
             met = "yes"
         else:  # reached by the first evaluation, which comes after the limit
             met = f"undetermined (first evaluation at {first / budget:.2f})"
-        out.append(f"| {PRIOR_LABELS.get(prior, prior)} | {fmt(sw)} | {fmt(sg)} | {met} |")
+        out.append(f"| {PRIOR_LABELS.get(prior, prior)} | {_reach(sw, first, budget)} | "
+                   f"{_reach(sg, first, budget)} | {met} |")  # fmt: skip
     if raw["win"] == 0:
         out += ["", ("The raw baseline won no final match, so reaching its win rate is "
                 "trivial; the goal difference decides the target.")]  # fmt: skip

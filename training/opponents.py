@@ -22,8 +22,6 @@ import numpy as np
 import agents
 from training.priors import make_prior
 
-SB3_PREFIX = "sb3:"
-
 
 def meta_path(model_path: str | Path) -> Path:
     """The sidecar JSON of a saved model (``x.zip`` → ``x.json``)."""
@@ -168,13 +166,10 @@ def make_team_policy(
     ``"sb3:PATH"`` (a saved model)."""
     if not isinstance(spec, str) or not spec:
         raise ValueError(f"a policy spec must be a name or 'sb3:PATH', got {spec!r}")
-    if spec.startswith(SB3_PREFIX):
-        return SB3TeamPolicy(env, side, spec[len(SB3_PREFIX) :], seed=seed, **kw)
     return agents.make_policy(spec, env=env, side=side, seed=seed, **kw)
 
 
 __all__ = [
-    "SB3_PREFIX",
     "SB3TeamPolicy",
     "load_model_meta",
     "load_sb3_model",
