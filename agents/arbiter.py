@@ -8,7 +8,8 @@ selected, it remains active as long as its valid conditions are fulfilled."
 Stickiness [design, spec §6.2]: every task has an ``enter`` and a looser ``keep``
 condition; each cycle the list is scanned top-down, the active task tested with ``keep``
 and the others with ``enter``; the first true one runs. ``strict_sticky`` gives the
-literal non-preemptive reading (the active task runs while its ``keep`` holds).
+literal non-preemptive reading (the active task runs while its ``keep`` holds; the
+fallback TurntoBall, whose condition is always true, has no valid conditions to hold).
 
 The goalie has its own list (spec §7.2): SpecialSituation, LookAround, Catch, Pass,
 Clear, CatchBall, MovetoDefloc, TurntoBall. SpecialSituation expands into its own
@@ -553,7 +554,9 @@ class Arbiter:
         tasks = self.tasks(s.goalie)
         if self.cfg.strict_sticky and s.prev_task is not None:
             for t in tasks:
-                if t.name == s.prev_task and t.keep(s):
+                # the fallback (last) task's conditions are always true: not valid
+                # conditions, so it never holds a player [paper]
+                if t.name == s.prev_task and t is not tasks[-1] and t.keep(s):
                     return t
         for t in tasks:
             cond = t.keep if t.name == s.prev_task else t.enter
