@@ -4,17 +4,26 @@
 
     soccer ablations --config configs/experiments/ablations.toml [--matches N] [--jobs N]
                      [--only NAME ...] [--json OUT.json] [--doc docs/results.md]
-                     [--from-json OUT.json]
+                     [--from-json OUT.json] [--log MATCHES.jsonl] [--no-progress]
 
 Each variant is the action-map team with some :class:`~agents.primitives.MapConfig` and
 :class:`~agents.arbiter.ArbiterConfig` fields changed (the config's ``[variant.NAME]``
 tables). It plays ``matches`` matches against the unchanged team, sides alternating
-(the variant is left in even matches), match k seeded ``seed + k``. Per variant, from
-the variant's point of view: the mean goal difference per match with a 95% confidence
-interval (normal approximation, ``1.96·s/√n``), W/D/L, and two of the spec's side
-metrics — balls the team put out of play (kick-ins, corners and goal kicks awarded to
-the other team) and collision cycles of its players (a player in a collision with
-another player or the ball, per match).
+(the variant is left in even matches), match k seeded ``seed + k``; the matches are
+played round-robin over the variants (match k of every variant before match k + 1), so
+an interrupted run leaves every variant with about as many matches. ``--log`` appends
+each match to a JSON-lines file as it ends and skips the matches already there (an
+interrupted run continues); a progress bar with an ETA shows on the console.
+
+Per variant, from the variant's point of view: the mean goal difference per match with
+a 95% confidence interval (Student t, ``t_{0.975, n−1}·s/√n``), the two-sided p-value of
+"no effect" (one-sample t test of mean GD = 0: the unchanged team against itself has
+mean 0 by symmetry), the p-value adjusted for the number of comparisons (Holm–Bonferroni
+over the variants other than the control), W/D/L, and two of the spec's side metrics —
+balls the team put out of play (kick-ins, corners and goal kicks awarded to the other
+team) and collision cycles of its players (a player in a collision with another player
+or the ball, per match). A variant "has an effect" only if its adjusted p-value is below
+0.05; otherwise the report says "no evidence of an effect".
 
 The unchanged team against itself is the control: its interval shows the spread that
 side and seed alone produce.
@@ -37,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.match import mean_ci95
+from agents.stats import holm, mean_ci_t, one_sample_t
 
 try:
     import tomllib
@@ -45,6 +54,8 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 OUT_MODES = ("kick_in", "corner_kick", "goal_kick")
+CONTROL = "control"  # the variant that changes nothing (not a comparison)
+ALPHA = 0.05
 
 
 @dataclass(frozen=True)
@@ -152,17 +163,18 @@ def _job(args: tuple[Variant, str, int, int]) -> dict[str, Any]:
 
 
 def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """One row per variant (config order)."""
+    """One row per variant (config order), with t intervals, p-values and the
+    Holm-adjusted p-values of the variants other than the control."""
     rows = []
     for v in cfg.variants:
         ms = [m for m in matches if m["variant"] == v.name]
         if not ms:
             continue
         gd = np.array([m["for"] - m["against"] for m in ms])
-        m, (lo, hi) = mean_ci95(gd)
+        m, (lo, hi) = mean_ci_t(gd)
         rows.append({
             "variant": v.name, "claim": v.claim, "description": v.description,
-            "matches": len(ms), "gd": m, "gd_ci95": [lo, hi],
+            "matches": len(ms), "gd": m, "gd_ci95": [lo, hi], "p": one_sample_t(gd),
             "wdl": [int((gd > 0).sum()), int((gd == 0).sum()), int((gd < 0).sum())],
             "goals_for": int(sum(x["for"] for x in ms)),
             "goals_against": int(sum(x["against"] for x in ms)),
@@ -171,46 +183,124 @@ def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[s
             "coll_us": float(np.mean([x["coll_us"] for x in ms])),
             "coll_them": float(np.mean([x["coll_them"] for x in ms])),
         })  # fmt: skip
+    tested = [r for r in rows if r["variant"] != CONTROL]
+    for r, p in zip(tested, holm([r["p"] for r in tested])):
+        r["p_holm"] = p
+    for r in rows:
+        r.setdefault("p_holm", None)
     return rows
+
+
+def verdict(row: dict[str, Any]) -> str:
+    """What the matches say about one variant (module docs)."""
+    if row["p_holm"] is None:
+        return "control"
+    if row["p_holm"] < ALPHA:
+        return "better" if row["gd"] > 0 else "worse"
+    return "no evidence of an effect"
 
 
 def report(cfg: AblationConfig, rows: list[dict[str, Any]], config_path: str) -> str:
     """The markdown table of :func:`summarize`'s rows."""
+    counts = sorted({r["matches"] for r in rows})
+    n = str(counts[0]) if len(counts) == 1 else f"{counts[0]}–{counts[-1]}"
+    m_tests = sum(r["p_holm"] is not None for r in rows)
     head = (
         f"Generated by `soccer ablations --config {config_path}`: {cfg.scenario}, "
-        f"{cfg.matches} matches per variant against the unchanged action-map team (sides "
-        f"alternating, seeds {cfg.seed}…{cfg.seed + cfg.matches - 1}). GD: the variant's "
-        "mean goal difference per match, 95% CI (normal approximation). Out: balls the "
-        "team put out of play per match (variant / unchanged). Coll.: collision cycles "
-        "of the team's players per match (variant / unchanged)."
+        f"matches of {cfg.max_cycles} cycles, {n} matches per variant against the "
+        f"unchanged action-map team (sides alternating, match k seeded {cfg.seed} + k). "
+        "GD: the variant's mean goal difference per match, 95% CI (Student t). p: "
+        "two-sided one-sample t test of mean GD = 0; p (Holm): adjusted for the "
+        f"{m_tests} comparisons (Holm–Bonferroni); a variant has an effect only if p "
+        "(Holm) < 0.05. Out: balls the team put out of play per match (variant / "
+        "unchanged). Coll.: collision cycles of the team's players per match (variant / "
+        "unchanged)."
     )
     lines = [
         head,
         "",
-        "| claim | variant | GD per match [95% CI] | W/D/L | goals | out | coll. |",
-        "|---|---|---|---|---|---|---|",
+        "| claim | variant | matches | GD per match [95% CI] | p | p (Holm) | verdict "
+        "| W/D/L | goals | out | coll. |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lo, hi = r["gd_ci95"]
-        sig = " **(CI excludes 0)**" if r["matches"] > 1 and (lo > 0 or hi < 0) else ""
         w, d, lo_ = r["wdl"]
+        ph = "–" if r["p_holm"] is None else f"{r['p_holm']:.3f}"
+        v = verdict(r)
+        v = f"**{v}**" if v in ("better", "worse") else v
         lines.append(
-            f"| {r['claim']} | `{r['variant']}`: {r['description']} | {r['gd']:+.2f} "
-            f"[{lo:+.2f}, {hi:+.2f}]{sig} | {w}/{d}/{lo_} | {r['goals_for']}:"
-            f"{r['goals_against']} | {r['out_us']:.1f} / {r['out_them']:.1f} | "
+            f"| {r['claim']} | `{r['variant']}`: {r['description']} | {r['matches']} | "
+            f"{r['gd']:+.2f} [{lo:+.2f}, {hi:+.2f}] | {r['p']:.3f} | {ph} | {v} | "
+            f"{w}/{d}/{lo_} | {r['goals_for']}:{r['goals_against']} | "
+            f"{r['out_us']:.1f} / {r['out_them']:.1f} | "
             f"{r['coll_us']:.0f} / {r['coll_them']:.0f} |"
         )
     return "\n".join(lines)
 
 
-def run(cfg: AblationConfig, jobs: int) -> list[dict[str, Any]]:
-    """Play every variant's matches, ``jobs`` processes at a time."""
+def _progress(total: int, enabled: bool, desc: str) -> Any:
+    """A tqdm bar (with ETA) or ``None`` (disabled, or tqdm is not installed)."""
+    if not enabled or total <= 0:
+        return None
+    try:
+        from tqdm import tqdm
+    except ModuleNotFoundError:
+        return None
+    return tqdm(total=total, desc=desc, unit="match", dynamic_ncols=True)
+
+
+def run(cfg: AblationConfig, jobs: int, log: str | Path | None = None,
+        progress: bool = True) -> list[dict[str, Any]]:  # fmt: skip
+    """Play every variant's matches (round-robin over the variants), ``jobs``
+    processes at a time. With ``log``, matches already in that JSON-lines file are
+    kept and not replayed, and every new match is appended as it ends."""
+    done: list[dict[str, Any]] = []
+    if log is not None and Path(log).is_file():
+        names = {v.name for v in cfg.variants}
+        seeds = {cfg.seed + k for k in range(cfg.matches)}
+        for line in Path(log).read_text().splitlines():
+            if line.strip():
+                m = json.loads(line)
+                if m["variant"] in names and m["seed"] in seeds:
+                    done.append(m)
+    have = {(m["variant"], m["seed"]) for m in done}
     work = [(v, cfg.scenario, cfg.seed + k, cfg.max_cycles)
-            for v in cfg.variants for k in range(cfg.matches)]  # fmt: skip
-    if jobs <= 1:
-        return [_job(w) for w in work]
-    with ProcessPoolExecutor(max_workers=jobs) as ex:
-        return list(ex.map(_job, work))
+            for k in range(cfg.matches) for v in cfg.variants
+            if (v.name, cfg.seed + k) not in have]  # fmt: skip
+    bar = _progress(len(work), progress, "ablations")
+    out = list(done)
+
+    def finish(m: dict[str, Any]) -> None:
+        out.append(m)
+        if log is not None:
+            with Path(log).open("a") as f:
+                f.write(json.dumps(m) + "\n")
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if jobs <= 1:
+            for w in work:
+                finish(_job(w))
+        else:
+            with ProcessPoolExecutor(max_workers=jobs) as ex:
+                for m in ex.map(_job, work):
+                    finish(m)
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
+
+
+def load_matches(path: str | Path) -> list[dict[str, Any]]:
+    """The matches of a ``--json`` file or of a ``--log`` JSON-lines file."""
+    text = Path(path).read_text()
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError:
+        return [json.loads(line) for line in text.splitlines() if line.strip()]
+    return data["matches"] if isinstance(data, dict) else [data]
 
 
 def write_section(path: str | Path, key: str, text: str) -> None:
@@ -240,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--doc", help="(re)write the 'ablations' section of this markdown file")
     p.add_argument("--from-json", metavar="FILE",
                    help="report the matches of an earlier --json file instead of playing")  # fmt: skip
+    p.add_argument("--log", metavar="FILE.jsonl",
+                   help="append each match here; matches already in it are not replayed")  # fmt: skip
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
@@ -261,12 +354,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     t0 = time.perf_counter()
     if args.from_json:
-        matches = json.loads(Path(args.from_json).read_text())["matches"]
+        matches = load_matches(args.from_json)
         names = {v.name for v in cfg.variants}
         matches = [m for m in matches if m["variant"] in names]
         cfg.matches = max((sum(m["variant"] == n for m in matches) for n in names), default=0)
     else:
-        matches = run(cfg, args.jobs or cfg.jobs)
+        matches = run(cfg, args.jobs or cfg.jobs, args.log, not args.no_progress)
     rows = summarize(cfg, matches)
     text = report(cfg, rows, args.config)
     print(text)
@@ -283,4 +376,5 @@ if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
 
 
-__all__ = ["AblationConfig", "Variant", "main", "play_ablation", "summarize", "write_section"]
+__all__ = ["AblationConfig", "Variant", "main", "play_ablation", "summarize", "verdict",
+           "write_section"]
