@@ -1,0 +1,64 @@
+"""The heterogeneous player types against the server's own (hetero.json, game.rcg)."""
+
+from __future__ import annotations
+
+import gzip
+import json
+
+import pytest
+
+from soccer_env import hetero
+
+from .conftest import REFERENCE
+
+
+@pytest.fixture(scope="module")
+def rec() -> dict:
+    with gzip.open(REFERENCE / "hetero.json.gz", "rt") as fh:
+        return json.load(fh)
+
+
+def test_seed_1_types_are_the_servers(rec):
+    assert hetero.check_player_types(rec["player_types"], rec["server_param"], rec["player_param"]) == []
+    types = hetero.generate_player_types(rec["server_param"], rec["player_param"])
+    assert [hetero.format_player_type(t) for t in types] == rec["player_types_raw"]
+
+
+def test_kick_rand_0_types_are_the_servers(rec):
+    """With server::kick_rand=0 draws with kick_rand < 0 are rejected: other types."""
+    k0 = rec["player_types_kick_rand0_seed1"]
+    sp = {**rec["server_param"], "kick_rand": 0}
+    assert hetero.check_player_types(k0["player_types"], sp, rec["player_param"]) == []
+    types = hetero.generate_player_types(sp, rec["player_param"])
+    assert [hetero.format_player_type(t) for t in types] == k0["player_types_raw"]
+    assert types[1]["kick_rand"] != hetero.generate_player_types(rec["server_param"], rec["player_param"])[1]["kick_rand"]
+
+
+def test_acceptance_rule_holds_for_other_seeds():
+    for seed in range(5):
+        types = hetero.generate_player_types(seed=seed)
+        assert len(types) == 18 and types[0]["player_decay"] == 0.4
+        for t in types[1:]:
+            real = 100.0 * t["dash_power_rate"] * t["effort_max"] / (1.0 - t["player_decay"])
+            assert 0.75 - 1e-10 < real < t["player_speed_max"] + 1e-10
+            assert 0.3 <= t["player_decay"] <= 0.5 and 0.6 <= t["kickable_margin"] <= 0.8
+            assert 1.0 <= t["catchable_area_l_stretch"] <= 1.3 and t["kick_rand"] >= 0.0
+    assert hetero.generate_player_types(seed=1) != hetero.generate_player_types(seed=2)
+
+
+def test_engine_is_std_mt19937():
+    # the 10000th output of a default-seeded std::mt19937 is 4123659995 (C++11 [rand.predef])
+    eng = hetero.Mt19937Uniform(5489)
+    for _ in range(9999):
+        eng.next_u32()
+    assert eng.next_u32() == 4123659995
+
+
+def test_random_seed_is_required():
+    with pytest.raises(ValueError, match="random_seed is -1"):
+        hetero.generate_player_types(player_param={"random_seed": -1})
+
+
+def test_parse_round_trip(rec):
+    raw = rec["player_types_raw"][5]
+    assert hetero.format_player_type(hetero.parse_player_type(raw)) == raw

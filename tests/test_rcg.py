@@ -1,0 +1,134 @@
+"""Game logs: the simulator's ``.rcg`` / ``.rcl`` against the server's own (game.rcg)."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import re
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from soccer_env import rcg
+from soccer_env.simulator import Simulator
+
+from .conftest import REFERENCE
+
+RESULT = re.compile(r'^\(msg (\d+) 1 "\(result \d{12} (\S+)\)"\)$')
+
+
+def _read(name: str) -> str:
+    with gzip.open(REFERENCE / name, "rt", encoding="utf-8") as fh:
+        return fh.read()
+
+
+@pytest.fixture(scope="module")
+def game() -> dict:
+    return json.loads(_read("game.json.gz"))
+
+
+@pytest.fixture(scope="module")
+def replayed(game, tmp_path_factory) -> tuple[list[str], list[str]]:
+    out = tmp_path_factory.mktemp("rcg") / "game.rcg"
+    rcg.log_recording(game, out, rcl=True)
+    return out.read_text().splitlines(), out.with_suffix(".rcl").read_text().splitlines()
+
+
+def test_replayed_game_log_equals_the_servers_line_for_line(replayed):
+    ours, _ = replayed
+    theirs = _read("game.rcg.gz").splitlines()
+    assert len(ours) == len(theirs) == 105
+    for n, (a, b) in enumerate(zip(theirs, ours, strict=True), start=1):
+        ma, mb = RESULT.match(a), RESULT.match(b)
+        if ma:  # the time-stamped result: same time and result, another clock
+            assert mb is not None and mb.groups() == ma.groups(), f"line {n}: {b!r}"
+            continue
+        assert a == b, f"line {n} differs:\n server: {a[:300]}\n ours:   {b[:300]}"
+
+
+def test_header_records(replayed):
+    ours, _ = replayed
+    assert ours[0] == "ULG6"
+    assert ours[1].startswith("(server_param (audio_cut_dist 50)")
+    assert ours[2].startswith("(player_param (allow_mult_default_type 1)")
+    assert [ln.split(")")[0] for ln in ours[3:21]] == [f"(player_type (id {i}" for i in range(18)]
+    assert ours[21:24] == ["(playmode 1 kick_off_l)", "(team 1 TL TR 0 0)", ours[23]]
+    assert ours[23].startswith("(show 1 ((b) 0 0 0 0) ((l 1) 0 0x9 -50 0 0 0 0 0 (v h 120)")
+
+
+def test_text_log_has_the_servers_records(replayed):
+    _, ours = replayed
+    skip = ("(done)", "(init", "(eye ", "(ear ", "(look)", "(bye)")
+    theirs = [ln for ln in _read("game.rcl.gz").splitlines() if not any(s in ln for s in skip)]
+    assert len(ours) == len(theirs)
+
+    def split(lines):  # (time, stoppage, text); in-cycle order is arrival order in the server
+        return [(*ln.split("\t")[0].split(","), ln.split("\t", 1)[1]) for ln in lines]
+
+    a, b = split(theirs), split(ours)
+    # before the kick-off the server's stoppage counter also ran through the connection cycles
+    assert Counter(t for tm, _, t in a if tm == "0") == Counter(t for tm, _, t in b if tm == "0")
+    assert Counter(x for x in a if x[0] != "0") == Counter(x for x in b if x[0] != "0")
+
+
+def test_gzip_log_equals_the_plain_one(game, tmp_path):
+    rcg.log_recording(game, tmp_path / "a.rcg")
+    rcg.log_recording(game, tmp_path / "b.rcg.gz")
+    with gzip.open(tmp_path / "b.rcg.gz", "rt") as fh:
+        zipped = fh.read().splitlines()
+    plain = (tmp_path / "a.rcg").read_text().splitlines()
+    strip = [ln for ln in plain if not ln.startswith("(msg ")]
+    assert [ln for ln in zipped if not ln.startswith("(msg ")] == strip
+
+
+def test_an_existing_log_is_not_overwritten(game, tmp_path):
+    path = tmp_path / "x.rcg"
+    path.write_text("keep")
+    with pytest.raises(ValueError, match="exists"):
+        rcg.log_recording(game, path)
+    assert path.read_text() == "keep"
+
+
+def test_quantize_and_print_as_the_server():
+    assert rcg.fmt(rcg.quantize(38.65093, rcg.PREC)) == "38.6509"
+    assert rcg.fmt(rcg.quantize(-0.00004, rcg.PREC)) == "-0"  # rint keeps the sign
+    assert rcg.fmt(rcg.quantize(100.12341, rcg.PREC)) == "100.123"  # 6 significant digits
+    assert rcg.quantize(2.5, 1.0) == 2.0 and rcg.quantize(3.5, 1.0) == 4.0  # rint: ties to even
+    assert rcg.fmt(130599.5) == "130600"
+
+
+def test_counts_and_command_bits_of_a_match(tmp_path):
+    sim = Simulator(n_left=2, n_right=1, rng=0, play_mode="play_on", team_names=("A", "B"))
+    sim.trainer("(move (ball) 0 0)")
+    sim.trainer("(move (player A 2) -0.5 0 0)")
+    log = rcg.GameLog(tmp_path / "m.rcg", sim, rcl=True)
+    sim.command(1, "(kick 50 0)")
+    sim.command(0, "(turn 30)")
+    sim.command(0, "(turn_neck 20)")
+    kind = np.array([0, 0, 1])  # the right player dashes through the vectorised path
+    sim.act(kind, np.array([0.0, 0.0, 80.0]), np.zeros(3))
+    sim.step()
+    sim.step()
+    log.close()
+    lines = (tmp_path / "m.rcg").read_text().splitlines()
+    shows = [ln for ln in lines if ln.startswith("(show")]
+    assert len(shows) == 2
+    first = shows[0]
+    assert "((l 2) 0 0x3 " in first and "(c 1 0 0 0 0 0 0 0 0 0 0 0)" in first
+    assert re.search(r"\(\(l 1\) 0 0x9 [^(]*\(v h 120\) \(fp 0 0\) \(s [^)]*\) \(c 0 0 1 0 0 1 0", first)
+    assert re.search(r"\(\(r 1\) 0 0x9 [^(]*\(v h 120\).*?\(c 0 1 0 ", first)
+    assert "((l 3) 0 0 -9 -37 0 0 0 0 (v h 90)" in first  # not fielded: the server's idle spot
+    assert "((l 2) 0 0x1 " in shows[1]  # the kick bit lasts one cycle
+    text = (tmp_path / "m.rcl").read_text().splitlines()
+    assert [ln.split("\t")[1] for ln in text] == [
+        "Recv A_2: (kick 50 0)", "Recv A_1: (turn 30)", "Recv A_1: (turn_neck 20)",
+        "Recv B_1: (dash 80)",
+    ]  # fmt: skip
+    assert sim.__dict__.get("step") is None  # detached after close
+
+
+def test_bad_team_name_is_refused(tmp_path):
+    sim = Simulator(n_left=1, n_right=1, rng=0, team_names=("my team", "b"))
+    with pytest.raises(ValueError, match="team name 'my team'"):
+        rcg.GameLog(tmp_path / "m.rcg", sim)
