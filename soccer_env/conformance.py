@@ -101,10 +101,17 @@ def load_recording(path: str | Path) -> dict[str, Any]:
     """Read a recording (``.json`` or ``.json.gz``) and check its schema."""
     path = Path(path)
     opener = gzip.open if path.suffix == ".gz" else open
-    with opener(path, "rt", encoding="utf-8") as fh:
-        data = json.load(fh)
-    if data.get("schema") != SCHEMA:
+    try:
+        with opener(path, "rt", encoding="utf-8") as fh:
+            data = json.load(fh)
+    except (OSError, ValueError) as exc:  # missing, not gzip, not UTF-8, not JSON
+        raise ValueError(f"{path}: not a readable recording ({exc})") from None
+    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+        data = data if isinstance(data, dict) else {}
         raise ValueError(f"{path}: schema is {data.get('schema')!r}, expected {SCHEMA!r}")
+    for key in ("server_param", "players_connected", "scenarios"):
+        if key not in data:
+            raise ValueError(f"{path}: not a complete recording (no {key!r})")
     return data
 
 
@@ -149,7 +156,43 @@ def _has_contact(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> b
     return False
 
 
-def make_simulator(recording: Mapping[str, Any], collision_model: str = "rcss") -> Simulator:
+def initial_play_mode(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> str:
+    """The play mode the recorded server was in before the scenario's set-up.
+
+    A freshly started server with its referees on is in ``before_kick_off`` (a set-up
+    that wants another mode says so with ``(change_mode ...)``); with the referees off
+    the recording's first state tells the mode, which nothing changes afterwards.
+    """
+    if recording.get("referee_active"):
+        return "before_kick_off"
+    states = scenario.get("states") or ()
+    first = min(states, key=lambda st: st["k"], default={})
+    return str(first.get("pm", "play_on"))
+
+
+def recorded_tackles(
+    sim: Simulator, players: Mapping[str, Any], state: Mapping[str, Any] | None
+) -> dict[int, bool]:
+    """The recorded outcome of each ``(tackle ...)`` in ``players`` (a think phase's
+    commands): the state after the step carries ``tackle`` for an attempt whose draw
+    was made and ``tackle_fault`` beside it when the draw failed."""
+    out: dict[int, bool] = {}
+    if state is None:
+        return out
+    for key, texts in players.items():
+        if not any(t.lstrip("( ").startswith("tackle") for t in texts):
+            continue
+        flags = state.get("players", {}).get(key, {}).get("flags", ())
+        if "tackle" in flags:
+            out[sim.index(*_player_key(key))] = "tackle_fault" not in flags
+    return out
+
+
+def make_simulator(
+    recording: Mapping[str, Any],
+    collision_model: str = "rcss",
+    play_mode: str = "play_on",
+) -> Simulator:
     """A simulator set up as the recorded server: its parameters, teams and goalies."""
     params = ServerParams.from_server_messages(
         recording["server_param"], recording.get("player_type_0")
@@ -170,7 +213,7 @@ def make_simulator(recording: Mapping[str, Any], collision_model: str = "rcss") 
         goalies=(goalies[LEFT], goalies[RIGHT]),
         team_names=(teams.get(LEFT, "left"), teams.get(RIGHT, "right")),
         rng=0,
-        play_mode="play_on",
+        play_mode=play_mode,
     )
 
 
@@ -228,7 +271,7 @@ def replay_scenario(
         from soccer_env.referee import Referee
 
         referee_factory = Referee
-    sim = make_simulator(recording, collision_model)
+    sim = make_simulator(recording, collision_model, initial_play_mode(recording, scenario))
     if referee_on:
         sim.referee = referee_factory(sim)
     states = {s["k"]: s for s in scenario["states"]}
@@ -247,6 +290,9 @@ def replay_scenario(
             cmd = commands.get(k, {})
             for text in cmd.get("trainer", ()):
                 sim.trainer(text)
+            sim.recorded_tackles.update(
+                recorded_tackles(sim, cmd.get("players", {}), states.get(k + 1))
+            )
             for key, texts in cmd.get("players", {}).items():
                 i = sim.index(*_player_key(key))
                 for text in texts:
@@ -295,6 +341,15 @@ def run_conformance(
     """
     report = ConformanceReport()
     for path in paths:
+        from soccer_env.conformance_see import replay_see_file  # schema 2, family "see"
+
+        see = replay_see_file(path)
+        if see is not None:
+            report.results.extend(see)
+            for res in see:
+                if not res.matched and out is not None:
+                    out(res.line())
+            continue
         recording = load_recording(path)
         for scenario in recording["scenarios"]:
             res = replay_scenario(

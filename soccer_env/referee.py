@@ -1121,7 +1121,8 @@ class Referee:
                 if indirect and abs(x) >= HALF_L:
                     continue  # defenders may stand on their goal line
                 r = clear + float(sim.psize[j])
-                if math.sqrt((x - bx) ** 2 + (y - by) ** 2) > r:
+                dx, dy = bx - x, by - y  # CArea::inArea: (centre - p).r(), x*x not pow
+                if math.sqrt(dx * dx + dy * dy) > r:
                     continue
                 nx, ny = _circle_edge(bx, by, r + 1.0e-5, x, y)
                 if at_corner and abs(nx) > HALF_L and abs(ny) > HALF_W:

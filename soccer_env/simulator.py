@@ -216,6 +216,10 @@ class Simulator:
         self.post_collided = np.zeros(n + 1, dtype=bool)
         self.ball_holder = -1
         self.kicked_by: frozenset[int] = frozenset()  # kickers/tacklers of this cycle
+        #: Bernoulli outcomes to use instead of a draw, per player, for this cycle's
+        #: tackle (``True`` = success). Replays of recordings set it from the recorded
+        #: state bits; it is emptied at every step.
+        self.recorded_tackles: dict[int, bool] = {}
         self.play_mode = play_mode
         self.time = 0  # the server clock
         self.stoppage = 0  # cycles since the clock last advanced (Stadium's stoppage time)
@@ -464,7 +468,7 @@ class Simulator:
             if foul:
                 exponent = p.foul_exponent
         prob = (abs(rx) / td) ** exponent + (abs(ry) / p.tackle_width) ** exponent
-        if prob >= 1.0 or not self.rng.random() < 1.0 - prob:
+        if prob >= 1.0 or not self._tackle_succeeds(i, prob):
             if self.referee is not None:
                 self.referee.failed_tackle_taken(i, foul)
             return
@@ -488,6 +492,13 @@ class Simulator:
         self.kicked_by = self.kicked_by | {i}
         if self.referee is not None:
             self.referee.tackle_taken(i, _speed(acc), foul)
+
+    def _tackle_succeeds(self, i: int, prob: float) -> bool:
+        """The tackle's Bernoulli draw (success with ``1 - prob``), or the recorded one."""
+        recorded = self.recorded_tackles.get(i)
+        if recorded is not None:
+            return recorded
+        return bool(self.rng.random() < 1.0 - prob)
 
     def kickable(self, i: int) -> bool:
         """Whether the ball is within player ``i``'s kickable area."""
@@ -663,6 +674,7 @@ class Simulator:
             self.stoppage += 1
         self._update_stamina()
         self.kicked_by = frozenset()
+        self.recorded_tackles.clear()
         np.subtract(self.catch_ban, 1, out=self.catch_ban, where=self.catch_ban > 0)
         self.cycle += 1
 
