@@ -23,7 +23,7 @@ map, chosen cell) for inspection (``soccer maps``).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -92,9 +92,14 @@ class ActionMapPolicy(TeamPolicy):
         agents = self.own(observations)
         if not agents:
             return {}
+        return self.decide(self.decode(observations, agents), agents)
+
+    def decide(self, view: Any, agents: list[str], start: int = 0) -> dict[str, Any]:
+        """The cycle's actions from the decoded observations of ``agents`` (rows
+        ``start``, ``start + 1``, ... of ``view``; see :func:`decide_many`)."""
         rows = [self.index[a] for a in agents]
-        view = self.decode(observations, agents)
-        w = build_world(view, rows, self.agents, self.model, bool(self.params.use_offside))
+        w = build_world(view, rows, self.agents, self.model, bool(self.params.use_offside),
+                        start)  # fmt: skip
         self.world = w
         self._update_memory(w)
         team = self.team = self._team(w)
@@ -207,6 +212,48 @@ class ActionMapPolicy(TeamPolicy):
                           catch_ban=self.catch_ban)  # fmt: skip
 
 
+def _layout(policy: ActionMapPolicy) -> tuple:
+    """What the decoding of a policy's observations depends on: policies with the same
+    key can have their observations decoded together."""
+    kind = policy.obs_kind
+    scales = getattr(kind, "_scales", None)
+    if scales is None:  # an unknown layout: decode it alone
+        return (id(kind),)
+    return (type(kind), kind.dim, kind.slots, kind.mode_offset, tuple(scales))
+
+
+def decide_many(policies: Sequence[Any], observations: Sequence[Mapping[str, np.ndarray]]
+                ) -> list[dict[str, Any]]:  # fmt: skip
+    """Actions of several team policies, each in its own match, in one call.
+
+    ``policies[i]`` acts on ``observations[i]`` (``None``: no policy, ``{}``). The
+    action-map teams' observations of all matches are decoded in one batched call per
+    observation layout and each team then decides on its rows; other policies act as
+    usual. The result is exactly ``[p.act(obs) for p, obs in zip(...)]``.
+    """
+    out: list[dict[str, Any] | None] = [None] * len(policies)
+    batches: dict[tuple, list[tuple[int, ActionMapPolicy, list[str]]]] = {}
+    for i, (pol, obs) in enumerate(zip(policies, observations)):
+        if pol is None:
+            out[i] = {}
+        elif type(pol).act is ActionMapPolicy.act and pol.obs_kind.name == "full":
+            agents = pol.own(obs)
+            if agents:
+                batches.setdefault(_layout(pol), []).append((i, pol, agents))
+            else:
+                out[i] = {}
+        else:
+            out[i] = pol.act(obs)
+    for batch in batches.values():
+        stacked = np.stack([observations[i][a] for i, _, agents in batch for a in agents])
+        view = batch[0][1].obs_kind.decode(stacked)
+        start = 0
+        for i, pol, agents in batch:
+            out[i] = pol.decide(view, agents, start)
+            start += len(agents)
+    return out  # type: ignore[return-value]
+
+
 def designated_kicker(w: World) -> int:
     """Our set-piece kicker: the goalie for goal kicks and balls it holds, otherwise the
     field player nearest the ball (lowest uniform number on a tie)."""
@@ -220,4 +267,4 @@ def designated_kicker(w: World) -> int:
     return int(np.argmin(d)) if d.size else -1
 
 
-__all__ = ["ActionMapPolicy", "designated_kicker"]
+__all__ = ["ActionMapPolicy", "decide_many", "designated_kicker"]

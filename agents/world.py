@@ -154,22 +154,26 @@ class World:
 
 
 def build_world(view: object, rows: list[int], agents: list[str | None], model: Model,
-                use_offside: bool) -> World:  # fmt: skip
+                use_offside: bool, start: int = 0) -> World:  # fmt: skip
     """Arrange a batch of decoded observations of our team's agents into a :class:`World`.
 
     Args:
         view: a FullView decoded from the stacked observations of our agents (leading
-            axis: the agents of ``rows``).
+            axis: the agents of ``rows``, from row ``start`` on; a view of several
+            teams' observations decoded together holds each team's rows in a block).
         rows: the uniform index (0-based) of each row of ``view``.
         agents: agent names by uniform index.
         model: the server model.
         use_offside: whether the referee calls offside.
+        start: the first row of this team in ``view``.
     """
     n_us = len(agents)
     k0 = rows[0]
+    b = start
+    sl = slice(b, b + len(rows))
     # our team from the first agent's view (mates in uniform order, self left out) ...
     order = [k for k in range(n_us) if k != k0]
-    mates_present = np.asarray(view.mates_present[0])
+    mates_present = np.asarray(view.mates_present[b])
     us_pos = np.zeros((n_us, 2))
     us_vel = np.zeros((n_us, 2))
     us_body = np.zeros(n_us)
@@ -178,32 +182,32 @@ def build_world(view: object, rows: list[int], agents: list[str | None], model: 
     slots = [s for s in range(min(len(order), len(mates_present))) if mates_present[s]]
     if slots:
         ks = [order[s] for s in slots]
-        us_pos[ks] = view.mates_pos[0][slots]
-        us_vel[ks] = view.mates_vel[0][slots]
-        us_body[ks] = view.mates_body[0][slots]
-        us_stamina[ks] = view.mates_stamina[0][slots]
-        us_goalie[ks] = view.mates_goalie[0][slots]
+        us_pos[ks] = view.mates_pos[b][slots]
+        us_vel[ks] = view.mates_vel[b][slots]
+        us_body[ks] = view.mates_body[b][slots]
+        us_stamina[ks] = view.mates_stamina[b][slots]
+        us_goalie[ks] = view.mates_goalie[b][slots]
     # ... and every agent's own view of itself (its kickable flag too)
-    us_pos[rows] = view.pos
-    us_vel[rows] = view.vel
-    us_body[rows] = view.body
-    us_stamina[rows] = view.stamina
-    us_goalie[rows] = view.goalie
+    us_pos[rows] = view.pos[sl]
+    us_vel[rows] = view.vel[sl]
+    us_body[rows] = view.body[sl]
+    us_stamina[rows] = view.stamina[sl]
+    us_goalie[rows] = view.goalie[sl]
     us_kickable = np.zeros(n_us, dtype=bool)
-    us_kickable[rows] = view.kickable
-    present = np.asarray(view.opps_present[0])
+    us_kickable[rows] = view.kickable[sl]
+    present = np.asarray(view.opps_present[b])
     return World(
-        model=model, mode=str(view.play_mode[0]),
-        ball=np.array(view.ball_pos[0], dtype=np.float64),
-        ball_vel=np.array(view.ball_vel[0], dtype=np.float64), us_pos=us_pos,
+        model=model, mode=str(view.play_mode[b]),
+        ball=np.array(view.ball_pos[b], dtype=np.float64),
+        ball_vel=np.array(view.ball_vel[b], dtype=np.float64), us_pos=us_pos,
         us_vel=us_vel, us_body=us_body, us_stamina=us_stamina, us_goalie=us_goalie,
         us_kickable=us_kickable,
-        them_pos=np.ascontiguousarray(view.opps_pos[0][present], dtype=np.float64),
-        them_vel=np.ascontiguousarray(view.opps_vel[0][present], dtype=np.float64),
-        them_body=np.ascontiguousarray(view.opps_body[0][present], dtype=np.float64),
-        them_goalie=np.asarray(view.opps_goalie[0][present]).astype(bool),
-        held_us=bool(view.ball_held_us[0]), held_them=bool(view.ball_held_them[0]),
-        agents=agents, score=(int(view.score_us[0]), int(view.score_them[0])),
+        them_pos=np.ascontiguousarray(view.opps_pos[b][present], dtype=np.float64),
+        them_vel=np.ascontiguousarray(view.opps_vel[b][present], dtype=np.float64),
+        them_body=np.ascontiguousarray(view.opps_body[b][present], dtype=np.float64),
+        them_goalie=np.asarray(view.opps_goalie[b][present]).astype(bool),
+        held_us=bool(view.ball_held_us[b]), held_them=bool(view.ball_held_them[b]),
+        agents=agents, score=(int(view.score_us[b]), int(view.score_them[b])),
         use_offside=use_offside,
     )  # fmt: skip
 

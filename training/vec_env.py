@@ -24,6 +24,11 @@ The SB3 ``VecEnv`` contract, explicitly:
 * ``env_method("action_masks")`` returns one mask per slot (sb3-contrib's
   ``MaskablePPO``); ``get_attr``/``set_attr``/``env_method`` address the matches of
   the given slots.
+* Worker processes: ``workers=k`` (k ≥ 1) splits the matches into k contiguous groups,
+  each stepped by its own process (:mod:`training.vec_matches`), in parallel; the
+  trajectories are the same as in-process (``workers=0``) for any k, since every
+  match has its own seed and generator. On the 2-core machine ``workers=2`` roughly
+  halves the time of a rollout of scripted-opponent matches.
 
 SuperSuit (``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``) is the documented
 alternative (``docs/training.md``); this adapter avoids its seeding and truncation bugs
@@ -32,6 +37,7 @@ alternative (``docs/training.md``); this adapter avoids its seeding and truncati
 
 from __future__ import annotations
 
+import multiprocessing as mp
 from collections.abc import Sequence
 from typing import Any
 
@@ -44,9 +50,49 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
-import soccer_env
-from training.opponents import make_team_policy
-from training.priors import Prior, make_prior
+from training.vec_matches import MatchGroup, worker_loop
+
+
+class _Worker:
+    """One worker process hosting a :class:`~training.vec_matches.MatchGroup`."""
+
+    def __init__(self, ctx: Any, kwargs: dict[str, Any]) -> None:
+        self.remote, work_remote = ctx.Pipe()
+        self.process = ctx.Process(
+            target=worker_loop, args=(work_remote, self.remote, kwargs), daemon=True
+        )
+        self.process.start()
+        work_remote.close()
+        self.receive()  # the group is built (or its error is raised here)
+
+    def send(self, cmd: str, *args: Any) -> None:
+        self.remote.send((cmd, args))
+
+    def receive(self) -> Any:
+        try:
+            status, value = self.remote.recv()
+        except EOFError:
+            raise RuntimeError(
+                "a SoccerVecEnv worker process died (exit code "
+                f"{self.process.exitcode}); with the forkserver/spawn start methods the "
+                "main script must guard its code with 'if __name__ == \"__main__\":'"
+            ) from None
+        if status == "error":
+            raise RuntimeError(f"a SoccerVecEnv worker failed:\n{value}")
+        return value
+
+    def call(self, cmd: str, *args: Any) -> Any:
+        self.send(cmd, *args)
+        return self.receive()
+
+    def close(self) -> None:
+        try:
+            self.call("close")
+        except (BrokenPipeError, EOFError, RuntimeError):
+            pass
+        self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.terminate()
 
 
 class SoccerVecEnv(VecEnv):
@@ -60,10 +106,14 @@ class SoccerVecEnv(VecEnv):
         opponent_weights: draw probabilities of the pool (default: uniform).
         prior: the action-map prior of the learners (:mod:`training.priors`).
         prior_kwargs: extra arguments of the prior.
+        workers: worker processes stepping the matches (0: all in this process).
+        start_method: multiprocessing start method of the workers (default
+            ``"forkserver"`` where available, else ``"spawn"``).
         **overrides: env configuration (``max_cycles=...``, ``rewards={...}``).
 
     Raises:
-        ValueError: a bad ``learners``, an empty pool, or an unknown prior/policy.
+        ValueError: a bad ``learners``, ``n_envs`` or ``workers``, an empty pool, or an
+            unknown prior/policy.
     """
 
     def __init__(
@@ -76,6 +126,8 @@ class SoccerVecEnv(VecEnv):
         opponent_weights: Sequence[float] | None = None,
         prior: str = "raw",
         prior_kwargs: dict[str, Any] | None = None,
+        workers: int = 0,
+        start_method: str | None = None,
         **overrides: Any,
     ) -> None:
         if learners not in ("left", "right", "both"):
@@ -84,48 +136,100 @@ class SoccerVecEnv(VecEnv):
             )
         if n_envs < 1:
             raise ValueError(f"n_envs must be >= 1, got {n_envs}")
+        if not isinstance(workers, int) or workers < 0:
+            raise ValueError(f"workers must be an int >= 0, got {workers!r}")
         self.scenario = scenario
-        self.envs = [
-            soccer_env.parallel_env(scenario, **overrides) for _ in range(n_envs)
-        ]
-        sides = ("left", "right") if learners == "both" else (learners,)
-        self.learner_sides = sides
-        self.opponent_side = (
-            None if learners == "both" else ("right" if learners == "left" else "left")
-        )
-        e0 = self.envs[0]
-        self.learners = [a for a in e0.possible_agents if a.split("_")[0] in sides]
-        if not self.learners:
-            raise ValueError(
-                f"scenario {scenario!r} has no {learners} players to learn"
-            )
-        self.n_learners = len(self.learners)
-        self.priors: list[dict[str, Prior]] = [
-            {s: make_prior(prior, env, s, **(prior_kwargs or {})) for s in sides}
-            for env in self.envs
-        ]
+        self.n_matches = n_envs
+        kwargs = dict(scenario=scenario, learners=learners, prior=prior,
+                      prior_kwargs=prior_kwargs, overrides=overrides)  # fmt: skip
+        # in-process: one group of all matches; with workers a one-match probe here
+        # (spaces, checks) and the matches in the workers
+        self._local = MatchGroup(n=n_envs if workers == 0 else 1, **kwargs)
+        self.learner_sides = self._local.sides
+        self.opponent_side = self._local.opponent_side
+        self.learners = self._local.learners
+        self.n_learners = self._local.n_learners
         self.prior_name = prior
-        p0 = self.priors[0][sides[0]]
+        p0 = self._local.priors[0][self.learner_sides[0]]
         self.maskable = p0.maskable
         self.pool: list[str] = []
         self.pool_weights: list[float] = []
         if self.opponent_side is not None:
-            self.set_opponent_pool(opponents, opponent_weights)
-        self._policies: list[dict[str, Any]] = [{} for _ in range(n_envs)]
-        self.opponent: list[Any] = [None] * n_envs
+            self._check_pool(opponents, opponent_weights)
         self.opponent_spec: list[str | None] = [None] * n_envs
-        self._rngs = [np.random.default_rng() for _ in range(n_envs)]
-        self._obs: list[dict[str, np.ndarray]] = [{} for _ in range(n_envs)]
+        self._masks: np.ndarray | None = None
         self._actions: np.ndarray | None = None
+        self._workers: list[_Worker] = []
+        # match i lives in group _where[i][0] at local index _where[i][1]
+        self._where: list[tuple[int, int]] = [(0, i) for i in range(n_envs)]
+        self._bounds = [(0, n_envs)]
+        if workers:
+            ctx = mp.get_context(start_method or (
+                "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"))
+            chunks = [c for c in np.array_split(np.arange(n_envs), min(workers, n_envs))]
+            self._bounds = [(int(c[0]), int(c[-1]) + 1) for c in chunks]
+            self._where = [(g, i - lo) for g, (lo, hi) in enumerate(self._bounds)
+                           for i in range(lo, hi)]  # fmt: skip
+            try:
+                for lo, hi in self._bounds:
+                    self._workers.append(_Worker(ctx, dict(n=hi - lo, **kwargs)))
+            except BaseException:
+                self.close()
+                raise
+        if self.opponent_side is not None:
+            self._broadcast("set_pool", self.pool, self.pool_weights)
         super().__init__(
             n_envs * self.n_learners, p0.observation_space, p0.action_space
         )
 
+    # ------------------------------------------------------------------ the groups
+    @property
+    def envs(self) -> list[Any]:
+        """The matches' ParallelEnvs (in-process vector envs only)."""
+        if self._workers:
+            raise AttributeError(
+                "the envs live in the worker processes (workers > 0); use "
+                "get_attr/env_method, or workers=0"
+            )
+        return self._local.envs
+
+    @property
+    def priors(self) -> list[dict[str, Any]]:
+        """The learners' priors of every match (in-process vector envs only)."""
+        if self._workers:
+            raise AttributeError("the priors live in the worker processes (workers > 0)")
+        return self._local.priors
+
+    @property
+    def workers(self) -> int:
+        return len(self._workers)
+
+    def _broadcast(self, cmd: str, *args: Any) -> list[Any]:
+        """Run a group method in every group (in parallel with workers)."""
+        if not self._workers:
+            return [getattr(self._local, cmd)(*args)]
+        for w in self._workers:
+            w.send(cmd, *args)
+        return [w.receive() for w in self._workers]
+
+    def _scatter(self, cmd: str, per_group: list[tuple]) -> list[Any]:
+        """Run a group method with each group's own arguments."""
+        if not self._workers:
+            return [getattr(self._local, cmd)(*per_group[0])]
+        for w, args in zip(self._workers, per_group):
+            w.send(cmd, *args)
+        return [w.receive() for w in self._workers]
+
+    def _on_match(self, i: int, cmd: str, *args: Any) -> Any:
+        g, j = self._where[i]
+        if not self._workers:
+            return getattr(self._local, cmd)(j, *args)
+        return self._workers[g].call(cmd, j, *args)
+
     # ------------------------------------------------------------------ opponent pool
-    def set_opponent_pool(
+    def _check_pool(
         self, specs: Sequence[str], weights: Sequence[float] | None = None
     ) -> None:
-        """Replace the opponent pool (takes effect at each match's next reset)."""
         specs = list(specs)
         if not specs:
             raise ValueError(
@@ -136,48 +240,18 @@ class SoccerVecEnv(VecEnv):
             raise ValueError(f"opponent_weights {w} do not fit the pool {specs}")
         self.pool, self.pool_weights = specs, w
 
+    def set_opponent_pool(
+        self, specs: Sequence[str], weights: Sequence[float] | None = None
+    ) -> None:
+        """Replace the opponent pool (takes effect at each match's next reset)."""
+        self._check_pool(specs, weights)
+        self._broadcast("set_pool", self.pool, self.pool_weights)
+
     def add_opponent(self, spec: str, weight: float = 1.0) -> None:
         """Add a policy spec (e.g. a snapshot ``"sb3:runs/x/snap_1.zip"``) to the pool."""
         self.set_opponent_pool([*self.pool, spec], [*self.pool_weights, weight])
 
-    def _pick_opponent(self, i: int) -> None:
-        if self.opponent_side is None:
-            return
-        rng = self._rngs[i]
-        p = np.asarray(self.pool_weights, dtype=np.float64)
-        spec = self.pool[int(rng.choice(len(self.pool), p=p / p.sum()))]
-        cache = self._policies[i]
-        if spec not in cache:
-            cache[spec] = make_team_policy(
-                spec, env=self.envs[i], side=self.opponent_side
-            )
-        self.opponent[i] = cache[spec]
-        self.opponent_spec[i] = spec
-        self.opponent[i].reset(int(rng.integers(0, 2**31 - 1)))
-
     # ------------------------------------------------------------------ episodes
-    def _reset_env(self, i: int, seed: int | None) -> dict[str, np.ndarray]:
-        if seed is not None:
-            self._rngs[i] = np.random.default_rng(seed)
-            env_seed = int(seed)
-        else:
-            env_seed = int(self._rngs[i].integers(0, 2**31 - 1))
-        obs, _ = self.envs[i].reset(
-            seed=env_seed, options=self._options[i * self.n_learners] or None
-        )
-        self._pick_opponent(i)
-        for pr in self.priors[i].values():
-            pr.reset()
-            pr.begin(obs)
-        self._obs[i] = obs
-        return obs
-
-    def _observe(self, i: int, obs: dict[str, np.ndarray]) -> np.ndarray:
-        pri = self.priors[i]
-        return np.stack(
-            [pri[a.split("_")[0]].observe(a, obs[a]) for a in self.learners]
-        )
-
     def reset(  # type: ignore[override]
         self, seed: int | None = None, options: dict | None = None
     ) -> VecEnvObs:
@@ -186,14 +260,18 @@ class SoccerVecEnv(VecEnv):
             self.seed(seed)
         if options is not None:
             self.set_options(options)
-        out = []
+        L = self.n_learners
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        for i in range(len(self.envs)):
-            obs = self._reset_env(i, self._seeds[i * self.n_learners])
-            out.append(self._observe(i, obs))
+        per_group = [([self._seeds[i * L] for i in range(lo, hi)],
+                      [self._options[i * L] for i in range(lo, hi)])
+                     for lo, hi in self._bounds]  # fmt: skip
+        results = self._scatter("reset", per_group)
         self._reset_seeds()
         self._reset_options()
-        return np.concatenate(out).astype(np.float32)
+        obs = np.concatenate([r[0] for r in results])
+        self._masks = self._join_masks([r[1] for r in results])
+        self.opponent_spec = [s for r in results for s in r[2]]
+        return obs
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions)
@@ -202,45 +280,27 @@ class SoccerVecEnv(VecEnv):
         if self._actions is None:
             raise RuntimeError("step_wait() without step_async(); call step(actions)")
         L = self.n_learners
-        obs_out, rew_out = [], np.zeros(self.num_envs, dtype=np.float32)
-        done_out = np.zeros(self.num_envs, dtype=bool)
-        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
-        for i, env in enumerate(self.envs):
-            obs = self._obs[i]
-            pri = self.priors[i]
-            actions: dict[str, Any] = {}
-            if self.opponent[i] is not None:
-                actions.update(self.opponent[i].act(obs))
-            for j, a in enumerate(self.learners):
-                actions[a] = pri[a.split("_")[0]].to_env(a, self._actions[i * L + j])
-            obs, rewards, terms, truncs, env_infos = env.step(actions)
-            first = self.learners[0]
-            terminated, truncated = bool(terms[first]), bool(truncs[first])
-            done = terminated or truncated
-            for pr in pri.values():  # also at the end: the terminal observation's maps
-                pr.begin(obs)
-            o = self._observe(i, obs)
-            score = tuple(env_infos[first]["score"])
-            for j, a in enumerate(self.learners):
-                k = i * L + j
-                rew_out[k] = rewards[a]
-                done_out[k] = done
-                if done:
-                    ours, theirs = score if a.startswith("left") else score[::-1]
-                    infos[k] = {
-                        "terminal_observation": o[j],
-                        "TimeLimit.truncated": truncated and not terminated,
-                        "score": (int(ours), int(theirs)),
-                        "outcome": int(np.sign(ours - theirs)),
-                        "opponent": self.opponent_spec[i],
-                    }
-            if done:
-                o = self._observe(i, self._reset_env(i, None))
-            else:
-                self._obs[i] = obs
-            obs_out.append(o)
+        acts = self._actions
+        results = self._scatter("step", [(acts[lo * L : hi * L],) for lo, hi in self._bounds])
         self._actions = None
-        return np.concatenate(obs_out).astype(np.float32), rew_out, done_out, infos
+        if len(results) == 1:
+            obs, rew, done, infos, masks, specs = results[0]
+        else:
+            obs = np.concatenate([r[0] for r in results])
+            rew = np.concatenate([r[1] for r in results])
+            done = np.concatenate([r[2] for r in results])
+            infos = [info for r in results for info in r[3]]
+            masks = self._join_masks([r[4] for r in results])
+            specs = [s for r in results for s in r[5]]
+        self._masks = masks
+        self.opponent_spec = list(specs)
+        return obs, rew, done, infos
+
+    @staticmethod
+    def _join_masks(parts: list[np.ndarray | None]) -> np.ndarray | None:
+        if any(p is None for p in parts):
+            return None
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     # ------------------------------------------------------------------ masks and attributes
     def action_masks(self) -> np.ndarray:
@@ -252,11 +312,9 @@ class SoccerVecEnv(VecEnv):
                 else 0
             )
             return np.ones((self.num_envs, n), dtype=bool)
-        rows = []
-        for i in range(len(self.envs)):
-            pri = self.priors[i]
-            rows.extend(pri[a.split("_")[0]].mask(a) for a in self.learners)
-        return np.stack(rows)
+        if self._masks is None:
+            raise RuntimeError("action_masks() before reset(); reset the env first")
+        return self._masks
 
     def _env_indices(self, indices: VecEnvIndices) -> list[int]:
         slots = self._get_indices(indices)
@@ -264,13 +322,13 @@ class SoccerVecEnv(VecEnv):
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         slots = list(self._get_indices(indices))
-        return [getattr(self.envs[k // self.n_learners], attr_name) for k in slots]
+        return [self._on_match(k // self.n_learners, "get_attr", attr_name) for k in slots]
 
     def set_attr(
         self, attr_name: str, value: Any, indices: VecEnvIndices = None
     ) -> None:
         for i in self._env_indices(indices):
-            setattr(self.envs[i], attr_name, value)
+            self._on_match(i, "set_attr", attr_name, value)
 
     def env_method(
         self,
@@ -284,16 +342,15 @@ class SoccerVecEnv(VecEnv):
             masks = self.action_masks()
             return [masks[k] for k in slots]
         return [
-            getattr(self.envs[k // self.n_learners], method_name)(
-                *method_args, **method_kwargs
-            )
+            self._on_match(k // self.n_learners, "call", method_name, method_args,
+                           method_kwargs)
             for k in slots
-        ]
+        ]  # fmt: skip
 
     def has_attr(self, attr_name: str) -> bool:
         if attr_name == "action_masks":
             return self.maskable
-        return hasattr(self.envs[0], attr_name)
+        return self._local.has_attr(attr_name)
 
     def env_is_wrapped(
         self, wrapper_class: type[gymnasium.Wrapper], indices: VecEnvIndices = None
@@ -301,11 +358,13 @@ class SoccerVecEnv(VecEnv):
         return [False for _ in self._get_indices(indices)]
 
     def get_images(self) -> Sequence[np.ndarray | None]:
-        return [env.render() for env in self.envs]
+        return [img for r in self._broadcast("render") for img in r]
 
     def close(self) -> None:
-        for env in self.envs:
-            env.close()
+        for w in self._workers:
+            w.close()
+        self._workers = []
+        self._local.close()
 
 
 __all__ = ["SoccerVecEnv"]

@@ -1,0 +1,225 @@
+"""The matches of a :class:`training.vec_env.SoccerVecEnv`, in one process or a worker.
+
+:class:`MatchGroup` holds some of the vector env's matches: their envs, the learners'
+priors, the opponents drawn from the pool and one random generator per match. It does
+the per-match work of the vector env (reset, step with auto-reset, masks, attributes)
+and returns plain arrays, so the same object serves the in-process vector env and a
+worker process (:func:`worker_loop`, one :class:`MatchGroup` per worker, driven over a
+pipe). Every match's trajectory depends only on its own seed and generator, so how the
+matches are split over workers does not change any result.
+
+The scripted opponents of all matches of a group are decided together
+(:func:`agents.action_map.decide_many`): the action-map team's observations of all its matches
+are decoded in one batched call.
+
+This module imports neither torch nor SB3 (a worker starts fast).
+"""
+
+from __future__ import annotations
+
+import traceback
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+import soccer_env
+from agents.action_map import decide_many
+from training.opponents import make_team_policy
+from training.priors import Prior, make_prior
+
+
+class MatchGroup:
+    """``n`` matches of a vector env (module docs).
+
+    Args:
+        scenario: the env scenario.
+        n: number of matches in this group.
+        learners: ``"left"``, ``"right"`` or ``"both"``.
+        prior: the learners' prior; ``prior_kwargs`` its extra arguments.
+        overrides: env configuration.
+
+    Raises:
+        ValueError: the scenario has no players on the learning side, or an unknown
+            prior.
+    """
+
+    def __init__(self, scenario: str, n: int, learners: str, prior: str,
+                 prior_kwargs: dict[str, Any] | None, overrides: dict[str, Any]) -> None:  # fmt: skip
+        self.envs = [soccer_env.parallel_env(scenario, **overrides) for _ in range(n)]
+        sides = ("left", "right") if learners == "both" else (learners,)
+        self.sides = sides
+        self.opponent_side = (
+            None if learners == "both" else ("right" if learners == "left" else "left")
+        )
+        e0 = self.envs[0]
+        self.learners = [a for a in e0.possible_agents if a.split("_")[0] in sides]
+        if not self.learners:
+            raise ValueError(f"scenario {scenario!r} has no {learners} players to learn")
+        self.n_learners = len(self.learners)
+        self._learner_side = [a.split("_")[0] for a in self.learners]
+        self.priors: list[dict[str, Prior]] = [
+            {s: make_prior(prior, env, s, **(prior_kwargs or {})) for s in sides}
+            for env in self.envs
+        ]
+        self.maskable = self.priors[0][sides[0]].maskable
+        self.pool: list[str] = []
+        self.pool_p = np.ones(0)
+        self._policies: list[dict[str, Any]] = [{} for _ in range(n)]
+        self.opponent: list[Any] = [None] * n
+        self.opponent_spec: list[str | None] = [None] * n
+        self._rngs = [np.random.default_rng() for _ in range(n)]
+        self._obs: list[dict[str, np.ndarray]] = [{} for _ in range(n)]
+
+    # ------------------------------------------------------------------ opponents
+    def set_pool(self, specs: Sequence[str], weights: Sequence[float]) -> None:
+        """The opponent pool and its (checked, positive-sum) draw weights."""
+        p = np.asarray(weights, dtype=np.float64)
+        self.pool, self.pool_p = list(specs), p / p.sum()
+
+    def _pick_opponent(self, i: int) -> None:
+        if self.opponent_side is None:
+            return
+        rng = self._rngs[i]
+        spec = self.pool[int(rng.choice(len(self.pool), p=self.pool_p))]
+        cache = self._policies[i]
+        if spec not in cache:
+            cache[spec] = make_team_policy(spec, env=self.envs[i], side=self.opponent_side)
+        self.opponent[i] = cache[spec]
+        self.opponent_spec[i] = spec
+        self.opponent[i].reset(int(rng.integers(0, 2**31 - 1)))
+
+    # ------------------------------------------------------------------ episodes
+    def _reset_env(self, i: int, seed: int | None, options: dict | None) -> dict[str, np.ndarray]:
+        if seed is not None:
+            self._rngs[i] = np.random.default_rng(seed)
+            env_seed = int(seed)
+        else:
+            env_seed = int(self._rngs[i].integers(0, 2**31 - 1))
+        obs, _ = self.envs[i].reset(seed=env_seed, options=options or None)
+        self._pick_opponent(i)
+        for pr in self.priors[i].values():
+            pr.reset()
+            pr.begin(obs)
+        self._obs[i] = obs
+        return obs
+
+    def _observe(self, i: int, obs: dict[str, np.ndarray]) -> np.ndarray:
+        pri = self.priors[i]
+        return np.stack([pri[s].observe(a, obs[a])
+                         for a, s in zip(self.learners, self._learner_side)])  # fmt: skip
+
+    def reset(self, seeds: Sequence[int | None],
+              options: Sequence[dict | None]) -> tuple[np.ndarray, np.ndarray | None, list]:  # fmt: skip
+        """Reset every match (``seeds[i]``, ``options[i]``: of match i). Returns the
+        observations (n·L, dim), the masks (or ``None``) and the opponents' specs."""
+        out = [self._observe(i, self._reset_env(i, seeds[i], options[i]))
+               for i in range(len(self.envs))]  # fmt: skip
+        return np.concatenate(out).astype(np.float32), self.masks(), list(self.opponent_spec)
+
+    def step(self, actions: np.ndarray) -> tuple:
+        """One step of every match with the learners' ``actions`` (n·L rows).
+
+        Returns:
+            ``(obs, rewards, dones, infos, masks, opponent_specs)`` in the vector env's
+            slot order (module docs of :mod:`training.vec_env`).
+        """
+        L = self.n_learners
+        n = len(self.envs)
+        rew_out = np.zeros(n * L, dtype=np.float32)
+        done_out = np.zeros(n * L, dtype=bool)
+        infos: list[dict[str, Any]] = [{} for _ in range(n * L)]
+        obs_out = []
+        opp_actions = decide_many(self.opponent, self._obs)
+        first = self.learners[0]
+        for i, env in enumerate(self.envs):
+            pri = self.priors[i]
+            acts: dict[str, Any] = dict(opp_actions[i]) if opp_actions[i] else {}
+            for j, (a, s) in enumerate(zip(self.learners, self._learner_side)):
+                acts[a] = pri[s].to_env(a, actions[i * L + j])
+            obs, rewards, terms, truncs, env_infos = env.step(acts)
+            terminated, truncated = bool(terms[first]), bool(truncs[first])
+            done = terminated or truncated
+            for pr in pri.values():  # also at the end: the terminal observation's maps
+                pr.begin(obs)
+            o = self._observe(i, obs)
+            if done:
+                score = tuple(env_infos[first]["score"])
+                for j, a in enumerate(self.learners):
+                    ours, theirs = score if a.startswith("left") else score[::-1]
+                    infos[i * L + j] = {
+                        "terminal_observation": o[j],
+                        "TimeLimit.truncated": truncated and not terminated,
+                        "score": (int(ours), int(theirs)),
+                        "outcome": int(np.sign(ours - theirs)),
+                        "opponent": self.opponent_spec[i],
+                    }
+                o = self._observe(i, self._reset_env(i, None, None))
+            else:
+                self._obs[i] = obs
+            for j, a in enumerate(self.learners):
+                rew_out[i * L + j] = rewards[a]
+                done_out[i * L + j] = done
+            obs_out.append(o)
+        obs_arr = np.concatenate(obs_out).astype(np.float32)
+        return obs_arr, rew_out, done_out, infos, self.masks(), list(self.opponent_spec)
+
+    def masks(self) -> np.ndarray | None:
+        """(n·L, n_actions) legal actions of every slot now (``None``: not masked)."""
+        if not self.maskable:
+            return None
+        return np.stack([self.priors[i][s].mask(a) for i in range(len(self.envs))
+                         for a, s in zip(self.learners, self._learner_side)])  # fmt: skip
+
+    # ------------------------------------------------------------------ attributes
+    def get_attr(self, i: int, name: str) -> Any:
+        return getattr(self.envs[i], name)
+
+    def set_attr(self, i: int, name: str, value: Any) -> None:
+        setattr(self.envs[i], name, value)
+
+    def call(self, i: int, name: str, args: tuple, kwargs: dict) -> Any:
+        return getattr(self.envs[i], name)(*args, **kwargs)
+
+    def has_attr(self, name: str) -> bool:
+        return hasattr(self.envs[0], name)
+
+    def render(self) -> list[np.ndarray | None]:
+        return [env.render() for env in self.envs]
+
+    def close(self) -> None:
+        for env in self.envs:
+            env.close()
+
+
+def worker_loop(remote: Any, parent_remote: Any, kwargs: dict[str, Any]) -> None:
+    """A worker process: build a :class:`MatchGroup` from ``kwargs`` and run the
+    commands ``(method, args)`` sent over ``remote``; every answer is ``("ok", result)``
+    or ``("error", traceback text)``; ``("close", ())`` ends it."""
+    parent_remote.close()
+    group = None
+    try:
+        group = MatchGroup(**kwargs)
+        remote.send(("ok", None))
+        while True:
+            try:
+                cmd, args = remote.recv()
+            except EOFError:  # the parent is gone
+                break
+            if cmd == "close":
+                group.close()
+                remote.send(("ok", None))
+                break
+            try:
+                remote.send(("ok", getattr(group, cmd)(*args)))
+            except Exception:  # noqa: BLE001 - reported to the parent, which raises
+                remote.send(("error", traceback.format_exc()))
+    except Exception:  # noqa: BLE001 - the group could not be built
+        remote.send(("error", traceback.format_exc()))
+    except KeyboardInterrupt:  # Ctrl-C reaches the workers too; the parent handles it
+        pass
+    finally:
+        remote.close()
+
+
+__all__ = ["MatchGroup", "worker_loop"]
