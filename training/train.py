@@ -73,6 +73,8 @@ class TrainConfig:
     """left, right (that team learns, all its players share the policy) or both"""
     n_envs: int = 4
     """matches played side by side"""
+    workers: int = 0
+    """worker processes stepping the matches (0: in the training process; 2 on 2 cores)"""
     total_timesteps: int = 1_000_000
     """env steps of all slots together (SB3's count)"""
     seed: int = 0
@@ -185,6 +187,7 @@ def make_vec_env(cfg: TrainConfig) -> VecMonitor:
         opponents=cfg.opponents,
         opponent_weights=cfg.opponent_weights or None,
         prior=cfg.prior,
+        workers=cfg.workers,
         **cfg.env,
     )
     return VecMonitor(venv)
