@@ -63,6 +63,7 @@ AFTER_CATCH_FAULT_WAIT = 30
 AFTER_FREE_KICK_FAULT_WAIT = 30
 AFTER_FOUL_WAIT = 30
 CLEAR_PLAYER_TIME = 5  # players are cleared in the last 5 cycles of a wait
+OFFSIDE_CIRCLE_R = 2.5  # checkPlayerAfterOffside's circle (a literal in the server)
 
 STOPPED_MODES = frozenset(
     {
@@ -188,15 +189,16 @@ class _Part:
     def play_mode_change(self, mode: str) -> None: ...
     def analyse(self) -> None: ...
 
-    def wait(self, counter: str, side: int, wait: int, next_mode: str, clearing=None) -> None:
+    def wait(self, counter: str, side: int, wait: int, next_mode: str, every_cycle=None) -> None:
         """One cycle of a stoppage: count; clear ``side`` from the ball in its last
-        ``CLEAR_PLAYER_TIME`` cycles; after ``wait`` cycles go to ``next_mode``."""
+        ``CLEAR_PLAYER_TIME`` cycles; call ``every_cycle(side)`` (every cycle of the
+        stoppage); after ``wait`` cycles go to ``next_mode``."""
         t = getattr(self, counter) + 1
         setattr(self, counter, t)
         if t > wait - CLEAR_PLAYER_TIME:
             self.ref.clear_players_from_ball(side)
-            if clearing is not None:
-                clearing(side)
+        if every_cycle is not None:
+            every_cycle(side)
         if t > wait:
             self.ref.change_mode(next_mode)
 
@@ -401,25 +403,28 @@ class OffsideRef(_Part):
             side = LEFT if mode == "offside_l" else RIGHT
             self.wait(
                 "after_time", side, AFTER_OFFSIDE_WAIT, f"free_kick_{sfx(-side)}",
-                clearing=self._check_players_after_offside,
+                every_cycle=self._check_players_after_offside,
             )  # fmt: skip
             return
         if mode != "play_on":
             self.candidates = []
 
     def _check_players_after_offside(self, side: int) -> None:
+        """``OffsideRef::checkPlayerAfterOffside``, every cycle of offside_x: the
+        offending side out of the circle around the offence point and behind the
+        offside line by ``offside_kick_margin`` (velocities kept: ``moveTo``)."""
         sim = self.sim
         ox, oy = self.offside_pos
         if side == LEFT:
-            fld = RArea(-HALF_L, ox, -HALF_W, HALF_W)
+            fld = RArea.centred(-PITCH_LENGTH / 4 + ox / 2, 0.0, PITCH_LENGTH / 2 + ox, PITCH_WIDTH)
         else:
-            fld = RArea(ox, HALF_L, -HALF_W, HALF_W)
-        area = sim.params.offside_active_area_size
+            fld = RArea.centred(PITCH_LENGTH / 4 + ox / 2, 0.0, PITCH_LENGTH / 2 - ox, PITCH_WIDTH)
         clear = sim.params.offside_kick_margin
         for j in np.flatnonzero(sim.side == side):
             x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
-            if math.hypot(x - ox, y - oy) <= area:
-                x, y = _circle_edge(ox, oy, area, x, y)
+            dx, dy = ox - x, oy - y
+            if math.sqrt(dx * dx + dy * dy) <= OFFSIDE_CIRCLE_R:
+                x, y = _circle_edge(ox, oy, OFFSIDE_CIRCLE_R, x, y)
             if not fld.contains(x, y):
                 ex, ey = fld.nearest_v_edge(x, y)
                 x, y = ex - clear * side, ey

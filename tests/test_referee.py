@@ -207,6 +207,32 @@ def test_offside_pass_placement_wait_and_free_kick():
     assert sim.player_pos[1, 0] <= 5.0 - 9.15 + 1e-6  # the offender moved back
 
 
+def test_offside_moves_the_offending_side_in_the_cycle_of_the_call():
+    """checkPlayerAfterOffside runs in every cycle of offside_x, the first included:
+    after the step of the call the offender is behind the offside line by
+    offside_kick_margin and nobody of its side is within 2.5 m of the offence point."""
+    sim, ref = match(n_left=3, n_right=2)
+    sim.trainer("(move (player R 1) 5 0 180 0 0)")
+    sim.trainer("(move (player R 2) 40 10 180 0 0)")
+    sim.trainer("(move (player L 2) 10 5 0 0 0)")  # offside: beyond the second-last (5)
+    sim.trainer("(move (player L 1) -1 -2 0 0 0)")
+    sim.trainer("(move (ball) -0.5 -2)")
+    sim.command(0, "(kick 100 33.7)")
+    for _ in range(10):
+        if sim.play_mode == "play_on":
+            sim.command(1, "(kick 10 0)")
+            sim.trainer("(move (player L 3) 4.5 5.5 0 0 0)")  # onside, by the offence point
+        sim.step()
+        if sim.play_mode == "offside_l":
+            break
+    assert sim.play_mode == "offside_l"
+    line_x = 5.0  # the second-last defender, R 1
+    margin = sim.params.offside_kick_margin
+    assert sim.player_pos[1, 0] <= line_x - margin + 1e-9  # the offender, moved at once
+    for j in range(3):  # the whole offending side is out of the 2.5 m circle
+        assert np.hypot(*(sim.player_pos[j] - (line_x, 5.0))) >= 2.5 - 1e-9
+
+
 def test_no_offside_with_use_offside_off():
     sim, ref = match(params=QUIET.replace(use_offside=False))
     sim.trainer("(move (player R 1) 5 0 180 0 0)")
