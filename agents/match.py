@@ -18,7 +18,7 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
                max_cycles: int | None = None, *, left_kwargs: dict | None = None,
                right_kwargs: dict | None = None, render: Callable[[Any], None] | None = None,
                progress: Callable[[int, tuple[int, int]], None] | None = None,
-               **env_overrides: Any) -> dict[str, Any]:  # fmt: skip
+               rcg: str | None = None, **env_overrides: Any) -> dict[str, Any]:  # fmt: skip
     """Play a match from kick-off and return its result.
 
     Args:
@@ -33,6 +33,8 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
         left_kwargs, right_kwargs: extra keyword arguments of :func:`agents.make_policy`.
         render: called with the env after every step (e.g. to collect frames).
         progress: called with (cycle, score) after every step.
+        rcg: write the match's rcssserver game log there (``.rcg`` / ``.rcg.gz``; the env's
+            ``record_rcg``; ``record_rcl=True`` adds the ``.rcl``).
         **env_overrides: further env configuration (``use_offside=False``, ...).
 
     Returns:
@@ -43,6 +45,8 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
 
     if max_cycles is not None:
         env_overrides["max_cycles"] = max_cycles
+    if rcg is not None:
+        env_overrides["record_rcg"] = rcg
     env = soccer_env.parallel_env(scenario, **env_overrides)
     pols = []
     for side, pol, kw, s in (("left", left, left_kwargs, seed), ("right", right, right_kwargs,

@@ -14,6 +14,7 @@ from collections.abc import Callable
 #: name -> (module, function, help)
 SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
     "conformance": ("soccer_env.conformance", "main", "replay rcssserver recordings and compare"),
+    "replay": ("soccer_env.replay", "main", "read an rcssserver game log (.rcg): video, browser viewer"),
     "rollout": ("agents.cli", "rollout_main", "play a match between two policies"),
     "maps": ("agents.cli", "maps_main", "draw a player's action maps"),
     "ablations": ("agents.ablations", "main", "the paper's claims as ablations of the action-map team"),

@@ -99,6 +99,8 @@ soccer_env.parallel_env(
     end_on_out_of_play=False,
     end_on_possession_change=False,
     start={...},              # the [start] table: mode, ball, ball_vel, left, right, jitter, ball_jitter
+    record_rcg=None,          # "match.rcg[.gz]" or "logs/ep{episode}.rcg": each episode's rcssserver game log
+    record_rcl=False,         # True: its .rcl text log of the commands beside it (soccer_env.rcg)
     **server_params,          # any ServerParams name: use_offside=False, half_time=300, ...
 )
 ```
@@ -126,6 +128,7 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from soccer_env import obs_kernels as OK
+from soccer_env import rcg as _rcg
 from soccer_env.actions import ACTION_KINDS
 from soccer_env.config import EnvConfig, Roster, make_config
 from soccer_env.observations import (
@@ -196,6 +199,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         **overrides: Any,
     ) -> None:
         EzPickle.__init__(self, scenario, render_mode=render_mode, config=config, **overrides)
+        rcg_path, rcl = overrides.pop("record_rcg", None), overrides.pop("record_rcl", False)
+        self._rcg = _rcg.EpisodeRecorder(rcg_path, rcl=rcl) if rcg_path is not None else None
         if config is not None:
             if scenario is not None:
                 raise ValueError(f"give a scenario ({scenario!r}) or a config, not both")
@@ -311,6 +316,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             else:
                 sim.change_mode("play_on")
         self.sim = sim
+        if self._rcg is not None:  # record_rcg: this episode's game log
+            self._rcg.start(sim, self._current_score)
         self._episode_config = cfg
         self._score = [0, 0]
         self._cycle = 0
@@ -431,6 +438,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
                 info["TimeLimit.truncated"] = True
         if terminated or truncated:
             self.agents = []
+            if self._rcg is not None:
+                self._rcg.finish()
         if self._human:
             self.render()
         return observations, rewards, terminations, truncations, infos
@@ -581,7 +590,9 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         return None
 
     def close(self) -> None:
-        """Close the render window, if one is open."""
+        """Close the render window, if one is open (and a running ``record_rcg`` log)."""
+        if self._rcg is not None:
+            self._rcg.finish()
         if self._window is not None:
             self._window.close()
             self._window = None

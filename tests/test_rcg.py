@@ -132,3 +132,117 @@ def test_bad_team_name_is_refused(tmp_path):
     sim = Simulator(n_left=1, n_right=1, rng=0, team_names=("my team", "b"))
     with pytest.raises(ValueError, match="team name 'my team'"):
         rcg.GameLog(tmp_path / "m.rcg", sim)
+
+
+# ----------------------------------------------------------------------------- reading
+from soccer_env.replay import ReplayLog  # noqa: E402
+
+
+def test_read_the_servers_log():
+    log = ReplayLog(REFERENCE / "game.rcg.gz")
+    assert (log.version, len(log), log.team_names, log.final_score) == (6, 77, ("TL", "TR"), (1, 0))
+    assert log.roster() == (3, 2, (1, 1))
+    assert len(log.player_types) == 18 and log.server_param["ball_decay"] == 0.94
+    modes = [f.mode for f in log.frames]
+    assert modes[0] == "kick_off_l" and modes[1] == "play_on" and modes[-1] == "goal_l"
+    sims = list(log)
+    sim = log.apply(log.frames[-1])
+    assert sim.time == 67 and sim.play_mode == "goal_l"
+    assert tuple(sim.pos[0]) == (52.9594, -2.2856)
+    assert tuple(sim.pos[1 + sim.index("l", 3)]) == (38.6513, -4.5283)
+    assert sim.stamina[sim.index("l", 3)] == 7025 and sims
+
+
+def test_a_log_read_back_gives_the_states_written(tmp_path):
+    import soccer_env
+
+    env = soccer_env.parallel_env("3v3", max_cycles=40, record_rcg=str(tmp_path / "m.rcg"))
+    env.reset(seed=3)
+    states = []
+    rng = np.random.default_rng(0)
+    while env.agents:
+        env.step({a: env.action_space(a).sample() for a in env.agents})
+        sim = env.sim
+        states.append((sim.time, sim.play_mode, sim.pos.copy(), np.degrees(sim.body_c)))
+    log = ReplayLog(tmp_path / "m.rcg")
+    assert len(log) == len(states) == 40
+    for (t, mode, pos, body), replayed in zip(states, log, strict=True):
+        assert (replayed.time, replayed.play_mode) == (t, mode)
+        assert np.abs(replayed.pos - pos).max() <= 0.5e-4 + 1e-9
+        assert np.abs((np.degrees(replayed.body_c) - body + 180) % 360 - 180).max() <= 0.5e-3 + 1e-9
+    assert (tmp_path / "m.rcg").read_text().splitlines()[-1] == f"(team {states[-1][0]} left right 0 0)"
+
+
+def test_env_writes_one_log_per_episode(tmp_path):
+    import soccer_env
+
+    env = soccer_env.parallel_env("3v3", max_cycles=5, record_rcg=str(tmp_path / "ep.rcg.gz"),
+                                  record_rcl=True)  # fmt: skip
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        while env.agents:
+            env.step({})
+    env.close()
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["ep-1.rcg.gz", "ep-1.rcl.gz", "ep.rcg.gz", "ep.rcl.gz"]
+    assert len(ReplayLog(tmp_path / "ep-1.rcg.gz")) == 5
+
+
+def _downgrade(lines: list[str], version: int) -> list[str]:
+    """A ULG6 log as ULG5 (no focus point, 11 counters) or ULG4 (also no capacity), as
+    the monitor serializers v4 and v3 write it."""
+    out = [f"ULG{version}"]
+    for ln in lines[1:]:
+        if ln.startswith("(show"):
+            ln = re.sub(r" \(fp [^)]*\)", "", ln)
+            ln = re.sub(r"\(c((?: \d+){11}) \d+\)", r"(c\1)", ln)
+            if version == 4:
+                ln = re.sub(r"\(s (\S+) (\S+) (\S+) \S+\)", r"(s \1 \2 \3)", ln)
+        out.append(ln)
+    return out
+
+
+@pytest.mark.parametrize("version", [5, 4])
+def test_older_text_formats(tmp_path, version):
+    lines = _read("game.rcg.gz").splitlines()
+    path = tmp_path / f"v{version}.rcg"
+    path.write_text("\n".join(_downgrade(lines, version)) + "\n")
+    old, new = ReplayLog(path), ReplayLog(REFERENCE / "game.rcg.gz")
+    assert old.version == version and len(old) == len(new)
+    a, b = old.frames[-1].players[("l", 3)], new.frames[-1].players[("l", 3)]
+    assert (a.pos, a.body, a.counts) == (b.pos, b.body, b.counts[:11])
+    assert len(a.stamina) == (4 if version == 5 else 3)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("ULG6\n(show 1 ((b) 0 0 0 0)\n", r"x.rcg:2: 1 unclosed '\('"),
+        ("ULG6\n(show 1 ((b) 0 zero 0 0))\n", r"x.rcg:2: ball value is not a number: 'zero'"),
+        ("ULG6\n(playmode 1 play_on)\n(kick 3)\n", r"x.rcg:3: unknown record \(kick ...\)"),
+        ("ULG6\n(playmode 1 silly_mode)\n", r"x.rcg:2: bad \(playmode T mode\)"),
+        ("ULG3\n", r"x.rcg:1: ULG3 is not read"),
+        ("hello\n", r"x.rcg:1: not a text game log"),
+        ("ULG6\n(show 1 ((b) 0 0 0 0) ((l 1) 0 0x1 1 2 3))\n", r"x.rcg:2: a player entry must be"),
+    ],
+)
+def test_malformed_logs_name_the_line(tmp_path, text, message):
+    path = tmp_path / "x.rcg"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        ReplayLog(path)
+
+
+def test_replay_command_line(tmp_path, capsys):
+    from soccer_env.cli import main
+
+    assert main(["replay", str(REFERENCE / "game.rcg.gz"), "--video", str(tmp_path / "g.gif"),
+                 "--width", "210"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "ULG6, TL 1 - 0 TR, 77 shows, time 1..67" in out and "(77 frames)" in out
+    assert (tmp_path / "g.gif").stat().st_size > 1000
+    bad = tmp_path / "bad.rcg"
+    bad.write_text("ULG6\n(show 1 ((b) 0 0 0 0)\n")
+    assert main(["replay", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad.rcg:2:" in err[0]
