@@ -1,0 +1,954 @@
+"""The soccer server's senses: ``see``, ``sense_body`` and ``hear`` as rcssserver 19 sends them.
+
+A :class:`Senses` rides on one :class:`~soccer_env.simulator.Simulator` and carries the
+player state that only the sensors need (view width, focus point, the arm, command counts,
+the Gaussian-see switch, the see timer). It computes, for any set of observers at once,
+what each player sees (``src/visualsenderplayer.cpp``, v18+ ``VisualSenderPlayerV18``) and
+what it feels (``src/bodysender.cpp``, ``SerializerPlayerStdv18``), both as arrays
+(:class:`SeeFrame`) and as the server's own text (:meth:`Senses.see`,
+:meth:`Senses.sense_body`, :meth:`Senses.hear`), which a RoboCup client parses unchanged.
+
+What a v19 player sees (spec §8.1 and Addendum A1–A7):
+
+* **View.** ``narrow`` 60°, ``normal`` 120°, ``wide`` 180° (synch_see mode, always high
+  quality); a see is sent every 1, 2 or 3 cycles (a per-player timer; ``change_view`` does
+  not reset it). ``(change_view W low)`` is ignored.
+* **Direction** of an object: ``rint(deg(normalize(normalize(θ − body) − neck)))``.
+* **Visible** if ``|dir| < view/2`` and the distance is below the type's max observation
+  length (125.096 m); otherwise, within ``visible_distance`` (3 m), the unnamed close form
+  ``(B)``, ``(P)``, ``(F)``, ``(G)`` with distance and direction only.
+* **Distance**, quantize model: ``qd = exp(Quantize(log(d + EPS), q))`` (q = 0.1 ball and
+  players, 0.01 landmarks), likewise ``qf`` for the distance ``f`` from the focus point,
+  reported ``Quantize(max(0, d − ((f − qf) + (d − qd))/2), 0.1)``. Gaussian model
+  (``(gaussian_see)``): ``max(0, N(d, d·r + f·rf))`` with r = rf = 0.0125 (landmarks
+  0.00125). Lines always ``Quantize(exp(Quantize(log(|Δ/cos θ| + EPS), 0.01)), 0.1)``.
+* **dist_chg / dir_chg** from the relative velocity; dropped with probability
+  ``(d_obs − 20)/20`` (flags, ball); a player's unum (and with it dist_chg, dir_chg, body
+  and head directions, ``goalie``) likewise — the short form ``(p "TEAM") dist dir``.
+* **Players** ``(p "TEAM" unum [goalie]) dist dir dist_chg dir_chg body head [point] [t|k]``;
+  ``point`` (the pointing direction) has Gaussian noise of σ = (d/125.096)⁴·(π − 1.25°) +
+  1.25°; ``t`` while the player's tackle lasts, ``k`` in the cycle after a kick command.
+* **Lines**: inside the pitch exactly one (the first visible of l, r, t, b), outside up to
+  two. Right-team players see the same global names (nothing is mirrored).
+
+Every random draw (band drop-outs, Gaussian distances, pointing noise) comes from the
+simulator's seeded generator, so a match stays reproducible from its seed.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from soccer_env import commands as C
+from soccer_env.simulator import CATCH, DASH, KICK, LEFT, MOVE, TACKLE, TURN, Simulator
+
+PI = math.pi
+TWO_PI = 2.0 * PI
+EPS = 1.0e-10
+RAD2DEG = 180.0 / PI
+DEG2RAD = PI / 180.0
+PITCH_HALF_LENGTH = 52.5
+PITCH_HALF_WIDTH = 34.0
+
+#: The 55 landmarks (flags and goals) in the order of the server's ``Field::landmarks()``.
+LANDMARKS: tuple[tuple[str, float, float], ...] = (
+    ("f c", 0.0, 0.0), ("f c t", 0.0, -34.0), ("f c b", 0.0, 34.0),
+    ("f r t", 52.5, -34.0), ("f r b", 52.5, 34.0), ("f l t", -52.5, -34.0), ("f l b", -52.5, 34.0),
+    ("f g r b", 52.5, 7.01), ("g r", 52.5, 0.0), ("f g r t", 52.5, -7.01),
+    ("f g l b", -52.5, 7.01), ("g l", -52.5, 0.0), ("f g l t", -52.5, -7.01),
+    ("f p r b", 36.0, 20.16), ("f p r c", 36.0, 0.0), ("f p r t", 36.0, -20.16),
+    ("f p l b", -36.0, 20.16), ("f p l c", -36.0, 0.0), ("f p l t", -36.0, -20.16),
+    ("f t 0", 0.0, -39.0),
+    *((f"f t r {x}", float(x), -39.0) for x in (10, 20, 30, 40, 50)),
+    *((f"f t l {x}", float(-x), -39.0) for x in (10, 20, 30, 40, 50)),
+    ("f b 0", 0.0, 39.0),
+    *((f"f b r {x}", float(x), 39.0) for x in (10, 20, 30, 40, 50)),
+    *((f"f b l {x}", float(-x), 39.0) for x in (10, 20, 30, 40, 50)),
+    ("f r 0", 57.5, 0.0),
+    *((f"f r t {y}", 57.5, float(-y)) for y in (10, 20, 30)),
+    *((f"f r b {y}", 57.5, float(y)) for y in (10, 20, 30)),
+    ("f l 0", -57.5, 0.0),
+    *((f"f l t {y}", -57.5, float(-y)) for y in (10, 20, 30)),
+    *((f"f l b {y}", -57.5, float(y)) for y in (10, 20, 30)),
+)  # fmt: skip
+LANDMARK_NAMES = tuple(n for n, _, _ in LANDMARKS)
+LANDMARK_POS = np.array([(x, y) for _, x, y in LANDMARKS])
+IS_GOAL = np.array([n.startswith("g") for n in LANDMARK_NAMES])
+N_LANDMARKS = len(LANDMARKS)
+#: The four lines in the server's order.
+LINE_NAMES = ("l l", "l r", "l t", "l b")
+
+VIEW_WIDTHS = ("narrow", "normal", "wide")
+NARROW, NORMAL, WIDE = range(3)
+#: synch_see (v18+): view angle factor of visible_angle and the see interval in cycles.
+VIEW_FACTOR = np.array([2.0 / 3.0, 4.0 / 3.0, 2.0])
+VIEW_INTERVAL = np.array([1, 2, 3])
+
+#: ``(sense_body ...)`` counters, in the order they are printed.
+COUNT_NAMES = (
+    "kick", "dash", "turn", "say", "turn_neck", "catch", "move", "change_view", "change_focus",
+)  # fmt: skip
+KICK_C, DASH_C, TURN_C, SAY_C, NECK_C, CATCH_C, MOVE_C, VIEW_C, FOCUS_C = range(9)
+MARKER_NONE, MARKER_KICK, MARKER_TACKLE = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """Sensor parameters of rcssserver 19.0.0 for the default player type (``player_type 0``).
+
+    Lengths in metres. ``from_recording`` reads them from a recording's ``server_param``
+    and ``player_type_0`` messages.
+    """
+
+    visible_angle: float = 90.0  # degrees; synch_see widths are 2/3, 4/3 and 2 of it
+    visible_distance: float = 3.0
+    quantize_step: float = 0.1
+    quantize_step_l: float = 0.01
+    dir_qstep: float = 0.1
+    max_observation_length: float = 125.096  # ball, player and flag (pitch diagonal)
+    unum_far_length: float = 20.0
+    unum_too_far_length: float = 40.0
+    team_far_length: float = 125.096
+    team_too_far_length: float = 125.096
+    ball_vel_far_length: float = 20.0
+    ball_vel_too_far_length: float = 40.0
+    flag_chg_far_length: float = 20.0
+    flag_chg_too_far_length: float = 40.0
+    dist_noise_rate: float = 0.0125
+    focus_dist_noise_rate: float = 0.0125
+    land_dist_noise_rate: float = 0.00125
+    land_focus_dist_noise_rate: float = 0.00125
+    point_to_ban: int = 5
+    point_to_duration: int = 20
+    max_focus_dist: float = 40.0
+    min_neck_angle: float = -90.0
+    max_neck_angle: float = 90.0
+
+    @classmethod
+    def from_recording(
+        cls, server_param: dict[str, Any], player_type: dict[str, Any]
+    ) -> SensorParams:
+        """Sensor parameters from the server's own ``server_param`` / ``player_type`` values."""
+        names = {f for f in cls.__dataclass_fields__}
+        values: dict[str, Any] = {}
+        for src in (server_param, player_type):
+            for key, value in src.items():
+                if key in names:
+                    values[key] = value
+        obs = player_type.get("player_max_observation_length")
+        if obs is not None:
+            values["max_observation_length"] = obs
+        if "minneckang" in server_param:
+            values["min_neck_angle"] = server_param["minneckang"]
+            values["max_neck_angle"] = server_param["maxneckang"]
+        return cls(**values)
+
+
+def normalize_angle(a: np.ndarray) -> np.ndarray:
+    """``normalize_angle`` of ``src/utility.h`` element-wise: to [−π, π] (±π kept)."""
+    a = np.where(np.abs(a) > TWO_PI, np.fmod(a, TWO_PI), a)
+    a = np.where(a < -PI, a + TWO_PI, a)
+    return np.where(a > PI, a - TWO_PI, a)
+
+
+def quantize(v: np.ndarray | float, q: float) -> np.ndarray:
+    """``Quantize(v, q) = rint(v/q)·q``."""
+    return np.rint(np.asarray(v) / q) * q
+
+
+def rad2ideg_round(a: np.ndarray) -> np.ndarray:
+    """``Rad2IDegRound``: rounded integer degrees (v7+ directions)."""
+    return np.rint(a * RAD2DEG).astype(np.int64)
+
+
+def rad2ideg(a: np.ndarray | float) -> np.ndarray:
+    """``Rad2IDeg``: degrees truncated towards zero (sense_body angles)."""
+    return np.trunc(np.asarray(a) * RAD2DEG).astype(np.int64)
+
+
+def fmt(x: float) -> str:
+    """A number as ``std::ostream`` prints it by default (``%g``, 6 significant digits)."""
+    return f"{x:g}"
+
+
+# ----------------------------------------------------------------------------------------
+@dataclass
+class Draws:
+    """The random parts of one see computation (one row per observer).
+
+    ``u_*`` are uniform [0, 1) numbers compared with the drop probabilities (an item keeps
+    its detail when ``u >= p``), ``z_*`` standard normals of the Gaussian distances and of
+    the pointing noise. :meth:`Senses.visual` draws them from the simulator's generator;
+    a replay can pass its own (e.g. the outcomes a recording shows).
+    """
+
+    u_flag: np.ndarray  # (m, 55)
+    u_ball: np.ndarray  # (m,)
+    u_player: np.ndarray  # (m, n)
+    z_flag: np.ndarray  # (m, 55)
+    z_ball: np.ndarray  # (m,)
+    z_player: np.ndarray  # (m, n)
+    z_point: np.ndarray  # (m, n)
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator, m: int, n: int, gaussian: bool) -> Draws:
+        u = rng.random((m, N_LANDMARKS + 1 + n))
+        if gaussian:
+            z = rng.standard_normal((m, N_LANDMARKS + 1 + 2 * n))
+        else:
+            z = np.zeros((m, N_LANDMARKS + 1 + 2 * n))
+        a, b = N_LANDMARKS, N_LANDMARKS + 1
+        return cls(
+            u[:, :a],
+            u[:, a],
+            u[:, b:],
+            z[:, :a],
+            z[:, a],
+            z[:, b : b + n],
+            z[:, b + n :],
+        )
+
+
+@dataclass
+class SeeFrame:
+    """What each of ``observers`` sees now, as arrays (one row per observer).
+
+    Landmarks ``flag_*`` (m, 55) in :data:`LANDMARKS` order, the ball ``ball_*`` (m,),
+    players ``pl_*`` (m, n) by player index (the observer itself is never seen), lines
+    ``line_*`` (m, 4). ``*_seen``: in the view cone (named form); ``*_close``: only the
+    unnamed close form; ``*_vel``: dist_chg / dir_chg present; ``pl_unum``: the unum (and
+    the detailed fields) present. Directions are integer degrees relative to the head;
+    ``*_dist_true`` and ``*_prob`` (drop probabilities) are kept for checks.
+    """
+
+    observers: np.ndarray
+    time: int
+    flag_seen: np.ndarray
+    flag_close: np.ndarray
+    flag_dist: np.ndarray
+    flag_dir: np.ndarray
+    flag_vel: np.ndarray
+    flag_dist_chg: np.ndarray
+    flag_dir_chg: np.ndarray
+    flag_prob: np.ndarray
+    ball_seen: np.ndarray
+    ball_close: np.ndarray
+    ball_dist: np.ndarray
+    ball_dir: np.ndarray
+    ball_vel: np.ndarray
+    ball_dist_chg: np.ndarray
+    ball_dir_chg: np.ndarray
+    ball_prob: np.ndarray
+    pl_seen: np.ndarray
+    pl_close: np.ndarray
+    pl_team: np.ndarray
+    pl_unum: np.ndarray
+    pl_dist: np.ndarray
+    pl_dir: np.ndarray
+    pl_dist_chg: np.ndarray
+    pl_dir_chg: np.ndarray
+    pl_body: np.ndarray
+    pl_head: np.ndarray
+    pl_pointing: np.ndarray
+    pl_point_dir: np.ndarray
+    pl_point_mean: np.ndarray  # noise-free pointing direction (radians)
+    pl_point_sigma: np.ndarray
+    pl_marker: np.ndarray
+    pl_prob: np.ndarray
+    line_seen: np.ndarray
+    line_dist: np.ndarray
+    line_dir: np.ndarray
+    gaussian: np.ndarray
+    flag_dist_true: np.ndarray
+    flag_focus_dist: np.ndarray
+    ball_dist_true: np.ndarray
+    ball_focus_dist: np.ndarray
+    pl_dist_true: np.ndarray
+    pl_focus_dist: np.ndarray
+
+
+class Senses:
+    """The sensor state and sensors of every player of one simulator.
+
+    Args:
+        sim: the match.
+        params: sensor parameters (defaults: rcssserver 19.0.0, type 0).
+        view: initial view width of every player (``"narrow"``, ``"normal"``, ``"wide"``).
+        gaussian: start every player in the Gaussian model (as after ``(gaussian_see)``).
+
+    Give sensor commands (``change_view``, ``change_focus``, ``pointto``,
+    ``gaussian_see``, ``attentionto``) with :meth:`command`; give main commands through
+    :meth:`command` / :meth:`act` as well so that the sense_body counts follow them, and
+    advance the cycle with :meth:`step` (it steps the simulator).
+    """
+
+    def __init__(
+        self,
+        sim: Simulator,
+        params: SensorParams | None = None,
+        *,
+        view: str = "normal",
+        gaussian: bool = False,
+    ) -> None:
+        if view not in VIEW_WIDTHS:
+            raise ValueError(f"view must be one of {VIEW_WIDTHS}, got {view!r}")
+        self.sim = sim
+        self.params = p = params if params is not None else SensorParams()
+        n = sim.n_players
+        self.view = np.full(n, VIEW_WIDTHS.index(view), dtype=np.int64)
+        self.see_timer = np.zeros(n, dtype=np.int64)  # VisualSenderPlayer::M_sendcnt
+        self.due = np.ones(n, dtype=bool)  # whose see is sent after the last step
+        self.focus_dist = np.zeros(n)
+        self.focus_dir = np.zeros(n)  # radians, relative to the head
+        self.gaussian = np.full(n, bool(gaussian))
+        self.arm_timer = np.full(n, p.point_to_duration, dtype=np.int64)
+        self.arm_dest = np.zeros((n, 2))
+        self.arm_count = np.zeros(n, dtype=np.int64)
+        self.counts = np.zeros((n, len(COUNT_NAMES)), dtype=np.int64)
+        self.tackle_count = np.zeros(n, dtype=np.int64)
+        self.attention = np.full(n, -1, dtype=np.int64)  # player index or -1
+        self.attention_count = np.zeros(n, dtype=np.int64)
+        self._kicked = np.zeros(n, dtype=bool)  # kick command this think phase
+        self.kicked = np.zeros(
+            n, dtype=bool
+        )  # kicked() as the see after the step shows it
+        self._heard = 0
+        self._names = [f'"{sim.team_names[0 if s == LEFT else 1]}"' for s in sim.side]
+
+    # ------------------------------------------------------------------------------------
+    # commands
+    def command(self, player: int, cmd: Any) -> str | None:
+        """Give one command (a string of one or more, or a typed command).
+
+        Sensor commands are handled here; everything else goes to the simulator and is
+        counted as the server counts it. Returns the server's reply where it sends one
+        (``(ok gaussian_see)``), else None.
+        """
+        if isinstance(cmd, str):
+            reply = None
+            for text in _split_commands(cmd):
+                r = self._sensor_command(player, text)
+                if r is _NOT_SENSOR:
+                    for c in C.parse_player_command(text):
+                        self._main(player, c)
+                elif r is not None:
+                    reply = r
+            return reply
+        self._main(player, cmd)
+        return None
+
+    def _main(self, i: int, cmd: Any) -> None:
+        sim = self.sim
+        if isinstance(cmd, C.TurnNeck):
+            if not sim.turn_neck_done[i]:
+                self.counts[i, NECK_C] += 1
+            sim.command(i, cmd)
+            return
+        before = bool(sim.command_done[i])
+        sim.command(i, cmd)
+        if before or not sim.command_done[i]:
+            return
+        if isinstance(cmd, (C.Dash, C.LegDash)):
+            self.counts[i, DASH_C] += 1
+        elif isinstance(cmd, C.Turn):
+            self.counts[i, TURN_C] += 1
+        elif isinstance(cmd, C.Kick):
+            self._kicked[i] = True
+            if i in sim.kicked_by:
+                self.counts[i, KICK_C] += 1
+        elif isinstance(cmd, C.Tackle):
+            self.tackle_count[i] += 1
+        elif isinstance(cmd, C.Catch):
+            if sim.catch_ban[i] == sim.params.catch_ban_cycle:
+                self.counts[i, CATCH_C] += 1
+        elif isinstance(cmd, C.Move):
+            self.counts[i, MOVE_C] += 1
+
+    def act(self, kind: np.ndarray, arg0: np.ndarray, arg1: np.ndarray) -> None:
+        """:meth:`Simulator.act` with the sense_body counts kept (the env's hot path)."""
+        sim = self.sim
+        kind = np.asarray(kind, dtype=np.int64)
+        before = sim.command_done.copy()
+        sim.act(kind, arg0, arg1)
+        new = sim.command_done & ~before
+        if not new.any():
+            return
+        c = self.counts
+        c[:, DASH_C] += new & (kind == DASH)
+        c[:, TURN_C] += new & (kind == TURN)
+        kicks = new & (kind == KICK)
+        if kicks.any():
+            self._kicked |= kicks
+            for i in np.flatnonzero(kicks):
+                if int(i) in sim.kicked_by:
+                    c[i, KICK_C] += 1
+        self.tackle_count += new & (kind == TACKLE)
+        c[:, MOVE_C] += new & (kind == MOVE)
+        catches = new & (kind == CATCH)
+        c[:, CATCH_C] += catches & (sim.catch_ban == sim.params.catch_ban_cycle)
+
+    def turn_neck(self, moment: np.ndarray) -> None:
+        """One ``turn_neck`` per player (NaN: none), vectorised over the team."""
+        moment = np.asarray(moment, dtype=np.float64)
+        for i in np.flatnonzero(~np.isnan(moment)):
+            self._main(int(i), C.TurnNeck(float(moment[i])))
+
+    def change_view(self, player: int, width: str | int, quality: str = "high") -> None:
+        """``Player::change_view`` in synch_see mode (a low quality is ignored)."""
+        if quality not in ("high", "low"):
+            raise ValueError(f"view quality must be 'high' or 'low', got {quality!r}")
+        if quality != "high":
+            return
+        w = VIEW_WIDTHS.index(width) if isinstance(width, str) else int(width)
+        if not 0 <= w < 3:
+            raise ValueError(f"view width must be one of {VIEW_WIDTHS}, got {width!r}")
+        self.view[player] = w
+        half = self.visible_angle(player) * 0.5
+        self.focus_dir[player] = _normalize_focus_angle(
+            float(self.focus_dir[player]), half
+        )
+        self.counts[player, VIEW_C] += 1
+
+    def change_focus(self, player: int, moment_dist: float, moment_dir: float) -> None:
+        """``Player::change_focus``: moment in metres and degrees."""
+        if not (math.isfinite(moment_dist) and math.isfinite(moment_dir)):
+            raise ValueError(
+                f"change_focus needs finite numbers, got {moment_dist}, {moment_dir}"
+            )
+        half = self.visible_angle(player) * 0.5
+        self.focus_dist[player] = min(
+            max(self.focus_dist[player] + moment_dist, 0.0), self.params.max_focus_dist
+        )
+        d = float(
+            normalize_angle(np.array(self.focus_dir[player] + moment_dir * DEG2RAD))
+        )
+        self.focus_dir[player] = min(max(d, -half), half)
+        self.counts[player, FOCUS_C] += 1
+
+    def pointto(self, player: int, dist: float | None, direction: float = 0.0) -> None:
+        """``Player::pointto``: point at (dist, direction) from the head, or stop (None)."""
+        p = self.params
+        movable = self.arm_timer[player] >= p.point_to_ban
+        if not movable:
+            return
+        if dist is None:
+            self.arm_dest[player] = 0.0
+            self.arm_timer[player] = p.point_to_duration
+        else:
+            sim = self.sim
+            head = sim.body_c[player] + sim.neck_c[player]
+            a = direction * DEG2RAD + head
+            self.arm_dest[player] = sim.pos[1 + player] + dist * np.array(
+                [math.cos(a), math.sin(a)]
+            )
+            self.arm_timer[player] = 0
+        self.arm_count[player] += 1
+
+    def _sensor_command(self, i: int, text: str) -> Any:
+        m = _SENSOR_RE.match(text)
+        if m is None:
+            return _NOT_SENSOR
+        name, args = m.group(1), m.group(2).split()
+        try:
+            if name == "change_view":
+                if len(args) not in (1, 2):
+                    raise ValueError
+                self.change_view(i, args[0], args[1] if len(args) == 2 else "high")
+            elif name == "change_focus":
+                if len(args) != 2:
+                    raise ValueError
+                self.change_focus(i, float(args[0]), float(args[1]))
+            elif name == "pointto":
+                if args == ["off"]:
+                    self.pointto(i, None)
+                elif len(args) == 2:
+                    self.pointto(i, float(args[0]), float(args[1]))
+                else:
+                    raise ValueError
+            elif name == "gaussian_see":
+                self.gaussian[i] = True
+                return "(ok gaussian_see)"
+            elif name == "attentionto":
+                self._attentionto(i, args)
+        except ValueError as exc:
+            raise ValueError(f"malformed sensor command {text!r}: {exc}") from None
+        return None
+
+    def _attentionto(self, i: int, args: list[str]) -> None:
+        sim = self.sim
+        if args == ["off"]:
+            self.attention[i] = -1
+            self.attention_count[i] += 1
+            return
+        if len(args) != 2:
+            raise ValueError("expected (attentionto off) or (attentionto TEAM UNUM)")
+        team, unum = args[0], int(args[1])
+        own = int(sim.side[i])
+        side = {
+            "our": own,
+            "opp": -own,
+            "l": LEFT,
+            "left": LEFT,
+            "r": -LEFT,
+            "right": -LEFT,
+        }.get(team)
+        if side is None:
+            side = sim._side_of(team.strip('"'))
+        n = sim.n_left if side == LEFT else sim.n_right
+        if not 1 <= unum <= n:
+            return
+        j = sim.index(side, unum)
+        if j == i:
+            return
+        self.attention[i] = j
+        self.attention_count[i] += 1
+
+    # ------------------------------------------------------------------------------------
+    # the cycle
+    def step(self) -> None:
+        """Simulate one cycle and advance the sensor timers (the see / sense_body that the
+        server sends after this step then describe the new state)."""
+        self.sim.step()
+        self.after_step()
+
+    def after_step(self) -> None:
+        """Advance the sensor timers by one cycle (call after every ``Simulator.step``)."""
+        np.minimum(
+            self.arm_timer + 1, self.params.point_to_duration, out=self.arm_timer
+        )
+        self.see_timer += 1
+        self.due = self.see_timer >= VIEW_INTERVAL[self.view]
+        self.see_timer[self.due] = 0
+        self.kicked[:] = self._kicked
+        self._kicked[:] = False
+
+    def visible_angle(self, player: int | np.ndarray) -> float | np.ndarray:
+        """The view angle in radians (synch_see)."""
+        return self.params.visible_angle * DEG2RAD * VIEW_FACTOR[self.view[player]]
+
+    def focus_point(self, players: np.ndarray | None = None) -> np.ndarray:
+        """``Player::focusPoint``: pos + polar(focus_dist, body + neck + focus_dir)."""
+        sim = self.sim
+        idx = np.arange(sim.n_players) if players is None else np.asarray(players)
+        a = sim.body_c[idx] + sim.neck_c[idx] + self.focus_dir[idx]
+        fd = self.focus_dist[idx]
+        return sim.pos[1 + idx] + np.stack((fd * np.cos(a), fd * np.sin(a)), axis=-1)
+
+    # ------------------------------------------------------------------------------------
+    # vision
+    def visual(
+        self,
+        observers: np.ndarray | list[int] | None = None,
+        draws: Draws | None = None,
+    ) -> SeeFrame:
+        """What ``observers`` (default: everyone) see now, vectorised over observers and
+        objects. Random parts come from ``draws`` (default: drawn from ``sim.rng``)."""
+        sim, p = self.sim, self.params
+        obs = (
+            np.arange(sim.n_players)
+            if observers is None
+            else np.asarray(observers, dtype=np.int64)
+        )
+        m, n = len(obs), sim.n_players
+        gauss = self.gaussian[obs]
+        if draws is None:
+            draws = Draws.draw(sim.rng, m, n, bool(gauss.any()))
+        me = sim.pos[1 + obs]  # (m, 2)
+        my_vel = sim.vel[1 + obs]
+        body = sim.body_c[obs][:, None]
+        neck = sim.neck_c[obs][:, None]
+        half = (p.visible_angle * DEG2RAD * VIEW_FACTOR[self.view[obs]] * 0.5)[:, None]
+        fp = self.focus_point(obs)  # (m, 2)
+        g = gauss[:, None]
+
+        def geometry(targets: np.ndarray):
+            rel = (
+                targets[None, :, :] - me[:, None, :]
+                if targets.ndim == 2
+                else targets - me[:, None, :]
+            )
+            d = np.sqrt(rel[..., 0] * rel[..., 0] + rel[..., 1] * rel[..., 1])
+            ang = normalize_angle(
+                normalize_angle(np.arctan2(rel[..., 1], rel[..., 0]) - body) - neck
+            )
+            return rel, d, ang
+
+        def noisy(d, f, qstep, rate, frate, z):
+            qd = np.exp(quantize(np.log(d + EPS), qstep))
+            qf = np.exp(quantize(np.log(f + EPS), qstep))
+            q = quantize(np.maximum(0.0, d - ((f - qf) + (d - qd)) / 2.0), 0.1)
+            gd = np.maximum(0.0, d + z * (d * rate + f * frate))
+            return np.where(g, gd, q)
+
+        def vel(rel, d, dobs, dv):
+            safe = np.where(d != 0.0, d, 1.0)
+            ex, ey = rel[..., 0] / safe, rel[..., 1] / safe
+            dist_chg = dv[..., 0] * ex + dv[..., 1] * ey
+            dir_chg = (dv[..., 1] * ex - dv[..., 0] * ey) / safe * RAD2DEG
+            dir_chg = np.where(dir_chg == 0.0, 0.0, quantize(dir_chg, p.dir_qstep))
+            dc_q = dobs * quantize(dist_chg / safe, 0.02)
+            dc_g = quantize(dist_chg * (dobs / safe), 0.01)
+            dist_chg = np.where(g, dc_g, dc_q)
+            zero = d == 0.0
+            return np.where(zero, 0.0, dist_chg), np.where(zero, 0.0, dir_chg)
+
+        def decide(prob, u):  # True: the detail is dropped
+            with np.errstate(invalid="ignore"):
+                return np.where(
+                    prob >= 1.0, True, np.where(prob <= 0.0, False, u < prob)
+                )
+
+        # --- landmarks -----------------------------------------------------------------
+        rel, fd, fa = geometry(LANDMARK_POS)
+        ff = np.sqrt(((LANDMARK_POS[None, :, :] - fp[:, None, :]) ** 2).sum(-1))
+        f_dist = noisy(
+            fd,
+            ff,
+            p.quantize_step_l,
+            p.land_dist_noise_rate,
+            p.land_focus_dist_noise_rate,
+            draws.z_flag,
+        )
+        f_seen = (np.abs(fa) < half) & (fd < p.max_observation_length)
+        f_close = ~f_seen & (fd <= p.visible_distance)
+        f_prob = (f_dist - p.flag_chg_far_length) / (
+            p.flag_chg_too_far_length - p.flag_chg_far_length
+        )
+        f_vel = f_seen & ~decide(f_prob, draws.u_flag)
+        f_dc, f_ac = vel(
+            rel, fd, f_dist, 0.0 - my_vel[:, None, :]
+        )  # PVector() − vel: +0 stays +0
+        # --- ball ----------------------------------------------------------------------
+        brel, bd, ba = geometry(np.broadcast_to(sim.pos[0], (m, 2))[:, None, :])
+        bf = np.sqrt(((sim.pos[0][None, :] - fp) ** 2).sum(-1))[:, None]
+        b_dist = noisy(
+            bd,
+            bf,
+            p.quantize_step,
+            p.dist_noise_rate,
+            p.focus_dist_noise_rate,
+            draws.z_ball[:, None],
+        )
+        b_seen = (np.abs(ba) < half) & (bd < p.max_observation_length)
+        b_close = ~b_seen & (bd <= p.visible_distance)
+        b_prob = (b_dist - p.ball_vel_far_length) / (
+            p.ball_vel_too_far_length - p.ball_vel_far_length
+        )
+        b_vel = b_seen & ~decide(b_prob, draws.u_ball[:, None])
+        b_dc, b_ac = vel(brel, bd, b_dist, (sim.vel[0][None, :] - my_vel)[:, None, :])
+        # --- players -------------------------------------------------------------------
+        ppos = sim.pos[1:]
+        prel, pd, pa = geometry(ppos)
+        pf = np.sqrt(((ppos[None, :, :] - fp[:, None, :]) ** 2).sum(-1))
+        p_dist = noisy(
+            pd,
+            pf,
+            p.quantize_step,
+            p.dist_noise_rate,
+            p.focus_dist_noise_rate,
+            draws.z_player,
+        )
+        not_self = np.ones((m, n), dtype=bool)
+        not_self[np.arange(m), obs] = False
+        p_seen = not_self & (np.abs(pa) < half) & (pd < p.max_observation_length)
+        p_close = not_self & ~p_seen & (pd <= p.visible_distance)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_prob = (p_dist - p.team_far_length) / (
+                p.team_too_far_length - p.team_far_length
+            )
+        p_team = ~decide(t_prob, np.zeros((m, n)))
+        u_prob = (p_dist - p.unum_far_length) / (
+            p.unum_too_far_length - p.unum_far_length
+        )
+        p_unum = p_team & ~decide(u_prob, draws.u_player)
+        p_dc, p_ac = vel(prel, pd, p_dist, sim.vel[None, 1:, :] - my_vel[:, None, :])
+        head = body + neck
+        p_body = rad2ideg_round(normalize_angle(sim.body_c[None, :] - body - neck))
+        p_head = rad2ideg_round(
+            normalize_angle(sim.neck_c[None, :] + sim.body_c[None, :] - body - neck)
+        )
+        pointing = self.arm_timer < p.point_to_duration  # (n,)
+        pointing_m = np.broadcast_to(pointing[None, :], (m, n))
+        prh = sim.body_c + sim.neck_c
+        arel = self.arm_dest - ppos
+        a_rel = np.arctan2(arel[:, 1], arel[:, 0]) - prh  # Vector2D rotate + getHead
+        a_rel = normalize_angle(a_rel)
+        point_mean = a_rel[None, :] + prh[None, :] - head
+        sigma = (pd / p.team_too_far_length) ** 4
+        min_noise = 2.5 * DEG2RAD * 0.5
+        sigma = sigma * (PI - min_noise) + min_noise
+        point_dir = rad2ideg_round(normalize_angle(point_mean + draws.z_point * sigma))
+        tackling = self.sim.tackle_cycles > 0
+        marker = np.where(
+            tackling, MARKER_TACKLE, np.where(self.kicked, MARKER_KICK, MARKER_NONE)
+        )
+        # --- lines ---------------------------------------------------------------------
+        l_seen, l_dist, l_dir = self._lines(me, body[:, 0] + neck[:, 0])
+        return SeeFrame(
+            observers=obs, time=sim.time,
+            flag_seen=f_seen, flag_close=f_close, flag_dist=f_dist, flag_dir=rad2ideg_round(fa),
+            flag_vel=f_vel, flag_dist_chg=f_dc, flag_dir_chg=f_ac, flag_prob=f_prob,
+            ball_seen=b_seen[:, 0], ball_close=b_close[:, 0], ball_dist=b_dist[:, 0],
+            ball_dir=rad2ideg_round(ba[:, 0]), ball_vel=b_vel[:, 0], ball_dist_chg=b_dc[:, 0],
+            ball_dir_chg=b_ac[:, 0], ball_prob=b_prob[:, 0],
+            pl_seen=p_seen, pl_close=p_close, pl_team=p_team, pl_unum=p_unum, pl_dist=p_dist,
+            pl_dir=rad2ideg_round(pa), pl_dist_chg=p_dc, pl_dir_chg=p_ac, pl_body=p_body,
+            pl_head=p_head, pl_pointing=pointing_m, pl_point_dir=point_dir,
+            pl_point_mean=point_mean, pl_point_sigma=sigma,
+            pl_marker=np.broadcast_to(marker[None, :], (m, n)), pl_prob=u_prob,
+            line_seen=l_seen, line_dist=l_dist, line_dir=l_dir, gaussian=gauss,
+            flag_dist_true=fd, flag_focus_dist=ff, ball_dist_true=bd[:, 0], ball_focus_dist=bf[:, 0],
+            pl_dist_true=pd, pl_focus_dist=pf,
+        )  # fmt: skip
+
+    def _lines(
+        self, me: np.ndarray, head: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``sendLines``: lines l, r, t, b (one inside the pitch, up to two outside)."""
+        m = len(me)
+        x, y = me[:, 0], me[:, 1]
+        L, W = PITCH_HALF_LENGTH, PITCH_HALF_WIDTH
+        # per line: normal (default, flipped), distance to the line, vertical?
+        normals = np.stack(
+            (
+                np.where(x < -L, 0.0, PI), np.where(x > L, PI, 0.0),
+                np.where(y < -W, PI * 0.5, -PI * 0.5), np.where(y > W, -PI * 0.5, PI * 0.5),
+            ),
+            axis=1,
+        )  # fmt: skip
+        p2l = np.stack((-L - x, L - x, -W - y, W - y), axis=1)
+        s = normalize_angle(normals - head[:, None])
+        with np.errstate(invalid="ignore"):
+            inter = p2l * np.tan(s)
+        vert = np.array([True, True, False, False])
+        inter = np.where(vert[None, :], y[:, None] - inter, inter + x[:, None])
+        start = np.where(vert, -W, -L)[None, :]
+        stop = -start
+        ok = (np.abs(s) < PI * 0.5) & (inter >= start) & (inter <= stop)
+        with np.errstate(divide="ignore"):
+            dist = quantize(
+                np.exp(
+                    quantize(
+                        np.log(np.abs(p2l / np.cos(s)) + EPS),
+                        self.params.quantize_step_l,
+                    )
+                ),
+                0.1,
+            )
+        direction = np.where(
+            s > 0, rad2ideg_round(s - PI * 0.5), rad2ideg_round(s + PI * 0.5)
+        )
+        inside = (np.abs(x) < L) & (np.abs(y) < W)
+        max_lines = np.where(inside, 1, 2)
+        seen = np.zeros((m, 4), dtype=bool)
+        count = np.zeros(m, dtype=np.int64)
+        for j in range(4):
+            take = ok[:, j] & (count < max_lines)
+            seen[:, j] = take
+            count += take
+        return seen, dist, direction
+
+    # ------------------------------------------------------------------------------------
+    # text
+    def see(
+        self, player: int, frame: SeeFrame | None = None, row: int | None = None
+    ) -> str:
+        """The ``(see T ...)`` message the player would receive now."""
+        if frame is None:
+            frame, row = self.visual([player]), 0
+        elif row is None:
+            row = int(np.flatnonzero(frame.observers == player)[0])
+        return format_see(frame, row, self._names, self.sim.unum, self.sim.goalie)
+
+    def sense_body(self, player: int) -> str:
+        """The ``(sense_body T ...)`` message (v19) of the player now."""
+        sim, p, i = self.sim, self.params, int(player)
+        head = sim.body_c[i] + sim.neck_c[i]
+        v = sim.vel[1 + i]
+        speed = float(quantize(math.sqrt(v[0] * v[0] + v[1] * v[1]), 0.01))
+        vdir = int(
+            rad2ideg(
+                normalize_angle(
+                    np.array(math.atan2(v[1], v[0]) - sim.body_c[i] - sim.neck_c[i])
+                )
+            )
+        )
+        c = self.counts[i]
+        t = self.arm_timer[i]
+        movable = 0 if t >= p.point_to_ban else p.point_to_ban - t
+        pointing = t < p.point_to_duration
+        expires = p.point_to_duration - t if pointing else 0
+        if pointing:
+            rel = self.arm_dest[i] - sim.pos[1 + i]
+            mag = math.sqrt(rel[0] * rel[0] + rel[1] * rel[1])
+            ang = float(normalize_angle(np.array(math.atan2(rel[1], rel[0]) - head)))
+            tdist = float(np.rint(mag * 10.0) * 0.1)
+            thead = int(np.trunc(np.rint(ang * RAD2DEG * 10.0) * 0.1))
+        else:
+            tdist, thead = 0.0, 0
+        j = int(self.attention[i])
+        focus = (
+            "none" if j < 0 else f"{'l' if sim.side[j] == LEFT else 'r'} {sim.unum[j]}"
+        )
+        ball_c, player_c, post_c = self._collisions(i)
+        coll = "".join(
+            s
+            for s, on in (
+                (" (ball)", ball_c),
+                (" (player)", player_c),
+                (" (post)", post_c),
+            )
+            if on
+        )
+        counts = " ".join(f"({name} {c[k]})" for k, name in enumerate(COUNT_NAMES))
+        return (
+            f"(sense_body {sim.time} (view_mode high {VIEW_WIDTHS[self.view[i]]}) "
+            f"(stamina {fmt(sim.stamina[i])} {fmt(sim.effort[i])} {fmt(sim.capacity[i])}) "
+            f"(speed {fmt(speed)} {vdir}) (head_angle {int(rad2ideg(sim.neck_c[i]))}) {counts} "
+            f"(arm (movable {movable}) (expires {expires}) (target {fmt(tdist)} {thead}) "
+            f"(count {self.arm_count[i]})) (focus (target {focus}) (count {self.attention_count[i]})) "
+            f"(tackle (expires {sim.tackle_cycles[i]}) (count {self.tackle_count[i]})) "
+            f"(collision{coll or ' none'}) (foul (charged {sim.foul_cycles[i]}) (card none)) "
+            f"(focus_point {fmt(self.focus_dist[i])} {fmt(self.focus_dir[i] * RAD2DEG)}))"
+        )
+
+    def _collisions(self, i: int) -> tuple[bool, bool, bool]:
+        """Ball / player / post collision of player ``i`` in the last step.
+
+        The simulator records whether an object collided; the partner is the touching
+        object (centre distance within the two radii plus 1 mm after separation).
+        """
+        sim = self.sim
+        if not sim.collided[1 + i] and not sim.post_collided[1 + i]:
+            return False, False, bool(sim.post_collided[1 + i])
+        pos, size = sim.pos, sim.size
+        d = np.sqrt(((pos - pos[1 + i]) ** 2).sum(-1))
+        touch = sim.collided & (d <= size + size[1 + i] + 1e-3)
+        touch[1 + i] = False
+        return bool(touch[0]), bool(touch[1:].any()), bool(sim.post_collided[1 + i])
+
+    def hear(self) -> list[str]:
+        """The referee's ``(hear T referee MSG)`` messages since the last call (every player
+        hears the same)."""
+        ref = self.sim.referee
+        msgs = getattr(ref, "messages", None)
+        if not msgs:
+            return []
+        new = msgs[self._heard :]
+        self._heard = len(msgs)
+        return [f"(hear {t} referee {m})" for t, m in new]
+
+
+# ----------------------------------------------------------------------------------------
+def format_see(
+    frame: SeeFrame,
+    row: int,
+    team_names: list[str],
+    unum: np.ndarray,
+    goalie: np.ndarray,
+) -> str:
+    """The ``(see T ...)`` text of one observer of a :class:`SeeFrame`."""
+    r = row
+    parts = [f"(see {frame.time}"]
+    for j in range(N_LANDMARKS):
+        if frame.flag_seen[r, j]:
+            s = f"(({LANDMARK_NAMES[j]}) {fmt(frame.flag_dist[r, j])} {frame.flag_dir[r, j]}"
+            if frame.flag_vel[r, j]:
+                s += (
+                    f" {fmt(frame.flag_dist_chg[r, j])} {fmt(frame.flag_dir_chg[r, j])}"
+                )
+            parts.append(s + ")")
+        elif frame.flag_close[r, j]:
+            close = "G" if IS_GOAL[j] else "F"
+            parts.append(
+                f"(({close}) {fmt(frame.flag_dist[r, j])} {frame.flag_dir[r, j]})"
+            )
+    if frame.ball_seen[r]:
+        s = f"((b) {fmt(frame.ball_dist[r])} {frame.ball_dir[r]}"
+        if frame.ball_vel[r]:
+            s += f" {fmt(frame.ball_dist_chg[r])} {fmt(frame.ball_dir_chg[r])}"
+        parts.append(s + ")")
+    elif frame.ball_close[r]:
+        parts.append(f"((B) {fmt(frame.ball_dist[r])} {frame.ball_dir[r]})")
+    for j in range(frame.pl_seen.shape[1]):
+        if frame.pl_seen[r, j]:
+            if not frame.pl_team[r, j]:
+                name = "(p)"
+            elif frame.pl_unum[r, j]:
+                name = f"(p {team_names[j]} {unum[j]}{' goalie' if goalie[j] else ''})"
+            else:
+                name = f"(p {team_names[j]})"
+            s = f"({name} {fmt(frame.pl_dist[r, j])} {frame.pl_dir[r, j]}"
+            if frame.pl_unum[r, j]:
+                s += (
+                    f" {fmt(frame.pl_dist_chg[r, j])} {fmt(frame.pl_dir_chg[r, j])}"
+                    f" {frame.pl_body[r, j]} {frame.pl_head[r, j]}"
+                )
+            if frame.pl_pointing[r, j]:
+                s += f" {frame.pl_point_dir[r, j]}"
+            mk = frame.pl_marker[r, j]
+            s += " t" if mk == MARKER_TACKLE else " k" if mk == MARKER_KICK else ""
+            parts.append(s + ")")
+        elif frame.pl_close[r, j]:
+            parts.append(f"((P) {fmt(frame.pl_dist[r, j])} {frame.pl_dir[r, j]})")
+    for j in range(4):
+        if frame.line_seen[r, j]:
+            parts.append(
+                f"(({LINE_NAMES[j]}) {fmt(frame.line_dist[r, j])} {frame.line_dir[r, j]})"
+            )
+    return " ".join(parts) + ")"
+
+
+def _normalize_focus_angle(focus_dir: float, half: float) -> float:
+    """``NormalizeFocusAngle``: keep the focus direction inside the view cone."""
+    if abs(float(normalize_angle(np.array(focus_dir)))) < half:
+        return focus_dir
+    lo = abs(float(normalize_angle(np.array(-half - focus_dir))))
+    hi = abs(float(normalize_angle(np.array(half - focus_dir))))
+    return -half if lo < hi else half
+
+
+_SENSOR_RE = re.compile(
+    r"^\(\s*(change_view|change_focus|pointto|gaussian_see|attentionto)\b([^()]*)\)$"
+)
+_NOT_SENSOR = object()
+
+
+def _split_commands(text: str) -> list[str]:
+    """Top-level ``( ... )`` groups of a command string."""
+    out, depth, start = [], 0, None
+    for k, ch in enumerate(text):
+        if ch == "(":
+            if depth == 0:
+                start = k
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+            if depth < 0:
+                raise ValueError(f"unbalanced parentheses in {text!r}")
+            if depth == 0 and start is not None:
+                out.append(text[start : k + 1])
+    if depth != 0:
+        raise ValueError(f"unbalanced parentheses in {text!r}")
+    return out
+
+
+__all__ = [
+    "COUNT_NAMES",
+    "LANDMARKS",
+    "LANDMARK_NAMES",
+    "LINE_NAMES",
+    "VIEW_WIDTHS",
+    "Draws",
+    "SeeFrame",
+    "Senses",
+    "SensorParams",
+    "format_see",
+    "normalize_angle",
+    "quantize",
+]  # fmt: skip
