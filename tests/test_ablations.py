@@ -42,8 +42,12 @@ def test_a_short_match_counts_goals_and_side_metrics():
     v = Variant("no_avoid", maps={"avoid_opp": False})
     m = play_ablation(v, "1v1", seed=1, max_cycles=300)
     assert m["side"] == "right" and m["cycles"] == 300
-    for key in ("for", "against", "out_us", "out_them", "coll_us", "coll_them"):
-        assert m[key] >= 0
+    # the variant played right (odd seed): its goals are the right team's of the same match
+    from agents.match import play_match
+
+    same = play_match("action_map", "action_map", "1v1", 1, 300,
+                      right_kwargs=v.policy_kwargs())  # fmt: skip
+    assert (m["against"], m["for"]) == tuple(same["score"])
     cfg = AblationConfig(variants=[v], matches=1)
     (row,) = summarize(cfg, [m])
     assert row["gd"] == m["for"] - m["against"]

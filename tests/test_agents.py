@@ -105,9 +105,19 @@ def test_action_map_plays_on_the_right_too():
     assert res["score"][1] >= 1 and res["score"][0] == 0
 
 
-def test_action_map_beats_chaser_in_a_short_3v3():
-    res = agents.play_match("action_map", "chaser", scenario="3v3", seed=0, max_cycles=1000)
-    assert res["score"][0] > res["score"][1]
+def test_action_map_beats_chaser_across_seeds():
+    """Five seeded 3v3 matches of 1000 cycles, sides alternating: the goal difference
+    per match has a t-based 95% CI above 0 (one score per seed)."""
+    from agents.stats import mean_ci_t
+
+    gd = []
+    for seed in range(5):
+        left, right = ("action_map", "chaser") if seed % 2 == 0 else ("chaser", "action_map")
+        res = agents.play_match(left, right, scenario="3v3", seed=seed, max_cycles=1000)
+        ours, theirs = res["score"] if seed % 2 == 0 else res["score"][::-1]
+        gd.append(ours - theirs)
+    mean, (lo, hi) = mean_ci_t(gd)
+    assert lo > 0.0, (gd, mean, lo, hi)
 
 
 def test_chaser_runs_to_the_ball_and_shoots():
@@ -116,10 +126,17 @@ def test_chaser_runs_to_the_ball_and_shoots():
 
 
 @pytest.mark.slow
-def test_action_map_beats_both_baselines_in_11v11():
-    for opp in ("random", "chaser"):
-        res = agents.play_match("action_map", opp, scenario="11v11", seed=0, max_cycles=3000)
-        assert res["score"][0] > res["score"][1]
+@pytest.mark.parametrize("opp", ["random", "chaser"])
+def test_action_map_beats_both_baselines_in_11v11(opp):
+    from agents.stats import mean_ci_t
+
+    gd = []
+    for seed in range(5):
+        left, right = ("action_map", opp) if seed % 2 == 0 else (opp, "action_map")
+        res = agents.play_match(left, right, scenario="11v11", seed=seed, max_cycles=1500)
+        ours, theirs = res["score"] if seed % 2 == 0 else res["score"][::-1]
+        gd.append(ours - theirs)
+    assert mean_ci_t(gd)[1][0] > 0.0, gd
 
 
 def test_rollout_cli(capsys, tmp_path):
@@ -128,7 +145,7 @@ def test_rollout_cli(capsys, tmp_path):
     assert rollout_main(["--scenario", "1v1", "--left", "action_map", "--right", "random",
                          "--cycles", "150", "--quiet"]) == 0  # fmt: skip
     out = capsys.readouterr().out
-    assert "action_map" in out and "random" in out and "150 cycles" in out
+    assert "action_map" in out and "random" in out and "150 steps" in out
     assert rollout_main(["--scenario", "nope", "--quiet"]) == 2
 
 

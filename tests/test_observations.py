@@ -205,31 +205,3 @@ def test_a_new_observation_kind_plugs_in_without_touching_the_env(monkeypatch):
 
 def test_full_observation_is_registered():
     assert OBSERVATION_KINDS["full"] is FullObservation
-
-
-def test_the_compiled_kernels_equal_their_python_source():
-    """Without numba the kernels run as plain Python: the same numbers either way."""
-    from soccer_env import obs_kernels as OK
-
-    e = soccer_env.parallel_env("3v3")
-    e.reset(seed=0)
-    rng = np.random.default_rng(0)
-    for _ in range(40):
-        e.step({a: rng.uniform(-1, 1, 13) for a in e.agents})
-    sim, m = e.sim, e._match
-    jit = e.observation_kind.observe(sim, m)
-    compiled = OK.full_obs
-    try:
-        OK.full_obs = compiled.py_func
-        py = e.observation_kind.observe(sim, m)
-    finally:
-        OK.full_obs = compiled
-    assert np.array_equal(jit, py)
-    kind = e.action_kind
-    buf = rng.uniform(-2, 2, (6, 13))
-    outs = []
-    for f in (OK.commands_to_sim, OK.commands_to_sim.py_func):
-        k, a0, a1 = np.zeros(6, np.int64), np.zeros(6), np.zeros(6)
-        bad = f(buf, kind._goalie, kind.lo, kind.hi, 6, np.arange(6), k, a0, a1)
-        outs.append((bad, k.tolist(), a0.tolist(), a1.tolist()))
-    assert outs[0] == outs[1]

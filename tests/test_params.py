@@ -5,7 +5,7 @@ import math
 import pytest
 
 from soccer_env.conformance import load_recording
-from soccer_env.params import ServerParams, coerce_value
+from soccer_env.params import GOAL_POST_RADIUS, PITCH_LENGTH, ServerParams, coerce_value
 
 from .conftest import REFERENCE, ROOT
 
@@ -46,7 +46,9 @@ def test_derived_values():
     p = ServerParams()
     assert math.isclose(p.kickable_area, 1.085)
     assert p.half_time_cycles == 3000
-    assert (52.44, 7.069999999999999) in p.goal_post_positions
+    post = (PITCH_LENGTH / 2 - GOAL_POST_RADIUS, p.goal_width / 2 + GOAL_POST_RADIUS)
+    assert post in p.goal_post_positions
+    assert (-post[0], -post[1]) in p.goal_post_positions
 
 
 @pytest.mark.parametrize(
