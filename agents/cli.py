@@ -67,6 +67,13 @@ def rollout_parser() -> argparse.ArgumentParser:
     p.add_argument("--cycles", type=int, default=None, help="max cycles (default: scenario's)")
     p.add_argument("--video", default=None, help="write a video (.mp4 or .gif)")
     p.add_argument("--fps", type=int, default=10)
+    p.add_argument("--rcg", default=None,
+                   help="write the rcssserver game log (.rcg or .rcg.gz) for rcssmonitor / soccerwindow2")
+    p.add_argument("--rcl", action="store_true", help="with --rcg: the .rcl text log of the commands too")
+    p.add_argument("--html", default=None, help="write the match as one self-contained browser viewer page")
+    p.add_argument("--overlay", default="auto",
+                   help="--html: the agent whose action map is shown (e.g. left_2; 'auto': the first "
+                        "field player of an action_map team; 'none')")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -84,6 +91,12 @@ def rollout_main(argv: list[str] | None = None) -> int:
         return 2
     cycles = args.cycles or cfg.max_cycles
     overrides: dict[str, Any] = {}
+    if args.rcg:
+        overrides.update(record_rcg=args.rcg, record_rcl=args.rcl)
+    left, right, watch = args.left, args.right, None
+    if args.html:
+        watch = _Watch(args.overlay)
+        left, right = watch.factory(args.left, args.seed), watch.factory(args.right, args.seed + 1)
     render = None
     video = None
     if args.video:
@@ -101,7 +114,7 @@ def rollout_main(argv: list[str] | None = None) -> int:
 
     update, close = (None, lambda: None) if args.quiet else _progress(cycles, "rollout")
     try:
-        res = play_match(args.left, args.right, scenario=args.scenario, seed=args.seed,
+        res = play_match(left, right, scenario=args.scenario, seed=args.seed,
                          max_cycles=cycles, render=render, progress=update, **overrides)  # fmt: skip
     except (ValueError, FileNotFoundError) as e:
         close()
@@ -113,10 +126,98 @@ def rollout_main(argv: list[str] | None = None) -> int:
           f"{res['seconds']:.1f} s, scenario {args.scenario}, seed {args.seed})")  # fmt: skip
     for cycle, side in res["goals"]:
         print(f"  goal {side} at cycle {cycle}")
+    if args.rcg:
+        print(f"game log: {args.rcg}")
+    if watch is not None:
+        print(f"html: {watch.write(args.html, (res['left'], res['right']))}")
     if video is not None and video.count:
         video.close()
         print(f"video: {args.video} ({video.count} frames)")
     return 0
+
+
+class _Watch:
+    """``--html``: the viewer frame before every decision (the state the players act on)
+    and, for an ``action_map`` team, one player's task and composite map of that cycle."""
+
+    def __init__(self, overlay: str) -> None:
+        self.agent = None if overlay in ("auto", "none") else overlay
+        self.auto = overlay == "auto"
+        self.env: Any = None
+        self.recorder: Any = None
+        self.overlay: list[Any] = []
+        self.grids: dict[str, Any] = {}
+        self.decided = False
+
+    def factory(self, spec: str, seed: int) -> Any:
+        from agents import make_policy
+
+        def make(env: Any, side: str) -> Any:
+            self.env = env
+            return _Watched(make_policy(spec, env=env, side=side, seed=seed), self, side == "left")
+
+        return make
+
+    def capture(self) -> None:
+        from soccer_env.viewer import FrameRecorder
+
+        if self.recorder is None:
+            self.recorder = FrameRecorder(self.env.sim)
+        self.recorder.capture(self.env.sim, self.env.score)
+        self.overlay.append(None)
+
+    def note(self, policy: Any) -> None:
+        import math
+
+        from soccer_env.viewer import overlay_entry
+
+        last = getattr(policy, "last", None)
+        if not isinstance(last, dict) or not last:
+            return
+        if self.agent is None and self.auto:
+            sim, agents = self.env.sim, self.env.possible_agents
+            field = [a for a in last if not sim.goalie[agents.index(a)]]
+            self.agent = (field or list(last))[0]
+        d = last.get(self.agent)
+        if d is None:
+            return
+        i = self.env.possible_agents.index(self.agent)
+        sim, m = self.env.sim, d.map
+        self.decided = True
+        self.overlay[-1] = overlay_entry(
+            self.grids, task=d.task, subtask=d.subtask, x=sim.pos[1 + i, 0], y=sim.pos[1 + i, 1],
+            body=math.degrees(sim.body_c[i]),
+            weights=None if m is None else m.weights, dirs=None if m is None else m.grid.dirs,
+            values=None if m is None else m.grid.values, kind=None if m is None else m.kind,
+            name="" if m is None else m.name, cell=None if d.cell is None else (d.cell.i, d.cell.j),
+        )  # fmt: skip
+
+    def write(self, path: str, names: tuple[str, str]) -> str:
+        from soccer_env.viewer import write_html
+
+        self.capture()  # the state after the last step
+        overlay = None
+        if self.decided:
+            overlay = {"agent": self.agent, "grids": self.grids, "frames": self.overlay}
+        return str(write_html(path, self.recorder, team_names=names, overlay=overlay))
+
+
+class _Watched:
+    """A policy that lets :class:`_Watch` look at every decision (everything else is the
+    policy's own)."""
+
+    def __init__(self, policy: Any, watch: _Watch, first: bool) -> None:
+        self._policy, self._watch, self._first = policy, watch, first
+
+    def act(self, observations: Any) -> Any:
+        if self._first:
+            self._watch.capture()
+        out = self._policy.act(observations)
+        self._watch.note(self._policy)
+        return out
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._policy, name)
 
 
 def maps_parser() -> argparse.ArgumentParser:
