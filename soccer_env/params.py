@@ -223,8 +223,8 @@ class ServerParams:
     illegal_defense_dist_x: float = _p(16.5, "non_negative")
     illegal_defense_width: float = _p(40.32, "non_negative")
     illegal_defense_duration: int = _p(20, "non_negative")
-    kick_off_wait: int = _p(100, "non_negative")
-    game_over_wait: int = _p(100, "non_negative")
+    kick_off_wait: int = _p(100, "non_negative", "not modelled: only its default")
+    game_over_wait: int = _p(100, "non_negative", "not modelled: only its default")
     # default player type (player_type 0) fields the server does not take from server_param
     effort_max: float = _p(1.0, "unit", "player_type effort_max")
     catchable_area_l_stretch: float = _p(1.0, "positive", "player_type catchable_area_l_stretch")
@@ -310,7 +310,7 @@ class ServerParams:
     ) -> ServerParams:
         """Parameters from the server's ``(server_param ...)`` / ``(player_type 0 ...)`` values
         (as stored in the rcss reference files); names this class does not model are ignored."""
-        known = set(cls.names())
+        known = set(cls.names()) - set(NOT_MODELLED)
         values = {k: coerce_value(k, v) for k, v in server_param.items() if k in known}
         if player_type_0:
             for k in ("effort_max", "catchable_area_l_stretch"):
@@ -358,7 +358,20 @@ def _check_names(values: Mapping[str, Any]) -> None:
             )
 
 
+#: Server parameters the simulator accepts only at their default, with the reason: they
+#: time the server process itself (its ``auto_mode``), which the env replaces.
+NOT_MODELLED: dict[str, str] = {
+    "kick_off_wait": "it times the server's auto_mode kick-off; the env starts its matches",
+    "game_over_wait": "it times the server's exit after time_over; the env ends its matches",
+}
+
+
 def _validate(f: dataclasses.Field, value: Any) -> None:
+    if f.name in NOT_MODELLED and value != f.default:
+        raise ValueError(
+            f"parameter {f.name} = {value!r} is not modelled ({NOT_MODELLED[f.name]}); "
+            f"only its default {f.default!r} is accepted"
+        )
     kind = f.type
     name = f.name
     if kind == "bool":

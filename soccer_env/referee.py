@@ -18,8 +18,9 @@ Switches, with the server's defaults, are in the simulator's :class:`ServerParam
 ``stopped_ball_vel``, ``foul_detect_probability``, ``red_card_probability``.
 
 Not modelled: the penalty shoot-out (a match tied after extra time ends in
-``time_over``), keepaway, and illegal defence (inert at the default
-``illegal_defense_number = 0``). Fouls and cards of tackles are modelled (FoulRef).
+``time_over`` where the server, with its default ``penalty_shoot_outs``, would start
+one) and keepaway. Fouls and cards of tackles (FoulRef) and illegal defence
+(IllegalDefenseRef, active when ``illegal_defense_number`` > 0) are modelled.
 Positions and geometry are the server's global frame (+x towards the right goal).
 """
 
@@ -64,6 +65,8 @@ AFTER_FREE_KICK_FAULT_WAIT = 30
 AFTER_FOUL_WAIT = 30
 CLEAR_PLAYER_TIME = 5  # players are cleared in the last 5 cycles of a wait
 OFFSIDE_CIRCLE_R = 2.5  # checkPlayerAfterOffside's circle (a literal in the server)
+AFTER_ILLEGAL_DEFENSE_WAIT = 30
+ILLEGAL_DEFENSE_FREE_KICK_X = 41.5  # calculateFreeKickPositon: (∓41.5, 0) before the goal
 
 STOPPED_MODES = frozenset(
     {
@@ -429,6 +432,78 @@ class OffsideRef(_Part):
                 ex, ey = fld.nearest_v_edge(x, y)
                 x, y = ex - clear * side, ey
             sim.pos[1 + j] = (x, y)
+
+
+# --- IllegalDefenseRef -------------------------------------------------------------------------
+class IllegalDefenseRef(_Part):
+    """Too many defenders near their own goal line (``IllegalDefenseRef``, v16).
+
+    Active when ``illegal_defense_number`` > 0 (the server's ``useIllegalDefense``). After
+    a kick by one side, with the ball in the other side's half, every cycle with at least
+    ``illegal_defense_number`` defenders within ``illegal_defense_dist_x`` of their goal
+    line counts; more than ``illegal_defense_duration`` such cycles in a row call
+    illegal_defense_x (30 cycles, then a free kick for the attackers at (±41.5, 0)).
+    ``illegal_defense_width`` is only reported to clients, as in the server.
+    """
+
+    def __init__(self, ref: Referee) -> None:
+        super().__init__(ref)
+        self.last_kick_time = -1
+        self.last_kicker_side = NEUTRAL
+        self.counters = [0, 0]  # consecutive illegal cycles of the left, the right team
+        self.after_time = 0
+
+    def kick_taken(self, i: int, accel: float) -> None:
+        sim = self.sim
+        if sim.params.illegal_defense_number == 0:
+            return
+        side = int(sim.side[i])
+        if self.last_kick_time == sim.time and (
+            side != self.last_kicker_side or self.last_kicker_side == NEUTRAL
+        ):
+            self.last_kicker_side = NEUTRAL
+            return
+        self.last_kick_time = sim.time
+        self.last_kicker_side = side
+
+    def play_mode_change(self, mode: str) -> None:
+        if mode in ("illegal_defense_l", "illegal_defense_r"):
+            self.after_time = 0
+
+    def analyse(self) -> None:
+        sim, p = self.sim, self.sim.params
+        if p.illegal_defense_number == 0:
+            return
+        mode = sim.play_mode
+        if mode in ("illegal_defense_l", "illegal_defense_r"):
+            side = LEFT if mode == "illegal_defense_l" else RIGHT
+            self.wait("after_time", side, AFTER_ILLEGAL_DEFENSE_WAIT, f"free_kick_{sfx(-side)}")
+            return
+        if mode != "play_on":
+            return
+        bx = float(sim.pos[0, 0])
+        defending = NEUTRAL
+        if bx < 0 and self.last_kicker_side == RIGHT:
+            defending = LEFT
+        elif bx > 0 and self.last_kicker_side == LEFT:
+            defending = RIGHT
+        counts = [0, 0]
+        if defending != NEUTRAL:
+            xs = sim.pos[1:, 0] * defending  # the defenders' own goal line at x = -HALF_L
+            near = (sim.side == defending) & (xs < -HALF_L + p.illegal_defense_dist_x)
+            counts[0 if defending == LEFT else 1] = int(np.count_nonzero(near))
+        for k in (0, 1):
+            if counts[k] >= p.illegal_defense_number:
+                self.counters[k] += 1
+            else:
+                self.counters[k] = 0
+        for k, side in ((0, LEFT), (1, RIGHT)):
+            if self.counters[k] > p.illegal_defense_duration:
+                sim.ball_holder = -1
+                x = -ILLEGAL_DEFENSE_FREE_KICK_X * side
+                self.ref.place_ball(f"illegal_defense_{sfx(side)}", -side, x, 0.0)
+                self.counters[k] = 0
+                self.after_time = 0
 
 
 # --- FreeKickRef ------------------------------------------------------------------------------
@@ -929,9 +1004,10 @@ class Referee:
         self.touch_ref = TouchRef(self)
         self.catch_ref = CatchRef(self)
         self.foul_ref = FoulRef(self)
+        self.illegal_defense_ref = IllegalDefenseRef(self)
         self.parts: tuple[_Part, ...] = (
             self.time_ref, self.ball_stuck_ref, self.offside_ref, self.free_kick_ref,
-            self.touch_ref, self.catch_ref, self.foul_ref,
+            self.touch_ref, self.catch_ref, self.foul_ref, self.illegal_defense_ref,
         )  # fmt: skip
         sim.referee = self
 

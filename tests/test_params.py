@@ -95,3 +95,10 @@ def test_toml_with_unknown_name_raises(tmp_path):
     f.write_text("[server]\nball_speed = 2.0\n")
     with pytest.raises(ValueError, match="ball_speed"):
         ServerParams.from_toml(f)
+
+
+@pytest.mark.parametrize("name, value", [("kick_off_wait", 5), ("game_over_wait", 0)])
+def test_parameters_that_are_not_modelled_are_refused_off_their_default(name, value):
+    with pytest.raises(ValueError, match=f"{name} = {value} is not modelled"):
+        ServerParams(**{name: value})
+    assert getattr(ServerParams(), name) == getattr(ServerParams(**{name: getattr(ServerParams(), name)}), name)

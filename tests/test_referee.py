@@ -383,3 +383,37 @@ def test_intentional_foul_is_charged_with_the_detect_probability():
             charged += 1
             assert sim.play_mode == "foul_charge_l"
     assert 3 <= charged <= 17
+
+
+# --- illegal defence ----------------------------------------------------------------------
+def test_illegal_defense_is_called_after_the_duration_and_gives_a_free_kick():
+    """illegal_defense_number = 2: after the left team's kick, with the ball in the right
+    half, two right defenders within illegal_defense_dist_x of their goal line for more
+    than illegal_defense_duration cycles: illegal_defense_r, 30 cycles later free_kick_l
+    at (41.5, 0)."""
+    params = QUIET.replace(illegal_defense_number=2, illegal_defense_duration=20)
+    sim, ref = match(n_left=1, n_right=3, params=params)
+    sim.trainer("(move (player R 2) 45 5 180 0 0)")
+    sim.trainer("(move (player R 3) 45 -5 180 0 0)")  # both within 16.5 m of x = 52.5
+    sim.trainer("(move (player L 1) 9.4 0 0 0 0)")
+    sim.trainer("(move (ball) 10 0)")
+    sim.command(0, "(kick 10 0)")
+    modes = run(sim, 60)
+    t = transitions(modes)
+    assert ("illegal_defense_r" in modes), t
+    k = modes.index("illegal_defense_r") + 1
+    assert k == params.illegal_defense_duration + 1  # counted from the first analyse
+    assert tuple(sim.ball_pos) == (41.5, 0.0)
+    assert t[-1] == (k + 31, "free_kick_l")
+
+
+def test_illegal_defense_needs_the_number_of_defenders_and_is_off_by_default():
+    for params, defenders in ((QUIET.replace(illegal_defense_number=3), 2), (QUIET, 2)):
+        sim, ref = match(n_left=1, n_right=3, params=params)
+        sim.trainer("(move (player R 2) 45 5 180 0 0)")
+        sim.trainer("(move (player R 3) 45 -5 180 0 0)")
+        sim.trainer("(move (player L 1) 9.4 0 0 0 0)")
+        sim.trainer("(move (ball) 10 0)")
+        sim.command(0, "(kick 10 0)")
+        modes = run(sim, 60)
+        assert not any(m.startswith("illegal_defense") for m in modes), (params, defenders)
