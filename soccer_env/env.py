@@ -227,7 +227,13 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self.agents: list[str] = []
         self.max_cycles = cfg.max_cycles
         self.observation_kind = OBSERVATION_KINDS[cfg.obs_kind](roster, self.params)
-        self.action_kind = ACTION_KINDS[cfg.action_kind](roster, self.params)
+        kinds = ACTION_KINDS
+        if cfg.obs_kind == "see":  # the senses add turn_neck and change_view to the actions
+            from soccer_env.actions_see import SENSOR_ACTION_KINDS
+
+            kinds = {**ACTION_KINDS, **SENSOR_ACTION_KINDS}
+        self.action_kind = kinds[cfg.action_kind](roster, self.params)
+        self._to_senses = getattr(self.action_kind, "to_senses", None)
         obs_space, act_space = self.observation_kind.space, self.action_kind.space
         self.observation_spaces = dict.fromkeys(self.possible_agents, obs_space)
         self.action_spaces = dict.fromkeys(self.possible_agents, act_space)
@@ -357,6 +363,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         prev_mode = sim.play_mode
         pbx, pby = float(sim.pos[0, 0]), float(sim.pos[0, 1])
         sim.act(self._kind, self._a0, self._a1)
+        if self._to_senses is not None:  # obs_kind "see": turn_neck and change_view
+            self._to_senses(self._buf, self.observation_kind.senses_of(sim))
         kicked = sim.kicked_by  # successful kicks and tackles of this cycle
         sim.step()
         self._cycle += 1

@@ -370,3 +370,6 @@ __all__ = [
     "MatchView", "ObservationKind", "global_state", "match_time", "register",
     "relative_mode", "state_space",
 ]  # fmt: skip
+
+
+from soccer_env import obs_see as _obs_see  # noqa: F401  (registers obs_kind "see")
