@@ -83,7 +83,8 @@ class ActionMapPolicy(TeamPolicy):
         self.stuck_ref = np.zeros(2)
         self.stuck_count = 0
         self.prev_world: World | None = None
-        self.last: dict[str, Decision] = {}
+        self._last: dict[str, Decision] | None = {}
+        self._pending: list[tuple[str, int]] = []
         self.world: World | None = None
         self.team: TeamShared | None = None
 
@@ -97,30 +98,69 @@ class ActionMapPolicy(TeamPolicy):
     def decide(self, view: Any, agents: list[str], start: int = 0) -> dict[str, Any]:
         """The cycle's actions from the decoded observations of ``agents`` (rows
         ``start``, ``start + 1``, ... of ``view``; see :func:`decide_many`)."""
+        self.perceive(view, agents, start)
+        return {a: self.encode(d.command) for a, d in self._decisions(record=True).items()}
+
+    # ----------------------------------------------------------------------- perception
+    def perceive(self, view: Any, agents: list[str], start: int = 0) -> None:
+        """The first half of the cycle: world model, team memory and team facts
+        (``world``, ``team``) from the decoded observations, without deciding.
+
+        Whoever then sends the players' commands reports them with :meth:`record`
+        (the team remembers its kicks and catches); :attr:`last` computes the
+        arbiter's decisions of the cycle when it is first read."""
         rows = [self.index[a] for a in agents]
         w = build_world(view, rows, self.agents, self.model, bool(self.params.use_offside),
                         start)  # fmt: skip
         self.world = w
         self._update_memory(w)
-        team = self.team = self._team(w)
-        out: dict[str, Any] = {}
-        self.last = {}
+        self.team = self._team(w)
         self.kicked = set()
-        for a, k in zip(agents, rows):
+        self._pending = list(zip(agents, rows))
+        self._last = None
+        self.prev_world = w
+
+    def perceive_observations(self, observations: Mapping[str, np.ndarray]) -> None:
+        """:meth:`perceive` from the env's observation dict (nothing without our agents)."""
+        agents = self.own(observations)
+        if agents:
+            self.perceive(self.decode(observations, agents), agents)
+        else:
+            self._pending, self._last = [], {}
+
+    def record(self, agent: str, cmd: C.PlayerCommand | None) -> None:
+        """Remember the command ``agent`` sends this cycle: a kick of a kickable ball
+        (the last touch, a set-piece taker) or a catch (the catch ban)."""
+        w = self.world
+        k = self.index[agent]
+        if isinstance(cmd, C.Kick) and w is not None and w.us_kickable[k]:
+            self.kicked.add(k)
+            if w.mode in OUR_SET_PLAYS or (w.mode == "free_kick_us" and w.held_us):
+                self.taker_lock = k
+        if isinstance(cmd, C.Catch):
+            self.catch_ban = int(self.params.catch_ban_cycle) + 1
+
+    def _decisions(self, record: bool) -> dict[str, Decision]:
+        """The arbiter's decisions of the perceived cycle (``record``: the team sends
+        them, so they enter its memory)."""
+        w, team = self.world, self.team
+        self._last = last = {}
+        for a, k in self._pending:
             ctx = MapContext(w, k, self.map_cfg, float(self.effort[k]))
             d = self.arbiter.decide(ctx, team, k, self.prev_task[k])
             self.prev_task[k] = d.task
-            self.last[a] = d
-            cmd = d.command
-            if isinstance(cmd, C.Kick) and w.us_kickable[k]:
-                self.kicked.add(k)
-                if w.mode in OUR_SET_PLAYS or (w.mode == "free_kick_us" and w.held_us):
-                    self.taker_lock = k
-            if isinstance(cmd, C.Catch):
-                self.catch_ban = int(self.params.catch_ban_cycle) + 1
-            out[a] = self.encode(cmd)
-        self.prev_world = w
-        return out
+            last[a] = d
+            if record:
+                self.record(a, d.command)
+        return last
+
+    @property
+    def last(self) -> dict[str, Decision]:
+        """The decisions of the last cycle (task, map, chosen cell) by agent; after
+        :meth:`perceive` alone they are computed when first read (and not recorded)."""
+        if self._last is None:
+            self._decisions(record=False)
+        return self._last
 
     def context(self, agent: str) -> MapContext:
         """The map context of one of our agents in the last observed cycle."""

@@ -29,8 +29,11 @@ env's action). The designs are those of ``action-maps-spec.md`` §9:
 
 The map-based priors build their world model with an
 :class:`agents.action_map.ActionMapPolicy` of the learner's side (which also tracks the
-effort and the team memory). Its memory of "who kicked" follows the arbiter's own
-choices, not the learner's; that only affects the set-piece and back-pass bookkeeping.
+effort and the team memory): :meth:`Prior.begin` runs only its perception
+(``perceive``: world model, memory, formation), not its decisions, and the team's
+memory of kicks and catches (the set-piece taker, the back-pass rule, the catch ban)
+follows the commands the learner sends. The arbiter's own decisions (``team.last``) are
+computed only where they are read: in special situations, and by the imitation expert.
 """
 
 from __future__ import annotations
@@ -139,11 +142,11 @@ class _MapPrior(Prior):
         if not any(a in observations for a in self.agents):
             self._shared = None
             return
-        # the action-map team's cycle: world model, memory, formation (its own
-        # decisions are kept in team.last for the special situations)
-        self.team.act(observations)
-        w = self.team.world
-        self._shared = self.team._team(w)  # no public accessor yet
+        # the action-map team's perception: world model, memory, formation; its own
+        # decisions (team.last) are computed only where they are read (the special
+        # situations), and its memory follows the commands the learner sends
+        self.team.perceive_observations(observations)
+        self._shared = self.team.team
 
     def situation(self, agent: str) -> AR.Situation:
         """The arbiter's view of ``agent`` this cycle (map context and conditions)."""
@@ -164,6 +167,11 @@ class _MapPrior(Prior):
         return s
 
     def encode(self, cmd: Any) -> Any:
+        return self.team.encode(cmd)
+
+    def send(self, agent: str, cmd: Any) -> Any:
+        """The env action of ``agent``'s command; the team remembers it (kicks, catches)."""
+        self.team.record(agent, cmd)
         return self.team.encode(cmd)
 
 
@@ -232,7 +240,7 @@ class OptionsPrior(_MapPrior):
         self.prev_option[agent] = name if not name.startswith("Pass") else "Pass"
         if AR.enter_special(s):
             d = self.team.last.get(agent)
-            return self.encode(d.command if d is not None else None)
+            return self.send(agent, d.command if d is not None else None)
         if name == "MakeGoal":
             cmd = _kick_decision(s, s.composite("MakeGoal")) if s.kickable else None
         elif name.startswith("Pass_"):
@@ -250,7 +258,7 @@ class OptionsPrior(_MapPrior):
             cmd = AR.run_defloc(s).command
         else:
             cmd = AR.run_turn_to_ball(s).command
-        return self.encode(cmd)
+        return self.send(agent, cmd)
 
 
 class GridPrior(_MapPrior):
@@ -327,7 +335,7 @@ class GridPrior(_MapPrior):
             return self.encode(None)
         i, j = divmod(a - self.n_vel, ctx.igrid.n_mag)
         cell = Cell(i, j, float(ctx.igrid.dirs[i]), float(ctx.igrid.mags[j]), 1.0)
-        return self.encode(CT.impulse_command(cell, ctx.kick_factor(), ctx.model))
+        return self.send(agent, CT.impulse_command(cell, ctx.kick_factor(), ctx.model))
 
 
 class MapsObsPrior(_MapPrior):
@@ -362,6 +370,11 @@ class MapsObsPrior(_MapPrior):
                 parts.append(np.zeros(self.n_imp))
         out = np.concatenate(parts).astype(np.float32)
         return np.clip(out, self.observation_space.low, self.observation_space.high)
+
+    def to_env(self, agent: str, action: Any) -> Any:
+        """The learner's raw action, as it is; the team remembers its kicks and catches."""
+        self.team.record(agent, self.env.action_kind.decode(action))
+        return action
 
 
 PRIORS: dict[str, type[Prior]] = {

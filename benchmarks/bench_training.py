@@ -1,0 +1,156 @@
+"""Benchmark of ``soccer train``'s rollout + update loop beside SB3 PPO on CartPole.
+
+Usage::
+
+    python benchmarks/bench_training.py                    # 3 interleaved rounds
+    python benchmarks/bench_training.py --rounds 5 --rollouts 3
+    python benchmarks/bench_training.py --workers 0        # matches in the training process
+
+Prints, in one run, the env steps per second of PPO / MaskablePPO learning on
+1v1 matches against the ``action_map`` team (``configs/train/1v1_raw.toml`` and
+``1v1_options.toml``: raw commands and the ``options`` prior) and of SB3's PPO on
+``CartPole-v1`` with the same PPO settings (the configs' n_envs, n_steps, batch_size,
+n_epochs, learning rate, entropy coefficient and net_arch; one torch thread), and the
+ratios. Each figure is the median over ``--rounds`` rounds; the three are measured in
+turn within every round (interleaved), so a load from other processes hits them alike.
+The load average is printed before and after. What is timed is ``model.learn`` over
+``--rollouts`` full rollouts (collection with the opponents' decisions and env steps,
+then the PPO epochs); env construction, worker start-up and a warm-up rollout are not.
+Periodic evaluation matches and checkpoints (callbacks of ``soccer train``) are not part
+of the loop and are left out.
+
+Targets (issue 10, 2-core machine): raw >= 40 % and options >= 25 % of CartPole.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+TARGETS = {"1v1_raw": 0.40, "1v1_options": 0.25}
+
+
+def _load() -> str:
+    try:
+        return "load average %.2f %.2f %.2f" % os.getloadavg()
+    except OSError:
+        return "load average n/a"
+
+
+def soccer_model(config: str, workers: int | None) -> tuple[Any, Any, int]:
+    """The model of a ``soccer train`` config (as :func:`training.train.train` builds it)."""
+    from training.train import TrainConfig, algo_class, make_vec_env
+
+    cfg = TrainConfig.from_toml(config)
+    if workers is not None:
+        cfg.workers = workers
+    venv = make_vec_env(cfg)
+    model = algo_class(cfg.resolved_algo)(
+        "MlpPolicy", venv, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps,
+        batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, gamma=cfg.gamma,
+        gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
+        vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm,
+        policy_kwargs={"net_arch": list(cfg.net_arch)}, seed=cfg.seed, device="cpu",
+        verbose=0,
+    )  # fmt: skip
+    return model, cfg, venv.num_envs * cfg.n_steps
+
+
+def cartpole_model(cfg: Any) -> tuple[Any, int]:
+    """SB3 PPO on CartPole-v1 with the PPO settings of ``cfg``."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    env = make_vec_env("CartPole-v1", n_envs=cfg.n_envs, seed=cfg.seed)
+    model = PPO(
+        "MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps,
+        batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, gamma=cfg.gamma,
+        gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
+        vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm,
+        policy_kwargs={"net_arch": list(cfg.net_arch)}, seed=cfg.seed, device="cpu",
+        verbose=0,
+    )  # fmt: skip
+    return model, cfg.n_envs * cfg.n_steps
+
+
+def timed_learn(model: Any, steps: int) -> float:
+    """Env steps per second of ``model.learn(steps)`` (continuing its count)."""
+    t0 = time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False)
+    return steps / (time.perf_counter() - t0)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--rounds", type=int, default=3, help="interleaved rounds (median)")
+    p.add_argument("--rollouts", type=int, default=2, help="rollouts timed per figure")
+    p.add_argument("--workers", type=int, default=None,
+                   help="override the configs' workers (0: in-process)")
+    p.add_argument("--configs", nargs="+", default=["1v1_raw", "1v1_options"])
+    args = p.parse_args(argv)
+    if args.rounds < 1 or args.rollouts < 1:
+        p.error("--rounds and --rollouts must be >= 1")
+
+    import torch
+
+    torch.set_num_threads(1)
+    print(f"python {platform.python_version()}, torch {torch.__version__}, "
+          f"{os.cpu_count()} CPUs, {platform.machine()}")  # fmt: skip
+    print(f"before: {_load()}")
+    models: dict[str, tuple[Any, int]] = {}
+    first_cfg = None
+    for name in args.configs:
+        t0 = time.perf_counter()
+        model, cfg, per_rollout = soccer_model(name, args.workers)
+        first_cfg = first_cfg or cfg
+        model.learn(per_rollout, reset_num_timesteps=False)  # warm-up rollout
+        models[name] = (model, per_rollout)
+        print(f"  {name}: prior {cfg.prior}, {cfg.resolved_algo}, {cfg.n_envs} envs, "
+              f"workers {cfg.workers}, vs {cfg.opponents}; set up + warm-up "
+              f"{time.perf_counter() - t0:.1f} s")  # fmt: skip
+    c = first_cfg
+    print(f"PPO settings: n_envs {c.n_envs}, n_steps {c.n_steps}, batch {c.batch_size}, "
+          f"epochs {c.n_epochs}, lr {c.learning_rate}, ent_coef {c.ent_coef}, "
+          f"net_arch {list(c.net_arch)}, torch threads 1")  # fmt: skip
+    cart, per_cart = cartpole_model(c)
+    cart.learn(per_cart, reset_num_timesteps=False)
+    order = ["CartPole-v1", *models]
+    rates: dict[str, list[float]] = {k: [] for k in order}
+    for r in range(args.rounds):
+        rates["CartPole-v1"].append(timed_learn(cart, per_cart * args.rollouts))
+        for name, (model, per) in models.items():
+            rates[name].append(timed_learn(model, per * args.rollouts))
+        print(f"  round {r + 1}: " + "  ".join(f"{k} {rates[k][-1]:7.0f}" for k in order)
+              + f"   ({_load()})")  # fmt: skip
+    print(f"after: {_load()}")
+    base = statistics.median(rates["CartPole-v1"])
+    print(f"\n{'loop':<16}{'env steps/s':>12}{'of CartPole':>13}{'target':>9}  result")
+    print(f"{'CartPole-v1':<16}{base:>12.0f}{'100 %':>13}")
+    for name in models:
+        med = statistics.median(rates[name])
+        ratio = med / base
+        per_round = [a / b for a, b in zip(rates[name], rates["CartPole-v1"])]
+        target = TARGETS.get(name)
+        verdict = "" if target is None else ("met" if ratio >= target else "target missed")
+        tgt = f"{100 * target:.0f} %" if target is not None else "-"
+        print(f"{name:<16}{med:>12.0f}{100 * ratio:>11.1f} %{tgt:>9}  {verdict}   "
+              f"(per round: {', '.join(f'{100 * x:.0f} %' for x in per_round)})")  # fmt: skip
+    for model, _ in models.values():
+        model.get_env().close()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
