@@ -3,7 +3,7 @@
 ::
 
     soccer eval --left sb3:runs/1v1_raw/final.zip --right action_map --scenario 1v1 \\
-        --episodes 20 --seed 0 [--json]
+        --episodes 20 --seed 0 [--json] [--no-progress]
     soccer eval --league action_map chaser random --scenario 1v1 --episodes 4
 
 A POLICY is a registered name (``agents.list_policies()``) or ``sb3:PATH``. In a
@@ -11,7 +11,8 @@ two-policy evaluation the sides swap in half of the matches (odd matches: ``--le
 plays on the right); all numbers are from ``--left``'s point of view: wins, draws,
 losses, goals for and against, and the mean goal difference per match with a 95%
 confidence interval (normal approximation, ``1.96·s/√n``). ``--json`` prints the same
-as one JSON object.
+as one JSON object. A progress bar with an ETA (on stderr) shows the
+matches played (``--no-progress``: none).
 
 League mode plays every pair ``--episodes`` times (sides swapping) and rates the
 policies with Elo (K = 32, start 1500, matches in a fixed order), printing one table.
@@ -105,25 +106,33 @@ def evaluate(
     max_cycles: int | None = None,
     a_name: str | None = None,
     b_name: str | None = None,
+    progress: bool = False,
     **overrides: Any,
 ) -> Summary:
     """Play ``episodes`` matches, A on the left in the even ones (match k seed:
-    ``seed + 2k``), and summarise them from A's point of view."""
+    ``seed + 2k``), and summarise them from A's point of view (``progress``: a tqdm
+    bar on stderr)."""
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     t0 = time.perf_counter()
-    results = [
-        play(
-            a,
-            b,
-            scenario,
-            seed + 2 * k,
-            "left" if k % 2 == 0 else "right",
-            max_cycles,
-            **overrides,
+    bar = progress_bar(episodes, progress, "soccer eval", "match")
+    results = []
+    for k in range(episodes):
+        results.append(
+            play(
+                a,
+                b,
+                scenario,
+                seed + 2 * k,
+                "left" if k % 2 == 0 else "right",
+                max_cycles,
+                **overrides,
+            )
         )
-        for k in range(episodes)
-    ]
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
     gd = np.array([r.goals_for - r.goals_against for r in results])
     m, ci = mean_ci95(gd)
     return Summary(
@@ -142,6 +151,17 @@ def evaluate(
         seconds=time.perf_counter() - t0,
         matches=[asdict(r) for r in results],
     )
+
+
+def progress_bar(total: int, enabled: bool, desc: str, unit: str) -> Any:
+    """A tqdm bar with an ETA on stderr, or ``None`` (disabled or no tqdm)."""
+    if not enabled or total <= 0:
+        return None
+    try:
+        from tqdm import tqdm
+    except ModuleNotFoundError:
+        return None
+    return tqdm(total=total, desc=desc, unit=unit, dynamic_ncols=True, leave=False)
 
 
 def league(
@@ -238,6 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--max-cycles", type=int, default=None, help="truncate matches earlier"
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
@@ -268,6 +289,7 @@ def main(argv: list[str] | None = None) -> int:
             args.episodes,
             args.seed,
             args.max_cycles,
+            progress=not args.no_progress,
         )
     except (ValueError, FileNotFoundError) as exc:
         print(f"soccer eval: {exc}", file=sys.stderr)

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import subprocess
 import sys
 import time
@@ -40,7 +41,7 @@ import numpy as np
 
 from agents.ablations import write_section
 from soccer_env.scenarios import CONFIG_DIR
-from training.evaluate import mean_ci95
+from training.evaluate import mean_ci95, progress_bar
 
 try:
     import tomllib
@@ -118,8 +119,8 @@ def _train_one(cfg: ExperimentConfig, scenario: str, prior: str, seed: int) -> s
     run_dir = cfg.run_dir(scenario, prior, seed)
     if (run_dir / "final.zip").is_file():
         return f"{run_dir}: trained"
-    for stale in ("eval.jsonl", "train.jsonl"):  # an interrupted run starts over
-        (run_dir / stale).unlink(missing_ok=True)
+    if run_dir.exists():  # an interrupted run starts over (soccer train keeps old runs)
+        shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     cmd = [
         sys.executable, "-m", "training.train",
@@ -152,7 +153,7 @@ def _eval_one(cfg: ExperimentConfig, scenario: str, prior: str, seed: int) -> st
         sys.executable, "-m", "training.evaluate",
         "--left", f"sb3:{run_dir / 'final.zip'}", "--right", cfg.eval_opponent,
         "--scenario", scenario, "--episodes", str(cfg.eval_episodes.get(scenario, 10)),
-        "--seed", str(cfg.eval_seed), "--json",
+        "--seed", str(cfg.eval_seed), "--json", "--no-progress",
     ]  # fmt: skip
     res = subprocess.run(cmd, check=False, capture_output=True, text=True, cwd=REPO)
     if res.returncode != 0:
@@ -162,10 +163,19 @@ def _eval_one(cfg: ExperimentConfig, scenario: str, prior: str, seed: int) -> st
     return f"{out}: GD {s['goal_diff_mean']:+.2f} W/D/L {s['wins']}/{s['draws']}/{s['losses']}"
 
 
-def _pool(fn: Any, cfg: ExperimentConfig, jobs: int) -> None:
+def _pool(fn: Any, cfg: ExperimentConfig, jobs: int, desc: str = "runs") -> None:
+    """``fn`` over every run, ``jobs`` at a time, with a progress bar (ETA) on stderr."""
+    runs = cfg.runs()
+    bar = progress_bar(len(runs), True, f"soccer experiment: {desc}", "run")
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:  # each job is a subprocess
-        for line in ex.map(lambda r: fn(cfg, *r), cfg.runs()):
-            print(line, flush=True)
+        for line in ex.map(lambda r: fn(cfg, *r), runs):
+            if bar is not None:
+                bar.write(line)
+                bar.update(1)
+            else:
+                print(line, flush=True)
+    if bar is not None:
+        bar.close()
 
 
 def _read_jsonl(path: Path) -> list[dict[str, Any]]:
@@ -398,9 +408,9 @@ def main(argv: list[str] | None = None) -> int:
             cfg.out = args.out
         jobs = args.jobs or cfg.jobs
         if args.stage in ("all", "train"):
-            _pool(_train_one, cfg, jobs)
+            _pool(_train_one, cfg, jobs, "train")
         if args.stage in ("all", "eval"):
-            _pool(_eval_one, cfg, jobs)
+            _pool(_eval_one, cfg, jobs, "eval")
         if args.stage in ("all", "report"):
             doc = Path(args.doc)
             write_section(doc, cfg.name, report(cfg, doc))

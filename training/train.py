@@ -3,7 +3,7 @@
 ::
 
     soccer train --config configs/train/1v1_raw.toml [--total-timesteps N] [--seed S]
-                 [--out DIR] [--resume CHECKPOINT.zip] [--no-progress]
+                 [--out DIR] [--resume CHECKPOINT.zip | --overwrite] [--no-progress]
                  [--set KEY=VALUE ...]
 
 Read top to bottom (CleanRL style): the config dataclass :class:`TrainConfig` (one
@@ -22,6 +22,20 @@ rollout), ``eval.jsonl`` (one line per evaluation),
 scenario), so ``soccer eval --left sb3:OUT/.../final.zip`` works. ``--resume`` continues
 from a checkpoint, counting its timesteps towards ``total_timesteps``. ``--set`` overrides
 any config field with a TOML value (``--set eval_every=20_000 --set 'net_arch=[64, 64]'``).
+
+A run never writes into a run folder that already holds a run (a ``config.json``):
+it stops with a one-line error unless ``--resume`` continues that run or
+``--overwrite`` deletes the folder first. Bad values (``--total-timesteps 0``, ``--set
+n_envs=two``, a negative learning rate, ...) stop it before anything is written, with
+a one-line error naming the key (exit status 2). The console shows where the logs go
+and, at each periodic evaluation, one line: steps, W/D/L and the goal difference per
+match with its 95% CI (Student t) over the evaluation matches.
+
+Imitation warm start (``bc_matches > 0``, the ``[imitation]`` table): before PPO the
+policy clones the action-map team's own decisions (:mod:`training.imitation`; the
+arbiter's task choice for the ``options`` prior, the command it sends for ``raw`` and
+``maps_obs``), with DAgger rounds if ``bc_dagger_rounds > 0``; the run folder gets
+``imitation.jsonl``, ``imitation_loss.png`` and the cloned policy ``imitation.zip``.
 """
 
 from __future__ import annotations
@@ -30,6 +44,8 @@ import argparse
 import dataclasses
 import importlib.util
 import json
+import math
+import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -43,7 +59,9 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import VecMonitor
 
 from soccer_env.scenarios import CONFIG_DIR
+from agents.stats import mean_ci_t
 from training.evaluate import evaluate
+from training.imitation import BC_PRIORS, pretrain
 from training.opponents import SB3TeamPolicy, load_model_meta, save_model_meta
 from training.priors import PRIOR_NAMES
 from training.vec_env import SoccerVecEnv
@@ -118,6 +136,23 @@ class TrainConfig:
     """truncate evaluation matches (0: the scenario's max_cycles)"""
     checkpoint_every: int = 100_000
     """timesteps between checkpoints (0: never)"""
+    # imitation warm start (training.imitation)
+    bc_matches: int = 0
+    """matches of the action-map team to clone before PPO (0: no warm start)"""
+    bc_epochs: int = 10
+    """cloning epochs per round"""
+    bc_batch_size: int = 256
+    bc_learning_rate: float = 1e-3
+    bc_value: bool = True
+    """also fit the value head to the demonstrations' discounted returns"""
+    bc_dagger_rounds: int = 0
+    """DAgger rounds after plain cloning (the cloned policy plays, the team relabels)"""
+    bc_dagger_matches: int = 4
+    """matches per DAgger round"""
+    bc_opponents: list[str] = field(default_factory=list)
+    """opponents of the demonstration matches (empty: ``opponents`` without sb3: specs)"""
+    bc_max_cycles: int = 0
+    """truncate demonstration matches (0: the scenario's max_cycles)"""
 
     @classmethod
     def from_toml(cls, path: str | Path) -> TrainConfig:
@@ -147,6 +182,28 @@ class TrainConfig:
 
     def check(self) -> None:
         """Raise ``ValueError`` for values that cannot work, saying what to use."""
+        check_types(self)
+        for key in POSITIVE:
+            if getattr(self, key) <= 0:
+                raise ValueError(f"{key} = {getattr(self, key)!r}: must be > 0")
+        for key in NON_NEGATIVE:
+            if getattr(self, key) < 0:
+                raise ValueError(f"{key} = {getattr(self, key)!r}: must be >= 0")
+        for key in ("gamma", "gae_lambda"):
+            if not 0.0 < getattr(self, key) <= 1.0:
+                raise ValueError(f"{key} = {getattr(self, key)!r}: must be in (0, 1]")
+        if self.learners not in ("left", "right", "both"):
+            raise ValueError(f"learners = {self.learners!r}: use left, right or both")
+        if self.opponent_weights and len(self.opponent_weights) != len(self.opponents):
+            raise ValueError(
+                f"opponent_weights = {self.opponent_weights}: one weight per opponent "
+                f"({len(self.opponents)}: {self.opponents}), or leave it empty"
+            )
+        if self.bc_matches and self.prior not in BC_PRIORS:
+            raise ValueError(
+                f"bc_matches = {self.bc_matches}: imitation labels exist for priors "
+                f"{list(BC_PRIORS)}, not {self.prior!r}; set bc_matches = 0"
+            )
         if self.prior not in PRIOR_NAMES:
             raise ValueError(f"prior {self.prior!r}: use one of {list(PRIOR_NAMES)}")
         if self.algo not in ("", "PPO", "MaskablePPO"):
@@ -168,6 +225,45 @@ class TrainConfig:
 
     def run_dir(self) -> Path:
         return Path(self.out) / f"{self.name}__s{self.seed}"
+
+
+POSITIVE = ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs",
+            "learning_rate", "eval_episodes", "torch_threads", "max_snapshots",
+            "snapshot_every", "bc_epochs", "bc_batch_size", "bc_learning_rate",
+            "bc_dagger_matches")  # fmt: skip
+NON_NEGATIVE = ("eval_every", "checkpoint_every", "eval_max_cycles", "clip_range",
+                "ent_coef", "vf_coef", "max_grad_norm", "bc_matches", "bc_dagger_rounds",
+                "bc_max_cycles")  # fmt: skip
+
+
+def _type_ok(value: Any, default: Any) -> bool:
+    if isinstance(default, bool):
+        return isinstance(value, bool)
+    if isinstance(default, int):
+        return isinstance(value, int) and not isinstance(value, bool)
+    if isinstance(default, float):
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    return isinstance(value, type(default))
+
+
+def check_types(cfg: Any) -> None:
+    """Every field has the type of its default (an int is a fine float); a
+    ``ValueError`` names the first field that does not, and what it should be."""
+    for f in dataclasses.fields(cfg):
+        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
+        value = getattr(cfg, f.name)
+        if not _type_ok(value, default):
+            want = {bool: "true or false", int: "an integer", float: "a number",
+                    str: "a string", list: "a list", dict: "a table"}[type(default)]  # fmt: skip
+            raise ValueError(f"{f.name} = {value!r}: must be {want}")
+        if isinstance(default, float) and not math.isfinite(float(value)):
+            raise ValueError(f"{f.name} = {value!r}: must be a finite number")
+    for key in ("opponents", "bc_opponents"):
+        bad = [x for x in getattr(cfg, key) if not isinstance(x, str) or not x]
+        if bad:
+            raise ValueError(f"{key} = {getattr(cfg, key)!r}: must be a list of policy specs")
+    if not all(isinstance(x, int) and not isinstance(x, bool) and x > 0 for x in cfg.net_arch):
+        raise ValueError(f"net_arch = {cfg.net_arch!r}: must be a list of layer widths > 0")
 
 
 def algo_class(name: str) -> type:
@@ -287,6 +383,8 @@ class MatchEvalCallback(BaseCallback):
             b_name=cfg.eval_opponent,
             **overrides,
         )
+        gd = [m["goals_for"] - m["goals_against"] for m in s.matches]
+        _, ci = mean_ci_t(gd)
         self.logger.record("eval/win_rate", s.win_rate)
         self.logger.record("eval/goal_diff", s.goal_diff_mean)
         self.logger.record("eval/goals_for", s.goals_for / s.episodes)
@@ -295,13 +393,26 @@ class MatchEvalCallback(BaseCallback):
             "timesteps": int(self.num_timesteps),
             "win_rate": s.win_rate,
             "goal_diff": s.goal_diff_mean,
-            "goal_diff_ci95": list(s.goal_diff_ci95),
+            "goal_diff_ci95": list(ci),
             "wdl": [s.wins, s.draws, s.losses],
+            "episodes": s.episodes,
             "opponent": cfg.eval_opponent,
         }
         with self.path.open("a") as f:
             f.write(json.dumps(row) + "\n")
+        print(eval_line(row), flush=True)
         return row
+
+
+def eval_line(row: dict[str, Any]) -> str:
+    """The console line of one periodic evaluation."""
+    w, d, l = row["wdl"]
+    lo, hi = row["goal_diff_ci95"]
+    return (
+        f"eval @ {row['timesteps']:,} steps vs {row['opponent']}: W/D/L {w}/{d}/{l}, "
+        f"goal difference {row['goal_diff']:+.2f} per match, 95% CI [{lo:+.2f}, {hi:+.2f}] "
+        f"({row.get('episodes', w + d + l)} matches)"
+    )
 
 
 class CheckpointAndSnapshotCallback(BaseCallback):
@@ -345,14 +456,41 @@ class CheckpointAndSnapshotCallback(BaseCallback):
 
 
 # ---------------------------------------------------------------------------- the run
+def prepare_run_dir(cfg: TrainConfig, resume: str | None, overwrite: bool) -> Path:
+    """The run folder, refusing to write into an existing run (module docs)."""
+    if resume and overwrite:
+        raise ValueError("--resume and --overwrite exclude each other: pick one")
+    run_dir = cfg.run_dir()
+    if (run_dir / "config.json").exists():
+        if overwrite:
+            shutil.rmtree(run_dir)
+        elif not resume:
+            raise ValueError(
+                f"run folder {run_dir} already holds a run; continue it with --resume "
+                f"{run_dir / 'final.zip'} (or a checkpoint), replace it with --overwrite, "
+                "or pick another --out, --seed or name"
+            )
+    run_dir.mkdir(parents=True, exist_ok=True)
+    return run_dir
+
+
 def train(
-    cfg: TrainConfig, resume: str | None = None, progress_bar: bool = True
+    cfg: TrainConfig,
+    resume: str | None = None,
+    progress_bar: bool = True,
+    overwrite: bool = False,
 ) -> Path:
     """Train (or resume) one run; returns the path of the final (or interrupted) model."""
     cfg.check()
-    run_dir = cfg.run_dir()
-    run_dir.mkdir(parents=True, exist_ok=True)
+    if resume and not Path(resume).is_file():
+        raise FileNotFoundError(f"--resume {resume}: no such checkpoint zip")
+    run_dir = prepare_run_dir(cfg, resume, overwrite)
     (run_dir / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2))
+    print(
+        f"soccer train: run folder {run_dir} (config.json, train.jsonl, eval.jsonl, "
+        f"checkpoints/; TensorBoard: tensorboard --logdir {run_dir / 'tb'})",
+        flush=True,
+    )
 
     # TRY NOT TO MODIFY: seeding (PPO(seed=) seeds random, numpy, torch and the env)
     torch.set_num_threads(cfg.torch_threads)
@@ -397,6 +535,19 @@ def train(
             verbose=0,
         )
         reset = True
+        if cfg.bc_matches:
+            t_bc = time.perf_counter()
+            res = pretrain(model, cfg, run_dir, progress=progress_bar)
+            path = save(model, run_dir / "imitation.zip", cfg)
+            fit = (f"held-out accuracy {res['holdout_accuracy']:.2f}"
+                   if "holdout_accuracy" in res else
+                   f"held-out NLL {res.get('holdout_nll', float('nan')):.3f}")  # fmt: skip
+            print(
+                f"imitation: {res['states']:,} states, {fit}, "
+                f"{time.perf_counter() - t_bc:.0f} s; saved {path} "
+                f"(loss curve {run_dir / 'imitation_loss.png'})",
+                flush=True,
+            )
     inner: SoccerVecEnv = venv.venv  # type: ignore[assignment]
     callbacks: list[BaseCallback] = [
         TeamStatsCallback(inner.n_learners, run_dir / "train.jsonl"),
@@ -448,6 +599,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="override seed")
     p.add_argument("--out", help="override out (the parent of the run directory)")
     p.add_argument("--resume", help="continue from a checkpoint zip")
+    p.add_argument(
+        "--overwrite", action="store_true", help="delete an existing run folder first"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--set",
@@ -460,7 +614,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def apply_overrides(cfg: TrainConfig, items: list[str]) -> TrainConfig:
-    """Apply ``KEY=VALUE`` overrides (VALUE in TOML syntax; a bare word is a string)."""
+    """Apply ``KEY=VALUE`` overrides (VALUE in TOML syntax; a bare word is a string);
+    a ``ValueError`` names the key whose value does not fit."""
     known = {f.name for f in dataclasses.fields(TrainConfig)}
     for item in items:
         key, sep, text = item.partition("=")
@@ -474,20 +629,34 @@ def apply_overrides(cfg: TrainConfig, items: list[str]) -> TrainConfig:
         except tomllib.TOMLDecodeError:
             value = text.strip()
         setattr(cfg, key, value)
+        try:
+            check_types(cfg)
+        except ValueError as exc:
+            raise ValueError(f"--set {key}: {exc}") from None
     cfg.check()
     return cfg
+
+
+def load_config(args: argparse.Namespace) -> TrainConfig:
+    """The run's config: the TOML file, then the flags, then ``--set`` (checked)."""
+    cfg = TrainConfig.from_toml(args.config)
+    for key in ("total_timesteps", "seed", "out"):
+        if getattr(args, key) is not None:
+            setattr(cfg, key, getattr(args, key))
+    return apply_overrides(cfg, args.set)
 
 
 def main(argv: list[str] | None = None) -> int:
     """``soccer train`` (module docs). Returns the exit status (130 after Ctrl-C)."""
     args = build_parser().parse_args(argv)
     try:
-        cfg = TrainConfig.from_toml(args.config)
-        for key in ("total_timesteps", "seed", "out"):
-            if getattr(args, key) is not None:
-                setattr(cfg, key, getattr(args, key))
-        apply_overrides(cfg, args.set)
-        path = train(cfg, resume=args.resume, progress_bar=not args.no_progress)
+        cfg = load_config(args)
+        path = train(
+            cfg,
+            resume=args.resume,
+            progress_bar=not args.no_progress,
+            overwrite=args.overwrite,
+        )
     except (ValueError, FileNotFoundError) as exc:
         print(f"soccer train: {exc}", file=sys.stderr)
         return 2
@@ -498,4 +667,15 @@ if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
 
 
-__all__ = ["TrainConfig", "apply_overrides", "main", "make_vec_env", "save", "train"]
+__all__ = [
+    "TrainConfig",
+    "apply_overrides",
+    "check_types",
+    "eval_line",
+    "load_config",
+    "main",
+    "make_vec_env",
+    "prepare_run_dir",
+    "save",
+    "train",
+]
