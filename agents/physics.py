@@ -24,6 +24,7 @@ Models (spec §1.6):
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -146,6 +147,11 @@ def unit(angle: np.ndarray | float) -> np.ndarray:
 
 def in_penalty_area(pos: np.ndarray, own: bool = True, margin: float = 0.0) -> np.ndarray:
     """Whether points lie in the own (x < 0) or the opponent penalty area."""
+    if type(pos) is np.ndarray and pos.shape == (2,) and pos.dtype == np.float64:
+        x = float(pos[0]) if own else -float(pos[0])  # one point: the same test on floats
+        return np.bool_((x <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin)
+                        and (x >= -HALF_LENGTH - margin)
+                        and (abs(float(pos[1])) <= PENALTY_AREA_WIDTH / 2.0 + margin))  # fmt: skip
     p = np.asarray(pos, dtype=np.float64)
     x = p[..., 0] if own else -p[..., 0]
     return (x <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin) & (x >= -HALF_LENGTH - margin) & (
@@ -154,18 +160,27 @@ def in_penalty_area(pos: np.ndarray, own: bool = True, margin: float = 0.0) -> n
 
 
 # --------------------------------------------------------------------------- predictions
-def ball_path(b0: np.ndarray, vb: np.ndarray, horizon: int, decay: float) -> np.ndarray:
-    """Free-ball positions for t = 0..horizon, ``(horizon + 1, 2)``."""
+@functools.lru_cache(maxsize=64)
+def _steps(horizon: int, decay: float) -> tuple[np.ndarray, np.ndarray]:
+    """``t = 0..horizon`` and the coasting factors ``(1 − decay^t)/(1 − decay)``
+    (read-only, shared)."""
     t = np.arange(horizon + 1, dtype=np.float64)
     f = (1.0 - decay**t) / (1.0 - decay)
+    t.flags.writeable = False
+    f.flags.writeable = False
+    return t, f
+
+
+def ball_path(b0: np.ndarray, vb: np.ndarray, horizon: int, decay: float) -> np.ndarray:
+    """Free-ball positions for t = 0..horizon, ``(horizon + 1, 2)``."""
+    f = _steps(horizon, decay)[1]
     return np.asarray(b0, dtype=np.float64) + f[:, None] * np.asarray(vb, dtype=np.float64)
 
 
 def inertia_path(p: np.ndarray, u: np.ndarray, horizon: int, decay: float) -> np.ndarray:
     """Coasting positions for t = 0..horizon; leading axes of ``p``/``u`` are kept:
     ``(..., horizon + 1, 2)``."""
-    t = np.arange(horizon + 1, dtype=np.float64)
-    f = (1.0 - decay**t) / (1.0 - decay)
+    f = _steps(horizon, decay)[1]
     p = np.asarray(p, dtype=np.float64)
     u = np.asarray(u, dtype=np.float64)
     return p[..., None, :] + f[:, None] * u[..., None, :]
@@ -185,7 +200,7 @@ def obstacle_path(p: np.ndarray, u: np.ndarray, horizon: int, model: Model) -> n
     step_len = speed / d
     scale = np.where(step_len > model.player_speed_max,
                      model.player_speed_max / np.maximum(step_len, 1e-12), 1.0)  # fmt: skip
-    t = np.arange(horizon + 1, dtype=np.float64)
+    t = _steps(horizon, d)[0]
     run = p[:, None, :] + t[None, :, None] * (step * scale[:, None])[:, None, :]
     coast = inertia_path(p, u, horizon, d)
     running = (step_len > 0.2)[:, None, None]
