@@ -595,6 +595,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="soccer train", description=__doc__.split("\n\n")[0]
     )
     p.add_argument("--config", required=True, help="a TOML file (configs/train/*.toml)")
+    p.add_argument("--engine", choices=("sb3", "rllib"), default="sb3",
+                   help="sb3 (default) or rllib: Ray RLlib with configs/train/rllib_*.toml")  # fmt: skip
     p.add_argument("--total-timesteps", type=int, help="override total_timesteps")
     p.add_argument("--seed", type=int, help="override seed")
     p.add_argument("--out", help="override out (the parent of the run directory)")
@@ -648,6 +650,13 @@ def load_config(args: argparse.Namespace) -> TrainConfig:
 
 def main(argv: list[str] | None = None) -> int:
     """``soccer train`` (module docs). Returns the exit status (130 after Ctrl-C)."""
+    engine = argparse.ArgumentParser(add_help=False)
+    engine.add_argument("--engine", choices=("sb3", "rllib"), default="sb3")
+    chosen, argv = engine.parse_known_args(argv)
+    if chosen.engine == "rllib":  # Ray RLlib (docs/training.md): its own parser
+        from training.rllib_train import main as rllib_main
+
+        return rllib_main(argv)
     args = build_parser().parse_args(argv)
     try:
         cfg = load_config(args)
