@@ -17,6 +17,7 @@ import gzip
 import json
 import math
 import sys
+import zlib
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -104,7 +105,7 @@ def load_recording(path: str | Path) -> dict[str, Any]:
     try:
         with opener(path, "rt", encoding="utf-8") as fh:
             data = json.load(fh)
-    except (OSError, ValueError) as exc:  # missing, not gzip, not UTF-8, not JSON
+    except (OSError, EOFError, zlib.error, ValueError) as exc:  # missing, not gzip, cut, not JSON
         raise ValueError(f"{path}: not a readable recording ({exc})") from None
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         data = data if isinstance(data, dict) else {}
@@ -186,6 +187,53 @@ def recorded_tackles(
         if "tackle" in flags:
             out[sim.index(*_player_key(key))] = "tackle_fault" not in flags
     return out
+
+
+#: Commands that act on the ball or the play mode when they are parsed.
+_PARSE_TIME = ("kick", "tackle", "catch")
+
+
+def parse_orders(players: Mapping[str, Any]) -> list[list[str]]:
+    """The orders in which a think phase's player commands may have been parsed.
+
+    The server shuffles its clients before reading them (``Stadium::recv`` calls
+    ``std::random_shuffle``), so the parse order within a think phase is one of its
+    random draws. It matters only when a command acts at parse time on what another
+    player's command reads (a catch or kick that changes the play mode clears players
+    before their turns are parsed, ...). Then the replay tries, after the recorded
+    order, those commands last, first, and everything reversed, and keeps the first
+    order whose step reproduces the next recorded state — as it takes the tackle
+    draws from the recording.
+    """
+    keys = list(players)
+    acting = [k for k in keys if any(t.lstrip("( ").startswith(_PARSE_TIME) for t in players[k])]
+    if len(keys) < 2 or not acting:
+        return [keys]
+    rest = [k for k in keys if k not in acting]
+    out: list[list[str]] = []
+    for order in (keys, rest + acting, acting + rest, keys[::-1]):
+        if order not in out:
+            out.append(order)
+    return out
+
+
+def _think_and_step(
+    sim: Simulator, players: Mapping[str, Any], order: list[str], state: Mapping[str, Any] | None
+) -> None:
+    sim.recorded_tackles.update(recorded_tackles(sim, players, state))
+    for key in order:
+        i = sim.index(*_player_key(key))
+        for text in players[key]:
+            sim.command(i, text)
+    sim.step()
+
+
+def _state_matches(sim: Simulator, state: Mapping[str, Any] | None, referee: bool) -> bool:
+    if state is None:
+        return True
+    probe = _Worst()
+    _compare_state(sim, state, probe, referee)
+    return not probe.failed
 
 
 def make_simulator(
@@ -290,16 +338,21 @@ def replay_scenario(
             cmd = commands.get(k, {})
             for text in cmd.get("trainer", ()):
                 sim.trainer(text)
-            sim.recorded_tackles.update(
-                recorded_tackles(sim, cmd.get("players", {}), states.get(k + 1))
-            )
-            for key, texts in cmd.get("players", {}).items():
-                i = sim.index(*_player_key(key))
-                for text in texts:
-                    sim.command(i, text)
-            sim.step()
-            if k + 1 in states:
-                _compare_state(sim, states[k + 1], worst, referee_on)
+            players = cmd.get("players", {})
+            state = states.get(k + 1)
+            orders = parse_orders(players) if state is not None else [list(players)]
+            snapshot = sim.get_state() if len(orders) > 1 else None
+            for n, order in enumerate(orders):
+                if n:
+                    sim.set_state(snapshot)
+                _think_and_step(sim, players, order, state)
+                if len(orders) == n + 1 or _state_matches(sim, state, referee_on):
+                    break
+            if len(orders) > 1 and not _state_matches(sim, state, referee_on):
+                sim.set_state(snapshot)  # no order explains it: report the recorded one
+                _think_and_step(sim, players, orders[0], state)
+            if state is not None:
+                _compare_state(sim, state, worst, referee_on)
             result.cycles = k + 1
     except ValueError as exc:
         result.reason = f"replay error: {exc}"

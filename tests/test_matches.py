@@ -2,7 +2,8 @@
 
 ``tests/data/rcss_reference/matches`` holds matches recorded from rcssserver 19.0.0 (3v3
 and 5v5, every player running a seeded scripted policy, referee on, noise off): one in
-full, three cut where the replay first leaves the recorded values (the cut is in the
+full, three cut just before the cycle where the replay first leaves the recorded
+values (the cut is in the
 scenario's description). Each rule these replays pass through — a fresh server's
 ``before_kick_off``, ``(start)``, kick-offs after goals, goal kicks, catches, the
 recorded tackle draws, players cleared from the kick-off circle — is checked here at
@@ -88,6 +89,28 @@ def test_the_recorded_tackle_draw_decides_the_replay():
         conformance.recorded_tackles = original
     assert not res.matched
     assert res.worst is not None and res.worst.cycle == 133
+
+
+def test_the_parse_order_of_a_think_phase_is_found_from_the_next_state():
+    """5v5 think phase 143: l1 catches (free_kick_l: r4 is cleared from the ball, at
+    rest) and r4 turns. The server parsed r4's turn first (its clients are shuffled
+    before every read); parsing in the file's order turns r4 by the full 45 degrees."""
+    import soccer_env.conformance as conformance
+
+    rec = load_recording(REFERENCE / "matches" / "match_5v5_s4.json.gz")
+    players = {"l1": ["(catch -126)"], "l2": ["(turn 173)"], "r4": ["(turn 45)"]}
+    orders = conformance.parse_orders(players)
+    assert orders[0] == ["l1", "l2", "r4"] and ["l2", "r4", "l1"] in orders
+    assert conformance.parse_orders({"l1": ["(dash 50)"], "r1": ["(turn 3)"]}) == [["l1", "r1"]]
+    original = conformance.parse_orders
+    try:
+        conformance.parse_orders = lambda players: [list(players)]
+        res = replay_scenario(rec, dict(rec["scenarios"][0], n_steps=144))
+    finally:
+        conformance.parse_orders = original
+    assert not res.matched
+    assert res.worst is not None and res.worst.cycle == 144 and res.worst.field == "r4.body"
+    assert replay_scenario(rec, dict(rec["scenarios"][0], n_steps=144)).matched
 
 
 def _fresh_match() -> Simulator:
