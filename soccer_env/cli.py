@@ -21,6 +21,7 @@ SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
     "train": ("training.train", "main", "train a policy with Stable-Baselines3"),
     "eval": ("training.evaluate", "main", "evaluate policies against each other"),
     "experiment": ("training.experiment", "main", "the priors experiment: train, evaluate, report"),
+    "plot": ("training.plot", "main", "learning curves of training runs (eval.jsonl) as a PNG"),
 }
 
 
