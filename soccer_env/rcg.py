@@ -204,8 +204,10 @@ class GameLog:
             have no spaces or parentheses.
         score: a callable giving (left, right) goals (default: the referee's score, else
             0–0).
-        server_param, player_param, player_types: see :func:`header_lines`.
-        player_type_ids: the type id of each simulator player (default: 0 for all).
+        server_param, player_param, player_types: see :func:`header_lines` (default
+            types: the simulator's ``player_types`` table when it has one).
+        player_type_ids: the type id of each simulator player (default: the simulator's
+            ``player_type`` array when it has one, else 0 for all).
         overwrite: allow replacing an existing file.
 
     Raises:
@@ -246,10 +248,17 @@ class GameLog:
         self.sim = sim
         self._score = score
         n = sim.n_players
+        if player_type_ids is None:  # the simulator's own, read at every show, else type 0
+            player_type_ids = getattr(sim, "player_type", None)
+            self._live_ids = player_type_ids is not None
+        else:
+            self._live_ids = False
         ids = list(player_type_ids) if player_type_ids is not None else [0] * n
         if len(ids) != n:
             raise ValueError(f"player_type_ids has {len(ids)} entries for {n} players")
         self.type_ids = np.asarray(ids, dtype=np.int64)
+        if player_types is None:
+            player_types = getattr(sim, "player_types", None)
         self.counts = np.zeros((n, len(COUNTERS)), dtype=np.int64)
         self.flags = np.zeros(n, dtype=np.int64)  # command bits of this think phase
         self._last_mode: str | None = None
@@ -444,6 +453,7 @@ class GameLog:
         ang = _q(np.stack((_rad2deg(sim.body_c), _rad2deg(sim.neck_c)), axis=1).reshape(-1), DPREC)
         stam = np.stack((sim.stamina, sim.effort, sim.recovery, sim.capacity), axis=1).tolist()
         bits = self.state_bits().tolist()
+        types = (sim.player_type if self._live_ids else self.type_ids).tolist()
         vw = fmt(quantize(VIEW_WIDTH_CONNECTED, DPREC))
         parts = [f"(show {int(sim.time)} ((b) {' '.join(ball)})"]
         index = {(int(s), int(u)): i for i, (s, u) in enumerate(zip(sim.side, sim.unum, strict=True))}
@@ -460,7 +470,7 @@ class GameLog:
                 s = " ".join(fmt(v) for v in stam[i])
                 c = " ".join(str(v) for v in self.counts[i].tolist())
                 parts.append(
-                    f" (({letter} {unum}) {int(self.type_ids[i])} {state} {x} {y} {vx} {vy} "
+                    f" (({letter} {unum}) {int(types[i])} {state} {x} {y} {vx} {vy} "
                     f"{body} {neck} (v h {vw}) (fp 0 0) (s {s}) (c {c}))"
                 )
         return "".join(parts) + ")"

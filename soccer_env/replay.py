@@ -48,6 +48,14 @@ from soccer_env.simulator import LEFT, Simulator
 GOALIE_BIT = 0x8
 _TOKEN = re.compile(r'\(|\)|"[^"]*"|[^\s()"]+')
 _SKIPPED = frozenset({"team_graphic_l", "team_graphic_r", "team_graphic", "draw"})
+_NUM = r"([^ ()]+)"  # float() checks it
+_FAST_BALL = re.compile(r"\(show (\d+) \(\(b\) " + " ".join([_NUM] * 4) + r"\)")
+_FAST_PLAYER = re.compile(
+    r" \(\((l|r) (\d+)\) (\d+) (0x[0-9a-fA-F]+|\d+) " + " ".join([_NUM] * 6)
+    + r"(?: " + _NUM + " " + _NUM + r")? \(v ([hl]) " + _NUM + r"\)"
+    + r"(?: \(fp " + _NUM + " " + _NUM + r"\))? \(s ([^()]*)\)(?: \(f ([lr]) (\d+)\))?"
+    + r" \(c ([\d ]*)\)\)"
+)
 
 
 @dataclass
@@ -188,6 +196,47 @@ def _player(entry: Any, where: str) -> PlayerShow:
     return p
 
 
+def _fast_show(text: str, mode: str, score: tuple[int, int], n: int) -> Frame | None:
+    """A well-formed show line by regular expressions (None: leave it to the full parser,
+    which also names what is wrong)."""
+    try:
+        return _fast_show_unchecked(text, mode, score, n)
+    except ValueError:
+        return None
+
+
+def _fast_show_unchecked(text: str, mode: str, score: tuple[int, int], n: int) -> Frame | None:
+    low = text.lower()
+    if "nan" in low or "inf" in low:  # float() takes them; the full parser refuses them
+        return None
+    m = _FAST_BALL.match(text)
+    if m is None:
+        return None
+    frame = Frame(int(m.group(1)), mode, score, tuple(float(v) for v in m.groups()[1:]), line=n)  # type: ignore[arg-type]
+    pos = m.end()
+    for pm in _FAST_PLAYER.finditer(text, pos):
+        if pm.start() != pos:
+            return None
+        g = pm.groups()
+        p = PlayerShow(g[0], int(g[1]), int(g[2]), int(g[3], 0), (float(g[4]), float(g[5])),
+                       (float(g[6]), float(g[7])), float(g[8]), float(g[9]), (g[12], float(g[13])))  # fmt: skip
+        if g[10] is not None:
+            p.point = (float(g[10]), float(g[11]))
+        if g[14] is not None:
+            p.focus_point = (float(g[14]), float(g[15]))
+        p.stamina = tuple(float(v) for v in g[16].split())
+        if g[17] is not None:
+            p.focus = (g[17], int(g[18]))
+        p.counts = tuple(int(v) for v in g[19].split())
+        if not (1 <= p.unum <= 11 and len(p.stamina) in (3, 4)):
+            return None
+        frame.players[(p.side, p.unum)] = p
+        pos = pm.end()
+    if text[pos:] != ")":
+        return None
+    return frame
+
+
 def _open(path: Path):
     with open(path, "rb") as fh:
         magic = fh.read(2)
@@ -243,6 +292,11 @@ class ReplayLog:
                 text = line.strip()
                 if not text:
                     continue
+                if text.startswith("(show "):
+                    fast = _fast_show(text, mode, score, n)
+                    if fast is not None:
+                        self.frames.append(fast)
+                        continue
                 where = f"{self.path}:{n}"
                 rec = _tokens(text, where)
                 kind = rec[0]

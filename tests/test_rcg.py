@@ -224,6 +224,9 @@ def test_older_text_formats(tmp_path, version):
         ("ULG3\n", r"x.rcg:1: ULG3 is not read"),
         ("hello\n", r"x.rcg:1: not a text game log"),
         ("ULG6\n(show 1 ((b) 0 0 0 0) ((l 1) 0 0x1 1 2 3))\n", r"x.rcg:2: a player entry must be"),
+        ("ULG6\n(show 1 ((b) nan 0 0 0))\n", r"x.rcg:2: ball value is not finite: 'nan'"),
+        ("ULG6\n(show 1 ((b) 0 0 0 0) ((l 1) 0 0x1 1 2 3 4 5 inf (v h 90) (s 1 1 1) (c 0)))\n",
+         r"x.rcg:2: player l 1 value is not finite: 'inf'"),
     ],
 )
 def test_malformed_logs_name_the_line(tmp_path, text, message):
@@ -246,3 +249,18 @@ def test_replay_command_line(tmp_path, capsys):
     assert main(["replay", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.rcg:2:" in err[0]
+
+
+def test_fast_and_full_show_parsers_agree(monkeypatch, tmp_path):
+    import soccer_env.replay as R
+
+    sim = Simulator(n_left=2, n_right=2, rng=1, play_mode="play_on")
+    log = rcg.GameLog(tmp_path / "m.rcg", sim)
+    for k in range(30):
+        sim.command(k % 4, "(dash 100 30)" if k % 3 else "(turn 40)")
+        sim.step()
+    log.close()
+    paths = [REFERENCE / "game.rcg.gz", tmp_path / "m.rcg"]
+    fast = [R.ReplayLog(p).frames for p in paths]
+    monkeypatch.setattr(R, "_fast_show", lambda *a: None)
+    assert [R.ReplayLog(p).frames for p in paths] == fast
