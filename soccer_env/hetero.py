@@ -294,6 +294,54 @@ def generate_player_types(
     return types
 
 
+def assign_first_kick_off(
+    goalie: list[bool] | tuple[bool, ...],
+    substituted: list[int | None] | tuple[int | None, ...] | None = None,
+    *,
+    player_types: int = 18,
+    pt_max: int = 1,
+    allow_mult_default_type: bool = False,
+    halves: int = 2,
+) -> list[int]:
+    """The types of one team after the first kick-off (``Team::assignPlayerTypes``).
+
+    Unless ``allow_mult_default_type`` (or a match without halves), the goalie first and
+    then the others in uniform order each get the lowest type id used fewer than
+    ``pt_max`` times; a player already substituted (``substituted[i]``, a type id) keeps
+    his type while it is used at most ``pt_max`` times.
+
+    Args:
+        goalie: per player of the team, in uniform order, whether it is the goalie.
+        substituted: per player, the type a coach gave it before the kick-off, or None.
+        player_types, pt_max, allow_mult_default_type: the player_param values.
+        halves: ``nr_normal_halfs + nr_extra_halfs`` (0: no assignment).
+
+    Returns:
+        The type id of every player, in uniform order.
+    """
+    n = len(goalie)
+    subs = list(substituted) if substituted is not None else [None] * n
+    types = [s if s is not None else 0 for s in subs]
+    if allow_mult_default_type or halves == 0:
+        return types
+    used = {t: 0 for t in range(-1, player_types)}
+    for s in subs:
+        used[s if s is not None else -1] += 1
+    order = [i for i in range(n) if goalie[i]] + [i for i in range(n) if not goalie[i]]
+    for i in order:
+        old = subs[i] if subs[i] is not None else -1
+        if old >= 0 and used[old] <= pt_max:
+            continue
+        for t in range(player_types):
+            if used[t] >= pt_max:
+                continue
+            used[t] += 1
+            used[old] -= 1
+            types[i] = t
+            break
+    return types
+
+
 def format_value(value: Any) -> str:
     """A number as C++ ``std::ostream`` prints it by default (``%g``, 6 significant digits)."""
     if isinstance(value, bool):
@@ -359,7 +407,8 @@ def check_player_types(
 
 
 __all__ = [
-    "DEFAULT_PLAYER_PARAM", "PLAYER_TYPE_FIELDS", "Mt19937Uniform", "check_player_types",
+    "DEFAULT_PLAYER_PARAM", "PLAYER_TYPE_FIELDS", "Mt19937Uniform", "assign_first_kick_off",
+    "check_player_types",
     "default_type", "format_player_type", "format_value", "generate_player_types",
     "parse_player_type",
 ]  # fmt: skip

@@ -62,3 +62,15 @@ def test_random_seed_is_required():
 def test_parse_round_trip(rec):
     raw = rec["player_types_raw"][5]
     assert hetero.format_player_type(hetero.parse_player_type(raw)) == raw
+
+
+def test_first_kick_off_assignment():
+    """Team::assignPlayerTypes: distinct types, the goalie first, then uniform order."""
+    goalie = [False, False, True, False]
+    assert hetero.assign_first_kick_off(goalie) == [1, 2, 0, 3]
+    assert hetero.assign_first_kick_off([True] + [False] * 10) == list(range(11))
+    assert hetero.assign_first_kick_off(goalie, allow_mult_default_type=True) == [0, 0, 0, 0]
+    assert hetero.assign_first_kick_off(goalie, halves=0) == [0, 0, 0, 0]
+    # a player the coach substituted keeps his type; the others skip it
+    assert hetero.assign_first_kick_off(goalie, [5, None, None, 1]) == [5, 2, 0, 1]
+    assert hetero.assign_first_kick_off([False] * 4, pt_max=2) == [0, 0, 1, 1]
