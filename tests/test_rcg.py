@@ -264,3 +264,17 @@ def test_fast_and_full_show_parsers_agree(monkeypatch, tmp_path):
     fast = [R.ReplayLog(p).frames for p in paths]
     monkeypatch.setattr(R, "_fast_show", lambda *a: None)
     assert [R.ReplayLog(p).frames for p in paths] == fast
+
+
+def test_play_match_and_rollout_write_game_logs(tmp_path):
+    from agents import play_match
+    from agents.cli import rollout_main
+
+    res = play_match("chaser", "random", scenario="1v1", seed=0, max_cycles=12, rcg=str(tmp_path / "m.rcg"))
+    log = ReplayLog(tmp_path / "m.rcg")
+    assert len(log) == res["cycles"] == 12 and log.final_score == tuple(res["score"])
+    assert rollout_main(["--scenario", "1v1", "--cycles", "8", "--rcg", str(tmp_path / "r.rcg.gz"),
+                         "--rcl", "--quiet"]) == 0  # fmt: skip
+    assert len(ReplayLog(tmp_path / "r.rcg.gz")) == 8
+    with gzip.open(tmp_path / "r.rcl.gz", "rt") as fh:
+        assert fh.read().count("Recv left_1: ") >= 1
