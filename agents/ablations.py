@@ -47,11 +47,7 @@ from typing import Any
 import numpy as np
 
 from agents.stats import holm, mean_ci_t, one_sample_t
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
+from soccer_env.config import load_toml
 
 OUT_MODES = ("kick_in", "corner_kick", "goal_kick")
 CONTROL = "control"  # the variant that changes nothing (not a comparison)
@@ -104,8 +100,7 @@ class AblationConfig:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> AblationConfig:
-        with Path(path).open("rb") as f:
-            data = tomllib.load(f)
+        data = load_toml(path)
         flat = dict(data.get("ablations", {}))
         known = set(cls.__dataclass_fields__) - {"variants"}
         bad = sorted(set(flat) - known)

@@ -19,14 +19,15 @@ from typing import Any
 
 
 def _progress(total: int, label: str) -> tuple[Any, Any]:
-    """(update(cycle, score), close()) with tqdm or rich if installed, else plain text."""
+    """(update(cycle, score), close()) with tqdm or rich if installed, else plain text;
+    ``cycle`` is the server cycle (the clock), ``total`` the match length in cycles."""
     try:
         from tqdm import tqdm
 
         bar = tqdm(total=total, desc=label, unit="cycle", leave=False)
 
         def update(c: int, score: tuple[int, int]) -> None:
-            bar.update(1)
+            bar.update(c - bar.n)
             if c % 50 == 0:
                 bar.set_postfix(score=f"{score[0]}-{score[1]}")
 
@@ -41,7 +42,7 @@ def _progress(total: int, label: str) -> tuple[Any, Any]:
         task = prog.add_task(label, total=total)
 
         def update(c: int, score: tuple[int, int]) -> None:
-            prog.update(task, advance=1, description=f"{label} {score[0]}-{score[1]}")
+            prog.update(task, completed=c, description=f"{label} {score[0]}-{score[1]}")
 
         return update, prog.stop
     except ImportError:
@@ -49,7 +50,8 @@ def _progress(total: int, label: str) -> tuple[Any, Any]:
     step = max(total // 10, 1)
 
     def update(c: int, score: tuple[int, int]) -> None:
-        if c % step == 0:
+        if c % step == 0 and c != getattr(update, "last", None):
+            update.last = c  # type: ignore[attr-defined]  # the clock stands after goals
             print(f"  cycle {c}/{total}  score {score[0]}-{score[1]}", file=sys.stderr)
 
     return update, lambda: None
@@ -81,7 +83,7 @@ def rollout_parser() -> argparse.ArgumentParser:
 def rollout_main(argv: list[str] | None = None) -> int:
     """``soccer rollout``: play a match between two named policies and print the score."""
     from agents import play_match
-    from soccer_env.config import make_config
+    from soccer_env.config import make_config, match_cycles
 
     args = rollout_parser().parse_args(argv)
     try:
@@ -90,6 +92,7 @@ def rollout_main(argv: list[str] | None = None) -> int:
         print(f"soccer rollout: {e}", file=sys.stderr)
         return 2
     cycles = args.cycles or cfg.max_cycles
+    names = (_short(args.left), _short(args.right))
     overrides: dict[str, Any] = {}
     if args.rcg:
         overrides.update(record_rcg=args.rcg, record_rcl=args.rcl)
@@ -100,19 +103,21 @@ def rollout_main(argv: list[str] | None = None) -> int:
     render = None
     video = None
     if args.video:
-        from soccer_env.render import VideoWriter
+        from soccer_env.env import RENDER_WIDTH
+        from soccer_env.render import Renderer, VideoWriter
 
         try:
             video = VideoWriter(args.video, fps=args.fps)  # streams: one frame in memory
         except ValueError as e:
             print(f"soccer rollout: --video: {e}", file=sys.stderr)
             return 2
-        overrides["render_mode"] = "rgb_array"
+        renderer = Renderer(width=RENDER_WIDTH)
 
-        def render(env: Any) -> None:
-            video.append(env.render())
+        def render(env: Any) -> None:  # the scoreboard names the policies
+            video.append(renderer.frame(env.sim, score=env.score, team_names=names))
 
-    update, close = (None, lambda: None) if args.quiet else _progress(cycles, "rollout")
+    total = match_cycles(cfg.replace(max_cycles=cycles))
+    update, close = (None, lambda: None) if args.quiet else _progress(total, "rollout")
     try:
         res = play_match(left, right, scenario=args.scenario, seed=args.seed,
                          max_cycles=cycles, render=render, progress=update, **overrides)  # fmt: skip
@@ -121,9 +126,12 @@ def rollout_main(argv: list[str] | None = None) -> int:
         print(f"soccer rollout: {e}", file=sys.stderr)
         return 2
     close()
+    from soccer_env.render import TEAM_COLOUR_NAMES as colours
+
     l, r = res["score"]
-    print(f"{res['left']} {l} - {r} {res['right']}  ({res['cycles']} cycles, "
-          f"{res['seconds']:.1f} s, scenario {args.scenario}, seed {args.seed})")  # fmt: skip
+    print(f"{names[0]} ({colours[0]}) {l} - {r} {names[1]} ({colours[1]})  "
+          f"({res['clock']} server cycles, {res['cycles']} steps, {res['seconds']:.1f} s, "
+          f"scenario {args.scenario}, seed {args.seed})")  # fmt: skip
     for cycle, side in res["goals"]:
         print(f"  goal {side} at cycle {cycle}")
     if args.rcg:
@@ -218,6 +226,12 @@ class _Watched:
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._policy, name)
+
+
+def _short(spec: str) -> str:
+    """A policy spec as the scoreboard shows it: ``sb3:dir/model.zip`` → ``sb3:model``."""
+    prefix, sep, arg = spec.partition(":")
+    return f"{prefix}:{Path(arg).stem}" if sep else spec
 
 
 def maps_parser() -> argparse.ArgumentParser:

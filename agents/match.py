@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
 import soccer_env
 from agents.base import Policy
+from agents.stats import mean_ci_t
 
 
 def play_match(left: str | Policy | Callable[[Any, str], Policy],
@@ -32,13 +30,16 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
             scenario's).
         left_kwargs, right_kwargs: extra keyword arguments of :func:`agents.make_policy`.
         render: called with the env after every step (e.g. to collect frames).
-        progress: called with (cycle, score) after every step.
+        progress: called with (cycle, score) after every step; ``cycle`` is the server
+            cycle (the clock of the video, which stands still while the play is stopped
+            after a goal), not the number of steps.
         rcg: write the match's rcssserver game log there (``.rcg`` / ``.rcg.gz``; the env's
             ``record_rcg``; ``record_rcl=True`` adds the ``.rcl``).
         **env_overrides: further env configuration (``use_offside=False``, ...).
 
     Returns:
-        ``{"score": (left, right), "goals": [(cycle, "left"|"right"), ...], "cycles": n,
+        ``{"score": (left, right), "goals": [(server cycle, "left"|"right"), ...],
+        "cycles": env steps, "clock": the server cycle at the end,
         "left": name, "right": name, "seed": seed, "seconds": wall time}``.
     """
     from agents import make_policy
@@ -62,38 +63,35 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
     rp.reset(seed + 1)
     goals: list[tuple[int, str]] = []
     score = (0, 0)
-    cycles = 0
+    cycles = clock = 0
     t0 = time.perf_counter()
     while env.agents:
         actions = lp.act(obs)
         actions.update(rp.act(obs))
         obs, _, _, _, infos = env.step(actions)
         cycles += 1
+        clock = int(env.sim.time) if env.sim is not None else cycles
         if infos:
             new = tuple(next(iter(infos.values()))["score"])
             for side, before, after in (("left", score[0], new[0]), ("right", score[1], new[1])):
-                goals.extend([(cycles, side)] * (after - before))
+                goals.extend([(clock, side)] * (after - before))
             score = new
         if render is not None:
             render(env)
         if progress is not None:
-            progress(cycles, score)
+            progress(clock, score)
     return {
         "score": (int(score[0]), int(score[1])), "goals": goals, "cycles": cycles,
+        "clock": clock,
         "left": getattr(lp, "name", str(left)), "right": getattr(rp, "name", str(right)),
         "seed": seed, "seconds": time.perf_counter() - t0,
     }  # fmt: skip
 
 
 def mean_ci95(x: Any) -> tuple[float, tuple[float, float]]:
-    """Mean of per-match figures and its 95% CI (normal approximation, ``1.96·s/√n``;
-    a zero-width interval for n < 2)."""
-    x = np.asarray(x, dtype=np.float64)
-    m = float(x.mean()) if x.size else 0.0
-    if x.size < 2:
-        return m, (m, m)
-    h = 1.96 * float(x.std(ddof=1)) / math.sqrt(x.size)
-    return m, (m - h, m + h)
+    """Mean of per-match figures and its 95% Student-t interval (the one CI of the
+    project, :func:`agents.stats.mean_ci_t`; NaN bounds for n < 2, printed ``n/a``)."""
+    return mean_ci_t(x, alpha=0.05)
 
 
 __all__ = ["mean_ci95", "play_match"]

@@ -87,13 +87,22 @@ def t_ppf(q: float, df: float) -> float:
 
 
 def mean_ci_t(x: Any, alpha: float = 0.05) -> tuple[float, tuple[float, float]]:
-    """Mean of ``x`` and its ``1 − alpha`` t interval (zero width for n < 2)."""
+    """Mean of ``x`` and its ``1 − alpha`` t interval; for n < 2 there is none: the
+    bounds are NaN (:func:`ci_text` prints ``n/a``), never a zero-width interval."""
     x = np.asarray(x, dtype=np.float64).ravel()
-    m = float(x.mean()) if x.size else 0.0
+    m = float(x.mean()) if x.size else math.nan
     if x.size < 2:
-        return m, (m, m)
+        return m, (math.nan, math.nan)
     h = t_ppf(1.0 - alpha / 2.0, x.size - 1) * float(x.std(ddof=1)) / math.sqrt(x.size)
     return m, (m - h, m + h)
+
+
+def ci_text(ci: Sequence[float], spec: str = "+.2f") -> str:
+    """``[lo, hi]`` formatted with ``spec``, or ``n/a`` when there is no interval."""
+    lo, hi = ci
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return "n/a"
+    return f"[{lo:{spec}}, {hi:{spec}}]"
 
 
 def one_sample_t(x: Any, mu: float = 0.0) -> float:
@@ -134,4 +143,4 @@ def holm(p: Sequence[float]) -> list[float]:
     return out
 
 
-__all__ = ["betainc", "holm", "mean_ci_t", "one_sample_t", "t_cdf", "t_ppf", "welch_t"]
+__all__ = ["betainc", "ci_text", "holm", "mean_ci_t", "one_sample_t", "t_cdf", "t_ppf", "welch_t"]

@@ -383,14 +383,25 @@ def _apply(cfg: EnvConfig, values: Mapping[str, Any], *, source: str) -> EnvConf
     )
 
 
-def read_toml(path: str | Path) -> dict[str, Any]:
-    """Read a config file into flat override keys (``ValueError`` for a bad layout)."""
+def load_toml(path: str | Path) -> dict[str, Any]:
+    """The tables of a TOML file; a missing, unreadable or malformed file raises
+    ``ValueError`` naming the file (every config file of the project is read here)."""
     path = Path(path)
     try:
         with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+            return tomllib.load(fh)
     except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{path}: not valid TOML ({e})") from e
+        raise ValueError(f"{path}: not valid TOML ({' '.join(str(e).split())})") from None
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not valid TOML (not UTF-8: {e.reason})") from None
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read the file ({e.strerror or e})") from None
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Read a config file into flat override keys (``ValueError`` for a bad layout)."""
+    path = Path(path)
+    data = load_toml(path)
     flat: dict[str, Any] = {}
     for key, value in data.items():
         if key == "env":
@@ -404,6 +415,19 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         else:
             flat[key] = value
     return flat
+
+
+def match_cycles(cfg: EnvConfig) -> int:
+    """The length of a match of ``cfg`` in server cycles (the clock), as far as it is
+    known before the kick-off: the normal time (``half_time`` cycles × ``nr_normal_halfs``)
+    when the referee runs the clock, capped by ``max_cycles`` (steps, and the clock never
+    runs faster than the steps); ``max_cycles`` alone without a clock. Extra time and an
+    early end (``end_on_goal``, golden goal) are not foreseen."""
+    if cfg.referee:
+        p = cfg.params()
+        if p.half_time_cycles > 0 and p.nr_normal_halfs > 0:
+            return min(cfg.max_cycles, p.half_time_cycles * p.nr_normal_halfs)
+    return cfg.max_cycles
 
 
 def make_config(scenario: str | Path | None = None, /, **overrides: Any) -> EnvConfig:
@@ -427,4 +451,7 @@ def make_config(scenario: str | Path | None = None, /, **overrides: Any) -> EnvC
     return _apply(cfg, overrides, source="override") if overrides else cfg
 
 
-__all__ = ["ENV_KEYS", "EnvConfig", "Roster", "StartConfig", "make_config", "read_toml"]
+__all__ = [
+    "ENV_KEYS", "EnvConfig", "Roster", "StartConfig", "load_toml", "make_config", "match_cycles",
+    "read_toml",
+]  # fmt: skip

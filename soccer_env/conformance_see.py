@@ -34,6 +34,7 @@ import gzip
 import json
 import math
 import re
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -514,7 +515,7 @@ def replay_see_file(path: str | Path) -> list[ScenarioResult] | None:
     try:
         with opener(path, "rt", encoding="utf-8") as fh:
             data = json.load(fh)
-    except (OSError, ValueError):
+    except (OSError, EOFError, zlib.error, ValueError):
         return None  # let the schema-1 loader report what is wrong with it
     if (
         not isinstance(data, dict)

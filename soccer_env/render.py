@@ -84,6 +84,8 @@ LEFT_COLOUR: RGB = (245, 210, 35)  # yellow
 LEFT_GOALIE_COLOUR: RGB = (150, 225, 75)  # yellow-green
 RIGHT_COLOUR: RGB = (220, 50, 60)  # red
 RIGHT_GOALIE_COLOUR: RGB = (235, 120, 185)  # pink
+#: the field players' colours in words (left, right), as the CLI names the teams
+TEAM_COLOUR_NAMES: tuple[str, str] = ("yellow", "red")
 PLAYER_OUTLINE_COLOUR: RGB = (20, 20, 20)
 DIRECTION_COLOUR: RGB = (20, 20, 20)
 DARK_TEXT_COLOUR: RGB = (15, 15, 15)

@@ -25,7 +25,9 @@ if TYPE_CHECKING:  # pragma: no cover
     from soccer_env.config import EnvConfig
     from soccer_env.simulator import Simulator
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+# an installed wheel holds configs/ as soccer_env/configs; a checkout has it at its root
+_PACKAGED = Path(__file__).resolve().parent / "configs"
+CONFIG_DIR = _PACKAGED if _PACKAGED.is_dir() else Path(__file__).resolve().parent.parent / "configs"
 SCENARIO_DIR = CONFIG_DIR / "scenarios"
 KICK_OFF_SPOT = (-0.6, 0.0)  # the kick-off taker, own frame: the ball is kickable from here
 GOALIE_SPOT = (-PITCH_LENGTH / 2.0 + 2.5, 0.0)

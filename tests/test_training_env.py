@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import training  # noqa: F401 - registers soccer_env/Soccer-v0
+import training  # noqa: F401 - registers soccer_env/SoccerSingleAgent-v0
 from training.gym_env import SoccerGymEnv
 from training.priors import PRIOR_NAMES, option_names
 
@@ -21,7 +21,7 @@ def _env(prior: str = "raw", scenario: str = "1v1", **kw) -> SoccerGymEnv:
 
 def test_registered_with_gymnasium():
     env = gymnasium.make(
-        "soccer_env/Soccer-v0", scenario="1v1", opponents="chaser", max_cycles=5
+        "soccer_env/SoccerSingleAgent-v0", scenario="1v1", opponents="chaser", max_cycles=5
     )
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)

@@ -4,7 +4,7 @@ Importing ``training`` registers the single-agent Gymnasium env with a string en
 point (nothing heavy is imported)::
 
     import gymnasium, training
-    env = gymnasium.make("soccer_env/Soccer-v0", scenario="1v1", opponents="action_map")
+    env = gymnasium.make("soccer_env/SoccerSingleAgent-v0", scenario="1v1", opponents="action_map")
 
 Modules: :mod:`training.gym_env` (the single-agent env), :mod:`training.vec_env` (the
 ParallelEnv → SB3 ``VecEnv`` adapter with parameter sharing), :mod:`training.priors`
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import gymnasium
 
-ENV_ID = "soccer_env/Soccer-v0"
+ENV_ID = "soccer_env/SoccerSingleAgent-v0"
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(id=ENV_ID, entry_point="training.gym_env:SoccerGymEnv")

@@ -10,8 +10,8 @@ A POLICY is a registered name (``agents.list_policies()``) or ``sb3:PATH``. In a
 two-policy evaluation the sides swap in half of the matches (odd matches: ``--left``
 plays on the right); all numbers are from ``--left``'s point of view: wins, draws,
 losses, goals for and against, and the mean goal difference per match with a 95%
-confidence interval (normal approximation, ``1.96·s/√n``). ``--json`` prints the same
-as one JSON object. A progress bar with an ETA (on stderr) shows the
+confidence interval (Student t over the matches; "n/a" for a single match). ``--json``
+prints the same as one JSON object. A progress bar with an ETA (on stderr) shows the
 matches played (``--no-progress``: none).
 
 League mode plays every pair ``--episodes`` times (sides swapping) and rates the
@@ -33,6 +33,7 @@ import numpy as np
 import agents
 import training.opponents  # noqa: F401  (registers the sb3: prefix without the entry point)
 from agents.match import mean_ci95
+from agents.stats import ci_text
 
 
 @dataclass
@@ -66,12 +67,12 @@ class Summary:
     matches: list[dict[str, Any]] = field(default_factory=list)
 
     def text(self) -> str:
-        lo, hi = self.goal_diff_ci95
+        ci = ci_text(self.goal_diff_ci95)
         return (
             f"{self.a} vs {self.b} ({self.scenario}, {self.episodes} matches, sides "
             f"swapped in half)\n  W/D/L {self.wins}/{self.draws}/{self.losses}  "
             f"goals {self.goals_for}:{self.goals_against}  goal difference "
-            f"{self.goal_diff_mean:+.2f} per match, 95% CI [{lo:+.2f}, {hi:+.2f}]  "
+            f"{self.goal_diff_mean:+.2f} per match, 95% CI {ci}  "
             f"({self.seconds:.1f} s)"
         )
 

@@ -40,13 +40,9 @@ from typing import Any
 import numpy as np
 
 from agents.ablations import write_section
+from soccer_env.config import load_toml
 from soccer_env.scenarios import CONFIG_DIR
 from training.evaluate import mean_ci95, progress_bar
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
 
 REPO = CONFIG_DIR.parent
 PRIOR_LABELS = {
@@ -85,8 +81,7 @@ class ExperimentConfig:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> ExperimentConfig:
-        with Path(path).open("rb") as f:
-            data = tomllib.load(f)
+        data = load_toml(path)
         flat = dict(data.get("experiment", {}))
         for key in ("timesteps", "train", "eval_episodes"):
             if key in data:

@@ -1,9 +1,9 @@
-"""A single-agent Gymnasium view of a ``soccer_env`` match: ``soccer_env/Soccer-v0``.
+"""A single-agent Gymnasium view of a ``soccer_env`` match: ``soccer_env/SoccerSingleAgent-v0``.
 
 ::
 
-    import gymnasium, training                       # importing training registers it
-    env = gymnasium.make("soccer_env/Soccer-v0", scenario="1v1", opponents="action_map")
+    import gymnasium, soccer_env         # importing soccer_env (or training) registers it
+    env = gymnasium.make("soccer_env/SoccerSingleAgent-v0", scenario="1v1", opponents="action_map")
 
 The learner controls one player (``learner="left_1"``) or a whole team through one
 joint action (``learner="left"``); every other player is driven by a team policy spec
@@ -37,7 +37,7 @@ import soccer_env
 from training.opponents import make_team_policy
 from training.priors import Prior, make_prior
 
-ENV_ID = "soccer_env/Soccer-v0"
+ENV_ID = "soccer_env/SoccerSingleAgent-v0"
 
 
 class SoccerGymEnv(gymnasium.Env):
@@ -206,7 +206,7 @@ class SoccerGymEnv(gymnasium.Env):
 
 
 def register() -> None:
-    """Register ``soccer_env/Soccer-v0`` with Gymnasium (a string entry point)."""
+    """Register ``soccer_env/SoccerSingleAgent-v0`` with Gymnasium (a string entry point)."""
     if ENV_ID not in gymnasium.registry:
         gymnasium.register(id=ENV_ID, entry_point="training.gym_env:SoccerGymEnv")
 

@@ -58,6 +58,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import VecMonitor
 
+from soccer_env.config import load_toml
 from soccer_env.scenarios import CONFIG_DIR
 from agents.stats import mean_ci_t
 from training.evaluate import evaluate
@@ -164,8 +165,7 @@ class TrainConfig:
             raise ValueError(
                 f"config {str(path)!r} does not exist (see configs/train/)"
             )
-        with path.open("rb") as f:
-            data = tomllib.load(f)
+        data = load_toml(path)
         flat: dict[str, Any] = {}
         for key, value in data.items():
             if isinstance(value, dict) and key != "env":
