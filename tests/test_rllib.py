@@ -170,8 +170,10 @@ def test_snapshot_opponent_plays_the_learners_weights_inside_the_env() -> None:
 
 # ---------------------------------------------------------------------------- config
 def test_config_files_load_and_check() -> None:
-    for name in ("rllib_smoke", "rllib_3v3", "rllib_3v3_options", "rllib_1v1_selfplay"):
-        cfg = RLlibTrainConfig.from_toml(name)
+    paths = sorted((Path(__file__).resolve().parents[1] / "configs" / "train").glob("rllib_*.toml"))
+    assert {p.stem for p in paths} >= {"rllib_smoke", "rllib_3v3", "rllib_1v1_selfplay"}
+    for path in paths:
+        cfg = RLlibTrainConfig.from_toml(path)
         assert cfg.num_env_runners >= 1 and cfg.train_batch_size >= cfg.minibatch_size
     cfg = apply_overrides(RLlibTrainConfig.from_toml("rllib_smoke"), ["num_env_runners=1"])
     assert cfg.num_env_runners == 1

@@ -10,8 +10,10 @@ import pytest
 
 from training import evaluate as EV
 
-CONFIGS = sorted(
-    (Path(__file__).resolve().parent.parent / "configs" / "train").glob("*.toml")
+CONFIGS = sorted(  # the SB3 configs (rllib_*.toml are --engine rllib's: test_rllib.py)
+    p
+    for p in (Path(__file__).resolve().parent.parent / "configs" / "train").glob("*.toml")
+    if not p.name.startswith("rllib_")
 )
 
 
