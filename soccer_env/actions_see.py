@@ -41,6 +41,7 @@ NECK = N_BASE
 VIEW = N_BASE + 1  # keep, narrow, normal, wide
 N_SENSOR = 5
 NECK_IDS = (-90.0, -30.0, 30.0, 90.0)
+NECK_TABLE = np.array(NECK_IDS)
 VIEW_IDS = ("narrow", "normal", "wide")
 N_DISCRETE = len(DISCRETE_TABLE) + len(NECK_IDS) + len(VIEW_IDS)
 
@@ -67,12 +68,10 @@ class SensorCommandsAction(CommandsAction):
         """Give every player its ``turn_neck`` (a non-zero moment) and ``change_view`` (a
         width other than the current one); ``to_sim`` has checked the values are finite."""
         v = np.clip(buf[:, NECK], -1.0, 1.0)
-        moment = self.neck_lo + (v + 1.0) * 0.5 * (self.neck_hi - self.neck_lo)
-        for i in np.flatnonzero(moment != 0.0):
-            senses.command(int(i), C.TurnNeck(float(moment[i])))
-        width = np.argmax(buf[:, VIEW : VIEW + 4], axis=1) - 1  # -1: keep
-        for i in np.flatnonzero((width >= 0) & (width != senses.view)):
-            senses.change_view(int(i), int(width[i]))
+        senses.sensor_commands(
+            self.neck_lo + (v + 1.0) * 0.5 * (self.neck_hi - self.neck_lo),
+            np.argmax(buf[:, VIEW : VIEW + 4], axis=1) - 1,
+        )
 
     def encode(
         self, cmd: C.PlayerCommand | None, *, neck: float = 0.0, view: str | None = None
@@ -134,13 +133,15 @@ class SensorDiscreteAction(DiscreteAction):
 
     def to_senses(self, buf: np.ndarray, senses: Senses) -> None:
         """The ``turn_neck`` / ``change_view`` of the sensor ids."""
-        n0 = self._base_n
-        for i in np.flatnonzero(buf >= n0):
-            k = int(buf[i]) - n0
-            if k < len(NECK_IDS):
-                senses.command(int(i), C.TurnNeck(NECK_IDS[k]))
-            else:
-                senses.change_view(int(i), VIEW_IDS[k - len(NECK_IDS)])
+        k = buf - self._base_n
+        if not (k >= 0).any():
+            return
+        neck = np.where(
+            (k >= 0) & (k < len(NECK_IDS)), NECK_TABLE[np.clip(k, 0, 3)], 0.0
+        )
+        senses.sensor_commands(
+            neck, np.where(k >= len(NECK_IDS), k - len(NECK_IDS), -1)
+        )
 
     def encode(self, cmd: Any) -> int:
         """The id of a main command, a ``TurnNeck`` of the table or a view width name."""

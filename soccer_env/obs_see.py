@@ -40,13 +40,13 @@ for the ball), relative positions by 10 m; empty or forgotten slots are zero.
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import gymnasium
 import numpy as np
 
+from soccer_env import see_kernels as SK
 from soccer_env.config import Roster
 from soccer_env.observations import (
     HALF_LENGTH,
@@ -64,7 +64,7 @@ from soccer_env.observations import (
     register,
 )
 from soccer_env.params import ServerParams
-from soccer_env.sensors import DEG2RAD, LANDMARK_POS, Senses, normalize_angle, quantize
+from soccer_env.sensors import DEG2RAD, LANDMARK_POS, Senses
 
 MAX_AGE = 30  # cycles after which an unseen object is forgotten
 SELF_FEATURES = (
@@ -163,6 +163,11 @@ class SeeObservation:
         self._mode_l, self._mode_r = MODE_REL[0].tolist(), MODE_REL[1].tolist()
         self._regulation = params.half_time_cycles * max(params.nr_normal_halfs, 1)
         self.senses: Senses | None = None
+        self._consts = np.array([
+            HALF_LENGTH, HALF_WIDTH, params.player_speed_max, params.ball_speed_max,
+            REL_SCALE, params.stamina_max, params.kickable_area, LIM_POS, LIM_VEL, LIM_REL,
+            LIM_SCORE, LIM_MATCH,
+        ])  # fmt: skip
 
     # ------------------------------------------------------------------------------------
     def reset(self, sim: Any, rng: np.random.Generator) -> None:
@@ -181,6 +186,7 @@ class SeeObservation:
         self.ball_age = np.full(n, MAX_AGE + 1, dtype=np.int64)
         self.ball_dist = np.full(n, np.inf)  # distance of the ball in the last see
         self._own_vel = np.zeros((n, 2))
+        self._updated = np.zeros(n, dtype=bool)
         self.pl_pos = np.zeros((n, n, 2))
         self.pl_vel = np.zeros((n, n, 2))
         self.pl_body = np.zeros((n, n))
@@ -236,173 +242,45 @@ class SeeObservation:
             due = np.arange(self.n)
         self._cycle = sim.cycle
         if due.size:
-            self._take_in(se.visual(due), due)
+            self._take_in(se.visual(due, reuse=True), due)
         return self._vector(sim, match, self.params)
 
     def _dead_reckon(self, sim: Any, cycles: int) -> None:
+        """Carry the memories over ``cycles`` cycles (:func:`see_kernels.dead_reckon`)."""
         p = self.params
-        # own body: the sensed velocity (post-decay) was displaced as vel / decay
-        v = _sensed_velocity(sim, self.self_head)
-        self.self_pos += v / p.player_decay
-        self.self_head = (
-            self.self_head
-            + normalize_angle(sim.body_c - self._last_body)
-            + (sim.neck_c - self._last_neck)
-        )
-        self._last_body = sim.body_c.copy()
-        self._last_neck = sim.neck_c.copy()
-        self._own_vel = v
-        for _ in range(cycles):
-            self.ball_pos += self.ball_vel
-            self.ball_vel *= p.ball_decay
-            self.pl_pos += self.pl_vel
-            self.pl_vel *= p.player_decay
-        self.ball_age += cycles
-        self.pl_age += cycles
-        self.see_age += cycles
+        SK.dead_reckon(
+            cycles, sim.vel, sim.body_c, sim.neck_c, self._last_body, self._last_neck,
+            p.player_decay, p.ball_decay, self.self_pos, self.self_head, self._own_vel,
+            self.ball_pos, self.ball_vel, self.ball_age, self.pl_pos, self.pl_vel,
+            self.pl_age, self.see_age,
+        )  # fmt: skip
 
     def _take_in(self, f: Any, due: np.ndarray) -> None:
-        """Update the memories of the ``due`` agents with their new see."""
-        sim = self.senses.sim
-        for r, i in enumerate(due):
-            i = int(i)
-            self.see_age[i] = 0
-            seen = np.flatnonzero(f.flag_seen[r])
-            if seen.size >= 2:
-                rel = f.flag_dist[r, seen] * np.exp(1j * f.flag_dir[r, seen] * DEG2RAD)
-                glob = LANDMARK_POS[seen, 0] + 1j * LANDMARK_POS[seen, 1]
-                rc, gc = rel - rel.mean(), glob - glob.mean()
-                rot = np.vdot(rc, gc)
-                if abs(rot) > 0:
-                    rot /= abs(rot)
-                    pos = glob.mean() - rot * rel.mean()
-                    self.self_pos[i] = (pos.real, pos.imag)
-                    self.self_head[i] = math.atan2(rot.imag, rot.real)
-                    self.localised[i] = True
-            me = self.self_pos[i]
-            head = self.self_head[i]
-            my_vel = self._own_vel[i]
-            # ball
-            if f.ball_seen[r] or f.ball_close[r]:
-                d, a = f.ball_dist[r], head + f.ball_dir[r] * DEG2RAD
-                self.ball_pos[i] = me + d * np.array([math.cos(a), math.sin(a)])
-                if f.ball_vel[r]:
-                    self.ball_vel[i] = my_vel + _rel_velocity(
-                        d, a, f.ball_dist_chg[r], f.ball_dir_chg[r]
-                    )
-                self.ball_age[i] = 0
-                self.ball_dist[i] = d
-            else:
-                self.ball_dist[i] = np.inf
-            # players: named ones first, then the anonymous ones by nearest prediction
-            updated = np.zeros(self.n, dtype=bool)
-            anon: list[tuple[int, float, float]] = []
-            for j in np.flatnonzero(f.pl_seen[r] | f.pl_close[r]):
-                d, a = f.pl_dist[r, j], head + f.pl_dir[r, j] * DEG2RAD
-                if f.pl_seen[r, j] and f.pl_unum[r, j]:
-                    self.pl_pos[i, j] = me + d * np.array([math.cos(a), math.sin(a)])
-                    self.pl_vel[i, j] = my_vel + _rel_velocity(
-                        d, a, f.pl_dist_chg[r, j], f.pl_dir_chg[r, j]
-                    )
-                    self.pl_body[i, j] = head + f.pl_body[r, j] * DEG2RAD
-                    self.pl_age[i, j] = 0
-                    updated[j] = True
-                else:
-                    team = (
-                        int(sim.side[j]) if f.pl_seen[r, j] else 0
-                    )  # (P) carries no team
-                    anon.append((team, d, a))
-            for team, d, a in anon:
-                pos = me + d * np.array([math.cos(a), math.sin(a)])
-                cand = [
-                    j
-                    for j in range(self.n)
-                    if j != i and not updated[j] and (team == 0 or sim.side[j] == team)
-                ]
-                if not cand:
-                    continue
-                pred = self.pl_pos[i, cand]
-                known = self.pl_age[i, cand] <= MAX_AGE
-                dist = np.where(
-                    known, ((pred - pos) ** 2).sum(-1), 1e9 + np.arange(len(cand))
-                )
-                j = cand[int(np.argmin(dist))]
-                if not known.any() and team == 0:
-                    continue  # a close player of unknown team with no prediction to match
-                self.pl_pos[i, j] = pos
-                self.pl_age[i, j] = 0
-                updated[j] = True
+        """Update the memories of the ``due`` agents with their new see (compiled:
+        :func:`soccer_env.see_kernels.take_in`)."""
+        SK.take_in(
+            due, self.side, LANDMARK_POS, MAX_AGE,
+            f.flag_seen, f.flag_dist, f.flag_dir, f.ball_seen, f.ball_close, f.ball_dist,
+            f.ball_dir, f.ball_vel, f.ball_dist_chg, f.ball_dir_chg,
+            f.pl_seen, f.pl_close, f.pl_unum, f.pl_dist, f.pl_dir, f.pl_dist_chg,
+            f.pl_dir_chg, f.pl_body,
+            self.self_pos, self.self_head, self.localised, self.see_age, self._own_vel,
+            self.ball_pos, self.ball_vel, self.ball_age, self.ball_dist, self.pl_pos,
+            self.pl_vel, self.pl_body, self.pl_age, self._updated,
+        )  # fmt: skip
 
     def _vector(self, sim: Any, match: MatchView, p: ServerParams) -> np.ndarray:
-        n, se = self.n, self.senses
-        out = np.zeros((n, self.dim), dtype=np.float32)
-        mirror = self.side[:, None] < 0
-        turn = np.where(self.side < 0, math.pi, 0.0)
-        scale = np.array([HALF_LENGTH, HALF_WIDTH])
-
-        pos = np.where(mirror, -self.self_pos, self.self_pos)
-        vel = _sensed_velocity(sim, self.self_head)
-        vel = np.where(mirror, -vel, vel)
-        head = self.self_head + turn
-        body = head - sim.neck_c
-        out[:, 0:2] = np.clip(pos / scale, -LIM_POS, LIM_POS)
-        out[:, 2], out[:, 3] = np.cos(head), np.sin(head)
-        out[:, 4], out[:, 5] = np.cos(body), np.sin(body)
-        out[:, 6] = np.trunc(sim.neck_c / DEG2RAD) / 90.0
-        out[:, 7:9] = np.clip(vel / p.player_speed_max, -LIM_VEL, LIM_VEL)
-        out[:, 9] = np.clip(sim.stamina / p.stamina_max, 0.0, 1.0)
-        out[:, 10] = sim.effort
-        out[np.arange(n), 11 + se.view] = 1.0
-        out[:, 14] = np.minimum(self.see_age, 3) / 3.0
-        out[:, 15] = sim.goalie
-        out[:, 16] = self.localised
-        out[:, 17] = self.ball_dist <= p.kickable_area
-        # ball
-        b = self.ball_off
-        known = self.ball_age <= MAX_AGE
-        bpos = np.where(mirror, -self.ball_pos, self.ball_pos)
-        bvel = np.where(mirror, -self.ball_vel, self.ball_vel)
-        out[:, b] = known
-        out[:, b + 1] = self.ball_age == 0
-        out[:, b + 2] = np.minimum(self.ball_age, MAX_AGE) / MAX_AGE * known
-        out[:, b + 3 : b + 5] = (
-            np.clip(bpos / scale, -LIM_POS, LIM_POS) * known[:, None]
-        )
-        out[:, b + 5 : b + 7] = (
-            np.clip(bvel / p.ball_speed_max, -LIM_VEL, LIM_VEL) * known[:, None]
-        )
-        out[:, b + 7 : b + 9] = (
-            np.clip((bpos - pos) / REL_SCALE, -LIM_REL, LIM_REL) * known[:, None]
-        )
-        # players
-        kn = self.pl_age <= MAX_AGE  # (n, n)
-        ppos = np.where(self.side[:, None, None] < 0, -self.pl_pos, self.pl_pos)
-        pvel = np.where(self.side[:, None, None] < 0, -self.pl_vel, self.pl_vel)
-        pbody = self.pl_body + turn[:, None]
-        feats = np.zeros((n, n, _NP))
-        feats[..., 0] = kn
-        feats[..., 1] = self.pl_age == 0
-        feats[..., 2] = np.minimum(self.pl_age, MAX_AGE) / MAX_AGE
-        feats[..., 3:5] = np.clip(ppos / scale, -LIM_POS, LIM_POS)
-        feats[..., 5:7] = np.clip(pvel / p.player_speed_max, -LIM_VEL, LIM_VEL)
-        feats[..., 7], feats[..., 8] = np.cos(pbody), np.sin(pbody)
-        feats *= kn[..., None]
-        ii, jj = np.nonzero(self.slot_of >= 0)
-        cols = self.slot_of[ii, jj][:, None] + np.arange(_NP)[None, :]
-        out[ii[:, None], cols] = feats[ii, jj]
-        # play mode and match
+        out = np.empty((self.n, self.dim), dtype=np.float32)
         code = MODE_CODE[sim.play_mode]
-        out[self.side > 0, self.mode_offset + self._mode_l[code]] = 1.0
-        out[self.side < 0, self.mode_offset + self._mode_r[code]] = 1.0
-        sl, sr = match.score
-        us = np.where(self.side > 0, sl, sr) / 10.0
-        them = np.where(self.side > 0, sr, sl) / 10.0
-        k = self.dim - 4
-        out[:, k] = np.minimum(us, LIM_SCORE)
-        out[:, k + 1] = np.minimum(them, LIM_SCORE)
-        out[:, k + 2] = min(max(match.cycle / match.max_cycles, 0.0), 1.0)
         reg = self._regulation
-        out[:, k + 3] = min(max(sim.time / reg if reg > 0 else 0.0, 0.0), LIM_MATCH)
+        SK.vector(
+            out, self.side, self.slot_of, sim.neck_c, sim.stamina, sim.effort, sim.goalie,
+            self.senses.view, self.see_age, self.localised, self._own_vel, self.self_pos,
+            self.self_head, self.ball_pos, self.ball_vel, self.ball_age, self.ball_dist,
+            self.pl_pos, self.pl_vel, self.pl_body, self.pl_age, MAX_AGE, self._consts,
+            self._mode_l[code], self._mode_r[code], self.mode_offset, match.score[0],
+            match.score[1], match.cycle / match.max_cycles, sim.time / reg if reg > 0 else 0.0,
+        )  # fmt: skip
         return out
 
     # ------------------------------------------------------------------------------------
@@ -449,28 +327,6 @@ class SeeObservation:
             score_us=np.rint(o[..., k] * 10.0), score_them=np.rint(o[..., k + 1] * 10.0),
             episode_time=o[..., k + 2], match_time=o[..., k + 3],
         )  # fmt: skip
-
-
-def _sensed_velocity(sim: Any, head_est: np.ndarray) -> np.ndarray:
-    """Each player's velocity as its sense_body gives it (``Quantize(|v|, 0.01)`` and the
-    truncated direction relative to the head), turned into the global frame with the
-    player's own head estimate."""
-    v = sim.vel[1:]
-    speed = quantize(np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]), 0.01)
-    rel = np.trunc(
-        normalize_angle(np.arctan2(v[:, 1], v[:, 0]) - sim.body_c - sim.neck_c)
-        / DEG2RAD
-    )
-    a = head_est + rel * DEG2RAD
-    return np.stack((speed * np.cos(a), speed * np.sin(a)), axis=-1)
-
-
-def _rel_velocity(d: float, a: float, dist_chg: float, dir_chg: float) -> np.ndarray:
-    """The relative velocity that dist_chg (m/cycle, radial) and dir_chg (deg/cycle)
-    describe, in the global frame (``a``: the global direction of the object)."""
-    radial, tangential = dist_chg, dir_chg * DEG2RAD * d
-    c, s = math.cos(a), math.sin(a)
-    return np.array([radial * c - tangential * s, radial * s + tangential * c])
 
 
 def _bounds(feature: str) -> tuple[float, float]:

@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from soccer_env import commands as C
+from soccer_env import see_kernels as SK
 from soccer_env.simulator import CATCH, DASH, KICK, LEFT, MOVE, TACKLE, TURN, Simulator
 
 PI = math.pi
@@ -318,6 +319,20 @@ class Senses:
             n, dtype=bool
         )  # kicked() as the see after the step shows it
         self._heard = 0
+        sp = sim.params
+        self._neck_limits = np.array(
+            [sp.minneckmoment, sp.maxneckmoment, sp.minneckang, sp.maxneckang],
+            dtype=np.float64,
+        )
+        self._buffers: dict[int, tuple[list, list, list, list]] = {}
+        self._prm = np.array([
+            p.visible_distance, p.quantize_step, p.quantize_step_l, p.dir_qstep,
+            p.max_observation_length, p.unum_far_length, p.unum_too_far_length,
+            p.team_far_length, p.team_too_far_length, p.ball_vel_far_length,
+            p.ball_vel_too_far_length, p.flag_chg_far_length, p.flag_chg_too_far_length,
+            p.dist_noise_rate, p.focus_dist_noise_rate, p.land_dist_noise_rate,
+            p.land_focus_dist_noise_rate, float(p.point_to_duration),
+        ])  # fmt: skip
         self._names = [f'"{sim.team_names[0 if s == LEFT else 1]}"' for s in sim.side]
 
     # ------------------------------------------------------------------------------------
@@ -392,11 +407,37 @@ class Senses:
         catches = new & (kind == CATCH)
         c[:, CATCH_C] += catches & (sim.catch_ban == sim.params.catch_ban_cycle)
 
-    def turn_neck(self, moment: np.ndarray) -> None:
-        """One ``turn_neck`` per player (NaN: none), vectorised over the team."""
-        moment = np.asarray(moment, dtype=np.float64)
-        for i in np.flatnonzero(~np.isnan(moment)):
-            self._main(int(i), C.TurnNeck(float(moment[i])))
+    def turn_necks(self, moment: np.ndarray) -> None:
+        """One ``turn_neck`` per player (0: none), vectorised; counted as the server counts."""
+        self.sensor_commands(moment, np.full(self.sim.n_players, -1))
+
+    def change_views(self, width: np.ndarray) -> None:
+        """One ``change_view`` per player whose ``width`` (0 narrow, 1 normal, 2 wide;
+        −1: keep) differs from its view, vectorised."""
+        self.sensor_commands(np.zeros(self.sim.n_players), width)
+
+    def sensor_commands(self, moment: np.ndarray, width: np.ndarray) -> None:
+        """Every player's ``turn_neck`` (moment in degrees, 0: none) and ``change_view``
+        (0 narrow, 1 normal, 2 wide, −1: keep) in one compiled pass."""
+        sim = self.sim
+        moment = np.ascontiguousarray(moment, dtype=np.float64)
+        width = np.ascontiguousarray(width, dtype=np.int64)
+        if not np.isfinite(moment).all():
+            raise ValueError(f"turn_neck moments must be finite, got {moment.tolist()}")
+        if width.size and width.max() > 2:
+            raise ValueError(
+                f"view widths are 0..2 (or -1 to keep), got {width.tolist()}"
+            )
+        changed = SK.sensor_commands(
+            moment, width, sim.neck, sim.neck_c, sim.turn_neck_done, self.view, self.counts,
+            NECK_C, VIEW_C, self._neck_limits,
+        )  # fmt: skip
+        if changed and self.focus_dir.any():  # the focus stays inside the new cone
+            for i in np.flatnonzero(self.focus_dir):
+                half = self.visible_angle(int(i)) * 0.5
+                self.focus_dir[i] = _normalize_focus_angle(
+                    float(self.focus_dir[i]), half
+                )
 
     def change_view(self, player: int, width: str | int, quality: str = "high") -> None:
         """``Player::change_view`` in synch_see mode (a low quality is ignored)."""
@@ -518,14 +559,10 @@ class Senses:
 
     def after_step(self) -> None:
         """Advance the sensor timers by one cycle (call after every ``Simulator.step``)."""
-        np.minimum(
-            self.arm_timer + 1, self.params.point_to_duration, out=self.arm_timer
-        )
-        self.see_timer += 1
-        self.due = self.see_timer >= VIEW_INTERVAL[self.view]
-        self.see_timer[self.due] = 0
-        self.kicked[:] = self._kicked
-        self._kicked[:] = False
+        SK.after_step(
+            self.arm_timer, self.params.point_to_duration, self.see_timer, self.view,
+            VIEW_INTERVAL, self.due, self.kicked, self._kicked,
+        )  # fmt: skip
 
     def visible_angle(self, player: int | np.ndarray) -> float | np.ndarray:
         """The view angle in radians (synch_see)."""
@@ -545,213 +582,43 @@ class Senses:
         self,
         observers: np.ndarray | list[int] | None = None,
         draws: Draws | None = None,
+        *,
+        reuse: bool = False,
     ) -> SeeFrame:
-        """What ``observers`` (default: everyone) see now, vectorised over observers and
-        objects. Random parts come from ``draws`` (default: drawn from ``sim.rng``)."""
+        """What ``observers`` (default: everyone) see now, for all of them at once
+        (compiled: :func:`soccer_env.see_kernels.visual`). Random parts come from
+        ``draws`` (default: drawn from ``sim.rng``). ``reuse``: write into buffers kept
+        per number of observers (the frame is overwritten by the next such call)."""
         sim, p = self.sim, self.params
         obs = (
             np.arange(sim.n_players)
             if observers is None
-            else np.asarray(observers, dtype=np.int64)
+            else np.ascontiguousarray(observers, dtype=np.int64)
         )
         m, n = len(obs), sim.n_players
         gauss = self.gaussian[obs]
         if draws is None:
             draws = Draws.draw(sim.rng, m, n, bool(gauss.any()))
-        me = sim.pos[1 + obs]  # (m, 2)
-        my_vel = sim.vel[1 + obs]
-        body = sim.body_c[obs][:, None]
-        neck = sim.neck_c[obs][:, None]
-        half = (p.visible_angle * DEG2RAD * VIEW_FACTOR[self.view[obs]] * 0.5)[:, None]
-        fp = self.focus_point(obs)  # (m, 2)
-        g = gauss[:, None]
-
-        def geometry(targets: np.ndarray):
-            rel = (
-                targets[None, :, :] - me[:, None, :]
-                if targets.ndim == 2
-                else targets - me[:, None, :]
-            )
-            d = np.sqrt(rel[..., 0] * rel[..., 0] + rel[..., 1] * rel[..., 1])
-            ang = normalize_angle(
-                normalize_angle(np.arctan2(rel[..., 1], rel[..., 0]) - body) - neck
-            )
-            return rel, d, ang
-
-        def noisy(d, f, qstep, rate, frate, z):
-            qd = np.exp(quantize(np.log(d + EPS), qstep))
-            qf = np.exp(quantize(np.log(f + EPS), qstep))
-            q = quantize(np.maximum(0.0, d - ((f - qf) + (d - qd)) / 2.0), 0.1)
-            gd = np.maximum(0.0, d + z * (d * rate + f * frate))
-            return np.where(g, gd, q)
-
-        def vel(rel, d, dobs, dv):
-            safe = np.where(d != 0.0, d, 1.0)
-            ex, ey = rel[..., 0] / safe, rel[..., 1] / safe
-            dist_chg = dv[..., 0] * ex + dv[..., 1] * ey
-            dir_chg = (dv[..., 1] * ex - dv[..., 0] * ey) / safe * RAD2DEG
-            dir_chg = np.where(dir_chg == 0.0, 0.0, quantize(dir_chg, p.dir_qstep))
-            dc_q = dobs * quantize(dist_chg / safe, 0.02)
-            dc_g = quantize(dist_chg * (dobs / safe), 0.01)
-            dist_chg = np.where(g, dc_g, dc_q)
-            zero = d == 0.0
-            return np.where(zero, 0.0, dist_chg), np.where(zero, 0.0, dir_chg)
-
-        def decide(prob, u):  # True: the detail is dropped
-            with np.errstate(invalid="ignore"):
-                return np.where(
-                    prob >= 1.0, True, np.where(prob <= 0.0, False, u < prob)
-                )
-
-        # --- landmarks -----------------------------------------------------------------
-        rel, fd, fa = geometry(LANDMARK_POS)
-        ff = np.sqrt(((LANDMARK_POS[None, :, :] - fp[:, None, :]) ** 2).sum(-1))
-        f_dist = noisy(
-            fd,
-            ff,
-            p.quantize_step_l,
-            p.land_dist_noise_rate,
-            p.land_focus_dist_noise_rate,
-            draws.z_flag,
-        )
-        f_seen = (np.abs(fa) < half) & (fd < p.max_observation_length)
-        f_close = ~f_seen & (fd <= p.visible_distance)
-        f_prob = (f_dist - p.flag_chg_far_length) / (
-            p.flag_chg_too_far_length - p.flag_chg_far_length
-        )
-        f_vel = f_seen & ~decide(f_prob, draws.u_flag)
-        f_dc, f_ac = vel(
-            rel, fd, f_dist, 0.0 - my_vel[:, None, :]
-        )  # PVector() − vel: +0 stays +0
-        # --- ball ----------------------------------------------------------------------
-        brel, bd, ba = geometry(np.broadcast_to(sim.pos[0], (m, 2))[:, None, :])
-        bf = np.sqrt(((sim.pos[0][None, :] - fp) ** 2).sum(-1))[:, None]
-        b_dist = noisy(
-            bd,
-            bf,
-            p.quantize_step,
-            p.dist_noise_rate,
-            p.focus_dist_noise_rate,
-            draws.z_ball[:, None],
-        )
-        b_seen = (np.abs(ba) < half) & (bd < p.max_observation_length)
-        b_close = ~b_seen & (bd <= p.visible_distance)
-        b_prob = (b_dist - p.ball_vel_far_length) / (
-            p.ball_vel_too_far_length - p.ball_vel_far_length
-        )
-        b_vel = b_seen & ~decide(b_prob, draws.u_ball[:, None])
-        b_dc, b_ac = vel(brel, bd, b_dist, (sim.vel[0][None, :] - my_vel)[:, None, :])
-        # --- players -------------------------------------------------------------------
-        ppos = sim.pos[1:]
-        prel, pd, pa = geometry(ppos)
-        pf = np.sqrt(((ppos[None, :, :] - fp[:, None, :]) ** 2).sum(-1))
-        p_dist = noisy(
-            pd,
-            pf,
-            p.quantize_step,
-            p.dist_noise_rate,
-            p.focus_dist_noise_rate,
-            draws.z_player,
-        )
-        not_self = np.ones((m, n), dtype=bool)
-        not_self[np.arange(m), obs] = False
-        p_seen = not_self & (np.abs(pa) < half) & (pd < p.max_observation_length)
-        p_close = not_self & ~p_seen & (pd <= p.visible_distance)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_prob = (p_dist - p.team_far_length) / (
-                p.team_too_far_length - p.team_far_length
-            )
-        p_team = ~decide(t_prob, np.zeros((m, n)))
-        u_prob = (p_dist - p.unum_far_length) / (
-            p.unum_too_far_length - p.unum_far_length
-        )
-        p_unum = p_team & ~decide(u_prob, draws.u_player)
-        p_dc, p_ac = vel(prel, pd, p_dist, sim.vel[None, 1:, :] - my_vel[:, None, :])
-        head = body + neck
-        p_body = rad2ideg_round(normalize_angle(sim.body_c[None, :] - body - neck))
-        p_head = rad2ideg_round(
-            normalize_angle(sim.neck_c[None, :] + sim.body_c[None, :] - body - neck)
-        )
-        pointing = self.arm_timer < p.point_to_duration  # (n,)
-        pointing_m = np.broadcast_to(pointing[None, :], (m, n))
-        prh = sim.body_c + sim.neck_c
-        arel = self.arm_dest - ppos
-        a_rel = np.arctan2(arel[:, 1], arel[:, 0]) - prh  # Vector2D rotate + getHead
-        a_rel = normalize_angle(a_rel)
-        point_mean = a_rel[None, :] + prh[None, :] - head
-        sigma = (pd / p.team_too_far_length) ** 4
-        min_noise = 2.5 * DEG2RAD * 0.5
-        sigma = sigma * (PI - min_noise) + min_noise
-        point_dir = rad2ideg_round(normalize_angle(point_mean + draws.z_point * sigma))
-        tackling = self.sim.tackle_cycles > 0
-        marker = np.where(
-            tackling, MARKER_TACKLE, np.where(self.kicked, MARKER_KICK, MARKER_NONE)
-        )
-        # --- lines ---------------------------------------------------------------------
-        l_seen, l_dist, l_dir = self._lines(me, body[:, 0] + neck[:, 0])
-        return SeeFrame(
-            observers=obs, time=sim.time,
-            flag_seen=f_seen, flag_close=f_close, flag_dist=f_dist, flag_dir=rad2ideg_round(fa),
-            flag_vel=f_vel, flag_dist_chg=f_dc, flag_dir_chg=f_ac, flag_prob=f_prob,
-            ball_seen=b_seen[:, 0], ball_close=b_close[:, 0], ball_dist=b_dist[:, 0],
-            ball_dir=rad2ideg_round(ba[:, 0]), ball_vel=b_vel[:, 0], ball_dist_chg=b_dc[:, 0],
-            ball_dir_chg=b_ac[:, 0], ball_prob=b_prob[:, 0],
-            pl_seen=p_seen, pl_close=p_close, pl_team=p_team, pl_unum=p_unum, pl_dist=p_dist,
-            pl_dir=rad2ideg_round(pa), pl_dist_chg=p_dc, pl_dir_chg=p_ac, pl_body=p_body,
-            pl_head=p_head, pl_pointing=pointing_m, pl_point_dir=point_dir,
-            pl_point_mean=point_mean, pl_point_sigma=sigma,
-            pl_marker=np.broadcast_to(marker[None, :], (m, n)), pl_prob=u_prob,
-            line_seen=l_seen, line_dist=l_dist, line_dir=l_dir, gaussian=gauss,
-            flag_dist_true=fd, flag_focus_dist=ff, ball_dist_true=bd[:, 0], ball_focus_dist=bf[:, 0],
-            pl_dist_true=pd, pl_focus_dist=pf,
+        half = p.visible_angle * DEG2RAD * VIEW_FACTOR[self.view[obs]] * 0.5
+        if reuse:
+            bufs = self._buffers.get(m)
+            if bufs is None:
+                bufs = self._buffers[m] = _frame_buffers(m, n)
+            fl, bl, pl, ln = bufs
+        else:
+            fl, bl, pl, ln = _frame_buffers(m, n)
+        rnd = (
+            draws.u_flag, draws.u_ball, draws.u_player, draws.z_flag, draws.z_ball,
+            draws.z_player, draws.z_point,
         )  # fmt: skip
-
-    def _lines(
-        self, me: np.ndarray, head: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``sendLines``: lines l, r, t, b (one inside the pitch, up to two outside)."""
-        m = len(me)
-        x, y = me[:, 0], me[:, 1]
-        L, W = PITCH_HALF_LENGTH, PITCH_HALF_WIDTH
-        # per line: normal (default, flipped), distance to the line, vertical?
-        normals = np.stack(
-            (
-                np.where(x < -L, 0.0, PI), np.where(x > L, PI, 0.0),
-                np.where(y < -W, PI * 0.5, -PI * 0.5), np.where(y > W, -PI * 0.5, PI * 0.5),
-            ),
-            axis=1,
+        SK.visual(
+            obs, sim.pos, sim.vel, sim.body_c, sim.neck_c, half, self.focus_dist,
+            self.focus_dir, gauss, self.arm_timer, self.arm_dest, sim.tackle_cycles,
+            self.kicked, LANDMARK_POS, self._prm,
+            *(np.ascontiguousarray(x, dtype=np.float64) for x in rnd), *fl, *bl, *pl, *ln,
         )  # fmt: skip
-        p2l = np.stack((-L - x, L - x, -W - y, W - y), axis=1)
-        s = normalize_angle(normals - head[:, None])
-        with np.errstate(invalid="ignore"):
-            inter = p2l * np.tan(s)
-        vert = np.array([True, True, False, False])
-        inter = np.where(vert[None, :], y[:, None] - inter, inter + x[:, None])
-        start = np.where(vert, -W, -L)[None, :]
-        stop = -start
-        ok = (np.abs(s) < PI * 0.5) & (inter >= start) & (inter <= stop)
-        with np.errstate(divide="ignore"):
-            dist = quantize(
-                np.exp(
-                    quantize(
-                        np.log(np.abs(p2l / np.cos(s)) + EPS),
-                        self.params.quantize_step_l,
-                    )
-                ),
-                0.1,
-            )
-        direction = np.where(
-            s > 0, rad2ideg_round(s - PI * 0.5), rad2ideg_round(s + PI * 0.5)
-        )
-        inside = (np.abs(x) < L) & (np.abs(y) < W)
-        max_lines = np.where(inside, 1, 2)
-        seen = np.zeros((m, 4), dtype=bool)
-        count = np.zeros(m, dtype=np.int64)
-        for j in range(4):
-            take = ok[:, j] & (count < max_lines)
-            seen[:, j] = take
-            count += take
-        return seen, dist, direction
+        return SeeFrame(obs, sim.time, *fl[:8], *bl[:8], *pl[:16], *ln, gauss,
+                        fl[8], fl[9], bl[8], bl[9], pl[16], pl[17])  # fmt: skip
 
     # ------------------------------------------------------------------------------------
     # text
@@ -902,6 +769,19 @@ def format_see(
                 f"(({LINE_NAMES[j]}) {fmt(frame.line_dist[r, j])} {frame.line_dir[r, j]})"
             )
     return " ".join(parts) + ")"
+
+
+def _frame_buffers(m: int, n: int) -> tuple[list, list, list, list]:
+    """Empty output arrays of :func:`see_kernels.visual` for m observers, n players."""
+    b, i8, f8 = bool, np.int64, np.float64
+    fl = [np.empty((m, N_LANDMARKS), t) for t in (b, b, f8, i8, b, f8, f8, f8, f8, f8)]
+    bl = [np.empty(m, t) for t in (b, b, f8, i8, b, f8, f8, f8, f8, f8)]
+    pl = [
+        np.empty((m, n), t)
+        for t in (b, b, b, b, f8, i8, f8, f8, i8, i8, b, i8, f8, f8, i8, f8, f8, f8)
+    ]
+    ln = [np.empty((m, 4), t) for t in (b, f8, i8)]
+    return fl, bl, pl, ln
 
 
 def _normalize_focus_angle(focus_dir: float, half: float) -> float:
