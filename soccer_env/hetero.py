@@ -342,6 +342,54 @@ def assign_first_kick_off(
     return types
 
 
+def server_values(params: Any) -> dict[str, float]:
+    """The generator's server parameters from a ``ServerParams`` (by attribute name; the
+    names it does not model keep their 19.0.0 defaults)."""
+    return {k: getattr(params, k, v) for k, v in DEFAULT_SERVER_PARAM.items()}
+
+
+def resolve_player_types(
+    spec: str | list[int] | tuple[int, ...],
+    side: Any,
+    goalie: Any,
+    *,
+    player_types: int = 18,
+    pt_max: int = 1,
+) -> list[int]:
+    """The type id of every player for an env's ``player_types`` option.
+
+    Args:
+        spec: ``"default"`` (all type 0), ``"hetero"`` (the first kick-off's assignment,
+            :func:`assign_first_kick_off`, per team) or one type id per player.
+        side: per player, +1 left / −1 right (players in the simulator's order).
+        goalie: per player, whether it is its team's goalie.
+
+    Raises:
+        ValueError: an unknown spec, a list of the wrong length or an unknown type id.
+    """
+    side, goalie = list(side), [bool(g) for g in goalie]
+    n = len(side)
+    if isinstance(spec, str):
+        if spec == "default":
+            return [0] * n
+        if spec != "hetero":
+            raise ValueError(f"player_types must be 'default', 'hetero' or a list of type ids, got {spec!r}")
+        out = [0] * n
+        for s in sorted(set(side), reverse=True):
+            idx = [i for i in range(n) if side[i] == s]
+            for i, t in zip(idx, assign_first_kick_off([goalie[i] for i in idx], player_types=player_types,
+                                                       pt_max=pt_max), strict=True):  # fmt: skip
+                out[i] = t
+        return out
+    ids = list(spec)
+    if len(ids) != n:
+        raise ValueError(f"player_types lists {len(ids)} type ids for {n} players")
+    for t in ids:
+        if isinstance(t, bool) or not isinstance(t, int) or not 0 <= t < player_types:
+            raise ValueError(f"player_types: {t!r} is not a type id (0..{player_types - 1})")
+    return ids
+
+
 def format_value(value: Any) -> str:
     """A number as C++ ``std::ostream`` prints it by default (``%g``, 6 significant digits)."""
     if isinstance(value, bool):
@@ -408,7 +456,7 @@ def check_player_types(
 
 __all__ = [
     "DEFAULT_PLAYER_PARAM", "PLAYER_TYPE_FIELDS", "Mt19937Uniform", "assign_first_kick_off",
-    "check_player_types",
+    "check_player_types", "resolve_player_types", "server_values",
     "default_type", "format_player_type", "format_value", "generate_player_types",
     "parse_player_type",
 ]  # fmt: skip

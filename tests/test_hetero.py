@@ -74,3 +74,20 @@ def test_first_kick_off_assignment():
     # a player the coach substituted keeps his type; the others skip it
     assert hetero.assign_first_kick_off(goalie, [5, None, None, 1]) == [5, 2, 0, 1]
     assert hetero.assign_first_kick_off([False] * 4, pt_max=2) == [0, 0, 1, 1]
+
+
+def test_player_types_option():
+    side, goalie = [1, 1, 1, -1, -1], [True, False, False, True, False]
+    assert hetero.resolve_player_types("default", side, goalie) == [0] * 5
+    assert hetero.resolve_player_types("hetero", side, goalie) == [0, 1, 2, 0, 1]
+    assert hetero.resolve_player_types([3, 4, 5, 6, 17], side, goalie) == [3, 4, 5, 6, 17]
+    with pytest.raises(ValueError, match="lists 2 type ids for 5 players"):
+        hetero.resolve_player_types([1, 2], side, goalie)
+    with pytest.raises(ValueError, match="18 is not a type id"):
+        hetero.resolve_player_types([0, 0, 0, 0, 18], side, goalie)
+    with pytest.raises(ValueError, match="'mixed'"):
+        hetero.resolve_player_types("mixed", side, goalie)
+    from soccer_env.params import ServerParams
+
+    sv = hetero.server_values(ServerParams(kick_rand=0.0))
+    assert sv["kick_rand"] == 0.0 and sv["player_speed_max_min"] == 0.75
