@@ -98,35 +98,43 @@ class World:
     def ball_path(self, horizon: int = BALL_HORIZON) -> np.ndarray:
         """Free-ball prediction (T+1, 2), held balls stay put."""
         key = ("ball", horizon)
-        if key not in self._cache:
+        path = self._cache.get(key)
+        if path is None:
             vel = np.zeros(2) if (self.held_us or self.held_them) else self.ball_vel
-            self._cache[key] = ball_path(self.ball, vel, horizon, self.model.ball_decay)
-        return self._cache[key]
+            path = self._cache[key] = ball_path(self.ball, vel, horizon, self.model.ball_decay)
+        return path
 
     def intercepts(self) -> np.ndarray:
         """Steps at which every player reaches the free ball, ``(n_us + n_them,)``
         (ours: turn cycles counted; theirs: conservative, no turn cycles)."""
-        if "icpt" not in self._cache:
+        out = self._cache.get("icpt")
+        if out is None:
             m = self.model
             n_us, n_them = self.n_us, self.n_them
+            n = n_us + n_them
             pos = self.all_pos
-            goalie = np.concatenate([self.us_goalie, self.them_goalie])
-            own = np.concatenate([np.ones(n_us, bool), np.zeros(n_them, bool)])
-            in_area = np.where(own, in_penalty_area(pos, own=True),
-                               in_penalty_area(pos, own=False)) & goalie  # fmt: skip
-            radius = np.where(in_area, max(m.catch_reach, m.kickable_area) - 0.1,
-                              np.where(own, m.kickable_area - 0.1, m.kickable_area))
-            bonus = np.where(own, 0, OPP_BONUS).astype(np.int64)
-            delay = np.zeros(n_us + n_them, dtype=np.int64)
-            out = np.empty(n_us + n_them)
+            own = np.zeros(n, bool)
+            own[:n_us] = True
+            radius = np.empty(n)
+            radius[:n_us] = m.kickable_area - 0.1
+            radius[n_us:] = m.kickable_area
+            catch = max(m.catch_reach, m.kickable_area) - 0.1
+            for q in range(n):  # goalies in their own penalty area reach farther
+                goalie = self.us_goalie[q] if q < n_us else self.them_goalie[q - n_us]
+                if goalie and in_penalty_area(pos[q], own=q < n_us):
+                    radius[q] = catch
+            bonus = np.zeros(n, dtype=np.int64)
+            bonus[n_us:] = OPP_BONUS
+            delay = np.zeros(n, dtype=np.int64)
+            out = np.empty(n)
             KN.intercept_steps(
-                self.ball_path(), np.ascontiguousarray(pos), np.ascontiguousarray(self.all_vel),
-                np.ascontiguousarray(self.all_body), radius.astype(np.float64), bonus, delay,
+                self.ball_path(), pos, np.ascontiguousarray(self.all_vel),
+                np.ascontiguousarray(self.all_body), radius, bonus, delay,
                 own, m.player_decay, math.radians(m.maxmoment), m.inertia_moment,
                 m.dash_table, m.v_max, out,
             )  # fmt: skip
             self._cache["icpt"] = out
-        return self._cache["icpt"]
+        return out
 
     def self_min(self, k: int) -> float:
         return float(self.intercepts()[k])

@@ -85,11 +85,31 @@ def cartpole_model(cfg: Any) -> tuple[Any, int]:
     return model, cfg.n_envs * cfg.n_steps
 
 
-def timed_learn(model: Any, steps: int) -> float:
-    """Env steps per second of ``model.learn(steps)`` (continuing its count)."""
-    t0 = time.perf_counter()
+def _cpu(pids: list[int]) -> float:
+    """CPU seconds (user + system) of this process and of the processes ``pids``."""
+    total = time.process_time()
+    tick = os.sysconf("SC_CLK_TCK")
+    for pid in pids:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        total += (int(fields[11]) + int(fields[12])) / tick
+    return total
+
+
+def _pids(model: Any) -> list[int]:
+    venv = model.get_env()
+    inner = getattr(venv, "venv", venv)
+    return list(getattr(inner, "worker_pids", []))
+
+
+def timed_learn(model: Any, steps: int) -> tuple[float, float]:
+    """Env steps per wall second and per CPU second (all processes) of
+    ``model.learn(steps)`` (continuing its count)."""
+    pids = _pids(model)
+    c0, t0 = _cpu(pids), time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
-    return steps / (time.perf_counter() - t0)
+    wall, cpu = time.perf_counter() - t0, _cpu(pids) - c0
+    return steps / wall, steps / cpu
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -128,25 +148,35 @@ def main(argv: list[str] | None = None) -> int:
     cart.learn(per_cart, reset_num_timesteps=False)
     order = ["CartPole-v1", *models]
     rates: dict[str, list[float]] = {k: [] for k in order}
+    cpu_rates: dict[str, list[float]] = {k: [] for k in order}
     for r in range(args.rounds):
-        rates["CartPole-v1"].append(timed_learn(cart, per_cart * args.rollouts))
-        for name, (model, per) in models.items():
-            rates[name].append(timed_learn(model, per * args.rollouts))
+        for name in order:
+            model, per = (cart, per_cart) if name == "CartPole-v1" else models[name]
+            wall, cpu = timed_learn(model, per * args.rollouts)
+            rates[name].append(wall)
+            cpu_rates[name].append(cpu)
         print(f"  round {r + 1}: " + "  ".join(f"{k} {rates[k][-1]:7.0f}" for k in order)
               + f"   ({_load()})")  # fmt: skip
     print(f"after: {_load()}")
     base = statistics.median(rates["CartPole-v1"])
-    print(f"\n{'loop':<16}{'env steps/s':>12}{'of CartPole':>13}{'target':>9}  result")
-    print(f"{'CartPole-v1':<16}{base:>12.0f}{'100 %':>13}")
+    cpu_base = statistics.median(cpu_rates["CartPole-v1"])
+    print("\nenv steps per wall second (the target) and per CPU second of all the run's "
+          "processes (workers included; independent of the parallelism)")
+    print(f"{'loop':<14}{'steps/s':>9}{'of CartPole':>13}{'target':>8}  {'result':<14}"
+          f"{'steps/CPU-s':>12}{'of CartPole':>13}  per-round ratios (wall)")  # fmt: skip
+    print(f"{'CartPole-v1':<14}{base:>9.0f}{'100 %':>13}{'':>8}  {'':<14}{cpu_base:>12.0f}"
+          f"{'100 %':>13}")  # fmt: skip
     for name in models:
         med = statistics.median(rates[name])
         ratio = med / base
+        cmed = statistics.median(cpu_rates[name])
         per_round = [a / b for a, b in zip(rates[name], rates["CartPole-v1"])]
         target = TARGETS.get(name)
         verdict = "" if target is None else ("met" if ratio >= target else "target missed")
         tgt = f"{100 * target:.0f} %" if target is not None else "-"
-        print(f"{name:<16}{med:>12.0f}{100 * ratio:>11.1f} %{tgt:>9}  {verdict}   "
-              f"(per round: {', '.join(f'{100 * x:.0f} %' for x in per_round)})")  # fmt: skip
+        print(f"{name:<14}{med:>9.0f}{100 * ratio:>11.1f} %{tgt:>8}  {verdict:<14}"
+              f"{cmed:>12.0f}{100 * cmed / cpu_base:>11.1f} %  "
+              f"{', '.join(f'{100 * x:.0f} %' for x in per_round)}")  # fmt: skip
     for model, _ in models.values():
         model.get_env().close()
     return 0

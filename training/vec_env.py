@@ -202,7 +202,13 @@ class SoccerVecEnv(VecEnv):
 
     @property
     def workers(self) -> int:
+        """The number of worker processes (0: in-process)."""
         return len(self._workers)
+
+    @property
+    def worker_pids(self) -> list[int]:
+        """Process ids of the workers (for CPU accounting)."""
+        return [int(w.process.pid) for w in self._workers]
 
     def _broadcast(self, cmd: str, *args: Any) -> list[Any]:
         """Run a group method in every group (in parallel with workers)."""
