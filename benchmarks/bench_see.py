@@ -2,7 +2,8 @@
 
 For 1v1 and 11v11 (referee on, as the scenarios ship) this prints the steps per second of
 ``SoccerParallelEnv.step`` with random actions (drawn before the timed loop) for the
-``"full"`` and the ``"see"`` observation kinds, measured alternately in the same process,
+``"full"`` and the ``"see"`` observation kinds, measured alternately (run by run) in the
+same process,
 and their ratio against the target (``"see"`` costs at most 2× ``"full"``, i.e. its rate
 is at least 50 % of full's). It also times the sensor alone: ``Senses.visual`` for every
 player at once, and the text of one ``(see ...)``. Each figure is the best of seven timed
@@ -22,12 +23,50 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_env import REPEATS, bench_env
+from bench_env import REPEATS
 
 import soccer_env
 
 SCENARIOS = ("1v1", "11v11")
 TARGET = 0.5  # see rate / full rate
+
+
+def _runner(scenario: str, steps: int, seed: int, **overrides):
+    """A function timing n env steps with pre-drawn random actions (warmed up)."""
+    env = soccer_env.parallel_env(scenario, **overrides)
+    agents = env.possible_agents
+    space = env.action_space(agents[0])
+    space.seed(seed)
+    actions = [[space.sample() for _ in agents] for _ in range(min(steps, 4096))]
+    env.reset(seed=seed)
+    for t in range(200):  # warm-up: numba's compiled kernels are loaded on first use
+        env.step(dict(zip(agents, actions[t % len(actions)], strict=True)))
+        if not env.agents:
+            env.reset()
+    env.reset(seed=seed)
+
+    def run(n: int) -> float:
+        t0 = time.perf_counter()
+        for t in range(n):
+            env.step(dict(zip(agents, actions[t % len(actions)], strict=True)))
+            if not env.agents:
+                env.reset()
+        return time.perf_counter() - t0
+
+    return run
+
+
+def bench_pair(scenario: str, steps: int, seed: int, **kw) -> tuple[float, float]:
+    """(full, see) env steps/s: the best of REPEATS runs each, the two kinds alternating
+    run by run so that a shared machine's load falls on both alike."""
+    full = _runner(scenario, steps, seed, obs_kind="full", **kw)
+    see = _runner(scenario, steps, seed, obs_kind="see", **kw)
+    chunk = max(steps // REPEATS, 1)
+    best_f = best_s = 0.0
+    for _ in range(REPEATS):
+        best_f = max(best_f, chunk / full(chunk))
+        best_s = max(best_s, chunk / see(chunk))
+    return best_f, best_s
 
 
 def bench_sensor(scenario: str, seed: int, n: int = 400) -> tuple[float, float]:
@@ -69,8 +108,7 @@ def main() -> None:
     print(f"{'scenario':<10}{'full steps/s':>14}{'see steps/s':>14}{'see/full':>10}{'target':>9}"
           f"{'visual ms':>11}{'see text ms':>13}")  # fmt: skip
     for sc in SCENARIOS:
-        full = bench_env(sc, args.steps, args.seed, obs_kind="full", **kw)
-        see = bench_env(sc, args.steps, args.seed, obs_kind="see", **kw)
+        full, see = bench_pair(sc, args.steps, args.seed, **kw)
         vis, text = bench_sensor(sc, args.seed)
         verdict = "met" if see / full >= TARGET else "MISSED"
         print(f"{sc:<10}{full:>14,.0f}{see:>14,.0f}{see / full:>10.0%}{verdict:>9}"

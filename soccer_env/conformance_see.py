@@ -118,10 +118,7 @@ class _Mismatch(Exception):
 
 
 def _neutral_draws(m: int, n: int) -> Draws:
-    return Draws(
-        np.ones((m, N_LANDMARKS)), np.ones(m), np.ones((m, n)),
-        np.zeros((m, N_LANDMARKS)), np.zeros(m), np.zeros((m, n)), np.zeros((m, n)),
-    )  # fmt: skip
+    return Draws.neutral(m, n)
 
 
 def _num(tok: str) -> bool:

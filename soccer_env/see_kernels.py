@@ -75,7 +75,7 @@ def _vel(rx, ry, d, dobs, dvx, dvy, dir_qstep, gauss):
 def visual(
     obs, pos, vel, body, neck, half_angle, focus_dist, focus_dir, gauss_on, arm_timer,
     arm_dest, tackle_cycles, kicked, lm, prm,
-    u_flag, u_ball, u_player, z_flag, z_ball, z_player, z_point,
+    u, z,
     f_seen, f_close, f_dist, f_dir, f_vel, f_dc, f_ac, f_prob, f_true, f_focus,
     b_seen, b_close, b_dist, b_dir, b_vel, b_dc, b_ac, b_prob, b_true, b_focus,
     p_seen, p_close, p_team, p_unum, p_dist, p_dir, p_dc, p_ac, p_body, p_head,
@@ -102,6 +102,14 @@ def visual(
             rx, ry = lm[j, 0] - px, lm[j, 1] - py
             d = math.sqrt(rx * rx + ry * ry)
             ang = normalize_angle(normalize_angle(math.atan2(ry, rx) - b) - nk)
+            f_true[r, j] = d
+            f_dir[r, j] = np.int64(np.rint(ang * RAD2DEG))
+            if not ((abs(ang) < half and d < max_obs) or d <= vis_dist):
+                f_seen[r, j] = f_close[r, j] = f_vel[r, j] = False  # not in this see
+                f_dist[r, j] = f_dc[r, j] = f_ac[r, j] = f_prob[r, j] = f_focus[
+                    r, j
+                ] = 0.0
+                continue
             fx, fy = lm[j, 0] - fpx, lm[j, 1] - fpy
             f = math.sqrt(fx * fx + fy * fy)
             dobs = _noisy(
@@ -110,21 +118,19 @@ def visual(
                 prm[P_QSTEP_L],
                 prm[P_LAND_RATE],
                 prm[P_LAND_FOCUS_RATE],
-                z_flag[r, j],
+                z[r, j],
                 g,
             )
             seen = abs(ang) < half and d < max_obs
             f_seen[r, j] = seen
             f_close[r, j] = (not seen) and d <= vis_dist
             f_dist[r, j] = dobs
-            f_dir[r, j] = np.int64(np.rint(ang * RAD2DEG))
             num, den = dobs - prm[P_FLAG_FAR], prm[P_FLAG_TOO_FAR] - prm[P_FLAG_FAR]
             f_prob[r, j] = num / den if den != 0.0 else (np.inf if num > 0 else -np.inf)
-            f_vel[r, j] = seen and not _drop(num, den, u_flag[r, j])
+            f_vel[r, j] = seen and not _drop(num, den, u[r, j])
             f_dc[r, j], f_ac[r, j] = _vel(
                 rx, ry, d, dobs, 0.0 - vx, 0.0 - vy, prm[P_DIR_QSTEP], g
             )
-            f_true[r, j] = d
             f_focus[r, j] = f
         # ball
         rx, ry = pos[0, 0] - px, pos[0, 1] - py
@@ -133,7 +139,7 @@ def visual(
         fx, fy = pos[0, 0] - fpx, pos[0, 1] - fpy
         f = math.sqrt(fx * fx + fy * fy)
         dobs = _noisy(
-            d, f, prm[P_QSTEP], prm[P_DIST_RATE], prm[P_FOCUS_RATE], z_ball[r], g
+            d, f, prm[P_QSTEP], prm[P_DIST_RATE], prm[P_FOCUS_RATE], z[r, nl], g
         )
         seen = abs(ang) < half and d < max_obs
         b_seen[r] = seen
@@ -142,7 +148,7 @@ def visual(
         b_dir[r] = np.int64(np.rint(ang * RAD2DEG))
         num, den = dobs - prm[P_BALL_FAR], prm[P_BALL_TOO_FAR] - prm[P_BALL_FAR]
         b_prob[r] = num / den if den != 0.0 else (np.inf if num > 0 else -np.inf)
-        b_vel[r] = seen and not _drop(num, den, u_ball[r])
+        b_vel[r] = seen and not _drop(num, den, u[r, nl])
         b_dc[r], b_ac[r] = _vel(
             rx, ry, d, dobs, vel[0, 0] - vx, vel[0, 1] - vy, prm[P_DIR_QSTEP], g
         )
@@ -153,6 +159,18 @@ def visual(
             rx, ry = pos[1 + j, 0] - px, pos[1 + j, 1] - py
             d = math.sqrt(rx * rx + ry * ry)
             ang = normalize_angle(normalize_angle(math.atan2(ry, rx) - b) - nk)
+            p_true[r, j] = d
+            p_dir[r, j] = np.int64(np.rint(ang * RAD2DEG))
+            p_marker[r, j] = 2 if tackle_cycles[j] > 0 else (1 if kicked[j] else 0)
+            p_pointing[r, j] = arm_timer[j] < prm[P_POINT_DURATION]
+            if j == i or not ((abs(ang) < half and d < max_obs) or d <= vis_dist):
+                p_seen[r, j] = p_close[r, j] = p_team[r, j] = p_unum[r, j] = False
+                p_dist[r, j] = p_dc[r, j] = p_ac[r, j] = p_prob[r, j] = p_focus[
+                    r, j
+                ] = 0.0
+                p_body[r, j] = p_head[r, j] = p_point[r, j] = 0
+                p_point_mean[r, j] = p_sigma[r, j] = 0.0
+                continue
             fx, fy = pos[1 + j, 0] - fpx, pos[1 + j, 1] - fpy
             f = math.sqrt(fx * fx + fy * fy)
             dobs = _noisy(
@@ -161,7 +179,7 @@ def visual(
                 prm[P_QSTEP],
                 prm[P_DIST_RATE],
                 prm[P_FOCUS_RATE],
-                z_player[r, j],
+                z[r, nl + 1 + j],
                 g,
             )
             me = j == i
@@ -169,14 +187,13 @@ def visual(
             p_seen[r, j] = seen
             p_close[r, j] = (not me) and (not seen) and d <= vis_dist
             p_dist[r, j] = dobs
-            p_dir[r, j] = np.int64(np.rint(ang * RAD2DEG))
             team = not _drop(
                 dobs - prm[P_TEAM_FAR], prm[P_TEAM_TOO_FAR] - prm[P_TEAM_FAR], 0.0
             )
             p_team[r, j] = team
             num, den = dobs - prm[P_UNUM_FAR], prm[P_UNUM_TOO_FAR] - prm[P_UNUM_FAR]
             p_prob[r, j] = num / den if den != 0.0 else (np.inf if num > 0 else -np.inf)
-            p_unum[r, j] = team and not _drop(num, den, u_player[r, j])
+            p_unum[r, j] = team and not _drop(num, den, u[r, nl + 1 + j])
             p_dc[r, j], p_ac[r, j] = _vel(
                 rx,
                 ry,
@@ -193,8 +210,6 @@ def visual(
             p_head[r, j] = np.int64(
                 np.rint(normalize_angle(neck[j] + body[j] - b - nk) * RAD2DEG)
             )
-            pointing = arm_timer[j] < prm[P_POINT_DURATION]
-            p_pointing[r, j] = pointing
             prh = body[j] + neck[j]
             ax, ay = arm_dest[j, 0] - pos[1 + j, 0], arm_dest[j, 1] - pos[1 + j, 1]
             a_rel = normalize_angle(math.atan2(ay, ax) - prh)
@@ -204,10 +219,8 @@ def visual(
             p_point_mean[r, j] = mean
             p_sigma[r, j] = sigma
             p_point[r, j] = np.int64(
-                np.rint(normalize_angle(mean + z_point[r, j] * sigma) * RAD2DEG)
+                np.rint(normalize_angle(mean + z[r, nl + 1 + n + j] * sigma) * RAD2DEG)
             )
-            p_marker[r, j] = 2 if tackle_cycles[j] > 0 else (1 if kicked[j] else 0)
-            p_true[r, j] = d
             p_focus[r, j] = f
         # lines l, r, t, b (sendLines / sendLine)
         head = b + nk

@@ -182,37 +182,68 @@ def fmt(x: float) -> str:
 class Draws:
     """The random parts of one see computation (one row per observer).
 
-    ``u_*`` are uniform [0, 1) numbers compared with the drop probabilities (an item keeps
-    its detail when ``u >= p``), ``z_*`` standard normals of the Gaussian distances and of
-    the pointing noise. :meth:`Senses.visual` draws them from the simulator's generator;
-    a replay can pass its own (e.g. the outcomes a recording shows).
+    ``u`` (m, 55 + 1 + n): uniform [0, 1) numbers compared with the drop probabilities of
+    the landmarks, the ball and the players (a detail is kept when ``u >= p``); ``z``
+    (m, 55 + 1 + 2n): standard normals of the Gaussian distances (landmarks, ball,
+    players) and of the pointing directions. The named views (``u_flag``, ``z_point``…)
+    write through. :meth:`Senses.visual` draws them from the simulator's generator; a
+    replay can pass its own (e.g. the outcomes a recording shows).
     """
 
-    u_flag: np.ndarray  # (m, 55)
-    u_ball: np.ndarray  # (m,)
-    u_player: np.ndarray  # (m, n)
-    z_flag: np.ndarray  # (m, 55)
-    z_ball: np.ndarray  # (m,)
-    z_player: np.ndarray  # (m, n)
-    z_point: np.ndarray  # (m, n)
+    u: np.ndarray
+    z: np.ndarray
 
     @classmethod
-    def draw(cls, rng: np.random.Generator, m: int, n: int, gaussian: bool) -> Draws:
-        u = rng.random((m, N_LANDMARKS + 1 + n))
+    def draw(
+        cls, rng: np.random.Generator, m: int, n: int, gaussian: bool, pointing: bool
+    ) -> Draws:
+        """Uniforms always; normals of the distances only in the Gaussian model, of the
+        pointing directions only while someone points."""
+        k = N_LANDMARKS + 1 + n
+        u = rng.random((m, k))
+        z = np.zeros((m, k + n))
         if gaussian:
-            z = rng.standard_normal((m, N_LANDMARKS + 1 + 2 * n))
-        else:
-            z = np.zeros((m, N_LANDMARKS + 1 + 2 * n))
-        a, b = N_LANDMARKS, N_LANDMARKS + 1
+            z[:, :k] = rng.standard_normal((m, k))
+        if pointing:
+            z[:, k:] = rng.standard_normal((m, n))
+        return cls(u, z)
+
+    @classmethod
+    def neutral(cls, m: int, n: int) -> Draws:
+        """Every detail kept, no noise."""
         return cls(
-            u[:, :a],
-            u[:, a],
-            u[:, b:],
-            z[:, :a],
-            z[:, a],
-            z[:, b : b + n],
-            z[:, b + n :],
+            np.ones((m, N_LANDMARKS + 1 + n)), np.zeros((m, N_LANDMARKS + 1 + 2 * n))
         )
+
+    @property
+    def u_flag(self) -> np.ndarray:
+        return self.u[:, :N_LANDMARKS]
+
+    @property
+    def u_ball(self) -> np.ndarray:
+        return self.u[:, N_LANDMARKS]
+
+    @property
+    def u_player(self) -> np.ndarray:
+        return self.u[:, N_LANDMARKS + 1 :]
+
+    @property
+    def z_flag(self) -> np.ndarray:
+        return self.z[:, :N_LANDMARKS]
+
+    @property
+    def z_ball(self) -> np.ndarray:
+        return self.z[:, N_LANDMARKS]
+
+    @property
+    def z_player(self) -> np.ndarray:
+        n = (self.z.shape[1] - N_LANDMARKS - 1) // 2
+        return self.z[:, N_LANDMARKS + 1 : N_LANDMARKS + 1 + n]
+
+    @property
+    def z_point(self) -> np.ndarray:
+        n = (self.z.shape[1] - N_LANDMARKS - 1) // 2
+        return self.z[:, N_LANDMARKS + 1 + n :]
 
 
 @dataclass
@@ -598,7 +629,8 @@ class Senses:
         m, n = len(obs), sim.n_players
         gauss = self.gaussian[obs]
         if draws is None:
-            draws = Draws.draw(sim.rng, m, n, bool(gauss.any()))
+            pointing = bool((self.arm_timer < p.point_to_duration).any())
+            draws = Draws.draw(sim.rng, m, n, bool(gauss.any()), pointing)
         half = p.visible_angle * DEG2RAD * VIEW_FACTOR[self.view[obs]] * 0.5
         if reuse:
             bufs = self._buffers.get(m)
@@ -607,15 +639,12 @@ class Senses:
             fl, bl, pl, ln = bufs
         else:
             fl, bl, pl, ln = _frame_buffers(m, n)
-        rnd = (
-            draws.u_flag, draws.u_ball, draws.u_player, draws.z_flag, draws.z_ball,
-            draws.z_player, draws.z_point,
-        )  # fmt: skip
         SK.visual(
             obs, sim.pos, sim.vel, sim.body_c, sim.neck_c, half, self.focus_dist,
             self.focus_dir, gauss, self.arm_timer, self.arm_dest, sim.tackle_cycles,
             self.kicked, LANDMARK_POS, self._prm,
-            *(np.ascontiguousarray(x, dtype=np.float64) for x in rnd), *fl, *bl, *pl, *ln,
+            np.ascontiguousarray(draws.u, dtype=np.float64),
+            np.ascontiguousarray(draws.z, dtype=np.float64), *fl, *bl, *pl, *ln,
         )  # fmt: skip
         return SeeFrame(obs, sim.time, *fl[:8], *bl[:8], *pl[:16], *ln, gauss,
                         fl[8], fl[9], bl[8], bl[9], pl[16], pl[17])  # fmt: skip

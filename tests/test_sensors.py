@@ -246,3 +246,16 @@ def test_referee_messages_are_heard():
     heard = se.hear()
     assert heard and heard[0].startswith("(hear 0 referee kick_off_l")
     assert se.hear() == []
+
+
+def test_pointing_direction_has_the_model_noise_in_the_quantize_model():
+    sim, se = _scene(view="wide", seed=5)
+    se.command(2, "(pointto 10 30)")  # right 1 at (10, 0) body 180: global -150 deg
+    frame = se.visual(np.full(4000, 1))
+    assert frame.pl_pointing[0, 2]
+    dirs = frame.pl_point_dir[:, 2]
+    sigma = math.degrees(frame.pl_point_sigma[0, 2])
+    mean = (math.degrees(frame.pl_point_mean[0, 2]) + 180.0) % 360.0 - 180.0
+    # 10 m away: sigma ~ 1.25 deg; rounding to whole degrees adds 1/12 deg^2
+    assert abs(dirs.mean() - mean) < 4 * sigma / math.sqrt(len(dirs)) + 0.05
+    assert abs(dirs.std() - math.sqrt(sigma**2 + 1 / 12)) < 0.1 * sigma

@@ -69,8 +69,7 @@ def test_what_is_not_seen_is_not_in_the_observation():
 
 
 def _keep_all(n: int) -> Draws:
-    return Draws(np.ones((n, 55)), np.ones(n), np.ones((n, n)), np.zeros((n, 55)),
-                 np.zeros(n), np.zeros((n, n)), np.zeros((n, n)))  # fmt: skip
+    return Draws.neutral(n, n)
 
 
 def test_a_seen_ball_is_where_it_is_and_is_forgotten_by_age():
