@@ -46,6 +46,8 @@ def _play(env: SoccerMultiAgentEnv, seed: int, rng_seed: int = 0) -> list:
             space = env.action_spaces[a]
             if isinstance(o, dict):  # masked: a legal option
                 acts[a] = int(rng.choice(np.flatnonzero(o[MASK_KEY])))
+            elif hasattr(space, "n"):  # the discrete action kind
+                acts[a] = int(rng.integers(space.n))
             else:
                 acts[a] = rng.uniform(space.low, space.high).astype(np.float32)
         obs, rew, term, trunc, info = env.step(acts)
@@ -56,14 +58,14 @@ def _play(env: SoccerMultiAgentEnv, seed: int, rng_seed: int = 0) -> list:
 
 
 # ---------------------------------------------------------------------------- env
-@pytest.mark.parametrize("prior", ["raw", "options"])
+@pytest.mark.parametrize("prior", ["raw", "options", "grid", "maps_obs"])
 def test_env_passes_rllib_check_and_ends_episodes(prior: str) -> None:
     env = SoccerMultiAgentEnv({**SMOKE, "scenario": "3v3", "prior": prior,
                                "opponents": ["chaser"]})  # fmt: skip
     check_multiagent_environments(env)
     assert env.possible_agents == ["left_1", "left_2", "left_3"]
     assert {policy_mapping_fn(a) for a in env.possible_agents} == {"left"}
-    if prior == "options":
+    if prior in ("options", "grid"):
         space = env.observation_spaces["left_1"]
         assert set(space.spaces) == {OBS_KEY, MASK_KEY}
         assert space[MASK_KEY].shape == (env.action_spaces["left_1"].n,)
@@ -75,6 +77,18 @@ def test_env_passes_rllib_check_and_ends_episodes(prior: str) -> None:
         assert info[a]["opponent"] == "chaser"
         ours, theirs = info[a]["score"]
         assert info[a]["outcome"] == int(np.sign(ours - theirs))
+
+
+def test_discrete_action_kind_gets_a_categorical_module() -> None:
+    env = SoccerMultiAgentEnv({**SMOKE, "env": {"max_cycles": 30, "action_kind": "discrete"}})
+    space = env.action_spaces["left_1"]
+    assert space.__class__.__name__ == "Discrete"
+    module = module_spec(env.observation_spaces["left_1"], space, [16]).build()
+    obs, _ = env.reset(seed=0)
+    out = module.forward_inference({Columns.OBS: torch.as_tensor(obs["left_1"][None])})
+    assert out[Columns.ACTION_DIST_INPUTS].shape == (1, space.n)
+    *_, info, _, trunc = _play(env, seed=0)
+    assert trunc["__all__"]
 
 
 def test_env_seeding_is_reproducible() -> None:
