@@ -277,6 +277,7 @@ class GameLog:
         ):  # fmt: skip
             self._fh.write(line + "\n")
         self._unconnected = self._unconnected_players()
+        self._template: tuple[str, list[int]] | None = None
         self._wrap()
 
     # -- hooks ---------------------------------------------------------------------------
@@ -445,35 +446,51 @@ class GameLog:
         bits[np.flatnonzero(sim.post_collided[1:])] |= POST_COLLIDE
         return bits
 
-    def show_line(self) -> str:
-        """The ``(show T …)`` record of the current state."""
+    def _show_template(self) -> tuple[str, list[int]]:
+        """The ``%``-template of a show's players (unconnected ones filled in) and the
+        simulator index of each fielded player in the template's order."""
         sim = self.sim
-        ball = _q(np.concatenate((sim.pos[0], sim.vel[0])), PREC)
-        pv = _q(np.concatenate((sim.pos[1:], sim.vel[1:]), axis=1).reshape(-1), PREC)
-        ang = _q(np.stack((_rad2deg(sim.body_c), _rad2deg(sim.neck_c)), axis=1).reshape(-1), DPREC)
-        stam = np.stack((sim.stamina, sim.effort, sim.recovery, sim.capacity), axis=1).tolist()
-        bits = self.state_bits().tolist()
-        types = (sim.player_type if self._live_ids else self.type_ids).tolist()
         vw = fmt(quantize(VIEW_WIDTH_CONNECTED, DPREC))
-        parts = [f"(show {int(sim.time)} ((b) {' '.join(ball)})"]
         index = {(int(s), int(u)): i for i, (s, u) in enumerate(zip(sim.side, sim.unum, strict=True))}
+        parts, order = [], []
         for side, letter in ((LEFT, "l"), (-LEFT, "r")):
             for unum in range(1, PLAYERS_PER_SIDE + 1):
                 i = index.get((side, unum))
                 if i is None:
-                    parts.append(self._unconnected[(letter, unum)])
+                    parts.append(self._unconnected[(letter, unum)].replace("%", "%%"))
                     continue
-                b = bits[i]
-                state = f"{b:#x}" if b else "0"
-                x, y, vx, vy = pv[4 * i : 4 * i + 4]
-                body, neck = ang[2 * i : 2 * i + 2]
-                s = " ".join(fmt(v) for v in stam[i])
-                c = " ".join(str(v) for v in self.counts[i].tolist())
+                order.append(i)
                 parts.append(
-                    f" (({letter} {unum}) {int(types[i])} {state} {x} {y} {vx} {vy} "
-                    f"{body} {neck} (v h {vw}) (fp 0 0) (s {s}) (c {c}))"
+                    f" (({letter} {unum}) %d %s %g %g %g %g %g %g (v h {vw}) (fp 0 0) "
+                    "(s %g %g %g %g) (c %s))"
                 )
-        return "".join(parts) + ")"
+        return "".join(parts), order
+
+    def show_line(self) -> str:
+        """The ``(show T …)`` record of the current state."""
+        sim = self.sim
+        if self._template is None:
+            self._template = self._show_template()
+        template, order = self._template
+        ball = _q(np.concatenate((sim.pos[0], sim.vel[0])), PREC)
+        q = np.empty((sim.n_players, 10))
+        q[:, 0:2] = sim.pos[1:]
+        q[:, 2:4] = sim.vel[1:]
+        q[:, 0:4] = np.rint(q[:, 0:4] / PREC) * PREC
+        q[:, 4] = np.rint(_rad2deg(sim.body_c) / DPREC) * DPREC
+        q[:, 5] = np.rint(_rad2deg(sim.neck_c) / DPREC) * DPREC
+        q[:, 6], q[:, 7], q[:, 8], q[:, 9] = sim.stamina, sim.effort, sim.recovery, sim.capacity
+        rows = q.tolist()
+        bits = self.state_bits().tolist()
+        types = (sim.player_type if self._live_ids else self.type_ids).tolist()
+        values: list[Any] = []
+        for i in order:
+            b = bits[i]
+            values.append(int(types[i]))
+            values.append(f"{b:#x}" if b else "0")
+            values.extend(rows[i])
+            values.append(" ".join(map(str, self.counts[i].tolist())))
+        return f"(show {int(sim.time)} ((b) {' '.join(ball)})" + template % tuple(values) + ")"
 
     def _unconnected_players(self) -> dict[tuple[str, int], str]:
         """The show entries of players the match does not field (the server's disabled
