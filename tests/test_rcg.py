@@ -278,3 +278,22 @@ def test_play_match_and_rollout_write_game_logs(tmp_path):
     assert len(ReplayLog(tmp_path / "r.rcg.gz")) == 8
     with gzip.open(tmp_path / "r.rcl.gz", "rt") as fh:
         assert fh.read().count("Recv left_1: ") >= 1
+
+
+def test_a_ulg5_show_as_rcssserver_15_to_16_writes_it(tmp_path):
+    """The shape of a real ULG5 show (a helios test game): wide view, capacity, 11 counters."""
+    path = tmp_path / "v5.rcg"
+    path.write_text(
+        "ULG5\n(playmode 1 kick_off_l)\n(team 1 HELIOS null 0 0)\n"
+        "(show 1 ((b) 0 0 0 0) ((l 1) 0 0x9 -49 0 0 0 2.327 0 (v h 180) (s 8000 1 1 130600)"
+        " (c 0 0 906 0 1 907 1 0 0 0 0)) ((l 2) 3 0x1 -10.5 2 0.1 0 -90 45 12.5 -4 (v l 60)"
+        " (s 7000.5 0.9 1 100000) (f l 1) (c 1 2 3 4 5 6 7 8 9 10 11)))\n"
+    )
+    log = ReplayLog(path)
+    assert log.version == 5 and log.team_names == ("HELIOS", "null")
+    (f,) = log.frames
+    g, p = f.players[("l", 1)], f.players[("l", 2)]
+    assert g.goalie and g.body == 2.327 and g.view == ("h", 180.0) and g.counts[2] == 906
+    assert (p.type, p.point, p.view, p.focus, p.stamina) == (3, (12.5, -4.0), ("l", 60.0), ("l", 1), (7000.5, 0.9, 1.0, 100000.0))
+    sim = log.apply(f)
+    assert sim.team_names == ("HELIOS", "right") and sim.n_left == 2 and sim.n_right == 0
