@@ -361,14 +361,14 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         act.fill(actions, self._buf)
         act.to_sim(self._buf, self._kind, self._a0, self._a1)
         prev_mode = sim.play_mode
-        pbx, pby = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        pbx, pby = sim.pos[0].tolist()
         sim.act(self._kind, self._a0, self._a1)
         if self._to_senses is not None:  # obs_kind "see": turn_neck and change_view
             self._to_senses(self._buf, self.observation_kind.senses_of(sim))
         kicked = sim.kicked_by  # successful kicks and tackles of this cycle
         sim.step()
         self._cycle += 1
-        bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
+        bx, by = sim.pos[0].tolist()
         cfg = self._episode_config
         mode = sim.play_mode
         goal = 0

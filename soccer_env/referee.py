@@ -981,6 +981,18 @@ class FoulRef(_Part):
 
 
 # --- the façade -----------------------------------------------------------------------------------
+_HOOKS = ("kick_taken", "failed_kick_taken", "tackle_taken", "failed_tackle_taken",
+          "ball_touched", "ball_caught", "ball_punched", "play_mode_change")  # fmt: skip
+
+
+def _overriding(parts: tuple[_Part, ...], hook: str) -> tuple[_Part, ...]:
+    """The parts, in order, whose ``hook`` is not ``_Part``'s no-op (``tackle_taken``
+    defaults to ``kick_taken``, so a part overriding either one counts for it)."""
+    names = (hook, "kick_taken") if hook == "tackle_taken" else (hook,)
+    return tuple(p for p in parts
+                 if any(getattr(type(p), h) is not getattr(_Part, h) for h in names))  # fmt: skip
+
+
 class Referee:
     """All of rcssserver's referees for one match; attaches itself to ``sim``.
 
@@ -1009,41 +1021,43 @@ class Referee:
             self.time_ref, self.ball_stuck_ref, self.offside_ref, self.free_kick_ref,
             self.touch_ref, self.catch_ref, self.foul_ref, self.illegal_defense_ref,
         )  # fmt: skip
+        # per hook, only the parts that override it (the others' hooks are no-ops)
+        self._on = {h: _overriding(self.parts, h) for h in _HOOKS}
         sim.referee = self
 
     # --- hooks called by the simulator ---------------------------------------------------
     def kick_taken(self, player: int, accel: float) -> None:
-        for part in self.parts:
+        for part in self._on["kick_taken"]:
             part.kick_taken(player, accel)
 
     def failed_kick_taken(self, player: int) -> None:
-        for part in self.parts:
+        for part in self._on["failed_kick_taken"]:
             part.failed_kick_taken(player)
 
     def tackle_taken(self, player: int, accel: float, foul: bool) -> None:
-        for part in self.parts:
+        for part in self._on["tackle_taken"]:
             part.tackle_taken(player, accel, foul)
 
     def failed_tackle_taken(self, player: int, foul: bool) -> None:
-        for part in self.parts:
+        for part in self._on["failed_tackle_taken"]:
             part.failed_tackle_taken(player, foul)
 
     def ball_touched(self, player: int) -> None:
-        for part in self.parts:
+        for part in self._on["ball_touched"]:
             part.ball_touched(player)
 
     def ball_caught(self, player: int) -> None:
         self.audio(f"goalie_catch_ball_{sfx(int(self.sim.side[player]))}")
-        for part in self.parts:
+        for part in self._on["ball_caught"]:
             part.ball_caught(player)
 
     def ball_punched(self, player: int) -> None:
-        for part in self.parts:
+        for part in self._on["ball_punched"]:
             part.ball_punched(player)
 
     def play_mode_changed(self, mode: str) -> None:
         """``Stadium::changePlayMode`` after the mode is set: hooks, kick-off side, audio."""
-        for part in self.parts:
+        for part in self._on["play_mode_change"]:
             part.play_mode_change(mode)
         if mode in _KICK_OFF_SIDE:
             self.kick_off_side = _KICK_OFF_SIDE[mode]
