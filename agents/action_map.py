@@ -231,20 +231,20 @@ class ActionMapPolicy(TeamPolicy):
         change = float(np.hypot(*(w.ball_vel - expected)))
         speed = float(np.hypot(*prev.ball_vel))
         moved = change > TOUCH_NOISE * speed + 0.03 and not (w.held_us or w.held_them)
+        if not moved or prev.n_them != w.n_them:
+            return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
         reach = m.kickable_area + 0.2
         near_us = np.hypot(*(prev.us_pos - prev.ball).T) <= reach
         near_them = (np.hypot(*(prev.them_pos - prev.ball).T) <= reach if prev.n_them
                      else np.zeros(0, bool))  # fmt: skip
-        if not moved or len(near_them) != w.n_them:
-            return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
         return near_us, near_them
 
     def _team(self, w: World) -> TeamShared:
         if self.formation is None or not np.array_equal(self.formation.goalie, w.us_goalie):
             self.formation = Formation(w.us_goalie, self.model.goal_half_width)
         focus = w.focus_point() if w.mode == "play_on" else w.ball
-        t = w.intercepts()
-        we_own = bool(t[: w.n_us].min() < (t[w.n_us :].min() if w.n_them else math.inf))
+        t = w.intercepts().tolist()
+        we_own = bool(min(t[: w.n_us]) < (min(t[w.n_us :]) if w.n_them else math.inf))
         deflocs = self.formation.locations(focus, w.offside_line(), we_own)
         return TeamShared(world=w, formation=self.formation, kicker=designated_kicker(w),
                           deflocs=deflocs, mode_cycles=self.mode_cycles,
@@ -297,14 +297,15 @@ def decide_many(policies: Sequence[Any], observations: Sequence[Mapping[str, np.
 def designated_kicker(w: World) -> int:
     """Our set-piece kicker: the goalie for goal kicks and balls it holds, otherwise the
     field player nearest the ball (lowest uniform number on a tie)."""
-    goalies = np.flatnonzero(w.us_goalie)
-    if goalies.size and (w.mode == "goal_kick_us" or w.held_us):
-        return int(goalies[0])
-    d = np.hypot(*(w.us_pos - w.ball).T)
-    field = np.flatnonzero(~w.us_goalie)
-    if field.size:
-        return int(field[np.argmin(d[field])])
-    return int(np.argmin(d)) if d.size else -1
+    goalie = w.us_goalie.tolist()
+    goalies = [k for k, g in enumerate(goalie) if g]
+    if goalies and (w.mode == "goal_kick_us" or w.held_us):
+        return goalies[0]
+    d = np.hypot(*(w.us_pos - w.ball).T).tolist()
+    field = [k for k, g in enumerate(goalie) if not g]
+    if field:
+        return min(field, key=d.__getitem__)  # the first of the nearest, as argmin
+    return min(range(len(d)), key=d.__getitem__) if d else -1
 
 
 __all__ = ["ActionMapPolicy", "decide_many", "designated_kicker"]

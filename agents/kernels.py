@@ -784,3 +784,33 @@ __all__ = [
     "avoid_times", "best_cell", "forbidden_sector", "impulse_table", "intercept_steps", "propagate_times",
     "reach_times", "turn_rows", "velocity_composite",
 ]  # fmt: skip
+
+
+@njit(cache=True)
+def obstacle_paths(P, U, t, f, decay, speed_max, out):
+    """Predicted positions of players as obstacles, ``out`` (n, T+1, 2): the same
+    arithmetic as :func:`agents.physics.obstacle_path` (its reference), per player.
+
+    Args:
+        P, U: (n, 2) positions and velocities.
+        t, f: (T+1,) the steps and the coasting factors ``(1 − decay^t)/(1 − decay)``.
+        decay: player_decay; speed_max: player_speed_max.
+    """
+    for q in range(P.shape[0]):
+        ux = U[q, 0]
+        uy = U[q, 1]
+        speed = np.hypot(ux, uy)
+        sx = ux / decay
+        sy = uy / decay
+        step_len = speed / decay
+        scale = speed_max / max(step_len, 1e-12) if step_len > speed_max else 1.0
+        ax = sx * scale
+        ay = sy * scale
+        if step_len > 0.2:  # running: keeps its per-cycle displacement
+            for i in range(t.shape[0]):
+                out[q, i, 0] = P[q, 0] + t[i] * ax
+                out[q, i, 1] = P[q, 1] + t[i] * ay
+        else:  # coasting
+            for i in range(t.shape[0]):
+                out[q, i, 0] = P[q, 0] + f[i] * ux
+                out[q, i, 1] = P[q, 1] + f[i] * uy

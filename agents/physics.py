@@ -161,7 +161,7 @@ def in_penalty_area(pos: np.ndarray, own: bool = True, margin: float = 0.0) -> n
 
 # --------------------------------------------------------------------------- predictions
 @functools.lru_cache(maxsize=64)
-def _steps(horizon: int, decay: float) -> tuple[np.ndarray, np.ndarray]:
+def coast_steps(horizon: int, decay: float) -> tuple[np.ndarray, np.ndarray]:
     """``t = 0..horizon`` and the coasting factors ``(1 − decay^t)/(1 − decay)``
     (read-only, shared)."""
     t = np.arange(horizon + 1, dtype=np.float64)
@@ -173,14 +173,14 @@ def _steps(horizon: int, decay: float) -> tuple[np.ndarray, np.ndarray]:
 
 def ball_path(b0: np.ndarray, vb: np.ndarray, horizon: int, decay: float) -> np.ndarray:
     """Free-ball positions for t = 0..horizon, ``(horizon + 1, 2)``."""
-    f = _steps(horizon, decay)[1]
+    f = coast_steps(horizon, decay)[1]
     return np.asarray(b0, dtype=np.float64) + f[:, None] * np.asarray(vb, dtype=np.float64)
 
 
 def inertia_path(p: np.ndarray, u: np.ndarray, horizon: int, decay: float) -> np.ndarray:
     """Coasting positions for t = 0..horizon; leading axes of ``p``/``u`` are kept:
     ``(..., horizon + 1, 2)``."""
-    f = _steps(horizon, decay)[1]
+    f = coast_steps(horizon, decay)[1]
     p = np.asarray(p, dtype=np.float64)
     u = np.asarray(u, dtype=np.float64)
     return p[..., None, :] + f[:, None] * u[..., None, :]
@@ -200,7 +200,7 @@ def obstacle_path(p: np.ndarray, u: np.ndarray, horizon: int, model: Model) -> n
     step_len = speed / d
     scale = np.where(step_len > model.player_speed_max,
                      model.player_speed_max / np.maximum(step_len, 1e-12), 1.0)  # fmt: skip
-    t = _steps(horizon, d)[0]
+    t = coast_steps(horizon, d)[0]
     run = p[:, None, :] + t[None, :, None] * (step * scale[:, None])[:, None, :]
     coast = inertia_path(p, u, horizon, d)
     running = (step_len > 0.2)[:, None, None]
@@ -280,7 +280,8 @@ def intercept_radius(model: Model, goalie_in_area: np.ndarray | bool) -> np.ndar
 
 
 __all__ = [
-    "GOAL_POST_RADIUS", "HALF_LENGTH", "HALF_WIDTH", "Model", "ball_path", "in_penalty_area",
+    "GOAL_POST_RADIUS", "HALF_LENGTH", "HALF_WIDTH", "Model", "ball_path", "coast_steps",
+    "in_penalty_area",
     "inertia_path", "intercept_radius", "make_model", "obstacle_path", "trajectory_table",
     "turn_cycles", "unit", "wrap",
 ]  # fmt: skip

@@ -51,8 +51,8 @@ from agents.maps import (
 from agents.physics import (
     HALF_LENGTH,
     HALF_WIDTH,
+    coast_steps,
     in_penalty_area,
-    obstacle_path,
 )
 from agents.world import World
 
@@ -206,10 +206,15 @@ class MapContext:
         """Predicted positions of all players (ours, then theirs), (n, horizon+1, 2)."""
         key = ("ppaths", horizon)
         cache = self.world._cache
-        if key not in cache:
-            cache[key] = obstacle_path(self.world.all_pos, self.world.all_vel, horizon,
-                                       self.model)  # fmt: skip
-        return cache[key]
+        out = cache.get(key)
+        if out is None:  # physics.obstacle_path, compiled
+            m, w = self.model, self.world
+            t, f = coast_steps(horizon, m.player_decay)
+            out = np.empty((w.n_us + w.n_them, horizon + 1, 2))
+            KN.obstacle_paths(np.ascontiguousarray(w.all_pos), np.ascontiguousarray(w.all_vel),
+                              t, f, m.player_decay, m.player_speed_max, out)  # fmt: skip
+            cache[key] = out
+        return out
 
     def _player_index(self, side: str, q: int) -> int:
         return q if side == "us" else self.world.n_us + q

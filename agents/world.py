@@ -155,7 +155,7 @@ class World:
     def focus_point(self) -> np.ndarray:
         """The ball where the first player gets it (helios-base's formation focus)."""
         t = self.intercepts()
-        tmin = float(t.min()) if t.size else math.inf
+        tmin = min(t.tolist()) if t.size else math.inf
         path = self.ball_path()
         idx = int(min(tmin, len(path) - 1)) if math.isfinite(tmin) else len(path) - 1
         return path[idx]

@@ -129,3 +129,20 @@ def test_worker_errors_are_reported():
     with pytest.raises(RuntimeError, match="no_such_policy"):
         venv.reset(seed=0)
     venv.close()
+
+
+def test_compiled_obstacle_paths_are_the_numpy_reference():
+    from agents import kernels as KN
+    from agents.physics import coast_steps, make_model, obstacle_path
+
+    m = make_model()
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        n = int(rng.integers(1, 8))
+        pos = rng.uniform(-50, 50, (n, 2))
+        vel = rng.uniform(-1.3, 1.3, (n, 2)) * rng.choice([0.0, 0.05, 0.3, 1.0], (n, 1))
+        h = int(rng.choice([13, 100]))
+        t, f = coast_steps(h, m.player_decay)
+        out = np.empty((n, h + 1, 2))
+        KN.obstacle_paths(pos, vel, t, f, m.player_decay, m.player_speed_max, out)
+        assert np.array_equal(out, obstacle_path(pos, vel, h, m))
