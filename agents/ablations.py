@@ -1,4 +1,4 @@
-"""Ablations of the action-map team: the paper's claims (spec §11) as matches.
+"""Ablations of the action-map team: the paper's claims as matches.
 
 ::
 

@@ -30,7 +30,8 @@ def _mpl() -> Any:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as e:  # pragma: no cover - depends on the installation
-        raise ImportError("drawing maps needs matplotlib: pip install matplotlib") from e
+        raise ImportError("drawing maps needs the 'maps' extra (matplotlib): "
+                          "pip install 'soccer-env[maps]'") from e
     return plt
 
 

@@ -14,7 +14,7 @@ Measures, on one core (numba and BLAS pinned to one thread):
 * a full 11v11 match, action_map v action_map, end to end (env included): until the
   referee's time_over after two halves of 3000 cycles.
 
-Targets (issue 5): 22 players' decisions ≤ 5 ms per cycle (median); the match ≤ 60 s.
+Targets: 22 players' decisions ≤ 5 ms per cycle (median); the match ≤ 60 s.
 """
 
 from __future__ import annotations

@@ -161,6 +161,9 @@ def main(argv: list[str] | None = None) -> int:
     except ModuleNotFoundError as exc:
         print(_missing(name, exc), file=sys.stderr)
         return 2
+    except ImportError as exc:  # a dependency check that says what to install
+        print(f"soccer {name}: {_one_line(exc)}", file=sys.stderr)
+        return 2
     except (ValueError, OSError) as exc:  # bad input: a file, a value, a name
         print(f"soccer {name}: {_one_line(exc)}", file=sys.stderr)
         return 2

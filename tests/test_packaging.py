@@ -120,9 +120,9 @@ def _run(cmd: list[str], cwd: Path, timeout: float = 600) -> subprocess.Complete
 
 @pytest.mark.slow
 def test_wheel_from_sdist_in_a_fresh_venv_plays_a_match(tmp_path):
-    """sdist -> wheel -> fresh venv (dependencies from the system's site-packages, no
-    network): the installed package, not the checkout, knows the scenarios, plays a
-    match and runs the CLI commands from an unrelated folder."""
+    """sdist -> wheel -> fresh venv (the dependencies from this interpreter's
+    site-packages, no network): the installed package, not the checkout, knows the
+    scenarios, plays a match and runs the CLI commands from an unrelated folder."""
     src = _copy_source(tmp_path / "src")
     dist = tmp_path / "dist"
     _run([sys.executable, "-c",
@@ -141,8 +141,14 @@ def test_wheel_from_sdist_in_a_fresh_venv_plays_a_match(tmp_path):
                    "soccer_env/configs/env/default.toml", "agents/scenes/fig1_goto.toml"):
         assert needed in inside, needed
     venv = tmp_path / "venv"
-    _run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], tmp_path)
+    _run([sys.executable, "-m", "venv", str(venv)], tmp_path)
     py, soccer = venv / "bin" / "python", venv / "bin" / "soccer"
+    # the dependencies: this interpreter's site-packages, after the venv's own (a path
+    # line in a .pth adds the folder without running its .pth files: no editable finder)
+    site = _run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                tmp_path).stdout.strip()  # fmt: skip
+    outer = [p for p in sys.path if p.endswith(("site-packages", "dist-packages"))]
+    Path(site, "_outer_site.pth").write_text("\n".join(outer) + "\n")
     _run([str(py), "-m", "pip", "install", "-q", "--no-index", "--no-build-isolation",
           str(wheel)], tmp_path)  # fmt: skip
     work = tmp_path / "elsewhere"
