@@ -390,6 +390,23 @@ def resolve_player_types(
     return ids
 
 
+def env_types(spec: Any, params: Any, cfg: Any, *, seed: int = 1) -> tuple[list[dict[str, float]] | None, list[int] | None]:
+    """The env's ``player_types`` option: the type table (``seed``, the env's parameters)
+    and each player's type id, or (None, None) for ``"default"``.
+
+    ``cfg`` gives the roster (``team_size_left``/``_right``, ``goalies``: the uniform
+    numbers of the goalies per side, as :class:`soccer_env.config.EnvConfig` has them).
+    """
+    if isinstance(spec, str) and spec == "default":
+        return None, None
+    n_left, n_right = int(cfg.team_size_left), int(cfg.team_size_right)
+    gl, gr = cfg.goalies if cfg.goalies is not None else (1 if n_left else None, 1 if n_right else None)
+    side = [1] * n_left + [-1] * n_right
+    goalie = [u == gl for u in range(1, n_left + 1)] + [u == gr for u in range(1, n_right + 1)]
+    ids = resolve_player_types(spec, side, goalie)
+    return generate_player_types(server_values(params), {"random_seed": seed}), ids
+
+
 def format_value(value: Any) -> str:
     """A number as C++ ``std::ostream`` prints it by default (``%g``, 6 significant digits)."""
     if isinstance(value, bool):
@@ -456,7 +473,7 @@ def check_player_types(
 
 __all__ = [
     "DEFAULT_PLAYER_PARAM", "PLAYER_TYPE_FIELDS", "Mt19937Uniform", "assign_first_kick_off",
-    "check_player_types", "resolve_player_types", "server_values",
+    "check_player_types", "env_types", "resolve_player_types", "server_values",
     "default_type", "format_player_type", "format_value", "generate_player_types",
     "parse_player_type",
 ]  # fmt: skip

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import gzip
 import json
+import re
 
 import pytest
 
 from soccer_env import hetero
+from soccer_env.simulator import Simulator
 
 from .conftest import REFERENCE
 
@@ -91,3 +93,99 @@ def test_player_types_option():
 
     sv = hetero.server_values(ServerParams(kick_rand=0.0))
     assert sv["kick_rand"] == 0.0 and sv["player_speed_max_min"] == 0.75
+
+
+CHANGE_TYPE = re.compile(r"\(change_player_type (\S+) (\d+) (\d+)\)")
+
+
+@pytest.mark.skipif(not hasattr(Simulator, "set_player_type"), reason="Simulator.set_player_type")
+def test_per_type_dynamics_replay_the_servers(rec):
+    """hetero.json's 45 scenarios (dash, turn at speed, two kicks, 300 dashes; types 0-8)
+    replayed with each type's dynamics: every recorded value within its printed digit."""
+    from soccer_env import conformance as cf
+
+    types = hetero.generate_player_types(rec["server_param"], rec["player_param"])
+    failed = []
+    for sc in rec["scenarios"]:
+        sim = cf.make_simulator(rec, "rcss", cf.initial_play_mode(rec, sc))
+        sim.player_types = types
+        states = {s["k"]: s for s in sc["states"]}
+        commands = {c["k"]: c for c in sc.get("commands", ())}
+        worst = cf._Worst()
+
+        def trainer(text: str) -> None:
+            m = CHANGE_TYPE.fullmatch(text.strip())
+            if m:  # the trainer's (change_player_type TEAM UNUM TYPE)
+                t = int(m.group(3))
+                sim.set_player_type(sim.index(m.group(1), int(m.group(2))), types[t], t)
+            else:
+                sim.trainer(text)
+
+        for text in sc["setup_trainer_commands"]:
+            trainer(text)
+        sim.time = max(0, int(states[0]["time"]) - 1)
+        sim.step()
+        cf._compare_state(sim, states[0], worst, False)
+        for k in range(int(sc["n_steps"])):
+            for text in commands.get(k, {}).get("trainer", ()):
+                trainer(text)
+            for key, texts in commands.get(k, {}).get("players", {}).items():
+                for text in texts:
+                    sim.command(sim.index(*cf._player_key(key)), text)
+            sim.step()
+            if k + 1 in states:
+                cf._compare_state(sim, states[k + 1], worst, False)
+        assert sim.player_type[0] == sc["player_type_id"]
+        if worst.failed:
+            failed.append(f"{sc['name']}: {worst.mismatch}")
+    assert len(rec["scenarios"]) == 45 and failed == []
+
+
+def test_env_types_from_a_config():
+    from soccer_env.config import make_config
+    from soccer_env.params import ServerParams
+
+    cfg = make_config("3v3")
+    assert hetero.env_types("default", ServerParams(), cfg) == (None, None)
+    table, ids = hetero.env_types("hetero", ServerParams(kick_rand=0.0), cfg)
+    assert ids == [0, 1, 2, 0, 1, 2] and len(table) == 18
+    assert table == hetero.generate_player_types({"kick_rand": 0.0}, {"random_seed": 1})
+
+
+@pytest.mark.skipif(not hasattr(Simulator, "set_player_type"), reason="Simulator.set_player_type")
+def test_env_plays_with_heterogeneous_types(tmp_path):
+    import numpy as np
+
+    import soccer_env
+    from soccer_env.replay import ReplayLog
+
+    env = soccer_env.parallel_env("3v3", max_cycles=20, player_types="hetero",
+                                  record_rcg=str(tmp_path / "h.rcg"))  # fmt: skip
+    env.reset(seed=0)
+    sim = env.sim
+    table = sim.player_types
+    assert sim.player_type.tolist() == [0, 1, 2, 0, 1, 2]
+    assert sim.decay[1:].tolist() == [table[t]["player_decay"] for t in (0, 1, 2, 0, 1, 2)]
+    assert np.allclose(sim.kickable_area, [0.385 + table[t]["kickable_margin"] for t in (0, 1, 2, 0, 1, 2)])
+    while env.agents:
+        env.step({a: env.action_space(a).sample() for a in env.agents})
+    log = ReplayLog(tmp_path / "h.rcg")
+    assert [log.frames[-1].players[("l", u)].type for u in (1, 2, 3)] == [0, 1, 2]
+    assert log.player_types[2]["player_decay"] == float(hetero.format_value(table[2]["player_decay"]))
+    env2 = soccer_env.parallel_env("3v3", player_types=[5, 5, 5, 17, 0, 1])
+    env2.reset(seed=0)
+    assert env2.sim.player_type.tolist() == [5, 5, 5, 17, 0, 1]
+    with pytest.raises(ValueError, match="lists 2 type ids for 6 players"):
+        soccer_env.parallel_env("3v3", player_types=[1, 2])
+
+
+@pytest.mark.skipif(not hasattr(Simulator, "set_player_type"), reason="Simulator.set_player_type")
+def test_a_new_type_refills_stamina_and_sets_its_effort():
+    types = hetero.generate_player_types(seed=1)
+    sim = Simulator(n_left=1, n_right=0, rng=0, play_mode="play_on")
+    sim.stamina[0], sim.effort[0], sim.recovery[0] = 100.0, 0.7, 0.6
+    sim.set_player_type(0, types[4], 4)
+    assert (sim.stamina[0], sim.effort[0], sim.recovery[0]) == (8000.0, types[4]["effort_max"], 1.0)
+    assert sim.player_type[0] == 4 and sim.psize[0] == types[4]["player_size"]
+    with pytest.raises(ValueError, match="no player index 3"):
+        sim.set_player_type(3, types[1], 1)
