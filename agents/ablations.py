@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.stats import holm, mean_ci_t, one_sample_t
+from agents.stats import ci_text, holm, mean_ci_t, one_sample_t
 from soccer_env.config import load_toml
 
 OUT_MODES = ("kick_in", "corner_kick", "goal_kick")
@@ -219,14 +219,13 @@ def report(cfg: AblationConfig, rows: list[dict[str, Any]], config_path: str) ->
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        lo, hi = r["gd_ci95"]
         w, d, lo_ = r["wdl"]
         ph = "–" if r["p_holm"] is None else f"{r['p_holm']:.3f}"
         v = verdict(r)
         v = f"**{v}**" if v in ("better", "worse") else v
         lines.append(
             f"| {r['claim']} | `{r['variant']}`: {r['description']} | {r['matches']} | "
-            f"{r['gd']:+.2f} [{lo:+.2f}, {hi:+.2f}] | {r['p']:.3f} | {ph} | {v} | "
+            f"{r['gd']:+.2f} {ci_text(r['gd_ci95'])} | {r['p']:.3f} | {ph} | {v} | "
             f"{w}/{d}/{lo_} | {r['goals_for']}:{r['goals_against']} | "
             f"{r['out_us']:.1f} / {r['out_them']:.1f} | "
             f"{r['coll_us']:.0f} / {r['coll_them']:.0f} |"
@@ -259,6 +258,7 @@ def run(cfg: AblationConfig, jobs: int, log: str | Path | None = None,
                 m = json.loads(line)
                 if m["variant"] in names and m["seed"] in seeds:
                     done.append(m)
+    done = unique(done)
     have = {(m["variant"], m["seed"]) for m in done}
     work = [(v, cfg.scenario, cfg.seed + k, cfg.max_cycles)
             for k in range(cfg.matches) for v in cfg.variants
@@ -288,14 +288,28 @@ def run(cfg: AblationConfig, jobs: int, log: str | Path | None = None,
     return out
 
 
+def unique(matches: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The first of every (variant, seed): a match is deterministic, so a repeat (two
+    runs appending to one log) is the same match."""
+    seen: set[tuple[str, int]] = set()
+    out = []
+    for m in matches:
+        key = (m["variant"], m["seed"])
+        if key not in seen:
+            seen.add(key)
+            out.append(m)
+    return out
+
+
 def load_matches(path: str | Path) -> list[dict[str, Any]]:
-    """The matches of a ``--json`` file or of a ``--log`` JSON-lines file."""
+    """The matches of a ``--json`` file or of a ``--log`` JSON-lines file (repeats
+    dropped)."""
     text = Path(path).read_text()
     try:
         data = json.loads(text)
     except json.JSONDecodeError:
-        return [json.loads(line) for line in text.splitlines() if line.strip()]
-    return data["matches"] if isinstance(data, dict) else [data]
+        return unique([json.loads(line) for line in text.splitlines() if line.strip()])
+    return unique(data["matches"] if isinstance(data, dict) else [data])
 
 
 def write_section(path: str | Path, key: str, text: str) -> None:

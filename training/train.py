@@ -60,7 +60,7 @@ from stable_baselines3.common.vec_env import VecMonitor
 
 from soccer_env.config import load_toml
 from soccer_env.scenarios import CONFIG_DIR
-from agents.stats import mean_ci_t
+from agents.stats import ci_text, mean_ci_t
 from training.evaluate import evaluate
 from training.imitation import BC_PRIORS, pretrain
 from training.opponents import SB3TeamPolicy, load_model_meta, save_model_meta
@@ -407,10 +407,10 @@ class MatchEvalCallback(BaseCallback):
 def eval_line(row: dict[str, Any]) -> str:
     """The console line of one periodic evaluation."""
     w, d, l = row["wdl"]
-    lo, hi = row["goal_diff_ci95"]
     return (
         f"eval @ {row['timesteps']:,} steps vs {row['opponent']}: W/D/L {w}/{d}/{l}, "
-        f"goal difference {row['goal_diff']:+.2f} per match, 95% CI [{lo:+.2f}, {hi:+.2f}] "
+        f"goal difference {row['goal_diff']:+.2f} per match, 95% CI "
+        f"{ci_text(row['goal_diff_ci95'])} "
         f"({row.get('episodes', w + d + l)} matches)"
     )
 
