@@ -26,6 +26,7 @@ import gymnasium
 import numpy as np
 
 from soccer_env import commands as C
+from soccer_env import see_kernels as SK
 from soccer_env.actions import (
     COMMANDS_LAYOUT,
     DISCRETE_TABLE,
@@ -55,10 +56,10 @@ class SensorCommandsAction(CommandsAction):
         self.space = gymnasium.spaces.Box(-1.0, 1.0, (n,), np.float32)
         self._shape = (n,)
         self._noop = self.encode(None).astype(np.float64)
-        self.neck_lo, self.neck_hi = (
-            float(params.minneckmoment),
-            float(params.maxneckmoment),
-        )
+        self.neck_lo = float(params.minneckmoment)
+        self.neck_hi = float(params.maxneckmoment)
+        self._moment = np.zeros(roster.n)
+        self._width = np.zeros(roster.n, dtype=np.int64)
 
     def new_buffer(self) -> np.ndarray:
         """A per-step buffer, (n_agents, 18) float64."""
@@ -67,11 +68,9 @@ class SensorCommandsAction(CommandsAction):
     def to_senses(self, buf: np.ndarray, senses: Senses) -> None:
         """Give every player its ``turn_neck`` (a non-zero moment) and ``change_view`` (a
         width other than the current one); ``to_sim`` has checked the values are finite."""
-        v = np.clip(buf[:, NECK], -1.0, 1.0)
-        senses.sensor_commands(
-            self.neck_lo + (v + 1.0) * 0.5 * (self.neck_hi - self.neck_lo),
-            np.argmax(buf[:, VIEW : VIEW + 4], axis=1) - 1,
-        )
+        SK.commands_to_senses(buf, NECK, VIEW, self.neck_lo, self.neck_hi, self._moment,
+                              self._width)  # fmt: skip
+        senses.sensor_commands(self._moment, self._width, checked=True)
 
     def encode(
         self, cmd: C.PlayerCommand | None, *, neck: float = 0.0, view: str | None = None

@@ -187,6 +187,7 @@ class SeeObservation:
         self.ball_dist = np.full(n, np.inf)  # distance of the ball in the last see
         self._own_vel = np.zeros((n, 2))
         self._updated = np.zeros(n, dtype=bool)
+        self._scratch = np.zeros((len(LANDMARK_POS), 2))
         self.pl_pos = np.zeros((n, n, 2))
         self.pl_vel = np.zeros((n, n, 2))
         self.pl_body = np.zeros((n, n))
@@ -266,7 +267,7 @@ class SeeObservation:
             f.pl_dir_chg, f.pl_body,
             self.self_pos, self.self_head, self.localised, self.see_age, self._own_vel,
             self.ball_pos, self.ball_vel, self.ball_age, self.ball_dist, self.pl_pos,
-            self.pl_vel, self.pl_body, self.pl_age, self._updated,
+            self.pl_vel, self.pl_body, self.pl_age, self._updated, self._scratch,
         )  # fmt: skip
 
     def _vector(self, sim: Any, match: MatchView, p: ServerParams) -> np.ndarray:

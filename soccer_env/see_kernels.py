@@ -38,7 +38,9 @@ def _noisy(d, f, qstep, rate, frate, z, gauss):
     if gauss:
         return max(0.0, d + z * (d * rate + f * frate))
     qd = math.exp(_q(math.log(d + EPS), qstep))
-    qf = math.exp(_q(math.log(f + EPS), qstep))
+    qf = (
+        qd if f == d else math.exp(_q(math.log(f + EPS), qstep))
+    )  # focus at the eyes: f == d
     return _q(max(0.0, d - ((f - qf) + (d - qd)) / 2.0), 0.1)
 
 
@@ -97,10 +99,22 @@ def visual(
         fa = b + nk + focus_dir[i]
         fdist = focus_dist[i]
         fpx, fpy = px + fdist * math.cos(fa), py + fdist * math.sin(fa)
+        # a cheap test first: an object more than 0.01 rad outside the cone and beyond
+        # visible_distance is in no form of this see (the exact test would agree)
+        hx, hy = math.cos(b + nk), math.sin(b + nk)
+        cos_cut = math.cos(min(half + 0.01, PI))
         # landmarks
         for j in range(nl):
             rx, ry = lm[j, 0] - px, lm[j, 1] - py
             d = math.sqrt(rx * rx + ry * ry)
+            if d > vis_dist and rx * hx + ry * hy < d * cos_cut:
+                f_true[r, j] = d
+                f_dir[r, j] = 0
+                f_seen[r, j] = f_close[r, j] = f_vel[r, j] = False
+                f_dist[r, j] = f_dc[r, j] = f_ac[r, j] = f_prob[r, j] = f_focus[
+                    r, j
+                ] = 0.0
+                continue
             ang = normalize_angle(normalize_angle(math.atan2(ry, rx) - b) - nk)
             f_true[r, j] = d
             f_dir[r, j] = np.int64(np.rint(ang * RAD2DEG))
@@ -158,7 +172,10 @@ def visual(
         for j in range(n):
             rx, ry = pos[1 + j, 0] - px, pos[1 + j, 1] - py
             d = math.sqrt(rx * rx + ry * ry)
-            ang = normalize_angle(normalize_angle(math.atan2(ry, rx) - b) - nk)
+            if d > vis_dist and rx * hx + ry * hy < d * cos_cut:
+                ang = 4.0  # outside: the branch below fills the slot with zeros
+            else:
+                ang = normalize_angle(normalize_angle(math.atan2(ry, rx) - b) - nk)
             p_true[r, j] = d
             p_dir[r, j] = np.int64(np.rint(ang * RAD2DEG))
             p_marker[r, j] = 2 if tackle_cycles[j] > 0 else (1 if kicked[j] else 0)
@@ -168,7 +185,7 @@ def visual(
                 p_dist[r, j] = p_dc[r, j] = p_ac[r, j] = p_prob[r, j] = p_focus[
                     r, j
                 ] = 0.0
-                p_body[r, j] = p_head[r, j] = p_point[r, j] = 0
+                p_body[r, j] = p_head[r, j] = p_point[r, j] = p_dir[r, j] = 0
                 p_point_mean[r, j] = p_sigma[r, j] = 0.0
                 continue
             fx, fy = pos[1 + j, 0] - fpx, pos[1 + j, 1] - fpy
@@ -210,17 +227,20 @@ def visual(
             p_head[r, j] = np.int64(
                 np.rint(normalize_angle(neck[j] + body[j] - b - nk) * RAD2DEG)
             )
-            prh = body[j] + neck[j]
-            ax, ay = arm_dest[j, 0] - pos[1 + j, 0], arm_dest[j, 1] - pos[1 + j, 1]
-            a_rel = normalize_angle(math.atan2(ay, ax) - prh)
-            mean = a_rel + prh - (b + nk)
-            sigma = (d / prm[P_TEAM_TOO_FAR]) ** 4
-            sigma = sigma * (PI - min_noise) + min_noise
-            p_point_mean[r, j] = mean
-            p_sigma[r, j] = sigma
-            p_point[r, j] = np.int64(
-                np.rint(normalize_angle(mean + z[r, nl + 1 + n + j] * sigma) * RAD2DEG)
-            )
+            if p_pointing[r, j]:
+                prh = body[j] + neck[j]
+                ax, ay = arm_dest[j, 0] - pos[1 + j, 0], arm_dest[j, 1] - pos[1 + j, 1]
+                a_rel = normalize_angle(math.atan2(ay, ax) - prh)
+                mean = a_rel + prh - (b + nk)
+                sigma = (d / prm[P_TEAM_TOO_FAR]) ** 4
+                sigma = sigma * (PI - min_noise) + min_noise
+                p_point_mean[r, j] = mean
+                p_sigma[r, j] = sigma
+                noisy = normalize_angle(mean + z[r, nl + 1 + n + j] * sigma)
+                p_point[r, j] = np.int64(np.rint(noisy * RAD2DEG))
+            else:
+                p_point_mean[r, j] = p_sigma[r, j] = 0.0
+                p_point[r, j] = 0
             p_focus[r, j] = f
         # lines l, r, t, b (sendLines / sendLine)
         head = b + nk
@@ -270,7 +290,7 @@ def take_in(
     f_seen, f_dist, f_dir, b_seen, b_close, b_dist, b_dir, b_vel, b_dc, b_ac,
     p_seen, p_close, p_unum, p_dist, p_dir, p_dc, p_ac, p_body,
     self_pos, self_head, localised, see_age, own_vel, ball_pos, ball_vel, ball_age,
-    ball_dist, pl_pos, pl_vel, pl_body, pl_age, updated,
+    ball_dist, pl_pos, pl_vel, pl_body, pl_age, updated, scratch,
 ):  # fmt: skip
     """The ``"see"`` memory update of the agents ``due`` with their new see (rows)."""
     n = side.shape[0]
@@ -284,8 +304,10 @@ def take_in(
         for j in range(nl):
             if f_seen[r, j]:
                 a = f_dir[r, j] * DEG2RAD
-                rmx += f_dist[r, j] * math.cos(a)
-                rmy += f_dist[r, j] * math.sin(a)
+                scratch[j, 0] = f_dist[r, j] * math.cos(a)
+                scratch[j, 1] = f_dist[r, j] * math.sin(a)
+                rmx += scratch[j, 0]
+                rmy += scratch[j, 1]
                 gmx += lm[j, 0]
                 gmy += lm[j, 1]
                 cnt += 1
@@ -297,9 +319,8 @@ def take_in(
             re = im = 0.0
             for j in range(nl):
                 if f_seen[r, j]:
-                    a = f_dir[r, j] * DEG2RAD
-                    cx = f_dist[r, j] * math.cos(a) - rmx
-                    cy = f_dist[r, j] * math.sin(a) - rmy
+                    cx = scratch[j, 0] - rmx
+                    cy = scratch[j, 1] - rmy
                     gx, gy = lm[j, 0] - gmx, lm[j, 1] - gmy
                     re += cx * gx + cy * gy
                     im += cx * gy - cy * gx
@@ -551,3 +572,18 @@ def after_step(
             see_timer[i] = 0
         kicked[i] = kick_cmd[i]
         kick_cmd[i] = False
+
+
+@njit(cache=True)
+def commands_to_senses(buf, neck_col, view_col, neck_lo, neck_hi, moment, width):
+    """The sensor part of "commands" actions (already checked finite): the turn_neck
+    moment of column ``neck_col`` ([-1, 1] → [neck_lo, neck_hi]) and the view of the
+    largest score of columns ``view_col .. view_col + 3`` (keep, narrow, normal, wide)."""
+    for i in range(buf.shape[0]):
+        v = min(max(buf[i, neck_col], -1.0), 1.0)
+        moment[i] = neck_lo + (v + 1.0) * 0.5 * (neck_hi - neck_lo)
+        best = 0
+        for c in range(1, 4):
+            if buf[i, view_col + c] > buf[i, view_col + best]:
+                best = c
+        width[i] = best - 1

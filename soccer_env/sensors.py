@@ -447,18 +447,24 @@ class Senses:
         −1: keep) differs from its view, vectorised."""
         self.sensor_commands(np.zeros(self.sim.n_players), width)
 
-    def sensor_commands(self, moment: np.ndarray, width: np.ndarray) -> None:
+    def sensor_commands(
+        self, moment: np.ndarray, width: np.ndarray, *, checked: bool = False
+    ) -> None:
         """Every player's ``turn_neck`` (moment in degrees, 0: none) and ``change_view``
-        (0 narrow, 1 normal, 2 wide, −1: keep) in one compiled pass."""
+        (0 narrow, 1 normal, 2 wide, −1: keep) in one compiled pass (``checked``: the
+        caller has made them float64 / int64 arrays of finite, valid values)."""
         sim = self.sim
-        moment = np.ascontiguousarray(moment, dtype=np.float64)
-        width = np.ascontiguousarray(width, dtype=np.int64)
-        if not np.isfinite(moment).all():
-            raise ValueError(f"turn_neck moments must be finite, got {moment.tolist()}")
-        if width.size and width.max() > 2:
-            raise ValueError(
-                f"view widths are 0..2 (or -1 to keep), got {width.tolist()}"
-            )
+        if not checked:
+            moment = np.ascontiguousarray(moment, dtype=np.float64)
+            width = np.ascontiguousarray(width, dtype=np.int64)
+            if not np.isfinite(moment).all():
+                raise ValueError(
+                    f"turn_neck moments must be finite, got {moment.tolist()}"
+                )
+            if width.size and width.max() > 2:
+                raise ValueError(
+                    f"view widths are 0..2 (or -1 to keep), got {width.tolist()}"
+                )
         changed = SK.sensor_commands(
             moment, width, sim.neck, sim.neck_c, sim.turn_neck_done, self.view, self.counts,
             NECK_C, VIEW_C, self._neck_limits,

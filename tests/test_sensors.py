@@ -249,7 +249,7 @@ def test_referee_messages_are_heard():
 
 
 def test_pointing_direction_has_the_model_noise_in_the_quantize_model():
-    sim, se = _scene(view="wide", seed=5)
+    _sim, se = _scene(view="wide", seed=5)
     se.command(2, "(pointto 10 30)")  # right 1 at (10, 0) body 180: global -150 deg
     frame = se.visual(np.full(4000, 1))
     assert frame.pl_pointing[0, 2]
