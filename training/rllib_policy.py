@@ -89,21 +89,30 @@ def actions_from_module(
     generator: np.random.Generator | None = None,
 ) -> np.ndarray:
     """One forward pass of ``module`` over a batch of observations (and masks): the
-    most likely actions (``deterministic``) or samples, clipped to a ``Box`` space."""
+    most likely actions (``deterministic``) or samples, clipped to a ``Box`` space.
+
+    The pass runs on one torch thread (the previous count is restored): a team's batch
+    is a few rows, and torch's thread pool on a loaded machine made it 100x slower
+    (213 ms against 1.2 ms per call, 3v3, measured on the 2-core VM)."""
     x: Any = torch.as_tensor(obs, dtype=torch.float32)
     if mask is not None:
         x = {OBS_KEY: x, MASK_KEY: torch.as_tensor(mask, dtype=torch.float32)}
-    with torch.no_grad():
-        out = module.forward_inference({Columns.OBS: x})
-        dist = module.get_inference_action_dist_cls().from_logits(
-            out[Columns.ACTION_DIST_INPUTS]
-        )
-        if deterministic:
-            act = dist.to_deterministic().sample()
-        else:
-            if generator is not None:
-                torch.manual_seed(int(generator.integers(0, 2**31 - 1)))
-            act = dist.sample()
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with torch.no_grad():
+            out = module.forward_inference({Columns.OBS: x})
+            dist = module.get_inference_action_dist_cls().from_logits(
+                out[Columns.ACTION_DIST_INPUTS]
+            )
+            if deterministic:
+                act = dist.to_deterministic().sample()
+            else:
+                if generator is not None:
+                    torch.manual_seed(int(generator.integers(0, 2**31 - 1)))
+                act = dist.sample()
+    finally:
+        torch.set_num_threads(threads)
     a = act.cpu().numpy()
     if isinstance(action_space, gymnasium.spaces.Box):
         a = np.clip(a, action_space.low, action_space.high).astype(np.float32)
