@@ -52,6 +52,8 @@ def test_verdicts_use_the_corrected_p_value():
     assert verdict(rows["a"]) == "better"
     assert verdict(rows["b"]) == "no evidence of an effect"
     assert rows["a"]["p_holm"] == pytest.approx(2 * rows["a"]["p"])
+    assert rows["b"]["delta"] == 0.0 and rows["b"]["paired"] == 40  # same matches as control
+    assert rows["a"]["delta"] == pytest.approx(rows["a"]["gd"] - rows["control"]["gd"])
 
 
 def test_the_match_log_lets_an_interrupted_run_continue(tmp_path):
