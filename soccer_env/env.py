@@ -360,13 +360,57 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         act = self.action_kind
         act.fill(actions, self._buf)
         act.to_sim(self._buf, self._kind, self._a0, self._a1)
+        before = self._act()
+        sim.step()
+        score, terminated, truncated = self._settle(*before)
+        m = self._match
+        ev = self._events
+        obs = self.observation_kind.observe(sim, m)
+        total, terms = self._rewards.compute(sim, ev)
+        agents = self.agents
+        observations = dict(zip(agents, obs))
+        rewards = dict(zip(agents, total))
+        terminations = dict.fromkeys(agents, terminated)
+        truncations = dict.fromkeys(agents, truncated)
+        names = tuple(terms)
+        if len(names) == 1:
+            t0 = names[0]
+            infos = {a: {"reward_terms": {t0: v}, "score": score}
+                     for a, v in zip(agents, terms[t0])}  # fmt: skip
+        else:
+            infos = {a: {"reward_terms": dict(zip(names, row)), "score": score}
+                     for a, row in zip(agents, zip(*terms.values()))}  # fmt: skip
+        if truncated:
+            for info in infos.values():
+                info["TimeLimit.truncated"] = True
+        if terminated or truncated:
+            self.agents = []
+            if self._rcg is not None:
+                self._rcg.finish()
+        if self._human:
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    # ------------------------------------------------------------------------------------
+    # the phases of step() (the batched env, soccer_env.vector_env, runs them per match
+    # around its own batched simulator step)
+    def _act(self) -> tuple[str, float, float, frozenset[int]]:
+        """The filled ``_kind``/``_a0``/``_a1`` commands given to the simulator; returns
+        what :meth:`_settle` needs of the state before the cycle."""
+        sim = self.sim
         prev_mode = sim.play_mode
         pbx, pby = sim.pos[0].tolist()
         sim.act(self._kind, self._a0, self._a1)
         if self._to_senses is not None:  # obs_kind "see": turn_neck and change_view
             self._to_senses(self._buf, self.observation_kind.senses_of(sim))
-        kicked = sim.kicked_by  # successful kicks and tackles of this cycle
-        sim.step()
+        return prev_mode, pbx, pby, sim.kicked_by  # successful kicks and tackles
+
+    def _settle(
+        self, prev_mode: str, pbx: float, pby: float, kicked: frozenset[int]
+    ) -> tuple[tuple[int, int], bool, bool]:
+        """After the simulator's cycle: goals, restarts, possession, the step events and
+        the end of the episode; returns (score, terminated, truncated)."""
+        sim = self.sim
         self._cycle += 1
         bx, by = sim.pos[0].tolist()
         cfg = self._episode_config
@@ -426,31 +470,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
                 and self._possession != prev_possession)
         )  # fmt: skip
         truncated = not terminated and self._cycle >= self.max_cycles
-        obs = self.observation_kind.observe(sim, m)
-        total, terms = self._rewards.compute(sim, ev)
-        agents = self.agents
-        observations = dict(zip(agents, obs))
-        rewards = dict(zip(agents, total))
-        terminations = dict.fromkeys(agents, terminated)
-        truncations = dict.fromkeys(agents, truncated)
-        names = tuple(terms)
-        if len(names) == 1:
-            t0 = names[0]
-            infos = {a: {"reward_terms": {t0: v}, "score": score}
-                     for a, v in zip(agents, terms[t0])}  # fmt: skip
-        else:
-            infos = {a: {"reward_terms": dict(zip(names, row)), "score": score}
-                     for a, row in zip(agents, zip(*terms.values()))}  # fmt: skip
-        if truncated:
-            for info in infos.values():
-                info["TimeLimit.truncated"] = True
-        if terminated or truncated:
-            self.agents = []
-            if self._rcg is not None:
-                self._rcg.finish()
-        if self._human:
-            self.render()
-        return observations, rewards, terminations, truncations, infos
+        return score, terminated, truncated
 
     # ------------------------------------------------------------------------------------
     def _toucher(self, kicked: frozenset[int]) -> int:

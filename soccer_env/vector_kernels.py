@@ -1,0 +1,255 @@
+"""numba kernels of the batched env (:mod:`soccer_env.vector_env`): one call per step
+each, looping over all matches.
+
+Every array has the match as its first axis (``pos[m]`` is match m's (n + 1, 2) object
+positions, as :class:`~soccer_env.simulator.Simulator` holds them); per-player constants
+(sizes, decays, noise amplitudes) are shared, since all matches of a batch have the same
+roster and parameters. The per-match work calls the simulator's own kernels
+(:mod:`soccer_env.kernels`) on the match's slices, in the order of ``Simulator.step``, so
+a batched cycle is bitwise the single simulator's.
+
+Random numbers: each match keeps its own ``numpy.random.Generator`` (PCG64), seeded as
+the single env seeds it. The kernels draw from it through the bit generator's C
+``next_double`` (``bit_generator.ctypes``), called with the address of that match's
+state: it is the very function ``Generator.random()`` calls, so the draws are the ones
+the single simulator makes, in the same order, and Python-side draws (tackles, catches)
+continue the same stream. The kernels that draw are compiled per process (no
+``cache``): the function's address is a constant of the compiled code.
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+
+from soccer_env import kernels as K
+from soccer_env import obs_kernels as OK
+from soccer_env.kernels import njit
+
+#: the C function behind ``Generator.random()`` for PCG64 (the same for every instance)
+NEXT_DOUBLE = np.random.PCG64().ctypes.next_double
+
+# mode classes of Simulator.step
+BEFORE_KICK_OFF, STOPPAGE, PLAYING, TIME_OVER = range(4)
+
+
+def next_double_address(rng: np.random.Generator) -> int:
+    """The address of ``rng``'s ``next_double`` function (PCG64's is :data:`NEXT_DOUBLE`)."""
+    return ctypes.cast(rng.bit_generator.ctypes.next_double, ctypes.c_void_p).value or 0
+
+
+def state_address(rng: np.random.Generator) -> int:
+    """The address of ``rng``'s bit generator state (what ``next_double`` takes)."""
+    return int(rng.bit_generator.ctypes.state_address)
+
+
+_next = NEXT_DOUBLE
+
+
+@njit(cache=True)
+def decode_commands(buf, goalie, lo, hi, n_select, kind_map, kind, a0, a1, bad):
+    """The "commands" actions of every match → ``Simulator.act`` arrays (per match:
+    ``obs_kernels.commands_to_sim``); ``bad[m]`` is the first non-finite row (−1: none)."""
+    for m in range(buf.shape[0]):
+        bad[m] = OK.commands_to_sim(buf[m], goalie, lo, hi, n_select, kind_map, kind[m],
+                                    a0[m], a1[m])  # fmt: skip
+
+
+@njit(cache=True)
+def decode_table(buf, goalie, t_kind, t_a0, t_a1, catch_kind, noop_kind, kind, a0, a1):
+    """The "discrete" actions of every match → ``Simulator.act`` arrays."""
+    for m in range(buf.shape[0]):
+        OK.table_to_sim(buf[m], goalie, t_kind, t_a0, t_a1, catch_kind, noop_kind, kind[m],
+                        a0[m], a1[m])  # fmt: skip
+
+
+@njit
+def cycle_motion(
+    cls, play_on, holder, addr, pos, vel, acc, body, body_c, neck, neck_c, stamina, effort,
+    leg_on, leg_power, leg_dir, leg_rate, leg_busy, turn_neck_done, dash_cycles,
+    tackle_cycles, foul_cycles, command_done, dash_count, collided, post_collided, touched,
+    overlap, extra_stamina, dash_power_rate, psize, slowness, rand, accel_max, speed_max,
+    size, decays, post_radius, post_x, post_y, min_power, max_power, player_rand, any_rand,
+):  # fmt: skip
+    """Steps 1 and 2 of ``Simulator.step`` for every match with ``cls[m] >= 0``: dash
+    effects, command flags, then by mode class (``cls``: BEFORE_KICK_OFF, STOPPAGE,
+    PLAYING, TIME_OVER) the angles commit and players stop, or objects accelerate, get
+    noise, move (posts), decay and collide ("rcss" model). ``touched[m]`` gets the
+    players the ball touched in the collisions (the referee is told afterwards) and
+    ``overlap[m]`` whether the collision pass ran. The held ball, the referee, the clock
+    and stamina are the caller's (between this and :func:`cycle_stamina`)."""
+    n_m = pos.shape[0]
+    n = stamina.shape[1]
+    u_dash = np.zeros(n)
+    zeros_n = np.zeros(n)
+    u_noise = np.empty((n + 1, 2))
+    u8 = np.empty(8)
+    for m in range(n_m):
+        c = cls[m]
+        if c < 0:
+            continue
+        a = addr[m]
+        # 1. dash effects (Simulator._apply_dash_effects)
+        any_on = False
+        for i in range(n):
+            if leg_on[m, i, 0] or leg_on[m, i, 1]:
+                any_on = True
+                break
+        if any_on:
+            if player_rand:
+                for i in range(n):
+                    u_dash[i] = _next(a)
+                u = u_dash
+            else:
+                u = zeros_n
+            K.dash_effects(
+                leg_on[m], leg_power[m], leg_dir[m], leg_rate[m], stamina[m], extra_stamina,
+                effort[m], dash_power_rate, pos[m], vel[m], acc[m], body[m], body_c[m], psize,
+                slowness, rand, u, min_power, max_power, dash_count[m],
+            )  # fmt: skip
+        K.reset_command_flags(
+            leg_on[m], leg_busy[m], turn_neck_done[m], dash_cycles[m], tackle_cycles[m],
+            foul_cycles[m], command_done[m],
+        )  # fmt: skip
+        overlap[m] = False
+        if c == BEFORE_KICK_OFF:  # Simulator._turn_objects
+            for i in range(n):
+                body_c[m, i] = body[m, i]
+                neck_c[m, i] = neck[m, i]
+                vel[m, 1 + i, 0] = 0.0
+                vel[m, 1 + i, 1] = 0.0
+                acc[m, 1 + i, 0] = 0.0
+                acc[m, 1 + i, 1] = 0.0
+        elif c == STOPPAGE or c == PLAYING:  # Simulator._move_objects, "rcss" collisions
+            K.accelerate(acc[m], vel[m], pos[m], accel_max, speed_max, slowness)
+            for i in range(n):
+                body_c[m, i] = body[m, i]
+                neck_c[m, i] = neck[m, i]
+            if any_rand:
+                for o in range(n + 1):
+                    u_noise[o, 0] = _next(a)
+                    u_noise[o, 1] = _next(a)
+                K.add_noise(vel[m], rand, u_noise)
+            for o in range(n + 1):
+                collided[m, o] = False
+                post_collided[m, o] = False
+            K.move_objects(pos[m], vel[m], size, post_radius, post_x, post_y,
+                           post_collided[m], _next(a))  # fmt: skip
+            K.decay(vel[m], acc[m], decays)
+            if K.any_overlap(pos[m], size, holder[m]):
+                overlap[m] = True
+                for i in range(n):
+                    touched[m, i] = 0
+                for k in range(8):
+                    u8[k] = _next(a)
+                K.collisions_rcss(pos[m], vel[m], size, holder[m], play_on[m], collided[m],
+                                  touched[m], u8)  # fmt: skip
+
+
+@njit
+def act_basic(
+    kind, a0, a1, kick_allowed, addr, command_done, leg_on, leg_busy, leg_power, leg_dir,
+    leg_rate, dash_cycles, pos, vel, acc, body, body_c, kick_accel, kick_state, kicks, extra,
+    inertia, rand, kickable_area, psize, kick_power_rate, kickable_margin, kick_rand,
+    dash_limits, turn_limits, kick_limits, ball_size, ball_speed_max, ball_decay,
+    side_dash_rate, back_dash_rate, player_rand, any_kick_rand, turn_kind, kick_kind,
+    dash_kind, tackle_kind,
+):  # fmt: skip
+    """``Simulator.act``'s dashes, turns and kicks for every match (its draws, then
+    ``kernels.main_commands``); ``kicks[m]``: match m kicked (the caller tells the
+    referee, ``Simulator._after_kicks``), ``extra[m]``: it has tackles, catches or moves
+    (the caller runs them)."""
+    n = kind.shape[1]
+    rand_t = np.zeros(n)
+    zeros_n = np.zeros(n)
+    u_kick = np.zeros((n, 2))
+    zeros_n2 = np.zeros((n, 2))
+    for m in range(kind.shape[0]):
+        basic = False
+        turns = False
+        has_kick = False
+        has_extra = False
+        for i in range(n):
+            k = kind[m, i]
+            if k >= dash_kind and k <= kick_kind:
+                basic = True
+                if k == turn_kind:
+                    turns = True
+                elif k == kick_kind:
+                    has_kick = True
+            elif k >= tackle_kind:
+                has_extra = True
+        kicks[m] = False
+        extra[m] = has_extra
+        if not basic:
+            continue
+        a = addr[m]
+        if player_rand and turns:
+            for i in range(n):
+                rand_t[i] = _next(a)
+            rt = rand_t
+        else:
+            rt = zeros_n
+        if has_kick and any_kick_rand:
+            for i in range(n):
+                u_kick[i, 0] = _next(a)
+                u_kick[i, 1] = _next(a)
+            uk = u_kick
+        else:
+            uk = zeros_n2
+        for i in range(n):
+            kick_accel[m, i, 0] = 0.0
+            kick_accel[m, i, 1] = 0.0
+            kick_state[m, i] = 0
+        K.main_commands(
+            kind[m], a0[m], a1[m], command_done[m], leg_on[m], leg_busy[m], leg_power[m],
+            leg_dir[m], leg_rate[m], dash_cycles[m], pos[m], vel[m], acc[m], body[m],
+            body_c[m], inertia, rand, kickable_area, psize, kick_power_rate, kickable_margin,
+            kick_rand, kick_allowed[m], rt, uk, kick_accel[m], kick_state[m], dash_limits,
+            turn_limits, kick_limits, ball_size, ball_speed_max, ball_decay, side_dash_rate,
+            back_dash_rate,
+        )  # fmt: skip
+        kicks[m] = has_kick
+
+
+@njit(cache=True)
+def cycle_stamina(
+    active, stamina, effort, recovery, capacity, catch_ban, effort_min, effort_max,
+    stamina_inc_max, stamina_max, recover_dec_thr, recover_dec, recover_min, effort_dec_thr,
+    effort_dec, effort_inc_thr, effort_inc, stamina_capacity,
+):  # fmt: skip
+    """Step 3 of ``Simulator.step`` for every active match: stamina, effort, recovery,
+    capacity (``kernels.update_stamina``), then the goalie catch bans count down."""
+    for m in range(stamina.shape[0]):
+        if not active[m]:
+            continue
+        K.update_stamina(
+            stamina[m], effort[m], recovery[m], capacity[m], effort_min, effort_max,
+            stamina_inc_max, stamina_max, recover_dec_thr, recover_dec, recover_min,
+            effort_dec_thr, effort_dec, effort_inc_thr, effort_inc, stamina_capacity,
+        )  # fmt: skip
+        for i in range(catch_ban.shape[1]):
+            if catch_ban[m, i] > 0:
+                catch_ban[m, i] -= 1
+
+
+@njit(cache=True)
+def full_obs_batch(
+    out, pos, vel, body, stamina, goalie, tackle_cycles, foul_cycles, kick, side, mate_idx,
+    opp_idx, holder, mode_l, mode_r, mode_off, score, t_episode, t_match, consts,
+):  # fmt: skip
+    """The "full" observations of every match (per match: ``obs_kernels.full_obs``)."""
+    for m in range(out.shape[0]):
+        OK.full_obs(
+            out[m], pos[m], vel[m], body[m], stamina[m], goalie, tackle_cycles[m],
+            foul_cycles[m], kick[m], side, mate_idx, opp_idx, holder[m], mode_l[m], mode_r[m],
+            mode_off, score[m, 0], score[m, 1], t_episode[m], t_match[m], consts,
+        )  # fmt: skip
+
+
+__all__ = [
+    "BEFORE_KICK_OFF", "PLAYING", "STOPPAGE", "TIME_OVER", "act_basic", "cycle_motion", "cycle_stamina",
+    "decode_commands", "decode_table", "full_obs_batch", "next_double_address",
+    "state_address",
+]  # fmt: skip
