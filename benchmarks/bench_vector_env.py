@@ -1,0 +1,104 @@
+"""Batched env throughput: env-steps/s of ``soccer_env.vector_env`` beside the single env.
+
+For each scenario (referee on, as the scenarios ship) this times, interleaved in one
+process on one core, (a) the single ``parallel_env`` stepped with pre-drawn random actions
+(``benchmarks/bench_env.py``'s runner: dict actions, resets inside the loop) and (b) the
+batched env of N matches stepped with pre-drawn random action arrays (N, agents, 13)
+(automatic resets inside the loop). An env-step is one cycle of one match, so the batched
+figure is N × vector steps/s. Each figure is the best of ``--repeats`` rounds, timed by
+this thread's CPU time (``--wall``: the wall clock), because the machine is shared.
+It also prints the memory per match: the batched state arrays, and everything a match
+holds (``tracemalloc`` over building and resetting ``--memory-n`` matches). Usage::
+
+    python benchmarks/bench_vector_env.py [--n 512] [--steps 20000] [--scenarios 1v1 11v11]
+    python benchmarks/bench_vector_env.py --memory-n 4096 --scenarios 11v11   # 4,096 matches
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import os
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_env  # noqa: E402  (the single env's runner)
+
+from soccer_env.vector_env import vector_env  # noqa: E402
+
+
+def vector_runner(scenario: str, n_envs: int, seed: int, clock):
+    """A warmed-up ``run(env_steps) -> seconds`` of the batched env (random actions)."""
+    venv = vector_env(scenario, num_envs=n_envs)
+    venv.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    shape = (n_envs, len(venv.agents)) + venv.single_action_space.shape
+    actions = [rng.uniform(-1, 1, size=shape).astype(np.float32) for _ in range(16)]
+    for t in range(20):  # warm-up: the kernels compile on first use
+        venv.step(actions[t % 16])
+    state = {"t": 0}
+
+    def run(env_steps: int) -> float:
+        k = max(env_steps // n_envs, 1)
+        t0 = clock()
+        for t in range(state["t"], state["t"] + k):
+            venv.step(actions[t % 16])
+        state["t"] += k
+        return (clock() - t0) * env_steps / (k * n_envs)  # seconds for env_steps
+
+    return run
+
+
+def memory_per_match(scenario: str, n_envs: int) -> tuple[float, float]:
+    """(batched state bytes, all bytes) per match, for ``n_envs`` matches built and reset."""
+    gc.collect()
+    tracemalloc.start()
+    venv = vector_env(scenario, num_envs=n_envs)
+    venv.reset(seed=0)
+    current, _ = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    state = sum(a.nbytes for a in venv.state.values())
+    return state / n_envs, current / n_envs
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=512, help="matches in the batched env")
+    ap.add_argument("--steps", type=int, default=20000, help="env-steps per figure")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--scenarios", nargs="+", default=["1v1", "11v11"])
+    ap.add_argument("--memory-n", type=int, default=256, help="matches for the memory figure")
+    ap.add_argument("--wall", action="store_true", help="time by the wall clock, not CPU time")
+    args = ap.parse_args()
+    clock = time.perf_counter if args.wall else time.thread_time
+    bench_env.CLOCK = clock
+    print(f"python {sys.version.split()[0]}, numpy {np.__version__}, N = {args.n}, "
+          f"{args.steps} env-steps per round, best of {args.repeats}, "
+          f"{'wall' if args.wall else 'CPU'} time, load average "
+          f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")  # fmt: skip
+    print(f"{'scenario':<10}{'single steps/s':>16}{'batched env-steps/s':>21}{'ratio':>8}"
+          f"{'state B/match':>15}{'all kB/match':>14}")  # fmt: skip
+    for sc in args.scenarios:
+        single = bench_env.env_runner(sc, args.seed)
+        batched = vector_runner(sc, args.n, args.seed, clock)
+        chunk = max(args.steps // args.repeats, 1)
+        best_s = best_b = 0.0
+        for _ in range(args.repeats):  # interleaved: one round of each in turn
+            best_s = max(best_s, chunk / single(chunk))
+            best_b = max(best_b, chunk / batched(chunk))
+        state_b, all_b = memory_per_match(sc, args.memory_n)
+        print(f"{sc:<10}{best_s:>16,.0f}{best_b:>21,.0f}{best_b / best_s:>7.1f}x"
+              f"{state_b:>15,.0f}{all_b / 1024:>14,.1f}")  # fmt: skip
+    print(f"(single: SoccerParallelEnv.step with dict actions; batched: vector_env(N={args.n})"
+          f".step with (N, agents, 13) arrays; memory: {args.memory_n} matches built and "
+          "reset, tracemalloc)")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
