@@ -202,7 +202,9 @@ class SeeObservation:
             if k not in ("roster", "params", "senses", "space")
         }
         state["senses"] = {
-            k: copy.deepcopy(v) for k, v in se.__dict__.items() if k != "sim"
+            k: copy.deepcopy(v)
+            for k, v in se.__dict__.items()
+            if k not in ("sim", "_buffers")
         }
         return state
 
@@ -215,6 +217,7 @@ class SeeObservation:
         se = Senses.__new__(Senses)
         se.__dict__.update(copy.deepcopy(state["senses"]))
         se.sim = sim
+        se._buffers = {}
         self.senses = se
 
     def senses_of(self, sim: Any) -> Senses:

@@ -355,7 +355,9 @@ class Senses:
             [sp.minneckmoment, sp.maxneckmoment, sp.minneckang, sp.maxneckang],
             dtype=np.float64,
         )
-        self._buffers: dict[int, tuple[list, list, list, list]] = {}
+        self._buffers: dict[
+            int, tuple
+        ] = {}  # visual(reuse=True): arrays (and frame) per m
         self._prm = np.array([
             p.visible_distance, p.quantize_step, p.quantize_step_l, p.dir_qstep,
             p.max_observation_length, p.unum_far_length, p.unum_too_far_length,
@@ -638,11 +640,13 @@ class Senses:
             pointing = bool((self.arm_timer < p.point_to_duration).any())
             draws = Draws.draw(sim.rng, m, n, bool(gauss.any()), pointing)
         half = p.visible_angle * DEG2RAD * VIEW_FACTOR[self.view[obs]] * 0.5
+        frame = None
         if reuse:
             bufs = self._buffers.get(m)
             if bufs is None:
                 bufs = self._buffers[m] = _frame_buffers(m, n)
-            fl, bl, pl, ln = bufs
+            fl, bl, pl, ln = bufs[:4]
+            frame = bufs[4] if len(bufs) > 4 else None
         else:
             fl, bl, pl, ln = _frame_buffers(m, n)
         SK.visual(
@@ -652,8 +656,14 @@ class Senses:
             np.ascontiguousarray(draws.u, dtype=np.float64),
             np.ascontiguousarray(draws.z, dtype=np.float64), *fl, *bl, *pl, *ln,
         )  # fmt: skip
-        return SeeFrame(obs, sim.time, *fl[:8], *bl[:8], *pl[:16], *ln, gauss,
-                        fl[8], fl[9], bl[8], bl[9], pl[16], pl[17])  # fmt: skip
+        if frame is not None:  # the same buffers: only the per-call fields change
+            frame.observers, frame.time, frame.gaussian = obs, sim.time, gauss
+            return frame
+        frame = SeeFrame(obs, sim.time, *fl[:8], *bl[:8], *pl[:16], *ln, gauss,
+                         fl[8], fl[9], bl[8], bl[9], pl[16], pl[17])  # fmt: skip
+        if reuse:
+            self._buffers[m] = (fl, bl, pl, ln, frame)
+        return frame
 
     # ------------------------------------------------------------------------------------
     # text
