@@ -259,3 +259,26 @@ def test_pointing_direction_has_the_model_noise_in_the_quantize_model():
     # 10 m away: sigma ~ 1.25 deg; rounding to whole degrees adds 1/12 deg^2
     assert abs(dirs.mean() - mean) < 4 * sigma / math.sqrt(len(dirs)) + 0.05
     assert abs(dirs.std() - math.sqrt(sigma**2 + 1 / 12)) < 0.1 * sigma
+
+
+def test_sense_body_counts_what_the_server_counts():
+    sim, se = _scene()
+    sim.trainer("(move (ball) 0.7 0 0 0 0)")  # kickable for left 2 at the origin
+    se.command(1, "(kick 50 0)")
+    se.command(0, "(kick 50 0)")  # left 1 at (-40, 0): not kickable, not counted
+    se.command(2, "(dash 50)")
+    se.step()
+    assert "(kick 1)" in se.sense_body(1) and "(kick 0)" in se.sense_body(0)
+    assert "(dash 1)" in se.sense_body(2)
+    se.command(2, "(turn 30)")
+    se.command(2, "(turn 30)")  # a second main command in one cycle is dropped
+    se.command(1, "(tackle 0)")
+    se.step()
+    assert "(turn 1)" in se.sense_body(2)
+    assert "(tackle (expires 9) (count 1))" in se.sense_body(1)
+    # the seen kick marker: left 2 kicked in the cycle before the first step
+    sim2, se2 = _scene(view="wide")
+    sim2.trainer("(move (ball) 9.3 0 0 0 0)")  # kickable for right 1 at (10, 0)
+    se2.command(2, "(kick 20 0)")
+    se2.step()
+    assert re.search(r'\(\(p "right" 1\) [^)]* k\)', se2.see(1))
