@@ -112,6 +112,9 @@ class SoccerVectorEnv:
     Args:
         scenario: a scenario name or TOML path (as for ``parallel_env``).
         num_envs: the number of matches N (≥ 1).
+        autoreset: reset a match in the step it ends (``SAME_STEP``); ``False``: an
+            ended match waits for :meth:`reset_match` (``step`` refuses to run until
+            then; its rows of the step's outputs are its last ones).
         **overrides: configuration keys, as for ``parallel_env``.
 
     Raises:
@@ -121,7 +124,10 @@ class SoccerVectorEnv:
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
-    def __init__(self, scenario: str | None = None, *, num_envs: int = 8, **overrides: Any) -> None:
+    def __init__(
+        self, scenario: str | None = None, *, num_envs: int = 8, autoreset: bool = True,
+        **overrides: Any,
+    ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         for key in ("render_mode", "record_rcg", "record_rcl"):
@@ -193,6 +199,8 @@ class SoccerVectorEnv:
         self._reward_names = tuple(e0._rewards.weights) or ()
         self._next_double = VK.next_double_address(np.random.default_rng(0))
         self._ready = False
+        self.autoreset = bool(autoreset)
+        self._ended = np.zeros(n_envs, dtype=bool)
 
     # ------------------------------------------------------------------------------------
     def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
@@ -230,9 +238,24 @@ class SoccerVectorEnv:
             obs[m] = np.stack([o[a] for a in agents])
             self._score[m] = e._match.score
         self._ready = True
+        self._ended[:] = False
         if seed is not None:
             self.action_space.seed(None if seeds[0] is None else seeds[0])
         return obs, {"score": self._score.copy()}
+
+    def reset_match(
+        self, m: int, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> np.ndarray:
+        """Reset match ``m`` alone (``seed``: its env's ``reset(seed=)``); returns its
+        observations (A, D)."""
+        if not self._ready:
+            raise RuntimeError("reset_match() before reset(); call reset() first")
+        e = self.envs[m]
+        o, _ = e.reset(seed=seed, options=options)
+        self._bind(m)
+        self._score[m] = e._match.score
+        self._ended[m] = False
+        return np.stack([o[a] for a in self.agents])
 
     def _decode(self, actions: Any) -> None:
         act = self.envs[0].action_kind
@@ -280,6 +303,9 @@ class SoccerVectorEnv:
         """
         if not self._ready:
             raise RuntimeError("step() called before reset(); call reset() first")
+        if self._ended.any():
+            m = int(np.flatnonzero(self._ended)[0])
+            raise RuntimeError(f"match {m} has ended; call reset_match({m}) (autoreset=False)")
         self._decode(actions)
         envs = self.envs
         n_envs = self.num_envs
@@ -393,7 +419,13 @@ class SoccerVectorEnv:
         obs = self._observe()
         done = terminated | truncated
         infos: dict[str, Any] = {"score": self._score.copy(), "reward_terms": terms_out}
-        if done.any():
+        if done.any() and not self.autoreset:
+            self._ended |= done
+            for m in np.flatnonzero(done):
+                envs[m].agents = []
+                if envs[m]._rcg is not None:
+                    envs[m]._rcg.finish()
+        elif done.any():
             infos["final_obs"] = np.where(done[:, None, None], obs, 0.0).astype(np.float32)
             infos["_final_obs"] = done.copy()
             agents = self.agents
