@@ -172,6 +172,7 @@ def league(
     seed: int = 0,
     max_cycles: int | None = None,
     k_factor: float = 32.0,
+    progress: bool = False,
     **overrides: Any,
 ) -> list[dict[str, Any]]:
     """Round robin; Elo ratings (start 1500) updated match by match. Returns rows sorted
@@ -193,8 +194,12 @@ def league(
         }
         for p in policies
     }
-    for n, (a, b) in enumerate(combinations(policies, 2)):
+    pairs = list(combinations(policies, 2))
+    bar = progress_bar(len(pairs) * episodes, progress, "soccer eval --league", "match")
+    for n, (a, b) in enumerate(pairs):
         for k in range(episodes):
+            if bar is not None:
+                bar.update(1)
             r = play(
                 a,
                 b,
@@ -223,6 +228,8 @@ def league(
                 row["goals_for"] += gf
                 row["goals_against"] += ga
                 row["wins" if gf > ga else "draws" if gf == ga else "losses"] += 1
+    if bar is not None:
+        bar.close()
     return sorted(rows.values(), key=lambda r: -r["elo"])
 
 
@@ -269,7 +276,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.league:
             rows = league(
-                args.league, args.scenario, args.episodes, args.seed, args.max_cycles
+                args.league,
+                args.scenario,
+                args.episodes,
+                args.seed,
+                args.max_cycles,
+                progress=not args.no_progress,
             )
             print(
                 json.dumps({"league": rows, "scenario": args.scenario})
