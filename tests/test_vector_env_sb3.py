@@ -61,3 +61,20 @@ def test_ppo_runs_on_it():
 def test_refuses_map_priors():
     with pytest.raises(ValueError, match="raw"):
         BatchedSoccerVecEnv("1v1", 2, prior="options")
+
+
+def test_soccer_train_picks_it_for_many_matches():
+    from training.batched_vec_env import BATCHED_MIN_ENVS
+    from training.train import TrainConfig, make_vec_env
+
+    many = make_vec_env(TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="raw"))
+    assert isinstance(many.venv, BatchedSoccerVecEnv)
+    few = make_vec_env(TrainConfig(scenario="1v1", n_envs=2, prior="raw"))
+    assert isinstance(few.venv, SoccerVecEnv)
+    mapped = make_vec_env(TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="options"))
+    assert isinstance(mapped.venv, SoccerVecEnv)  # the map priors stay on SoccerVecEnv
+    pym = make_vec_env(TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="raw",
+                                   env={"collision_model": "pymunk"}))  # fmt: skip
+    assert isinstance(pym.venv, SoccerVecEnv)
+    for v in (many, few, mapped, pym):
+        v.close()

@@ -65,6 +65,7 @@ from training.evaluate import evaluate
 from training.imitation import BC_PRIORS, pretrain
 from training.opponents import SB3TeamPolicy, load_model_meta, save_model_meta
 from training.priors import PRIOR_NAMES
+from training.batched_vec_env import BATCHED_MIN_ENVS, BatchedSoccerVecEnv
 from training.vec_env import SoccerVecEnv
 
 try:
@@ -275,7 +276,18 @@ def algo_class(name: str) -> type:
 
 
 def make_vec_env(cfg: TrainConfig) -> VecMonitor:
-    """The training env: ``SoccerVecEnv`` under SB3's ``VecMonitor``."""
+    """The training env under SB3's ``VecMonitor``: ``SoccerVecEnv``, or for
+    ``n_envs >= BATCHED_MIN_ENVS`` with the raw prior and no workers
+    ``BatchedSoccerVecEnv`` (the same trajectories, on the batched env) where the
+    batched env runs the configuration."""
+    if cfg.n_envs >= BATCHED_MIN_ENVS and cfg.prior == "raw" and cfg.workers == 0:
+        try:
+            return VecMonitor(BatchedSoccerVecEnv(
+                cfg.scenario, cfg.n_envs, learners=cfg.learners, opponents=cfg.opponents,
+                opponent_weights=cfg.opponent_weights or None, **cfg.env,
+            ))  # fmt: skip
+        except ValueError:  # not batched (pymunk, see, wind) or a bad value: said below
+            pass
     venv = SoccerVecEnv(
         cfg.scenario,
         cfg.n_envs,
