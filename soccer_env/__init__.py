@@ -21,16 +21,16 @@ from soccer_env.warmup import configure_cache as _configure_cache
 
 _configure_cache()
 
-from pettingzoo import register as _register  # noqa: E402
+from pettingzoo import register as _register
 
-from soccer_env.config import EnvConfig, make_config  # noqa: E402
-from soccer_env.params import ServerParams  # noqa: E402
-from soccer_env.simulator import LEFT, RIGHT, Simulator  # noqa: E402
+from soccer_env.config import EnvConfig, make_config
+from soccer_env.params import ServerParams
+from soccer_env.simulator import LEFT, RIGHT, Simulator
 
 # the factories; ``env`` is bound after the submodule of the same name was imported, so
 # ``soccer_env.env`` is the AEC factory (as in PettingZoo's env modules)
-from soccer_env.env import SoccerParallelEnv, parallel_env, raw_env  # isort: skip  # noqa: E402
-from soccer_env.env import env  # isort: skip  # noqa: E402
+from soccer_env.env import SoccerParallelEnv, parallel_env, raw_env  # isort: skip
+from soccer_env.env import env  # isort: skip
 
 __version__ = "0.1.0"
 

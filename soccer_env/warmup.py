@@ -225,7 +225,7 @@ def main(argv: list[str] | None = None,
 
 
 __all__ = [
-    "COMPILING", "ENV_KERNEL_MODULES", "OWN_PACKAGES", "announce_compilation", "compile_notice",
-    "cache_dir", "cold_kernels", "compile_env_kernels",
-    "configure_cache", "main", "where",
+    "COMPILING", "ENV_KERNEL_MODULES", "OWN_PACKAGES", "announce_compilation",
+    "cache_dir", "cold_kernels", "compile_env_kernels", "compile_notice",
+    "configure_cache", "main", "where"
 ]  # fmt: skip

@@ -35,7 +35,7 @@ def test_version(capsys):
 
 def test_version_of_the_installed_script():
     out = subprocess.run([sys.executable, "-m", "soccer_env.cli", "--version"],
-                         capture_output=True, text=True, timeout=120)  # fmt: skip
+                         capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
     assert out.returncode == 0 and out.stdout.startswith("soccer-env ")
 
 
@@ -105,7 +105,7 @@ def test_sb3_policy_without_the_train_extra(tmp_path):
     out = subprocess.run(
         [sys.executable, "-c", _NO_TRAIN, "rollout", "--scenario", "1v1", "--left",
          f"sb3:{model}", "--right", "chaser", "--cycles", "5", "--quiet"],
-        capture_output=True, text=True, timeout=300, cwd=tmp_path,
+        capture_output=True, text=True, timeout=300, cwd=tmp_path, check=False,
     )  # fmt: skip
     assert out.returncode == 2, out.stderr[-2000:]
     err = out.stderr.strip()

@@ -98,7 +98,7 @@ def test_import_soccer_env_registers_both_envs_under_distinct_ids(tmp_path):
     """``import soccer_env`` alone: the PettingZoo env and the single-agent Gymnasium env,
     two ids, and neither ``agents`` nor ``training`` imported by the import itself."""
     out = subprocess.run([sys.executable, "-c", _REGISTRY_CHECK], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=300)  # fmt: skip
+                         capture_output=True, text=True, timeout=300, check=False)  # fmt: skip
     assert out.returncode == 0, out.stderr[-3000:]
     assert out.stdout.strip() == "ok"
 
@@ -112,7 +112,7 @@ def _copy_source(dst: Path) -> Path:
 
 
 def _run(cmd: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
-    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
+    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, check=False,
                          env=_clean_env())  # fmt: skip
     assert out.returncode == 0, f"{cmd}:\n{out.stdout[-2000:]}\n{out.stderr[-3000:]}"
     return out
@@ -181,6 +181,13 @@ def test_wheel_from_sdist_in_a_fresh_venv_plays_a_match(tmp_path):
     _run([str(soccer), "eval", "--left", "chaser", "--right", "random", "--scenario", "1v1",
           "--episodes", "2", "--max-cycles", "20"], work)  # fmt: skip
     _run([str(soccer), "conformance", str(REFERENCE / "kick.json.gz")], work)
+    _run([str(soccer), "rollout", "--scenario", "1v1", "--cycles", "20", "--quiet", "--rcg",
+          "m.rcg"], work)  # fmt: skip
+    out = _run([str(soccer), "replay", "m.rcg"], work)
+    assert "20 shows" in out.stdout, out.stdout
+    _run([str(soccer), "maps", "--scenario", "1v1", "--cycle", "3", "--player", "left_1",
+          "--out", "maps", "--maps", "GotoBall", "--name", "m.png"], work)  # fmt: skip
+    assert (work / "maps" / "m.png").is_file()
     for name in ("rollout", "maps", "ablations", "train", "eval", "experiment",
                  "conformance", "warmup"):  # fmt: skip
         _run([str(soccer), name, "--help"], work)

@@ -31,14 +31,14 @@ CPU_INDEX = "--index-url https://download.pytorch.org/whl/cpu"
 
 
 def test_readme_python_blocks_run():
-    blocks = re.findall(r"```python\n(.*?)```", README, flags=re.S)
+    blocks = re.findall(r"```python\n(.*?)```", README, flags=re.DOTALL)
     assert blocks
     for block in blocks:
         exec(compile(block, "README.md", "exec"), {})
 
 
 def test_readme_shows_both_registered_envs():
-    code = "\n".join(re.findall(r"```python\n(.*?)```", README, flags=re.S))
+    code = "\n".join(re.findall(r"```python\n(.*?)```", README, flags=re.DOTALL))
     assert 'pettingzoo.make("parallel", "soccer_env/Soccer-v0"' in code
     assert 'gymnasium.make("soccer_env/SoccerSingleAgent-v0"' in code
 
@@ -46,7 +46,7 @@ def test_readme_shows_both_registered_envs():
 def _extras_table() -> dict[str, str]:
     """command text -> extra, from the table of the README's Install section."""
     section = README.split("## Install", 1)[1].split("\n## ", 1)[0]
-    rows = re.findall(r"^\| (.+?) \| `?([a-z]+)`? \|$", section, flags=re.M)
+    rows = re.findall(r"^\| (.+?) \| `?([a-z]+)`? \|$", section, flags=re.MULTILINE)
     return {cmd: extra for cmd, extra in rows if cmd != "command"}
 
 
@@ -65,7 +65,7 @@ def test_readme_says_how_to_get_the_cpu_torch_wheel():
 
 
 def test_ci_runs_the_readme_test_command():
-    (command,) = [ln for ln in re.findall(r"```bash\n(.*?)```", README, flags=re.S)
+    (command,) = [ln for ln in re.findall(r"```bash\n(.*?)```", README, flags=re.DOTALL)
                   if "pytest" in ln]  # fmt: skip
     ci = (ROOT / ".ci" / "run").read_text()
     assert command.strip() in ci.splitlines()
@@ -85,7 +85,7 @@ sys.exit(main(sys.argv[1:]))
 
 def _bare(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", _NO_EXTRAS, *argv], cwd=cwd,
-                          capture_output=True, text=True, timeout=600)  # fmt: skip
+                          capture_output=True, text=True, timeout=600, check=False)  # fmt: skip
 
 
 @pytest.mark.slow
