@@ -7,7 +7,8 @@ imported: ``pettingzoo.make("parallel", "soccer_env/Soccer-v0", scenario="3v3")`
 Importing the package also registers, with Gymnasium, every env of the
 ``soccer_env.gym_envs`` entry-point group under ``soccer_env/NAME`` with a string entry
 point, resolved only by ``gymnasium.make``: this project's wheel declares the
-single-agent env ``soccer_env/SoccerSingleAgent-v0`` (``training.gym_env``), so
+single-agent env ``soccer_env/SoccerSingleAgent-v0`` (pyproject.toml; its class lives in
+the learner's package, above this one), so
 ``import soccer_env`` is enough for ``gymnasium.make("soccer_env/SoccerSingleAgent-v0",
 scenario="1v1", opponents="action_map")`` and the env layer imports nothing above it.
 
