@@ -12,6 +12,12 @@ holds (``tracemalloc`` over building and resetting ``--memory-n`` matches). Usag
 
     python benchmarks/bench_vector_env.py [--n 512] [--steps 20000] [--scenarios 1v1 11v11]
     python benchmarks/bench_vector_env.py --memory-n 4096 --scenarios 11v11   # 4,096 matches
+    python benchmarks/bench_vector_env.py --ppo 64 --scenarios 1v1   # PPO steps/s, both VecEnvs
+
+``--ppo N`` adds PPO's throughput (SB3 ``PPO.learn``, MlpPolicy, one torch thread,
+rollouts of 32 steps, one epoch) on ``training.vec_env.SoccerVecEnv`` and on
+``training.batched_vec_env.BatchedSoccerVecEnv`` with N matches against the action-map
+team (raw prior), interleaved, best of three learns each.
 """
 
 from __future__ import annotations
@@ -66,6 +72,32 @@ def memory_per_match(scenario: str, n_envs: int) -> tuple[float, float]:
     return state / n_envs, current / n_envs
 
 
+def ppo_rates(scenario: str, n_envs: int, clock) -> tuple[float, float]:
+    """PPO timesteps/s (rollout + update) on SoccerVecEnv and on BatchedSoccerVecEnv."""
+    import torch
+    from stable_baselines3 import PPO
+
+    from training.batched_vec_env import BatchedSoccerVecEnv
+    from training.vec_env import SoccerVecEnv
+
+    torch.set_num_threads(1)
+    models = []
+    for cls in (SoccerVecEnv, BatchedSoccerVecEnv):
+        venv = cls(scenario, n_envs, opponents=["action_map"], max_cycles=400)
+        model = PPO("MlpPolicy", venv, n_steps=32, batch_size=1024, n_epochs=1, seed=0,
+                    device="cpu")  # fmt: skip
+        model.learn(venv.num_envs * 32)  # warm-up
+        models.append(model)
+    best = [0.0, 0.0]
+    for _ in range(3):
+        for k, model in enumerate(models):
+            steps = model.env.num_envs * 32 * 2
+            t0 = clock()
+            model.learn(steps, reset_num_timesteps=False)
+            best[k] = max(best[k], steps / (clock() - t0))
+    return best[0], best[1]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=512, help="matches in the batched env")
@@ -75,6 +107,7 @@ def main() -> None:
     ap.add_argument("--scenarios", nargs="+", default=["1v1", "11v11"])
     ap.add_argument("--memory-n", type=int, default=256, help="matches for the memory figure")
     ap.add_argument("--wall", action="store_true", help="time by the wall clock, not CPU time")
+    ap.add_argument("--ppo", type=int, default=0, help="matches for the PPO figure (0: none)")
     args = ap.parse_args()
     clock = time.perf_counter if args.wall else time.thread_time
     bench_env.CLOCK = clock
@@ -98,6 +131,12 @@ def main() -> None:
     print(f"(single: SoccerParallelEnv.step with dict actions; batched: vector_env(N={args.n})"
           f".step with (N, agents, 13) arrays; memory: {args.memory_n} matches built and "
           "reset, tracemalloc)")  # fmt: skip
+    if args.ppo:
+        print(f"{'scenario':<10}{'PPO steps/s SoccerVecEnv':>26}{'BatchedSoccerVecEnv':>21}"
+              f"{'ratio':>8}   ({args.ppo} matches, action-map opponents)")  # fmt: skip
+        for sc in args.scenarios:
+            ref, new = ppo_rates(sc, args.ppo, clock)
+            print(f"{sc:<10}{ref:>26,.0f}{new:>21,.0f}{new / ref:>7.1f}x")
 
 
 if __name__ == "__main__":
