@@ -314,3 +314,15 @@ def test_train_on_an_existing_two_node_cluster(tmp_path: Path) -> None:
         cluster.shutdown()
     run = tmp_path / "rllib_smoke__s0"
     assert resolve_checkpoint(run)[1]["timesteps"] == 400
+
+
+def test_only_the_rllib_modules_import_ray() -> None:
+    """soccer_env, agents and the SB3 side of training run without importing ray."""
+    import subprocess
+    import sys
+
+    code = ("import sys, soccer_env, agents, training.train, training.evaluate, "
+            "training.vec_env, training.rllib_config; "
+            "assert 'ray' not in sys.modules, sorted(m for m in sys.modules if 'ray' in m)")  # fmt: skip
+    root = Path(__file__).resolve().parents[1]
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=root)
