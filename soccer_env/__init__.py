@@ -2,7 +2,9 @@
 
 The PettingZoo environment: ``soccer_env.parallel_env(scenario)`` (Parallel API),
 ``soccer_env.env(scenario)`` (AEC), or through PettingZoo's registry once this package is
-imported: ``pettingzoo.make("parallel", "soccer_env/Soccer-v0", scenario="3v3")``.
+imported: ``pettingzoo.make("parallel", "soccer_env/Soccer-v0", scenario="3v3")``. N
+matches in lockstep, batched: ``soccer_env.vector_env(scenario, num_envs=N)``
+(:mod:`soccer_env.vector_env`).
 
 Importing the package also registers, with Gymnasium, every env of the
 ``soccer_env.gym_envs`` entry-point group under ``soccer_env/NAME`` with a string entry
@@ -33,6 +35,9 @@ from soccer_env.simulator import LEFT, RIGHT, Simulator
 from soccer_env.env import SoccerParallelEnv, parallel_env, raw_env  # isort: skip
 from soccer_env.env import env  # isort: skip
 
+# the batched env (N matches in lockstep); bound after its submodule, like ``env``
+from soccer_env.vector_env import SoccerVectorEnv, vector_env  # isort: skip
+
 __version__ = "0.1.0"
 
 ENV_ID = "soccer_env/Soccer-v0"
@@ -59,5 +64,6 @@ _register_gymnasium()
 
 __all__ = [
     "ENV_ID", "GYM_ENTRY_POINTS", "LEFT", "RIGHT", "EnvConfig", "ServerParams", "Simulator",
-    "SoccerParallelEnv", "__version__", "env", "make_config", "parallel_env", "raw_env",
+    "SoccerParallelEnv", "SoccerVectorEnv", "__version__", "env", "make_config",
+    "parallel_env", "raw_env", "vector_env",
 ]  # fmt: skip
