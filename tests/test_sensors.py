@@ -282,3 +282,18 @@ def test_sense_body_counts_what_the_server_counts():
     se2.command(2, "(kick 20 0)")
     se2.step()
     assert re.search(r'\(\(p "right" 1\) [^)]* k\)', se2.see(1))
+
+
+def test_vectorised_act_keeps_the_counts_too():
+    from soccer_env.simulator import DASH, KICK, NOOP
+
+    sim, se = _scene()
+    sim.trainer("(move (ball) 0.7 0 0 0 0)")
+    se.act(np.array([KICK, KICK, DASH]), np.array([50.0, 50.0, 80.0]), np.zeros(3))
+    se.step()
+    assert "(kick 0)" in se.sense_body(0)  # not kickable
+    assert "(kick 1)" in se.sense_body(1)
+    assert "(dash 1)" in se.sense_body(2)
+    se.act(np.array([NOOP, NOOP, NOOP]), np.zeros(3), np.zeros(3))
+    se.step()
+    assert "(dash 1)" in se.sense_body(2)
