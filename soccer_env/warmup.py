@@ -1,6 +1,7 @@
 """numba's cache: where it goes, whether it is filled, and ``soccer warmup`` filling it.
 
-The kernels (:mod:`soccer_env.kernels`, :mod:`soccer_env.obs_kernels`, and the modules
+The kernels (:mod:`soccer_env.kernels`, :mod:`soccer_env.obs_kernels`,
+:mod:`soccer_env.see_kernels`, and the modules
 of packages built on this one) are compiled with ``cache=True``: the first run compiles
 them (about 30 s), every later one loads machine code from the cache.
 
@@ -35,7 +36,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 #: the environment's modules with compiled kernels
-ENV_KERNEL_MODULES = ("soccer_env.kernels", "soccer_env.obs_kernels")
+ENV_KERNEL_MODULES = ("soccer_env.kernels", "soccer_env.obs_kernels", "soccer_env.see_kernels")
 #: what the CLI prints before compiling
 COMPILING = "compiling kernels, once per install (~30 s)…"
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -178,13 +179,15 @@ def where(module_names: Iterable[str] = ENV_KERNEL_MODULES) -> list[str]:
 
 
 def compile_env_kernels(cycles: int = 60) -> None:
-    """Play short 3v3 matches (referee on and off) with random commands, seed 0."""
+    """Play short 3v3 matches (referee on and off, and with the see observation kind)
+    with random commands, seed 0."""
     import numpy as np
 
     import soccer_env
 
-    for referee in (True, False):
-        env = soccer_env.parallel_env("3v3", max_cycles=cycles, referee=referee)
+    for referee, obs_kind in ((True, "full"), (False, "full"), (True, "see")):
+        env = soccer_env.parallel_env("3v3", max_cycles=cycles, referee=referee,
+                                      obs_kind=obs_kind)  # fmt: skip
         env.reset(seed=0)
         rng = np.random.default_rng(0)
         while env.agents:
