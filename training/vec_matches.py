@@ -17,6 +17,7 @@ This module imports neither torch nor SB3 (a worker starts fast).
 
 from __future__ import annotations
 
+import os
 import traceback
 from collections.abc import Sequence
 from typing import Any
@@ -197,6 +198,8 @@ def worker_loop(remote: Any, parent_remote: Any, kwargs: dict[str, Any]) -> None
     commands ``(method, args)`` sent over ``remote``; every answer is ``("ok", result)``
     or ``("error", traceback text)``; ``("close", ())`` ends it."""
     parent_remote.close()
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # an sb3: opponent predicts on one thread
     group = None
     try:
         group = MatchGroup(**kwargs)
