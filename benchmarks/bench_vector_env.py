@@ -11,7 +11,7 @@ It also prints the memory per match: the batched state arrays, and everything a 
 holds (``tracemalloc`` over building and resetting ``--memory-n`` matches). Usage::
 
     python benchmarks/bench_vector_env.py [--n 512] [--steps 20000] [--scenarios 1v1 11v11]
-    python benchmarks/bench_vector_env.py --memory-n 4096 --scenarios 11v11   # 4,096 matches
+    python benchmarks/bench_vector_env.py --memory-only --memory-n 4096 --scenarios 11v11
     python benchmarks/bench_vector_env.py --ppo 64 --scenarios 1v1   # PPO steps/s, both VecEnvs
 
 ``--ppo N`` adds PPO's throughput (SB3 ``PPO.learn``, MlpPolicy, one torch thread,
@@ -108,6 +108,7 @@ def main() -> None:
     ap.add_argument("--memory-n", type=int, default=256, help="matches for the memory figure")
     ap.add_argument("--wall", action="store_true", help="time by the wall clock, not CPU time")
     ap.add_argument("--ppo", type=int, default=0, help="matches for the PPO figure (0: none)")
+    ap.add_argument("--memory-only", action="store_true", help="only the memory figures")
     args = ap.parse_args()
     clock = time.perf_counter if args.wall else time.thread_time
     bench_env.CLOCK = clock
@@ -118,6 +119,13 @@ def main() -> None:
     print(f"{'scenario':<10}{'single steps/s':>16}{'batched env-steps/s':>21}{'ratio':>8}"
           f"{'state B/match':>15}{'all kB/match':>14}")  # fmt: skip
     for sc in args.scenarios:
+        if args.memory_only:
+            t0 = time.perf_counter()
+            state_b, all_b = memory_per_match(sc, args.memory_n)
+            print(f"{sc:<10}{'-':>16}{'-':>21}{'-':>8}{state_b:>15,.0f}{all_b / 1024:>14,.1f}"
+                  f"   ({args.memory_n} matches: {args.memory_n * all_b / 2**30:.2f} GiB, "
+                  f"built in {time.perf_counter() - t0:.0f} s)")  # fmt: skip
+            continue
         single = bench_env.env_runner(sc, args.seed)
         batched = vector_runner(sc, args.n, args.seed, clock)
         chunk = max(args.steps // args.repeats, 1)

@@ -83,8 +83,8 @@ def test_1v1_bitwise_over_thousands_of_cycles():
 
 @pytest.mark.slow
 def test_11v11_bitwise_over_thousands_of_cycles():
-    modes = compare("11v11", 2, 3000, max_cycles=1300, half_time=60)
-    assert len(modes) >= 4, modes
+    modes = compare("11v11", 2, 3000, max_cycles=1300, half_time=60)  # 600-cycle halves
+    assert {"kick_off_l", "kick_off_r", "play_on"} <= modes, modes
 
 
 def test_spaces_and_shapes():
@@ -148,3 +148,11 @@ def test_stoppages_bitwise():
     referee's wait), the kick-off, play; then episodes end and restart."""
     modes = compare("1v1", 2, 400, max_cycles=130, start=GOAL_START)
     assert {"goal_l", "kick_off_r", "play_on"} <= modes, modes
+
+
+def test_11v11_set_pieces_bitwise():
+    """The ball runs over the goal line beside the goal: goal kicks (the players are
+    cleared from the penalty area), then play."""
+    start = {"mode": "play_on", "ball": [44.0, 25.0], "ball_vel": [2.0, 2.2], "ball_jitter": 3.0}
+    modes = compare("11v11", 2, 250, max_cycles=100, start=start)
+    assert "goal_kick_r" in modes, modes
