@@ -30,6 +30,10 @@ from soccer_env.pymunk_world import touch_interval
 from soccer_env.simulator import LEFT, RIGHT, STOPPAGE_MODES, Simulator
 
 SCHEMA = "rcss-reference-trajectories/1"
+#: the second set of recordings; these families hold scenarios in the first schema's form
+#: (``see`` recordings are replayed by :mod:`soccer_env.conformance_see`)
+SCHEMA_2 = "rcss-reference-trajectories/2"
+SCHEMA_2_TRAJECTORIES = frozenset({"game"})
 CONTACT_FLAGS = frozenset(
     {"ball_collide", "player_collide", "post_collide", "ball_to_player", "player_to_ball"}
 )
@@ -107,9 +111,13 @@ def load_recording(path: str | Path) -> dict[str, Any]:
             data = json.load(fh)
     except (OSError, EOFError, zlib.error, ValueError) as exc:  # missing, not gzip, cut, not JSON
         raise ValueError(f"{path}: not a readable recording ({exc})") from None
-    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
-        data = data if isinstance(data, dict) else {}
-        raise ValueError(f"{path}: schema is {data.get('schema')!r}, expected {SCHEMA!r}")
+    data = data if isinstance(data, dict) else {}
+    schema, family = data.get("schema"), data.get("family")
+    if schema != SCHEMA and not (schema == SCHEMA_2 and family in SCHEMA_2_TRAJECTORIES):
+        raise ValueError(
+            f"{path}: schema is {schema!r} (family {family!r}), expected {SCHEMA!r} or "
+            f"{SCHEMA_2!r} with a family of {sorted(SCHEMA_2_TRAJECTORIES)}"
+        )
     for key in ("server_param", "players_connected", "scenarios"):
         if key not in data:
             raise ValueError(f"{path}: not a complete recording (no {key!r})")

@@ -190,7 +190,7 @@ class Simulator:
         self.pos = np.zeros((n + 1, 2))
         self.vel = np.zeros((n + 1, 2))
         self.acc = np.zeros((n + 1, 2))
-        self.body = np.where(self.side == LEFT, 0.0, PI)  # radians
+        self.body = np.zeros(n)  # radians; every player connects facing +x (Player::Player)
         self.body_c = self.body.copy()  # committed body angle
         self.neck = np.zeros(n)
         self.neck_c = np.zeros(n)

@@ -155,3 +155,15 @@ def test_an_untaken_kick_off_becomes_a_drop_ball_after_drop_ball_time():
     first_play_on = modes.index("play_on") + 1
     assert first_play_on == sim.params.drop_ball_time
     assert any("drop_ball" in m for m in sim.referee.messages)
+
+
+def test_the_reference_game_replays_exactly():
+    """game.json: five players connect to a fresh server (facing +x, the right team
+    too), move themselves in before_kick_off, (start), a kick-off, a chase, a shot and a
+    goal, with the referee on; every cycle matches."""
+    lines: list[str] = []
+    report = run_conformance([REFERENCE / "game.json.gz"], out=lines.append)
+    assert report.all_matched, lines
+    assert lines[-1] == "conformance: 1/1 scenarios match"
+    sim = Simulator(n_left=2, n_right=2)
+    assert list(sim.body_deg) == [0.0, 0.0, 0.0, 0.0]
