@@ -174,12 +174,18 @@ class ActionMapPolicy(TeamPolicy):
         m = self.model
         # effort from the stamina (Player::updateStamina), recovery at half time
         st = w.us_stamina
-        rec = st > self.last_stamina + m.stamina_inc_max + 1.0
-        self.effort = np.where(st <= m.effort_dec_thr * m.stamina_max,
-                               np.maximum(m.effort_min, self.effort - m.effort_dec), self.effort)
-        self.effort = np.where(st >= m.effort_inc_thr * m.stamina_max,
-                               np.minimum(m.effort_max, self.effort + m.effort_inc), self.effort)
-        self.effort = np.where(rec, m.effort_max, self.effort)
+        low, high = m.effort_dec_thr * m.stamina_max, m.effort_inc_thr * m.stamina_max
+        effort = self.effort.tolist()
+        for k, (s, last) in enumerate(zip(st.tolist(), self.last_stamina.tolist())):
+            e = effort[k]
+            if s <= low:
+                e = max(m.effort_min, e - m.effort_dec)
+            if s >= high:
+                e = min(m.effort_max, e + m.effort_inc)
+            if s > last + m.stamina_inc_max + 1.0:
+                e = m.effort_max
+            effort[k] = e
+        self.effort = np.array(effort, dtype=np.float64)
         self.last_stamina = st.copy()
         # play mode clock
         if w.mode != self.mode:

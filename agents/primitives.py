@@ -139,6 +139,27 @@ def _igrid(n_dir: int, n_mag: int, m_max: float) -> ImpulseGrid:
     return ImpulseGrid(n_dir, n_mag, m_max)
 
 
+_VC_CONSTANTS: dict[tuple[int, int, int], tuple] = {}
+
+
+def _vc_constants(cfg: MapConfig, vgrid: VelocityGrid, m: object) -> tuple:
+    """The per-configuration constants of the compiled velocity composite: propagation
+    penalties (Goto, Avoid), the turn limit, tan of half a bin, the AvoidBall radius
+    (kept by the identity of the frozen config, grid and model)."""
+    key = (id(cfg), id(vgrid), id(m))
+    hit = _VC_CONSTANTS.get(key)
+    if hit is None or hit[0] is not cfg or hit[1] is not vgrid or hit[2] is not m:
+        pd, ps = bin_penalties(vgrid, *cfg.penalties(False))
+        pda, psa = bin_penalties(vgrid, *cfg.penalties(True))
+        consts = (pd, ps, pda, psa, math.radians(m.maxmoment),
+                  math.tan(vgrid.bin_width / 2.0),
+                  m.player_size + m.ball_size + cfg.avoid_ball_margin)  # fmt: skip
+        if len(_VC_CONSTANTS) > 64:
+            _VC_CONSTANTS.clear()
+        hit = _VC_CONSTANTS[key] = (cfg, vgrid, m, consts)
+    return hit[3]
+
+
 class MapContext:
     """One agent's maps in one cycle; all results are cached.
 
@@ -407,17 +428,15 @@ class MapContext:
         use_team[self.k] = False
         if not c.avoid_opp:
             use_opp = np.zeros_like(use_opp)
-        pd, ps = bin_penalties(self.vgrid, *c.penalties(False))
-        pda, psa = bin_penalties(self.vgrid, *c.penalties(True))
+        pd, ps, pda, psa, max_turn, tanhalf, ball_r = _vc_constants(c, self.vgrid, m)
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)
-        ball_r = m.player_size + m.ball_size + c.avoid_ball_margin
         v_cap = self.speed_cap()
         out = np.empty(self.vgrid.shape)
         KN.velocity_composite(
             float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]), self.body,
-            self.vgrid.dirs, self.vgrid.speeds, a_max, m.player_decay, math.radians(m.maxmoment),
+            self.vgrid.dirs, self.vgrid.speeds, a_max, m.player_decay, max_turn,
             m.inertia_moment, np.ascontiguousarray(path), float(r),
-            math.tan(self.vgrid.bin_width / 2.0), pd, ps, paths, use_team,
+            tanhalf, pd, ps, paths, use_team,
             use_opp, cull, obs_r, pda, psa, float(c.t_avoid_team), float(c.t_avoid_opp),
             bpath, ball_r, float(c.t_avoid_ball) if avoid_ball else -1.0,
             float(v_cap), c.tau, out,

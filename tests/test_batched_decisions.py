@@ -146,3 +146,36 @@ def test_compiled_obstacle_paths_are_the_numpy_reference():
         out = np.empty((n, h + 1, 2))
         KN.obstacle_paths(pos, vel, t, f, m.player_decay, m.player_speed_max, out)
         assert np.array_equal(out, obstacle_path(pos, vel, h, m))
+
+
+def test_effort_memory_is_the_server_rule():
+    """The effort follows Player::updateStamina from the observed stamina (the numpy
+    formulation the team used before, element for element)."""
+    from agents.action_map import ActionMapPolicy
+    from agents.world import make_world
+
+    env = soccer_env.parallel_env("3v3")
+    team = ActionMapPolicy(env, "left")
+    m = team.model
+    rng = np.random.default_rng(1)
+    effort, last = team.effort.copy(), team.last_stamina.copy()
+    seen = set()
+    for _ in range(400):
+        w = make_world(m, (0.0, 0.0), [(-10, 0, 0), (-5, 5, 0), (-5, -5, 0)], [(10, 0, 0)])
+        st = rng.choice([rng.uniform(0, 0.3 * m.stamina_max), rng.uniform(0, m.stamina_max),
+                         last[0] + m.stamina_inc_max + 2.0, m.stamina_max], size=3,
+                        p=[0.6, 0.2, 0.1, 0.1])  # fmt: skip
+        w.us_stamina = np.minimum(st, m.stamina_max)
+        s = w.us_stamina
+        rec = s > last + m.stamina_inc_max + 1.0
+        effort = np.where(s <= m.effort_dec_thr * m.stamina_max,
+                          np.maximum(m.effort_min, effort - m.effort_dec), effort)
+        effort = np.where(s >= m.effort_inc_thr * m.stamina_max,
+                          np.minimum(m.effort_max, effort + m.effort_inc), effort)
+        effort = np.where(rec, m.effort_max, effort)  # fmt: skip
+        last = s.copy()
+        team._update_memory(w)
+        team.prev_world = w
+        assert np.array_equal(team.effort, effort)
+        seen |= {float(e) for e in effort}
+    assert len(seen) > 5  # the effort did fall and recover
