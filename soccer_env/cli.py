@@ -1,8 +1,13 @@
 """The ``soccer`` command line.
 
-Subcommands live in the package that owns them and are imported only when called, so
-``soccer_env`` depends on nothing above it: ``soccer rollout`` and ``soccer maps`` come
-from ``agents`` (the teams), ``soccer train`` and ``soccer eval`` from ``training``.
+A subcommand is registered by the package that owns it, as an entry point of the group
+:data:`COMMAND_GROUP` (``soccer_env.commands``, declared in pyproject.toml) whose object
+is a :class:`Command`: the ``"module:function"`` that runs it and its one-line help. The
+record lives in a light module of its package; the command's own module is imported only
+when the command is called. ``soccer_env`` registers its own commands here
+(:data:`BUILTIN`) and names nothing above it: the packages built on it add theirs.
+``soccer warmup`` compiles the environment's kernels, then those that the entry points of
+:data:`WARMUP_GROUP` (``soccer_env.warmup``, each a :class:`Warmup`) name and compile.
 
 Errors: a bad input (a missing or malformed file, a bad value, an unknown name) or a
 missing optional dependency ends the command with one line on stderr,
@@ -22,22 +27,95 @@ import copy
 import importlib
 import re
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from importlib.metadata import entry_points
 from typing import Any
 
-#: name -> (module, function, help)
-SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
-    "conformance": ("soccer_env.conformance", "main", "replay rcssserver recordings and compare"),
-    "replay": ("soccer_env.replay", "main", "read an rcssserver game log (.rcg): video, browser viewer"),
-    "rollout": ("agents.cli", "rollout_main", "play a match between two policies"),
-    "maps": ("agents.cli", "maps_main", "draw a player's action maps"),
-    "ablations": ("agents.ablations", "main", "the paper's claims as ablations of the action-map team"),
-    "train": ("training.train", "main", "train a policy with Stable-Baselines3"),
-    "eval": ("training.evaluate", "main", "evaluate policies against each other"),
-    "experiment": ("training.experiment", "main", "the priors experiment: train, evaluate, report"),
-    "plot": ("training.plot", "main", "learning curves of training runs (eval.jsonl) as a PNG"),
-    "warmup": ("soccer_env.cli", "warmup_main", "compile the numba kernels into their cache"),
-}
+#: the entry-point group of the subcommands (name -> a :class:`Command`)
+COMMAND_GROUP = "soccer_env.commands"
+#: the entry-point group of the kernels ``soccer warmup`` compiles (-> a :class:`Warmup`)
+WARMUP_GROUP = "soccer_env.warmup"
+
+
+@dataclass(frozen=True)
+class Command:
+    """A ``soccer`` subcommand.
+
+    Attributes:
+        target: ``"module:function"``; ``function(argv) -> int`` runs the command (its
+            module is imported only then).
+        help: the one line ``soccer --help`` shows beside the command's name.
+    """
+
+    target: str
+    help: str
+
+    def load(self) -> Callable[[list[str]], int]:
+        """The entry function (imports its module: may raise ImportError)."""
+        module_name, _, function = self.target.partition(":")
+        if not module_name or not function:
+            raise ValueError(f"a command's target is 'module:function', got {self.target!r}")
+        entry: Callable[[list[str]], int] = getattr(importlib.import_module(module_name),
+                                                    function)  # fmt: skip
+        return entry
+
+
+@dataclass(frozen=True)
+class Warmup:
+    """What ``soccer warmup`` compiles for a package built on this one.
+
+    Attributes:
+        modules: the package's modules with compiled kernels (reported on).
+        compile: compiles them (e.g. plays a short match).
+    """
+
+    modules: tuple[str, ...]
+    compile: Callable[[], None]
+
+
+#: this package's own subcommands
+BUILTIN: dict[str, Command] = {
+    "conformance": Command("soccer_env.conformance:main", "replay rcssserver recordings and compare"),
+    "replay": Command("soccer_env.replay:main", "read an rcssserver game log (.rcg): video, browser viewer"),
+    "warmup": Command("soccer_env.cli:warmup_main", "compile the numba kernels into their cache"),
+}  # fmt: skip
+
+
+class _Subcommands(Mapping[str, Command]):
+    """name -> :class:`Command`: :data:`BUILTIN`, then the entry points of
+    :data:`COMMAND_GROUP` (a built-in name wins), sorted by name; an entry point's
+    record is loaded when it is looked up."""
+
+    def _points(self) -> dict[str, Any]:
+        found: dict[str, Any] = {}
+        for ep in entry_points(group=COMMAND_GROUP):
+            if ep.name not in BUILTIN:
+                found.setdefault(ep.name, ep)
+        return found
+
+    def __getitem__(self, name: str) -> Command:
+        if name in BUILTIN:
+            return BUILTIN[name]
+        ep = self._points()[name]  # KeyError: not a subcommand
+        command = ep.load()
+        if not isinstance(command, Command):
+            raise ValueError(f"the entry point {ep.name} = {ep.value!r} of the group "
+                            f"{COMMAND_GROUP!r} is not a soccer_env.cli.Command")  # fmt: skip
+        return command
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(sorted({*BUILTIN, *self._points()}))
+
+    def __len__(self) -> int:
+        return len({*BUILTIN, *self._points()})
+
+    def __contains__(self, name: object) -> bool:
+        return name in BUILTIN or name in self._points()
+
+
+#: every subcommand: name -> :class:`Command`
+SUBCOMMANDS: Mapping[str, Command] = _Subcommands()
 
 #: the extra (``pip install 'soccer-env[EXTRA]'``) that provides a top-level module
 EXTRAS: dict[str, str] = {
@@ -46,9 +124,6 @@ EXTRAS: dict[str, str] = {
     "PIL": "render", "pygame": "render", "imageio": "render", "imageio_ffmpeg": "render",
     "tqdm": "render",
 }  # fmt: skip
-
-#: modules whose kernels the warm-up compiles
-KERNEL_MODULES = ("soccer_env.kernels", "soccer_env.obs_kernels", "agents.kernels")
 
 
 _ROLE = re.compile(r":(?:func|mod|class|meth|attr|data|obj|exc):`~?([^`]+)`")
@@ -111,20 +186,33 @@ def _missing(name: str, exc: ModuleNotFoundError) -> str:
             f"install it with: pip install 'soccer-env[{extra}]'")  # fmt: skip
 
 
-def _warm_teams() -> None:
-    """Compile the action-map team's kernels: a short match of it against itself."""
-    try:
-        agents = importlib.import_module("agents")
-    except ImportError:
-        return
-    agents.play_match("action_map", "action_map", scenario="3v3", seed=0, max_cycles=40)
+def warmups() -> list[Warmup]:
+    """The :class:`Warmup` of every entry point of :data:`WARMUP_GROUP` that loads (an
+    installed package whose import fails has nothing to compile)."""
+    found = []
+    for ep in entry_points(group=WARMUP_GROUP):
+        try:
+            record = ep.load()
+        except ImportError:
+            continue
+        if isinstance(record, Warmup):
+            found.append(record)
+    return found
 
 
 def warmup_main(argv: list[str] | None = None) -> int:
-    """``soccer warmup``: compile every kernel into numba's cache."""
+    """``soccer warmup``: compile every kernel into numba's cache (the environment's,
+    then those of :func:`warmups`)."""
     from soccer_env import warmup
 
-    return warmup.main(argv, extra=_warm_teams, modules=KERNEL_MODULES)
+    others = warmups()
+
+    def compile_others() -> None:
+        for record in others:
+            record.compile()
+
+    modules = [*warmup.ENV_KERNEL_MODULES, *(m for w in others for m in w.modules)]
+    return warmup.main(argv, extra=compile_others, modules=modules)
 
 
 def _version() -> str:
@@ -141,18 +229,16 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if not argv or argv[0] in ("-h", "--help"):
         print("usage: soccer [--version] SUBCOMMAND [ARGS...]\n\nsubcommands:")
-        for name, (_, _, help_) in SUBCOMMANDS.items():
-            print(f"  {name:<14}{help_}")
+        for name in SUBCOMMANDS:
+            print(f"  {name:<14}{_help_line(name)}")
         print("\n'soccer SUBCOMMAND --help' describes one.")
         return 0 if argv else 2
     name, rest = argv[0], argv[1:]
     if name not in SUBCOMMANDS:
         print(f"soccer: unknown subcommand {name!r}; try 'soccer --help'", file=sys.stderr)
         return 2
-    module_name, function, _ = SUBCOMMANDS[name]
     try:
-        module = importlib.import_module(module_name)
-        entry: Callable[[list[str]], int] = getattr(module, function)
+        entry = SUBCOMMANDS[name].load()
         from soccer_env.warmup import announce_compilation
 
         announce_compilation()
@@ -167,6 +253,14 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as exc:  # bad input: a file, a value, a name
         print(f"soccer {name}: {_one_line(exc)}", file=sys.stderr)
         return 2
+
+
+def _help_line(name: str) -> str:
+    """The subcommand's help line, or why its registration cannot be read."""
+    try:
+        return SUBCOMMANDS[name].help
+    except (ImportError, ValueError) as exc:
+        return f"(cannot be loaded: {_one_line(exc)})"
 
 
 def _one_line(exc: BaseException) -> str:

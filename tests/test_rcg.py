@@ -159,7 +159,6 @@ def test_a_log_read_back_gives_the_states_written(tmp_path):
     env = soccer_env.parallel_env("3v3", max_cycles=40, record_rcg=str(tmp_path / "m.rcg"))
     env.reset(seed=3)
     states = []
-    rng = np.random.default_rng(0)
     while env.agents:
         env.step({a: env.action_space(a).sample() for a in env.agents})
         sim = env.sim
