@@ -7,7 +7,9 @@ Registered policies:
 
 * ``"action_map"`` — the action-map team of Riekki et al. (1998), :mod:`agents.action_map`;
 * ``"chaser"`` — everybody runs to the ball and kicks it at the goal;
-* ``"random"`` — uniform random actions.
+* ``"random"`` — uniform random actions;
+* ``"action_map:see"`` — the action-map team playing from its own see / sense_body
+  senses with a world model (:mod:`agents.world_see`), whatever the env's obs_kind.
 
 Register more with :func:`register_policy`. A name ``PREFIX:ARG`` is built by the factory
 registered for ``PREFIX`` (:func:`register_prefix`, or an installed package's entry point
@@ -85,6 +87,9 @@ def _builtin() -> None:
     _REGISTRY.setdefault("action_map", ActionMapPolicy)
     _REGISTRY.setdefault("chaser", ChaserPolicy)
     _REGISTRY.setdefault("random", RandomPolicy)
+    from agents.world_see import see_policy
+
+    _PREFIXES.setdefault("action_map", see_policy)  # action_map:see, from its own senses
 
 
 def play_match(*args: Any, **kwargs: Any) -> dict[str, Any]:
