@@ -297,16 +297,23 @@ def decay(vel, acc, decays):
 
 # --- collisions (the "rcss" model, spec §5) --------------------------------------------
 @njit(cache=True)
+def _overlap(pos, size, holder, a, b):
+    """(overlapping, dx, dy) of objects ``a < b`` at their positions, (dx, dy) = pos[a] −
+    pos[b]; the ball and the goalie holding it (row ``1 + holder``) never overlap."""
+    dx, dy = pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]
+    if a == 0 and b == 1 + holder:
+        return False, dx, dy
+    r = size[a] + size[b]
+    return dx * dx + dy * dy < r * r, dx, dy
+
+
+@njit(cache=True)
 def any_overlap(pos, size, holder):
     """Whether any ball–player or player–player pair overlaps (end positions)."""
     n = pos.shape[0]
     for a in range(n - 1):
         for b in range(a + 1, n):
-            if a == 0 and b == 1 + holder:
-                continue
-            dx, dy = pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]
-            r = size[a] + size[b]
-            if dx * dx + dy * dy < r * r:
+            if _overlap(pos, size, holder, a, b)[0]:
                 return True
     return False
 
@@ -360,11 +367,8 @@ def collisions_rcss(pos, vel, size, holder, play_on, collided, touched, u):
         found = False
         for a in range(n - 1):
             for b in range(a + 1, n):
-                if a == 0 and b == 1 + holder:
-                    continue
-                dx, dy = pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]
-                r = size[a] + size[b]
-                if not dx * dx + dy * dy < r * r:
+                hit, dx, dy = _overlap(pos, size, holder, a, b)
+                if not hit:
                     continue
                 found = True
                 uk = u[k % u.shape[0]]
