@@ -560,8 +560,8 @@ def log_recording(
 
     The simulator is set up as :func:`soccer_env.conformance.replay_scenario` sets it up
     (the recorded server's parameters, teams, goalies and start mode; the referee when the
-    recording had it on), and every player's body and neck start as in the first recorded
-    state. The header carries the recording's own ``server_param``/``player_param``.
+    recording had it on). The header carries the recording's own
+    ``server_param``/``player_param``.
 
     Returns:
         The simulator after the last step.
@@ -578,13 +578,6 @@ def log_recording(
         from soccer_env.referee import Referee
 
         sim.referee = Referee(sim)
-    states = {s["k"]: s for s in scen["states"]}
-    for key, rec in states.get(0, {}).get("players", {}).items():
-        i = sim.index(*cf._player_key(key))
-        if "body" in rec:
-            sim.body[i] = sim.body_c[i] = math.radians(float(rec["body"]))
-        if "neck" in rec:
-            sim.neck[i] = sim.neck_c[i] = math.radians(float(rec["neck"]))
     log = GameLog(
         path, sim, rcl=rcl, server_param=recording.get("server_param"),
         player_param=recording.get("player_param"), overwrite=overwrite,
