@@ -24,6 +24,11 @@ kicks, tackles, catches, moves), the referee (``Referee.analyse`` and its hooks,
 play mode), the env's bookkeeping (goals, possession, episode end) and the reward terms.
 They are the single env's own code, called on each match.
 
+A match's ``get_state``/``set_state`` are not supported inside a vector env (a restored
+simulator would leave the batched arrays). The kernels that draw random numbers are
+compiled once per process (a few seconds at
+the first step: the generator's C function is a constant of the compiled code).
+
 Refused clearly: ``collision_model="pymunk"`` (not batched: use ``parallel_env``), wind,
 ``obs_kind`` other than ``"full"``, rendering and ``record_rcg``.
 
@@ -44,8 +49,9 @@ Gymnasium's vector conventions, mapped onto many agents (``A`` agents per match 
                                         terminations (N,) bool, truncations (N,) bool,
                                         infos: "score" (N, 2) int64 (left, right goals
                                         at the end of the step), "reward_terms"
-                                        {term: (N, A) float64}, "final_obs" (N, A, D)
-                                        and its mask "_final_obs" (N,) bool
+                                        {term: (N, A) float64}; in a step where a
+                                        match ended also "final_obs" (N, A, D) and
+                                        its mask "_final_obs" (N,) bool
 
 All agents of a match end together, so ends are per match. Automatic reset is
 Gymnasium's ``AutoresetMode.SAME_STEP`` (``venv.metadata["autoreset_mode"]``): a match
