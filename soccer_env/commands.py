@@ -407,7 +407,8 @@ def _p_tackle(args: list[Any]) -> PlayerCommand:
     flag = args[1] if len(args) == 2 else None
     if flag is not None and (not _is_word(flag) or flag not in ("on", "off")):
         raise ValueError(f"the tackle flag is on or off, got {_show(flag)}")
-    return Tackle(*_nums(args[:1] if flag else args, 1, 1, "tackle"), foul=flag == "on")
+    (direction,) = _nums(args[:1] if flag else args, 1, 1, "tackle")
+    return Tackle(direction, foul=flag == "on")
 
 
 def _p_trainer_move(args: list[Any]) -> TrainerCommand:

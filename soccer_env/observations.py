@@ -153,7 +153,7 @@ def register(name: str):
     """Class decorator: make an observation kind available as ``obs_kind=name``."""
 
     def deco(cls: type) -> type:
-        cls.name = name
+        setattr(cls, "name", name)  # the class attribute every kind has (setattr: for mypy)
         OBSERVATION_KINDS[name] = cls
         return cls
 

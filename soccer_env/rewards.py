@@ -52,7 +52,7 @@ def register(name: str):
     """Class decorator: make a reward term available under ``name`` in ``[rewards]``."""
 
     def deco(cls: type) -> type:
-        cls.name = name
+        setattr(cls, "name", name)  # the class attribute every kind has (setattr: for mypy)
         REWARD_TERMS[name] = cls
         return cls
 
