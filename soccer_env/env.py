@@ -373,7 +373,9 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         terminations = dict.fromkeys(agents, terminated)
         truncations = dict.fromkeys(agents, truncated)
         names = tuple(terms)
-        if len(names) == 1:
+        if not names:  # every weight zero: no terms, but every agent still gets its info
+            infos = {a: {"reward_terms": {}, "score": score} for a in agents}
+        elif len(names) == 1:
             t0 = names[0]
             infos = {a: {"reward_terms": {t0: v}, "score": score}
                      for a, v in zip(agents, terms[t0])}  # fmt: skip

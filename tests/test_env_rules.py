@@ -102,3 +102,14 @@ def test_possession_goes_to_the_nearest_of_two_touchers(d_left, d_right, holder)
     # both were within the kickable area and kicked: the nearer one has the ball
     assert info["left_1"]["reward_terms"]["possession"] == holder
     assert info["right_1"]["reward_terms"]["possession"] == -holder
+
+
+def test_every_agent_gets_its_info_when_no_reward_term_is_weighted():
+    env = soccer_env.parallel_env("1v1", rewards={"scoring": 0.0}, max_cycles=3)
+    env.reset(seed=0)
+    _, rew, _, trunc, info = env.step({})
+    assert set(info) == set(rew) == {"left_1", "right_1"}
+    assert info["left_1"]["reward_terms"] == {} and info["left_1"]["score"] == (0, 0)
+    env.step({})
+    *_, trunc, info = env.step({})
+    assert all(info[a]["TimeLimit.truncated"] for a in ("left_1", "right_1"))
