@@ -22,7 +22,9 @@ A *team policy* controls every agent of one side of a ``soccer_env`` match::
   team's agents and ignores the rest) and returns ``{agent: action}`` for those agents,
   in the env's action kind. Agents missing from ``observations`` get no action.
 
-Policies act from observations alone: nothing reads the simulator.
+Policies act from observations alone: nothing reads the simulator, except
+``action_map:see`` (:mod:`agents.world_see`), which computes its own players' see and
+sense_body from it instead of using the observation.
 :class:`TeamPolicy` is the common base: side and agent bookkeeping, batch decoding,
 and :meth:`TeamPolicy.encode` from a typed command (``soccer_env.commands``) to an
 action of either action kind.
