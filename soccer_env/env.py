@@ -101,6 +101,7 @@ soccer_env.parallel_env(
     start={...},              # the [start] table: mode, ball, ball_vel, left, right, jitter, ball_jitter
     record_rcg=None,          # "match.rcg[.gz]" or "logs/ep{episode}.rcg": each episode's rcssserver game log
     record_rcl=False,         # True: its .rcl text log of the commands beside it (soccer_env.rcg)
+    player_types="default",   # "hetero": the server's 18 types (seed 1), assigned as at its first kick-off; or a type id per player
     **server_params,          # any ServerParams name: use_offside=False, half_time=300, ...
 )
 ```
@@ -128,6 +129,7 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from soccer_env import obs_kernels as OK
+from soccer_env import hetero as _hetero
 from soccer_env import rcg as _rcg
 from soccer_env.actions import ACTION_KINDS
 from soccer_env.config import EnvConfig, Roster, make_config
@@ -201,6 +203,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         EzPickle.__init__(self, scenario, render_mode=render_mode, config=config, **overrides)
         rcg_path, rcl = overrides.pop("record_rcg", None), overrides.pop("record_rcl", False)
         self._rcg = _rcg.EpisodeRecorder(rcg_path, rcl=rcl) if rcg_path is not None else None
+        self._player_types = overrides.pop("player_types", "default")  # soccer_env.hetero
         if config is not None:
             if scenario is not None:
                 raise ValueError(f"give a scenario ({scenario!r}) or a config, not both")
@@ -222,6 +225,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self.config = cfg
         self.render_mode = render_mode
         self.params = cfg.params()
+        self._type_table, self._type_ids = _hetero.env_types(self._player_types, self.params, cfg)
         self.roster = roster = Roster.from_config(cfg)
         self.possible_agents = list(roster.agents)
         self.agents: list[str] = []
@@ -314,6 +318,11 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             if sim.referee is None:
                 sim.referee = ref
         kick_off = cfg.start.mode == "kick_off"
+        if self._type_ids is not None:  # player_types: each player's type (soccer_env.hetero)
+            sim.player_types = self._type_table
+            for i, t in enumerate(self._type_ids):
+                sim.set_player_type(i, self._type_table[t], t)
+            self._area2[:] = sim.kickable_area**2
         put_ball(sim, cfg, self.np_random)  # first: placing players resolves collisions
         put_players(sim, cfg, self.np_random, kick_off_side=1 if kick_off else 0)
         if referee:

@@ -34,6 +34,7 @@ Collision models (``ServerParams.collision_model``):
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Protocol
 
 import numpy as np
@@ -167,6 +168,8 @@ class Simulator:
         self.effort_max = p.effort_max * ones
         self.effort_min = p.effort_min * ones
         self.catch_stretch = p.catchable_area_l_stretch * ones
+        self.player_type = np.zeros(n, dtype=np.int64)  # type ids (set_player_type)
+        self.player_types: list | None = None  # the type table (soccer_env.hetero), if any
         self.posts = np.array(p.goal_post_positions)
         self._post_x, self._post_y = (float(v) for v in self.posts[1])
         self._zeros_n = np.zeros(n)
@@ -644,6 +647,48 @@ class Simulator:
         self.pos[0] = (x, y)
         self.vel[0] = 0.0
         self.acc[0] = 0.0
+
+    # ------------------------------------------------------------------------------------
+    # heterogeneous player types (the table and the first kick-off rule: soccer_env.hetero)
+    def set_player_type(self, i: int, ptype: Mapping[str, float], type_id: int = 0) -> None:
+        """Give player ``i`` the dynamics of a player type (``Player::substitute``).
+
+        Args:
+            i: the player index.
+            ptype: the type's ``(player_type ...)`` values (``soccer_env.hetero``): decay,
+                inertia moment, dash power rate, size, speed max, kickable margin,
+                kick_rand (times the team's kick_rand_factor under team_actuator_noise),
+                kick power rate, stamina increment, extra stamina, effort range,
+                catchable-area stretch.
+            type_id: the id written to game logs (``player_type``).
+
+        As the server does, the player's stamina is refilled, recovery set to 1, effort
+        to the type's effort_max and the capacity reset.
+        """
+        if not isinstance(i, (int, np.integer)) or not 0 <= i < self.n_players:
+            raise ValueError(f"no player index {i!r} (there are {self.n_players})")
+        p, o = self.params, 1 + int(i)
+        self.size[o] = ptype["player_size"]  # psize is a view of size[1:]
+        self.decay[o] = ptype["player_decay"]
+        self.speed_max[o] = ptype["player_speed_max"]
+        self.inertia[i] = ptype["inertia_moment"]
+        self.dash_power_rate[i] = ptype["dash_power_rate"]
+        self.kick_power_rate[i] = ptype["kick_power_rate"]
+        self.kickable_margin[i] = ptype["kickable_margin"]
+        self.kickable_area[i] = self.size[o] + p.ball_size + self.kickable_margin[i]
+        factor = p.kick_rand_factor_l if self.side[i] == LEFT else p.kick_rand_factor_r
+        self.kick_rand[i] = ptype["kick_rand"] * (factor if p.team_actuator_noise else 1.0)
+        self._kick_rand = bool(np.count_nonzero(self.kick_rand > 0))
+        self.extra_stamina[i] = ptype["extra_stamina"]
+        self.stamina_inc_max[i] = ptype["stamina_inc_max"]
+        self.effort_max[i] = ptype["effort_max"]
+        self.effort_min[i] = ptype["effort_min"]
+        self.catch_stretch[i] = ptype["catchable_area_l_stretch"]
+        self.stamina[i] = p.stamina_max
+        self.recovery[i] = 1.0
+        self.effort[i] = self.effort_max[i]
+        self.capacity[i] = p.stamina_capacity
+        self.player_type[i] = int(type_id)
 
     # ------------------------------------------------------------------------------------
     # the cycle
