@@ -22,8 +22,10 @@ of its agents are on the pitch) and gives itself the senses a RoboCup client get
   dynamics; ``ball_pos_count`` / ``self_pos_count`` are the ages of its ball sighting and
   of its last see, so LookAround (:func:`agents.arbiter.enter_lookaround`) fires when the
   ball has not been seen for 10 cycles. An object a player has forgotten or never seen
-  is not in its world: opponents it does not remember are left out, a forgotten
-  teammate or ball stays where the player last placed it (never its true position).
+  is not in its world: opponents it does not remember are left out, a teammate it does
+  not remember is where the team's formation put it in the last cycle (its default
+  location), a forgotten ball stays where the player last placed it (never its true
+  position).
 * **Team facts** (formation shift, designated set-piece kicker, default locations, the
   mode clock and who touched the ball last; :class:`~agents.arbiter.TeamShared`) come
   from the team's pooled memory (:func:`pooled_world`): each player's own estimate of
@@ -44,6 +46,7 @@ import numpy as np
 
 from agents.action_map import ActionMapPolicy
 from agents.arbiter import Decision
+from agents.formation import Formation
 from agents.primitives import MapContext
 from agents.world import World
 from soccer_env.obs_see import MAX_AGE, SeeObservation, SeeView
@@ -113,7 +116,7 @@ class TeamSenses(SeeObservation):
 
 def player_world(v: SeeView, row: int, k: int, mates: list[int], model: Any,
                  goalie: np.ndarray, them_goalie: np.ndarray, held: tuple[bool, bool],
-                 agents: list[str | None], use_offside: bool,
+                 agents: list[str | None], use_offside: bool, mates_default: np.ndarray,
                  fallback: dict[str, np.ndarray]) -> World:  # fmt: skip
     """The world of our player ``k`` (uniform index) from its own memory, row ``row`` of
     the decoded see vectors ``v``.
@@ -122,12 +125,13 @@ def player_world(v: SeeView, row: int, k: int, mates: list[int], model: Any,
         mates: our uniform indices in the order of the player's teammate slots.
         goalie, them_goalie: the goalie flags of our and their uniforms (the roster).
         held: whether our / their goalie holds the ball (announced by the referee).
-        fallback: the player's last placement of the ball (``"ball"``, (2,)) and of
-            every teammate (``"mates"``, (n_us, 2)), kept for what it has forgotten;
-            updated in place.
+        mates_default: (n_us, 2) where a teammate the player does not remember is
+            placed (the team's default locations).
+        fallback: the player's last placement of the ball (``"ball"``, (2,)), kept for
+            when it has forgotten it; updated in place.
     """
     n_us = len(agents)
-    us_pos = fallback["mates"].copy()
+    us_pos = np.array(mates_default, dtype=np.float64)
     us_vel = np.zeros((n_us, 2))
     us_body = np.zeros(n_us)
     us_stamina = np.full(n_us, model.stamina_max)
@@ -141,7 +145,6 @@ def player_world(v: SeeView, row: int, k: int, mates: list[int], model: Any,
     us_vel[k] = v.vel[row]
     us_body[k] = v.body[row]
     us_stamina[k] = v.stamina[row]
-    fallback["mates"][:] = us_pos
     us_kickable = np.zeros(n_us, dtype=bool)
     us_kickable[k] = bool(v.kickable[row])
     if v.ball_known[row]:
@@ -266,10 +269,12 @@ class SeeActionMapPolicy(ActionMapPolicy):
             self._steps = 0
             self.senses.start(sim, self.see_rng)
             n_us = len(self.agents)
-            self._fallback = {k: {"ball": np.zeros(2), "mates": np.zeros((n_us, 2))}
-                              for k in range(n_us)}  # fmt: skip
+            self._fallback = {k: {"ball": np.zeros(2)} for k in range(n_us)}
             gl = np.asarray(sim.goalie)
             self._goalie = gl[self._gidx].astype(bool)
+            # before the first team facts: the formation around the centre spot
+            self._deflocs = Formation(self._goalie, self.model.goal_half_width).locations(
+                np.zeros(2))
             self._them_goalie = gl[self._others].astype(bool)
         else:
             self._steps += 1
@@ -286,7 +291,7 @@ class SeeActionMapPolicy(ActionMapPolicy):
         self.worlds = {
             k: player_world(v, self._gidx[k], k, self._mates[k], self.model, self._goalie,
                             self._them_goalie, held, agent_names, use_off,
-                            self._fallback[k])
+                            self._deflocs, self._fallback[k])
             for k in rows
         }  # fmt: skip
         w = pooled_world(self.worlds, v, {k: self._gidx[k] for k in rows}, self._them_goalie)
@@ -294,6 +299,7 @@ class SeeActionMapPolicy(ActionMapPolicy):
         self._update_memory(w)
         self.effort[rows] = np.asarray(v.effort)[[self._gidx[k] for k in rows]]
         self.team = self._team(w)
+        self._deflocs = np.array(self.team.deflocs, dtype=np.float64)
         self.kicked = set()
         self._pending = list(zip(agents, rows))
         self._last = None

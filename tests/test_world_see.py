@@ -7,6 +7,7 @@ import pytest
 
 import agents
 import soccer_env
+from agents.formation import Formation
 from agents.world import World, build_world
 from agents.world_see import LOST, SeeActionMapPolicy
 from soccer_env.obs_see import MAX_AGE
@@ -110,6 +111,32 @@ def test_players_localise_and_see_the_ball_near_the_truth():
     assert len(errs) > 300 and len(balls) > 100
     assert np.median(errs) < 0.5 and max(errs) < 3.0
     assert np.median(balls) < 0.05
+
+
+def test_a_teammate_not_remembered_is_at_its_default_location():
+    env = soccer_env.parallel_env("3v3", max_cycles=20)
+    obs, _ = env.reset(seed=0)
+    pol = agents.make_policy("action_map:see", env=env, side="left", seed=0)
+    pol.reset(0)
+    pol.act(obs)
+    start = Formation(pol._goalie, pol.model.goal_half_width).locations(np.zeros(2))
+    unknown = 0
+    for k, w in pol.worlds.items():
+        g = pol._gidx[k]
+        for j, gj in enumerate(pol._gidx):
+            if j != k and pol.senses.pl_age[g, gj] > MAX_AGE:
+                unknown += 1
+                assert np.allclose(w.us_pos[j], start[j]), (k, j, w.us_pos[j])
+    assert unknown  # at kick-off the forwards do not see the players behind them
+    # later cycles: the team's default locations of the last cycle
+    prev = pol.team.deflocs.copy()
+    obs, *_ = env.step({})
+    pol.act(obs)
+    for k, w in pol.worlds.items():
+        g = pol._gidx[k]
+        for j, gj in enumerate(pol._gidx):
+            if j != k and pol.senses.pl_age[g, gj] > MAX_AGE:
+                assert np.allclose(w.us_pos[j], prev[j])
 
 
 def test_lookaround_fires_when_the_ball_has_not_been_seen_for_a_while():
