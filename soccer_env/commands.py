@@ -307,8 +307,37 @@ class Start(_Command):
     NAME: ClassVar[str] = "start"
 
 
+@dataclass(frozen=True, slots=True)
+class ChangePlayerType(_Command):
+    """``(change_player_type TEAM UNUM TYPE)``: give a player heterogeneous type ``TYPE``
+    (0 = default; the trainer's form of the coach's substitution)."""
+
+    NAME: ClassVar[str] = "change_player_type"
+    team: str
+    unum: int
+    type_id: int
+
+    def _check(self) -> None:
+        if not isinstance(self.team, str) or not self.team or '"' in self.team:
+            raise ValueError("ChangePlayerType.team must be a non-empty string without '\"', "
+                             f"got {self.team!r}")
+        for name in ("unum", "type_id"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, numbers.Integral):
+                raise TypeError(f"ChangePlayerType.{name} must be an int, got {v!r}")
+            object.__setattr__(self, name, int(v))
+        if not 1 <= self.unum <= 11:
+            raise ValueError(f"ChangePlayerType.unum must be in 1..11, got {self.unum!r}")
+        if self.type_id < 0:
+            raise ValueError(f"ChangePlayerType.type_id must be >= 0, got {self.type_id!r}")
+
+    def _words(self) -> tuple[Any, ...]:
+        team = self.team if _BARE.fullmatch(self.team) else f'"{self.team}"'
+        return (team, self.unum, self.type_id)
+
+
 PlayerCommand = Dash | LegDash | Turn | TurnNeck | Kick | Tackle | Catch | Move
-TrainerCommand = MoveBall | MovePlayer | ChangeMode | Recover | Start
+TrainerCommand = MoveBall | MovePlayer | ChangeMode | Recover | Start | ChangePlayerType
 MAIN_COMMANDS: tuple[type, ...] = (Dash, LegDash, Turn, Kick, Tackle, Catch, Move)
 
 
@@ -432,6 +461,16 @@ def _p_change_mode(args: list[Any]) -> TrainerCommand:
     return ChangeMode(args[0])
 
 
+def _p_change_player_type(args: list[Any]) -> TrainerCommand:
+    if len(args) != 3 or not all(_is_word(a) for a in args):
+        raise ValueError("change_player_type takes TEAM UNUM TYPE")
+    team, unum, type_id = args
+    for name, v in (("unum", unum), ("type", type_id)):
+        if not _INTEGER.fullmatch(v):
+            raise ValueError(f"change_player_type: {name} must be an integer, got {_show(v)}")
+    return ChangePlayerType(str(team), int(unum), int(type_id))
+
+
 def _simple(cls: type, name: str, n: int) -> _Parser:
     """A parser for ``(name NUM*n)`` building ``cls``."""
     return lambda args: cls(*_nums(args, n, n, name))
@@ -445,6 +484,7 @@ _PLAYER: dict[str, _Parser] = {
 _TRAINER: dict[str, _Parser] = {
     "move": _p_trainer_move, "change_mode": _p_change_mode,
     "recover": _simple(Recover, "recover", 0), "start": _simple(Start, "start", 0),
+    "change_player_type": _p_change_player_type,
 }
 
 

@@ -33,7 +33,7 @@ SCHEMA = "rcss-reference-trajectories/1"
 #: the second set of recordings; these families hold scenarios in the first schema's form
 #: (``see`` recordings are replayed by :mod:`soccer_env.conformance_see`)
 SCHEMA_2 = "rcss-reference-trajectories/2"
-SCHEMA_2_TRAJECTORIES = frozenset({"game"})
+SCHEMA_2_TRAJECTORIES = frozenset({"game", "hetero"})
 CONTACT_FLAGS = frozenset(
     {"ball_collide", "player_collide", "post_collide", "ball_to_player", "player_to_ball"}
 )
@@ -225,6 +225,27 @@ def parse_orders(players: Mapping[str, Any]) -> list[list[str]]:
     return out
 
 
+def _generated_types(recording: Mapping[str, Any]) -> list[dict[str, float]]:
+    """The heterogeneous types the recorded server generated: its own generator run on
+    the recording's parameters (``soccer_env.hetero``)."""
+    from soccer_env import hetero
+
+    return hetero.generate_player_types(recording["server_param"], recording.get("player_param"))
+
+
+def check_player_types(recording: Mapping[str, Any], file: str = "") -> ScenarioResult:
+    """The generated type table against the recorded ``(player_type ...)`` messages."""
+    from soccer_env import hetero
+
+    problems = hetero.check_player_types(
+        recording["player_types"], recording["server_param"], recording.get("player_param") or {}
+    )
+    res = ScenarioResult(file, "player_types", not problems, 0, False)
+    if problems:
+        res.reason = f"{len(problems)} values differ, first: {problems[0]}"
+    return res
+
+
 def _think_and_step(
     sim: Simulator, players: Mapping[str, Any], order: list[str], state: Mapping[str, Any] | None
 ) -> None:
@@ -328,6 +349,8 @@ def replay_scenario(
 
         referee_factory = Referee
     sim = make_simulator(recording, collision_model, initial_play_mode(recording, scenario))
+    if "player_types" in recording:  # the server's type table, for (change_player_type ...)
+        sim.player_types = _generated_types(recording)
     if referee_on:
         sim.referee = referee_factory(sim)
     states = {s["k"]: s for s in scenario["states"]}
@@ -412,6 +435,11 @@ def run_conformance(
                     out(res.line())
             continue
         recording = load_recording(path)
+        if "player_types" in recording:
+            types = check_player_types(recording, Path(path).name)
+            report.results.append(types)
+            if not types.matched and out is not None:
+                out(types.line())
         for scenario in recording["scenarios"]:
             res = replay_scenario(
                 recording,

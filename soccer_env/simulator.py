@@ -170,6 +170,7 @@ class Simulator:
         self.catch_stretch = p.catchable_area_l_stretch * ones
         self.player_type = np.zeros(n, dtype=np.int64)  # type ids (set_player_type)
         self.player_types: list | None = None  # the type table (soccer_env.hetero), if any
+        self._default_types = {name: getattr(self, name).copy() for name in self._TYPE_ARRAYS}
         self.posts = np.array(p.goal_post_positions)
         self._post_x, self._post_y = (float(v) for v in self.posts[1])
         self._zeros_n = np.zeros(n)
@@ -610,6 +611,8 @@ class Simulator:
             self.recover_all()
         elif isinstance(cmd, C.Start):
             self.kick_off()
+        elif isinstance(cmd, C.ChangePlayerType):
+            self.change_player_type(self.index(cmd.team, cmd.unum), cmd.type_id)
         else:
             raise ValueError(f"not a trainer command: {cmd!r}")
 
@@ -650,6 +653,22 @@ class Simulator:
 
     # ------------------------------------------------------------------------------------
     # heterogeneous player types (the table and the first kick-off rule: soccer_env.hetero)
+    def change_player_type(self, i: int, type_id: int) -> None:
+        """``(change_player_type ...)``: player ``i`` takes type ``type_id`` of the match's
+        type table (:attr:`player_types`; when there is none, the server's table for these
+        parameters with ``player::random_seed`` 1 is generated and kept)."""
+        if self.player_types is None:
+            from soccer_env import hetero
+
+            self.player_types = hetero.generate_player_types(
+                hetero.server_values(self.params), {"random_seed": 1}
+            )
+        if not 0 <= type_id < len(self.player_types):
+            raise ValueError(
+                f"no player type {type_id} (the table has 0..{len(self.player_types) - 1})"
+            )
+        self.set_player_type(i, self.player_types[type_id], type_id)
+
     def set_player_type(self, i: int, ptype: Mapping[str, float], type_id: int = 0) -> None:
         """Give player ``i`` the dynamics of a player type (``Player::substitute``).
 
@@ -823,12 +842,20 @@ class Simulator:
         "catch_ban", "goalie_moves", "collided", "post_collided", "dash_count",
     )  # fmt: skip
     _STATE_SCALARS = ("ball_holder", "kicked_by", "play_mode", "time", "stoppage", "cycle")
+    #: the per-player type constants (:meth:`set_player_type` changes them)
+    _TYPE_ARRAYS = (
+        "size", "decay", "speed_max", "inertia", "dash_power_rate", "kick_power_rate",
+        "kickable_margin", "kickable_area", "kick_rand", "extra_stamina", "stamina_inc_max",
+        "effort_max", "effort_min", "catch_stretch", "player_type",
+    )  # fmt: skip
 
     def get_state(self) -> dict:
         """A snapshot of the whole dynamic state (arrays copied, RNG state included)."""
         state = {name: getattr(self, name).copy() for name in self._STATE_ARRAYS}
         state.update({name: getattr(self, name) for name in self._STATE_SCALARS})
         state["rng"] = self.rng.bit_generator.state
+        if np.count_nonzero(self.player_type):  # heterogeneous types: their constants too
+            state["types"] = {name: getattr(self, name).copy() for name in self._TYPE_ARRAYS}
         if self.referee is not None and hasattr(self.referee, "get_state"):
             state["referee"] = self.referee.get_state()
         return state
@@ -847,6 +874,11 @@ class Simulator:
         for name in self._STATE_SCALARS:
             setattr(self, name, state[name])
         self.rng.bit_generator.state = state["rng"]
+        if "types" in state or np.count_nonzero(self.player_type):
+            types = state.get("types") or self._default_types
+            for name in self._TYPE_ARRAYS:
+                getattr(self, name)[...] = types[name]  # in place: psize is a view of size
+            self._kick_rand = bool(np.count_nonzero(self.kick_rand > 0))
         if "referee" in state and self.referee is not None:
             self.referee.set_state(state["referee"])
 

@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from soccer_env.conformance import (
     load_recording,
     main,
@@ -65,3 +67,38 @@ def test_cli_exit_codes(physics_files, tmp_path, capsys):
     )
     assert out.returncode == 0
     assert out.stdout.strip().splitlines()[-1] == "conformance: 17/17 scenarios match"
+
+
+def test_hetero_types_and_their_dynamics_replay(tmp_path):
+    """hetero.json: the generated type table equals the server's (player_types) and the
+    45 per-type scenarios, which switch types with (change_player_type ...), replay."""
+    lines: list[str] = []
+    report = run_conformance([REFERENCE / "hetero.json.gz"], out=lines.append)
+    assert lines == ["conformance: 46/46 scenarios match"]
+    rec = load_recording(REFERENCE / "hetero.json.gz")
+    rec["player_types"][3] = dict(rec["player_types"][3], inertia_moment=9.0)
+    bad = tmp_path / "hetero.json"
+    bad.write_text(json.dumps(rec))
+    lines.clear()
+    report = run_conformance([bad], out=lines.append)
+    assert not report.all_matched
+    assert lines[0].startswith("FAIL hetero.json:player_types") and "inertia_moment" in lines[0]
+
+
+def test_change_player_type_is_a_trainer_command():
+    from soccer_env import Simulator
+    from soccer_env import commands as C
+
+    (cmd,) = C.parse_trainer_command("(change_player_type TL 2 5)")
+    assert cmd == C.ChangePlayerType("TL", 2, 5)
+    assert C.format_command(cmd) == "(change_player_type TL 2 5)"
+    sim = Simulator(n_left=2, n_right=1, team_names=("TL", "TR"))
+    sim.trainer(cmd)
+    assert list(sim.player_type) == [0, 5, 0]
+    assert sim.inertia[1] == sim.player_types[5]["inertia_moment"] != sim.inertia[0]
+    for text in ("(change_player_type TL 2)", "(change_player_type TL x 5)",
+                 "(change_player_type TL 12 5)", "(change_player_type TL 2 -1)"):
+        with pytest.raises(ValueError):
+            C.parse_trainer_command(text)
+    with pytest.raises(ValueError, match="no player type 18"):
+        sim.trainer("(change_player_type TL 2 18)")

@@ -328,3 +328,16 @@ def test_pymunk_snapshot_restores_and_continues_bitwise():
     sim.set_state(snap)
     second = run()
     assert np.array_equal(first[0], second[0]) and np.array_equal(first[1], second[1])
+
+
+def test_a_snapshot_keeps_the_player_types():
+    sim = Simulator(n_left=2, n_right=1, team_names=("TL", "TR"), rng=0)
+    plain = sim.get_state()
+    sim.trainer("(change_player_type TL 2 7)")
+    typed = sim.get_state()
+    inertia, size = sim.inertia[1], sim.psize[1]
+    sim.set_state(plain)  # back to the default type: its constants come back
+    assert sim.player_type[1] == 0 and sim.inertia[1] == sim.inertia[0]
+    assert sim.psize[1] == sim.params.player_size
+    sim.set_state(typed)
+    assert sim.player_type[1] == 7 and sim.inertia[1] == inertia and sim.psize[1] == size
