@@ -32,6 +32,9 @@ velocity, position relative to self, held), every teammate and opponent in unifo
 own frame (`kick_in_us` / `kick_in_them` ...), the score (ours, theirs) and the time.
 The exact layout is in `soccer_env.observations`; `env.decode_observation(obs)` returns a
 structured view (metres, radians) so scripted agents can act from observations alone.
+With heterogeneous `player_types` the full kind also carries each player's type (speed,
+acceleration, dash and kick power rates, size, decay, stamina, effort, catch area, as
+ratios to the default type; `soccer_env.obs_types`, kind `"full_types"`).
 `state()` is the global state in the server's frame (`soccer_env.observations.global_state`).
 
 ### Actions
@@ -230,7 +233,10 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self.possible_agents = list(roster.agents)
         self.agents: list[str] = []
         self.max_cycles = cfg.max_cycles
-        self.observation_kind = OBSERVATION_KINDS[cfg.obs_kind](roster, self.params)
+        obs_kind = cfg.obs_kind
+        if obs_kind == "full" and self._type_ids is not None:  # heterogeneous types: shown
+            obs_kind = "full_types"
+        self.observation_kind = OBSERVATION_KINDS[obs_kind](roster, self.params)
         kinds = ACTION_KINDS
         if cfg.obs_kind == "see":  # the senses add turn_neck and change_view to the actions
             from soccer_env.actions_see import SENSOR_ACTION_KINDS

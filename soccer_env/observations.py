@@ -214,6 +214,7 @@ class FullObservation:
         n = roster.n
         self.mode_offset = len(SELF_FEATURES) + len(BALL_FEATURES) + 9 * (2 * s - 1)
         self.dim = self.mode_offset + len(REL_MODES) + len(MATCH_FEATURES)
+        self.full_dim = self.dim  # the "full" part (a kind built on this one appends)
         lo = np.concatenate([_SELF_LO, _BALL_LO, _PLAYER_LO * (2 * s - 1),
                              np.zeros(len(REL_MODES)), np.zeros(4)])  # fmt: skip
         hi = np.concatenate([_SELF_HI, _BALL_HI, _PLAYER_HI * (2 * s - 1),
@@ -265,8 +266,10 @@ class FullObservation:
             ValueError: if the last axis is not this layout's length.
         """
         o = np.asarray(obs, dtype=np.float64)
-        if o.ndim < 1 or o.shape[-1] != self.dim:
-            raise ValueError(f"a 'full' observation has {self.dim} values, got shape {o.shape}")
+        if o.ndim < 1 or o.shape[-1] != self.full_dim:
+            raise ValueError(
+                f"a 'full' observation has {self.full_dim} values, got shape {o.shape}"
+            )
         sx, sy, pv, bv, rel, smax = self._scales
         xy = np.array([sx, sy])
         s = self.slots
@@ -282,7 +285,7 @@ class FullObservation:
         opps = players(18 + 9 * (s - 1), s)
         m = self.mode_offset
         modes = np.array(REL_MODES)[np.argmax(o[..., m : m + len(REL_MODES)], axis=-1)]
-        k = self.dim - 4
+        k = self.full_dim - 4
         return FullView(
             pos=o[..., 0:2] * xy, vel=o[..., 2:4] * pv,
             body=np.arctan2(o[..., 5], o[..., 4]), stamina=o[..., 6] * smax,
@@ -314,7 +317,7 @@ class FullObservation:
         if block == "mode":
             return self.mode_offset + REL_MODES.index(feature)
         if block == "match":
-            return self.dim - 4 + MATCH_FEATURES.index(feature)
+            return self.full_dim - 4 + MATCH_FEATURES.index(feature)
         raise ValueError(f"unknown block {block!r}")
 
 
@@ -373,3 +376,4 @@ __all__ = [
 
 
 from soccer_env import obs_see as _obs_see  # noqa: F401  (registers obs_kind "see")
+from soccer_env import obs_types as _obs_types  # noqa: F401  (registers "full_types")
