@@ -330,7 +330,9 @@ class Senses:
         if view not in VIEW_WIDTHS:
             raise ValueError(f"view must be one of {VIEW_WIDTHS}, got {view!r}")
         self.sim = sim
-        self.params = p = params if params is not None else SensorParams()
+        if params is None:  # the match's own values of the server's sensor parameters
+            params = SensorParams.from_recording(sim.params.to_dict(), {})
+        self.params = p = params
         n = sim.n_players
         self.view = np.full(n, VIEW_WIDTHS.index(view), dtype=np.int64)
         self.see_timer = np.zeros(n, dtype=np.int64)  # VisualSenderPlayer::M_sendcnt

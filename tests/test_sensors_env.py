@@ -158,3 +158,14 @@ def test_state_stays_global_and_snapshots_continue_identically():
     env.set_state(snap)
     again = [np.stack(list(env.step(a)[0].values())) for a in acts[10:]]
     assert all(np.array_equal(x, y) for x, y in zip(first, again, strict=True))
+
+
+def test_the_server_sensor_parameters_take_effect():
+    """visible_distance / quantize_step set on the env reach the senses."""
+    from soccer_env.sensors import Senses
+
+    env = soccer_env.parallel_env("1v1", obs_kind="see", visible_distance=5.0,
+                                  quantize_step=0.2, max_cycles=3)  # fmt: skip
+    env.reset(seed=0)
+    p = Senses(env.sim).params
+    assert (p.visible_distance, p.quantize_step, p.quantize_step_l) == (5.0, 0.2, 0.01)
