@@ -40,7 +40,7 @@ is a goalie) and the goalie's catch, announced by the referee (``goalie_catch_ba
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -88,31 +88,21 @@ class TeamSenses(SeeObservation):
         self.sim, self.rng = sim, rng
         self._looked = False
 
-    def observe(self, sim: Any, match: Any) -> np.ndarray:
-        """Advance the senses to the simulator's cycle, let the team's players whose see
-        is due look (draws from the team's generator), and return every row of the see
-        vector (rows of the other team are empty memories)."""
-        se = self.senses
-        if se is None:
-            raise RuntimeError("TeamSenses.observe() before start()")
-        se.sim = sim
-        new = sim.cycle - self._cycle
+    def _due(self, senses: Any, new: int) -> np.ndarray:
+        """Only the team's players look: those whose see is due, and every one of them
+        once on the first cycle of an episode."""
         if new > 0:
-            for _ in range(new):
-                se.after_step()
-            self._dead_reckon(sim, new)
-            due = np.flatnonzero(se.due & self.mine)
-        elif not self._looked:  # the first cycle of an episode: every player looks once
+            due = np.flatnonzero(senses.due & self.mine)
+        elif not self._looked:
             due = np.flatnonzero(self.mine)
         else:
             due = np.zeros(0, dtype=np.int64)
         self._looked = True
-        self._cycle = sim.cycle
-        if due.size:
-            draws = Draws.draw(self.rng, len(due), self.n, False, False)
-            self._take_in(se.visual(due, draws, reuse=True), due)
-        return self._vector(sim, match, self.params)
+        return due
 
+    def _draws(self, due: np.ndarray) -> Draws:
+        """The team's own draws (never the simulator's generator)."""
+        return Draws.draw(self.rng, len(due), self.n, False, False)
 
 def player_world(v: SeeView, row: int, k: int, mates: list[int], model: Any,
                  goalie: np.ndarray, them_goalie: np.ndarray, held: tuple[bool, bool],
@@ -279,7 +269,7 @@ class SeeActionMapPolicy(ActionMapPolicy):
         else:
             self._steps += 1
         clock = _MatchClock(tuple(e.score), self._steps, int(e.max_cycles))
-        vec = self.senses.observe(sim, clock)
+        vec = self.senses.observe(sim, cast(Any, clock))  # a MatchView by its fields
         v = self.senses.decode(vec)
         self.views = v
         holder = int(sim.ball_holder)

@@ -64,7 +64,7 @@ from soccer_env.observations import (
     register,
 )
 from soccer_env.params import ServerParams
-from soccer_env.sensors import DEG2RAD, LANDMARK_POS, Senses
+from soccer_env.sensors import DEG2RAD, LANDMARK_POS, Draws, Senses
 
 MAX_AGE = 30  # cycles after which an unseen object is forgotten
 SELF_FEATURES = (
@@ -241,13 +241,21 @@ class SeeObservation:
             for _ in range(new):
                 se.after_step()
             self._dead_reckon(sim, new)
-            due = np.flatnonzero(se.due)
-        else:  # the first observation of an episode: every player looks once
-            due = np.arange(self.n)
+        due = self._due(se, new)
         self._cycle = sim.cycle
         if due.size:
-            self._take_in(se.visual(due, reuse=True), due)
+            self._take_in(se.visual(due, self._draws(due), reuse=True), due)
         return self._vector(sim, match, self.params)
+
+    def _due(self, senses: Senses, new: int) -> np.ndarray:
+        """The players who look now: those whose see is due after ``new`` steps; on the
+        first observation of an episode (``new`` <= 0) every player looks once."""
+        return np.flatnonzero(senses.due) if new > 0 else np.arange(self.n)
+
+    def _draws(self, due: np.ndarray) -> Draws | None:
+        """The random parts of the sees of ``due`` (None: drawn from the match's
+        generator, ``sim.rng``)."""
+        return None
 
     def _dead_reckon(self, sim: Any, cycles: int) -> None:
         """Carry the memories over ``cycles`` cycles (:func:`see_kernels.dead_reckon`)."""
