@@ -38,6 +38,8 @@ else:  # pragma: no cover
 # --- geometry the server hard-codes (src/serverparam.h, src/field.cpp) -----------------
 PITCH_LENGTH = 105.0
 PITCH_WIDTH = 68.0
+HALF_LENGTH = PITCH_LENGTH / 2.0  # 52.5
+HALF_WIDTH = PITCH_WIDTH / 2.0  # 34.0
 PITCH_MARGIN = 5.0
 GOAL_POST_RADIUS = 0.06
 GOAL_DEPTH = 2.44
