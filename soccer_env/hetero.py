@@ -47,9 +47,9 @@ import random
 from collections.abc import Mapping
 from typing import Any
 
+from soccer_env.params import EPS, PITCH_LENGTH, PITCH_WIDTH  # EPS: rcssserver's src/utility.h
+
 MAX_TRIAL = 1000
-EPS = 1.0e-10  # rcssserver's EPS (src/utility.h)
-PITCH_LENGTH, PITCH_WIDTH = 105.0, 68.0
 
 #: rcssserver 19.0.0 ``(player_param …)`` defaults (src/playerparam.cpp), in the server's order.
 DEFAULT_PLAYER_PARAM: dict[str, float | int] = {

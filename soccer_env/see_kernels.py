@@ -13,13 +13,12 @@ import math
 
 import numpy as np
 
+from soccer_env.geometry import PI
 from soccer_env.kernels import njit, normalize_angle
+from soccer_env.params import EPS, HALF_LENGTH, HALF_WIDTH
 
-PI = math.pi
-EPS = 1.0e-10
 RAD2DEG = 180.0 / PI
 DEG2RAD = PI / 180.0
-HALF_L, HALF_W = 52.5, 34.0
 
 # indices of the parameter vector ``prm`` (built by Senses)
 (P_VIS_DIST, P_QSTEP, P_QSTEP_L, P_DIR_QSTEP, P_MAX_OBS, P_UNUM_FAR, P_UNUM_TOO_FAR,
@@ -244,22 +243,22 @@ def visual(
             p_focus[r, j] = f
         # lines l, r, t, b (sendLines / sendLine)
         head = b + nk
-        inside = abs(px) < HALF_L and abs(py) < HALF_W
+        inside = abs(px) < HALF_LENGTH and abs(py) < HALF_WIDTH
         max_lines = 1 if inside else 2
         count = 0
         for k in range(4):
             if k == 0:
-                normal = 0.0 if px < -HALF_L else PI
-                p2l = -HALF_L - px
+                normal = 0.0 if px < -HALF_LENGTH else PI
+                p2l = -HALF_LENGTH - px
             elif k == 1:
-                normal = PI if px > HALF_L else 0.0
-                p2l = HALF_L - px
+                normal = PI if px > HALF_LENGTH else 0.0
+                p2l = HALF_LENGTH - px
             elif k == 2:
-                normal = PI * 0.5 if py < -HALF_W else -PI * 0.5
-                p2l = -HALF_W - py
+                normal = PI * 0.5 if py < -HALF_WIDTH else -PI * 0.5
+                p2l = -HALF_WIDTH - py
             else:
-                normal = -PI * 0.5 if py > HALF_W else PI * 0.5
-                p2l = HALF_W - py
+                normal = -PI * 0.5 if py > HALF_WIDTH else PI * 0.5
+                p2l = HALF_WIDTH - py
             s = normalize_angle(normal - head)
             l_dist[r, k] = _q(
                 math.exp(_q(math.log(abs(p2l / math.cos(s)) + EPS), prm[P_QSTEP_L])),
@@ -274,10 +273,10 @@ def visual(
                 inter = p2l * math.tan(s)
                 if k < 2:
                     inter = py - inter
-                    ok = -HALF_W <= inter <= HALF_W
+                    ok = -HALF_WIDTH <= inter <= HALF_WIDTH
                 else:
                     inter = inter + px
-                    ok = -HALF_L <= inter <= HALF_L
+                    ok = -HALF_LENGTH <= inter <= HALF_LENGTH
             take = ok and count < max_lines
             l_seen[r, k] = take
             if take:

@@ -46,15 +46,12 @@ import numpy as np
 
 from soccer_env import commands as C
 from soccer_env import see_kernels as SK
+from soccer_env.geometry import PI
 from soccer_env.simulator import CATCH, DASH, KICK, LEFT, MOVE, TACKLE, TURN, Simulator
 
-PI = math.pi
 TWO_PI = 2.0 * PI
-EPS = 1.0e-10
 RAD2DEG = 180.0 / PI
 DEG2RAD = PI / 180.0
-PITCH_HALF_LENGTH = 52.5
-PITCH_HALF_WIDTH = 34.0
 
 #: The 55 landmarks (flags and goals) in the order of the server's ``Field::landmarks()``.
 LANDMARKS: tuple[tuple[str, float, float], ...] = (
