@@ -25,8 +25,8 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from soccer_env import commands as C
-from soccer_env import see_kernels as SK
+from soccer_env import commands
+from soccer_env import see_kernels
 from soccer_env.actions import (
     COMMANDS_LAYOUT,
     DISCRETE_TABLE,
@@ -68,12 +68,12 @@ class SensorCommandsAction(CommandsAction):
     def to_senses(self, buf: np.ndarray, senses: Senses) -> None:
         """Give every player its ``turn_neck`` (a non-zero moment) and ``change_view`` (a
         width other than the current one); ``to_sim`` has checked the values are finite."""
-        SK.commands_to_senses(buf, NECK, VIEW, self.neck_lo, self.neck_hi, self._moment,
+        see_kernels.commands_to_senses(buf, NECK, VIEW, self.neck_lo, self.neck_hi, self._moment,
                               self._width)  # fmt: skip
         senses.sensor_commands(self._moment, self._width, checked=True)
 
     def encode(
-        self, cmd: C.PlayerCommand | None, *, neck: float = 0.0, view: str | None = None
+        self, cmd: commands.PlayerCommand | None, *, neck: float = 0.0, view: str | None = None
     ) -> np.ndarray:
         """The action of a main command plus a neck moment (degrees) and a view width
         (``None``: keep)."""
@@ -87,7 +87,7 @@ class SensorCommandsAction(CommandsAction):
         a[VIEW + (0 if view is None else 1 + VIEW_IDS.index(view))] = 1.0
         return a
 
-    def decode(self, action: Any) -> C.PlayerCommand | None:
+    def decode(self, action: Any) -> commands.PlayerCommand | None:
         """The main command of an action (the sensor part: :meth:`decode_senses`)."""
         a = self._coerce("(decode)", action)
         return _base(a, self)
@@ -102,7 +102,7 @@ class SensorCommandsAction(CommandsAction):
         )
 
 
-def _base(a: np.ndarray, kind: SensorCommandsAction) -> C.PlayerCommand | None:
+def _base(a: np.ndarray, kind: SensorCommandsAction) -> commands.PlayerCommand | None:
     """Decode the 13 main-command values with the plain kind's rules."""
     shape = kind._shape
     kind._shape = (N_BASE,)
@@ -144,7 +144,7 @@ class SensorDiscreteAction(DiscreteAction):
 
     def encode(self, cmd: Any) -> int:
         """The id of a main command, a ``TurnNeck`` of the table or a view width name."""
-        if isinstance(cmd, C.TurnNeck) and cmd.moment in NECK_IDS:
+        if isinstance(cmd, commands.TurnNeck) and cmd.moment in NECK_IDS:
             return self._base_n + NECK_IDS.index(cmd.moment)
         if isinstance(cmd, str) and cmd in VIEW_IDS:
             return self._base_n + len(NECK_IDS) + VIEW_IDS.index(cmd)
@@ -157,7 +157,7 @@ class SensorDiscreteAction(DiscreteAction):
             return super().decode(k)
         k -= self._base_n
         return (
-            C.TurnNeck(NECK_IDS[k])
+            commands.TurnNeck(NECK_IDS[k])
             if k < len(NECK_IDS)
             else VIEW_IDS[k - len(NECK_IDS)]
         )

@@ -46,11 +46,9 @@ from typing import Any, ClassVar
 import gymnasium
 import numpy as np
 
-from soccer_env import see_kernels as SK
+from soccer_env import see_kernels
 from soccer_env.config import Roster
 from soccer_env.observations import (
-    HALF_LENGTH,
-    HALF_WIDTH,
     LIM_MATCH,
     LIM_POS,
     LIM_REL,
@@ -63,7 +61,7 @@ from soccer_env.observations import (
     MatchView,
     register,
 )
-from soccer_env.params import ServerParams
+from soccer_env.params import HALF_LENGTH, HALF_WIDTH, ServerParams
 from soccer_env.sensors import DEG2RAD, LANDMARK_POS, Draws, Senses
 
 MAX_AGE = 30  # cycles after which an unseen object is forgotten
@@ -260,7 +258,7 @@ class SeeObservation:
     def _dead_reckon(self, sim: Any, cycles: int) -> None:
         """Carry the memories over ``cycles`` cycles (:func:`see_kernels.dead_reckon`)."""
         p = self.params
-        SK.dead_reckon(
+        see_kernels.dead_reckon(
             cycles, sim.vel, sim.body_c, sim.neck_c, self._last_body, self._last_neck,
             p.player_decay, p.ball_decay, self.self_pos, self.self_head, self._own_vel,
             self.ball_pos, self.ball_vel, self.ball_age, self.pl_pos, self.pl_vel,
@@ -270,7 +268,7 @@ class SeeObservation:
     def _take_in(self, f: Any, due: np.ndarray) -> None:
         """Update the memories of the ``due`` agents with their new see (compiled:
         :func:`soccer_env.see_kernels.take_in`)."""
-        SK.take_in(
+        see_kernels.take_in(
             due, self.side, LANDMARK_POS, MAX_AGE,
             f.flag_seen, f.flag_dist, f.flag_dir, f.ball_seen, f.ball_close, f.ball_dist,
             f.ball_dir, f.ball_vel, f.ball_dist_chg, f.ball_dir_chg,
@@ -285,7 +283,7 @@ class SeeObservation:
         out = np.empty((self.n, self.dim), dtype=np.float32)
         code = MODE_CODE[sim.play_mode]
         reg = self._regulation
-        SK.vector(
+        see_kernels.vector(
             out, self.side, self.slot_of, sim.neck_c, sim.stamina, sim.effort, sim.goalie,
             self.senses.view, self.see_age, self.localised, self._own_vel, self.self_pos,
             self.self_head, self.ball_pos, self.ball_vel, self.ball_age, self.ball_dist,

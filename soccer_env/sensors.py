@@ -44,8 +44,8 @@ from typing import Any
 
 import numpy as np
 
-from soccer_env import commands as C
-from soccer_env import see_kernels as SK
+from soccer_env import commands
+from soccer_env import see_kernels
 from soccer_env.geometry import PI
 from soccer_env.simulator import CATCH, DASH, KICK, LEFT, MOVE, TACKLE, TURN, Simulator
 
@@ -381,7 +381,7 @@ class Senses:
             for text in _split_commands(cmd):
                 r = self._sensor_command(player, text)
                 if r is _NOT_SENSOR:
-                    for c in C.parse_player_command(text):
+                    for c in commands.parse_player_command(text):
                         self._main(player, c)
                 elif r is not None:
                     reply = r
@@ -391,7 +391,7 @@ class Senses:
 
     def _main(self, i: int, cmd: Any) -> None:
         sim = self.sim
-        if isinstance(cmd, C.TurnNeck):
+        if isinstance(cmd, commands.TurnNeck):
             if not sim.turn_neck_done[i]:
                 self.counts[i, NECK_C] += 1
             sim.command(i, cmd)
@@ -400,20 +400,20 @@ class Senses:
         sim.command(i, cmd)
         if before or not sim.command_done[i]:
             return
-        if isinstance(cmd, (C.Dash, C.LegDash)):
+        if isinstance(cmd, (commands.Dash, commands.LegDash)):
             self.counts[i, DASH_C] += 1
-        elif isinstance(cmd, C.Turn):
+        elif isinstance(cmd, commands.Turn):
             self.counts[i, TURN_C] += 1
-        elif isinstance(cmd, C.Kick):
+        elif isinstance(cmd, commands.Kick):
             self._kicked[i] = True
             if i in sim.kicked_by:
                 self.counts[i, KICK_C] += 1
-        elif isinstance(cmd, C.Tackle):
+        elif isinstance(cmd, commands.Tackle):
             self.tackle_count[i] += 1
-        elif isinstance(cmd, C.Catch):
+        elif isinstance(cmd, commands.Catch):
             if sim.catch_ban[i] == sim.params.catch_ban_cycle:
                 self.counts[i, CATCH_C] += 1
-        elif isinstance(cmd, C.Move):
+        elif isinstance(cmd, commands.Move):
             self.counts[i, MOVE_C] += 1
 
     def act(self, kind: np.ndarray, arg0: np.ndarray, arg1: np.ndarray) -> None:
@@ -466,7 +466,7 @@ class Senses:
                 raise ValueError(
                     f"view widths are 0..2 (or -1 to keep), got {width.tolist()}"
                 )
-        changed = SK.sensor_commands(
+        changed = see_kernels.sensor_commands(
             moment, width, sim.neck, sim.neck_c, sim.turn_neck_done, self.view, self.counts,
             NECK_C, VIEW_C, self._neck_limits,
         )  # fmt: skip
@@ -597,7 +597,7 @@ class Senses:
 
     def after_step(self) -> None:
         """Advance the sensor timers by one cycle (call after every ``Simulator.step``)."""
-        SK.after_step(
+        see_kernels.after_step(
             self.arm_timer, self.params.point_to_duration, self.see_timer, self.view,
             VIEW_INTERVAL, self.due, self.kicked, self._kicked,
         )  # fmt: skip
@@ -648,7 +648,7 @@ class Senses:
             frame = bufs[4] if len(bufs) > 4 else None
         else:
             fl, bl, pl, ln = _frame_buffers(m, n)
-        SK.visual(
+        see_kernels.visual(
             obs, sim.pos, sim.vel, sim.body_c, sim.neck_c, half, self.focus_dist,
             self.focus_dir, gauss, self.arm_timer, self.arm_dest, sim.tackle_cycles,
             self.kicked, LANDMARK_POS, self._prm,

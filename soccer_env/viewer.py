@@ -51,10 +51,10 @@ def _hex(rgb: Sequence[int]) -> str:
 
 
 def _colours() -> tuple[list[str], list[str]]:
-    from soccer_env import render as R
+    from soccer_env import render
 
-    return ([_hex(R.LEFT_COLOUR), _hex(R.RIGHT_COLOUR)],
-            [_hex(R.LEFT_GOALIE_COLOUR), _hex(R.RIGHT_GOALIE_COLOUR)])  # fmt: skip
+    return ([_hex(render.LEFT_COLOUR), _hex(render.RIGHT_COLOUR)],
+            [_hex(render.LEFT_GOALIE_COLOUR), _hex(render.RIGHT_GOALIE_COLOUR)])  # fmt: skip
 
 
 class FrameRecorder:
