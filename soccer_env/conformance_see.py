@@ -64,7 +64,7 @@ Z_POOLED = 4.0  # pooled counts and means
 MIN_VAR_SAMPLES = 20
 
 _OBJ_RE = re.compile(r"\(\(([^()]*)\)([^()]*)\)")
-_SB_RE = {
+_SB_RE: dict[str, Any] = {
     "counts": {n: re.compile(rf"\({n} (-?\d+)\)") for n in COUNT_NAMES},
     "arm": re.compile(
         r"\(arm \(movable (\d+)\) \(expires (\d+)\) \(target (\S+) (\S+)\) \(count (\d+)\)\)"
@@ -190,8 +190,7 @@ class SeeReplay:
                 if m is None:
                     raise _Mismatch(f"state 0 sense_body of {key} has no ({name} ...)")
                 se.counts[i, c] = int(m.group(1))
-            arm = _SB_RE["arm"].search(sb)
-            movable, expires, tdist, thead, count = arm.groups()
+            movable, expires, tdist, thead, count = _search("arm", sb, key).groups()
             se.arm_count[i] = int(count)
             if int(expires) > 0:
                 se.arm_timer[i] = p.point_to_duration - int(expires)
@@ -203,11 +202,11 @@ class SeeReplay:
                 se.arm_timer[i] = max(
                     p.point_to_duration, p.point_to_ban - int(movable)
                 )
-            tk = _SB_RE["tackle"].search(sb)
+            tk = _search("tackle", sb, key)
             se.tackle_count[i] = int(tk.group(2))
             sim.tackle_cycles[i] = int(tk.group(1))
-            se.attention_count[i] = int(_SB_RE["focus"].search(sb).group(1))
-            fpm = _SB_RE["focus_point"].search(sb)
+            se.attention_count[i] = int(_search("focus", sb, key).group(1))
+            fpm = _search("focus_point", sb, key)
             se.focus_dist[i] = float(fpm.group(1))
             se.focus_dir[i] = float(fpm.group(2)) * DEG2RAD
             view = sb.split("(view_mode high ", 1)[1].split(")", 1)[0]
@@ -316,15 +315,16 @@ class SeeReplay:
                     and bool(IS_GOAL[j]) == (head[0] == "G")
                     and j not in taken_f
                 ]
-                j = _closest(
+                close_flag = _closest(
                     cands,
                     int(toks[1]),
                     float(toks[0]),
                     base.flag_dir[r],
                     base.flag_dist_true[r],
                 )
-                if j is None:
+                if close_flag is None:
                     continue
+                j = close_flag
                 taken_f.add(j)
                 if gauss:
                     dr.z_flag[r, j] = gz(toks[0], base.flag_dist_true[r, j], sd_flag(j))
@@ -343,7 +343,7 @@ class SeeReplay:
                     dr.u_ball[r] = band(prob, len(toks) >= 4)
             elif head[0] in ("p", "P"):
                 team = head[1] if len(head) > 1 else None
-                if head[0] == "p" and len(head) >= 3:
+                if team is not None and head[0] == "p" and len(head) >= 3:
                     j = sim.index(team.strip('"'), int(head[2]))
                     named = True
                 else:
@@ -353,15 +353,16 @@ class SeeReplay:
                         if j not in taken_p and (base.pl_close[r, j] if head[0] == "P" else base.pl_seen[r, j])
                         and (team is None or se._names[j] == team)
                     ]  # fmt: skip
-                    j = _closest(
+                    close_player = _closest(
                         cands,
                         int(toks[1]),
                         float(toks[0]),
                         base.pl_dir[r],
                         base.pl_dist_true[r],
                     )
-                    if j is None:
+                    if close_player is None:
                         continue
+                    j = close_player
                 taken_p.add(j)
                 d, f = base.pl_dist_true[r, j], base.pl_focus_dist[r, j]
                 if gauss:
@@ -441,6 +442,14 @@ class SeeReplay:
             elif k in states:
                 self.compare_see(k, states[k].get("see", {}))
         return n_steps + 1
+
+
+def _search(field: str, sense_body: str, key: str) -> re.Match[str]:
+    """The ``field`` part of a recorded sense_body message (a clear error if missing)."""
+    m = _SB_RE[field].search(sense_body)
+    if m is None:
+        raise _Mismatch(f"state 0 sense_body of {key} has no ({field} ...)")
+    return m
 
 
 def _closest(

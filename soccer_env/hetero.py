@@ -329,7 +329,8 @@ def assign_first_kick_off(
         used[s if s is not None else -1] += 1
     order = [i for i in range(n) if goalie[i]] + [i for i in range(n) if not goalie[i]]
     for i in order:
-        old = subs[i] if subs[i] is not None else -1
+        sub_i = subs[i]
+        old = sub_i if sub_i is not None else -1
         if old >= 0 and used[old] <= pt_max:
             continue
         for t in range(player_types):

@@ -214,7 +214,7 @@ class SeeObservation:
                 setattr(self, k, copy.deepcopy(v))
         se = Senses.__new__(Senses)
         se.__dict__.update(copy.deepcopy(state["senses"]))
-        se.sim = sim
+        se.sim = sim  # type: ignore[assignment]  # None until the next observe attaches it
         se._buffers = {}
         self.senses = se
 
@@ -283,6 +283,7 @@ class SeeObservation:
         out = np.empty((self.n, self.dim), dtype=np.float32)
         code = MODE_CODE[sim.play_mode]
         reg = self._regulation
+        assert self.senses is not None  # attached by observe()
         see_kernels.vector(
             out, self.side, self.slot_of, sim.neck_c, sim.stamina, sim.effort, sim.goalie,
             self.senses.view, self.see_age, self.localised, self._own_vel, self.self_pos,

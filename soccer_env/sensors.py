@@ -472,7 +472,7 @@ class Senses:
         )  # fmt: skip
         if changed and self.focus_dir.any():  # the focus stays inside the new cone
             for i in np.flatnonzero(self.focus_dir):
-                half = self.visible_angle(int(i)) * 0.5
+                half = float(self.visible_angle(int(i))) * 0.5
                 self.focus_dir[i] = _normalize_focus_angle(
                     float(self.focus_dir[i]), half
                 )
@@ -487,7 +487,7 @@ class Senses:
         if not 0 <= w < 3:
             raise ValueError(f"view width must be one of {VIEW_WIDTHS}, got {width!r}")
         self.view[player] = w
-        half = self.visible_angle(player) * 0.5
+        half = float(self.visible_angle(player)) * 0.5
         self.focus_dir[player] = _normalize_focus_angle(
             float(self.focus_dir[player]), half
         )
@@ -658,8 +658,10 @@ class Senses:
         if frame is not None:  # the same buffers: only the per-call fields change
             frame.observers, frame.time, frame.gaussian = obs, sim.time, gauss
             return frame
-        frame = SeeFrame(obs, sim.time, *fl[:8], *bl[:8], *pl[:16], *ln, gauss,
-                         fl[8], fl[9], bl[8], bl[9], pl[16], pl[17])  # fmt: skip
+        frame = SeeFrame(  # type: ignore[call-arg]  # mypy cannot count star-unpacked fields
+            obs, sim.time, *fl[:8], *bl[:8], *pl[:16], *ln, gauss,
+            fl[8], fl[9], bl[8], bl[9], pl[16], pl[17],
+        )  # fmt: skip
         if reuse:
             self._buffers[m] = (fl, bl, pl, ln, frame)
         return frame

@@ -210,7 +210,7 @@ def write_html(
         names = team_names or tuple(source.team_names)
         goal_width = float(source.server_param.get("goal_width", 14.02))
         title = title or f"{names[0]} vs {names[1]} ({source.path.name})"
-    data = match_data(slots, frames, team_names=tuple(names), title=title,
+    data = match_data(slots, frames, team_names=(names[0], names[1]), title=title,
                       goal_width=goal_width, overlay=overlay)  # fmt: skip
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(render_html(data), encoding="utf-8")

@@ -86,7 +86,7 @@ def configure_cache() -> str | None:
     if "numba" in sys.modules:  # numba read its config already: set it there too
         from numba.core import config
 
-        config.CACHE_DIR = path
+        config.CACHE_DIR = path  # type: ignore[attr-defined]  # set by numba at import
     return path
 
 
@@ -134,10 +134,10 @@ def announce_compilation() -> None:
     _ANNOUNCER.append(listener)
 
 
-def _dispatchers(module_names: Iterable[str]) -> list[object]:
+def _dispatchers(module_names: Iterable[str]) -> list[Any]:
     from numba.core.dispatcher import Dispatcher
 
-    found = []
+    found: list[Any] = []
     for name in module_names:
         module = importlib.import_module(name)
         found += [o for o in vars(module).values() if isinstance(o, Dispatcher)]

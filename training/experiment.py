@@ -364,7 +364,7 @@ def _targets(
         needed = [sg] + ([sw] if raw["win"] > 0 else [])
         if any(x is None or x > limit and x > first for x in needed):
             met = "no"
-        elif all(x <= limit for x in needed):
+        elif all(x is not None and x <= limit for x in needed):
             met = "yes"
         else:  # reached by the first evaluation, which comes after the limit
             met = f"undetermined (first evaluation at {first / budget:.2f})"

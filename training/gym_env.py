@@ -28,7 +28,7 @@ other players' policy seeds are drawn from it, so a seeded first reset fixes the
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -57,7 +57,7 @@ class SoccerGymEnv(gymnasium.Env):
         ValueError: an unknown scenario, learner, policy or prior.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {
+    metadata: dict[str, Any] = {  # an instance variable of gymnasium.Env
         "render_modes": ["rgb_array", "human"],
         "render_fps": 10,
     }

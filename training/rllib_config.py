@@ -15,6 +15,7 @@ of ``num_envs_per_env_runner`` matches each).
 from __future__ import annotations
 
 import dataclasses
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,9 +23,9 @@ from typing import Any
 from soccer_env.scenarios import CONFIG_DIR
 from training.priors import PRIOR_NAMES
 
-try:
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # Python 3.10
+else:  # pragma: no cover
     import tomli as tomllib
 
 
