@@ -129,6 +129,15 @@ class TrainConfig:
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     net_arch: list[int] = field(default_factory=lambda: [128, 128])
+    target_kl: float = 0.0
+    """stop a PPO update's epochs once the approximate KL exceeds 1.5 × this (0: never)"""
+    vf_warmup_steps: int = 0
+    """critic warm-up: for the first N timesteps of PPO only the value function learns
+    (the policy's layers are frozen), so a warm-started policy meets a critic fitted to
+    its own behaviour before it moves (0: no warm-up)"""
+    init_policy: str = ""
+    """a saved model zip (e.g. a run's ``imitation.zip``) whose policy and value
+    parameters start PPO instead of a fresh network; this config's PPO settings apply"""
     # evaluation and checkpoints
     eval_every: int = 50_000
     """timesteps between evaluation matches (0: never)"""
@@ -155,6 +164,9 @@ class TrainConfig:
     """opponents of the demonstration matches (empty: ``opponents`` without sb3: specs)"""
     bc_max_cycles: int = 0
     """truncate demonstration matches (0: the scenario's max_cycles)"""
+    bc_temperature: float = 1.0
+    """after cloning (or loading ``init_policy``) divide the action logits by this
+    (> 1: a softer, more exploring policy; the most likely action stays the same)"""
 
     @classmethod
     def from_toml(cls, path: str | Path) -> TrainConfig:
@@ -215,6 +227,13 @@ class TrainConfig:
             raise ValueError(
                 f"MaskablePPO needs a masked prior {MASKED_PRIORS}, got {self.prior!r}"
             )
+        if self.init_policy and self.bc_matches:
+            raise ValueError(
+                f"init_policy = {self.init_policy!r} and bc_matches = {self.bc_matches}: "
+                "start from one of them (set bc_matches = 0 or init_policy = '')"
+            )
+        if self.init_policy and not Path(self.init_policy).is_file():
+            raise ValueError(f"init_policy = {self.init_policy!r}: no such model zip")
         if self.self_play and self.learners == "both":
             raise ValueError(
                 "self_play snapshots need one learning side (learners = 'left')"
@@ -231,10 +250,10 @@ class TrainConfig:
 POSITIVE = ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs",
             "learning_rate", "eval_episodes", "torch_threads", "max_snapshots",
             "snapshot_every", "bc_epochs", "bc_batch_size", "bc_learning_rate",
-            "bc_dagger_matches")  # fmt: skip
+            "bc_dagger_matches", "bc_temperature")  # fmt: skip
 NON_NEGATIVE = ("eval_every", "checkpoint_every", "eval_max_cycles", "clip_range",
                 "ent_coef", "vf_coef", "max_grad_norm", "bc_matches", "bc_dagger_rounds",
-                "bc_max_cycles")  # fmt: skip
+                "bc_max_cycles", "target_kl", "vf_warmup_steps")  # fmt: skip
 
 
 def _type_ok(value: Any, default: Any) -> bool:
@@ -467,6 +486,90 @@ class CheckpointAndSnapshotCallback(BaseCallback):
         return True
 
 
+def policy_parameters(policy: Any) -> list[torch.nn.Parameter]:
+    """The parameters of the actor (policy layers, action head, ``log_std``), not
+    the critic's; the features extractor counts as the actor's only when it is not
+    shared with the critic."""
+    params = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
+    if isinstance(getattr(policy, "log_std", None), torch.nn.Parameter):
+        params.append(policy.log_std)
+    if not policy.share_features_extractor:
+        params.extend(policy.pi_features_extractor.parameters())
+    return params
+
+
+class CriticWarmupCallback(BaseCallback):
+    """Critic warm-up: the actor's parameters are frozen (``requires_grad = False``)
+    until ``steps`` timesteps are collected, so PPO's first updates fit only the value
+    function to the (warm-started) policy's own returns; the update after the rollout
+    that reaches ``steps`` trains both. Logs ``train/critic_warmup`` (1 while frozen)."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = steps
+        self.frozen = False
+
+    def _set(self, frozen: bool) -> None:
+        for p in policy_parameters(self.model.policy):
+            p.requires_grad_(not frozen)
+        self.frozen = frozen
+
+    def _on_training_start(self) -> None:
+        self._set(self.model.num_timesteps < self.steps)
+
+    def _on_rollout_end(self) -> None:  # before the update of this rollout
+        if self.frozen and self.num_timesteps >= self.steps:
+            self._set(False)
+        self.logger.record("train/critic_warmup", int(self.frozen))
+
+    def _on_training_end(self) -> None:
+        self._set(False)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def load_policy(model: Any, path: str) -> None:
+    """Copy the policy (actor and critic) parameters of the model zip at ``path`` into
+    ``model``; a ``ValueError`` says when its spaces or layers do not fit."""
+    from sb3_contrib import MaskablePPO
+
+    meta = load_model_meta(path) or {}
+    name = meta.get("algo") or type(model).__name__
+    order = [MaskablePPO, PPO] if name == "MaskablePPO" else [PPO, MaskablePPO]
+    try:
+        src = order[0].load(path, device="cpu")
+    except ValueError:  # a zip without a sidecar, saved by the other algorithm
+        src = order[1].load(path, device="cpu")
+    if (src.observation_space.shape, src.action_space) != (
+        model.observation_space.shape,
+        model.action_space,
+    ):
+        raise ValueError(
+            f"init_policy = {path!r}: its spaces ({src.observation_space.shape}, "
+            f"{src.action_space}) differ from the run's ({model.observation_space.shape}, "
+            f"{model.action_space}); use a model of the same scenario and prior"
+        )
+    try:
+        model.policy.load_state_dict(src.policy.state_dict())
+    except RuntimeError as exc:
+        raise ValueError(
+            f"init_policy = {path!r}: its layers do not fit this config's net_arch "
+            f"{model.policy.net_arch} ({str(exc).splitlines()[0]})"
+        ) from None
+
+
+def temper(policy: Any, temperature: float) -> None:
+    """Soften the policy by ``temperature``: categorical logits divided by it (the
+    action head's weights and bias), a Gaussian's standard deviation multiplied by it."""
+    with torch.no_grad():
+        if isinstance(getattr(policy, "log_std", None), torch.nn.Parameter):
+            policy.log_std.add_(math.log(temperature))
+        else:
+            policy.action_net.weight.div_(temperature)
+            policy.action_net.bias.div_(temperature)
+
+
 # ---------------------------------------------------------------------------- the run
 def prepare_run_dir(cfg: TrainConfig, resume: str | None, overwrite: bool) -> Path:
     """The run folder, refusing to write into an existing run (module docs)."""
@@ -540,6 +643,7 @@ def train(
             ent_coef=cfg.ent_coef,
             vf_coef=cfg.vf_coef,
             max_grad_norm=cfg.max_grad_norm,
+            target_kl=cfg.target_kl or None,
             policy_kwargs={"net_arch": list(cfg.net_arch)},
             seed=cfg.seed,
             device="cpu",
@@ -560,11 +664,18 @@ def train(
                 f"(loss curve {run_dir / 'imitation_loss.png'})",
                 flush=True,
             )
+        if cfg.init_policy:
+            load_policy(model, cfg.init_policy)
+            print(f"policy and value parameters from {cfg.init_policy}", flush=True)
+        if cfg.bc_temperature != 1.0:
+            temper(model.policy, cfg.bc_temperature)
     inner: SoccerVecEnv = venv.venv  # type: ignore[assignment]
     callbacks: list[BaseCallback] = [
         TeamStatsCallback(inner.n_learners, run_dir / "train.jsonl"),
         CheckpointAndSnapshotCallback(cfg, run_dir, inner),
     ]
+    if cfg.vf_warmup_steps:
+        callbacks.append(CriticWarmupCallback(cfg.vf_warmup_steps))
     if cfg.eval_every:
         callbacks.append(MatchEvalCallback(cfg, run_dir))
     if progress_bar and not all(importlib.util.find_spec(m) for m in ("tqdm", "rich")):
