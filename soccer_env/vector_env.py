@@ -72,14 +72,16 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from soccer_env import vector_kernels as VK
+from soccer_env import vector_match as VM
 from soccer_env.actions import _SELECT_KIND, SELECT
 from soccer_env.env import SoccerParallelEnv
 from soccer_env.observations import MODE_CODE
-from soccer_env.params import EPS, GOAL_POST_RADIUS
+from soccer_env.params import EPS, GOAL_POST_RADIUS, HALF_LENGTH, HALF_WIDTH, PITCH_MARGIN
 from soccer_env.simulator import (
-    CATCH, DASH, KICK, KICK_REFUSED_MODES, MOVE, NOOP, STOPPAGE_MODES, TACKLE, TURN,
-    Simulator,
+    CATCH, DASH, KICK, KICK_REFUSED_MODES, MOVE, MOVE_ALLOWED_MODES, NOOP, STOPPAGE_MODES,
+    TACKLE, TURN, Simulator,
 )  # fmt: skip
+from soccer_env.vector_match import MODE_NAMES
 
 __all__ = ["SoccerVectorEnv", "vector_env"]
 
@@ -93,10 +95,11 @@ _MODE_CLASS: dict[str, int] = {
 }
 
 
-def _act_rest(sim: Simulator, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray) -> None:
-    """``Simulator.act``'s tackles, catches and moves (after its dashes, turns, kicks)."""
+def _act_rest(sim: Simulator, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray, start: int) -> None:
+    """``Simulator.act``'s tackles, catches and moves (after its dashes, turns, kicks),
+    from player ``start`` on."""
     for i in np.flatnonzero(kind >= TACKLE):
-        if sim.command_done[i]:
+        if i < start or sim.command_done[i]:
             continue
         k = kind[i]
         if k == TACKLE:
@@ -105,6 +108,38 @@ def _act_rest(sim: Simulator, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray) 
             sim._catch(int(i), float(a0[i]))
         elif k == MOVE:
             sim._move(int(i), float(a0[i]), float(a1[i]))
+
+
+class _Tables:
+    """Constants of the compiled cycle: per play-mode code, and the match's geometry,
+    rules and reward terms."""
+
+    def __init__(self, env: SoccerParallelEnv) -> None:
+        p = env.params
+        n_modes = len(MODE_NAMES)
+        names = MODE_NAMES
+        self.kick_refused = np.array([m in KICK_REFUSED_MODES for m in names])
+        self.mode_class = np.array([_MODE_CLASS.get(m, VK.PLAYING) for m in names], dtype=np.int64)
+        self.catch_mode_ok = np.array([m == "play_on" or m.startswith("penalty_") for m in names])
+        self.move_allowed = np.array([m in MOVE_ALLOWED_MODES for m in names])
+        self.free_kick = np.array([m in ("free_kick_l", "free_kick_r") for m in names])
+        assert len(self.mode_class) == n_modes
+        self.play_on = MODE_CODE["play_on"]
+        self.half_time = int(p.half_time_cycles)
+        self.normal_time = int(p.half_time_cycles * p.nr_normal_halfs)
+        self.out_x = HALF_LENGTH + p.ball_size  # TouchRef: the ball over a line
+        self.out_y = HALF_WIDTH + p.ball_size
+        self.stuck_on = not (p.ball_stuck_area <= 0 or p.drop_ball_time <= 0)
+        self.stuck_area2 = p.ball_stuck_area**2
+        self.field_x = HALF_LENGTH + PITCH_MARGIN  # Stadium::placePlayersInField
+        self.field_y = HALF_WIDTH + PITCH_MARGIN
+        self.side = env.roster.side.astype(np.float64)
+        codes = {"scoring": VK.TERM_SCORING, "ball_progress": VK.TERM_BALL_PROGRESS,
+                 "possession": VK.TERM_POSSESSION, "first_touch": VK.TERM_FIRST_TOUCH}  # fmt: skip
+        weights = env._rewards.weights
+        self.term_codes = np.array([codes.get(t, -1) for t in weights], dtype=np.int64)
+        self.weights = np.array(list(weights.values()), dtype=np.float64)
+        self.kernel_rewards = bool((self.term_codes >= 0).all())
 
 
 def vector_env(scenario: str | None = None, *, num_envs: int = 8, **overrides: Any) -> SoccerVectorEnv:
@@ -139,6 +174,11 @@ class SoccerVectorEnv:
         for key in ("render_mode", "record_rcg", "record_rcl"):
             if overrides.get(key):
                 raise ValueError(f"vector_env does not support {key}; use parallel_env for it")
+        if overrides.get("player_types", "default") != "default":
+            raise ValueError(
+                "vector_env runs the default player type only (its kernels share the "
+                "players' constants); use parallel_env for player_types"
+            )
         n_envs = int(num_envs)
         self.envs = [SoccerParallelEnv(scenario, **overrides) for _ in range(n_envs)]
         e0 = self.envs[0]
@@ -178,9 +218,23 @@ class SoccerVectorEnv:
         self._a0 = np.zeros((n_envs, n))
         self._a1 = np.zeros((n_envs, n))
         self._kickable = np.zeros((n_envs, n), dtype=bool)
+        # the matches' scalars that the compiled cycle reads and writes (vector_match)
+        self._ints = np.zeros((n_envs, VM.N_INTS), dtype=np.int64)
+        self._flts = np.zeros((n_envs, VM.N_FLOATS))
+        self._score = np.zeros((n_envs, 2), dtype=np.int64)
+        self._catch_touched = np.zeros((n_envs, 2), dtype=bool)
+        self._cand = np.zeros((n_envs, n), dtype=bool)  # offside candidates
         for m, e in enumerate(self.envs):  # the envs' command arrays and flags are views
             e._kind, e._a0, e._a1 = self._kind[m], self._a0[m], self._a1[m]
-            e._match.kickable = self._kickable[m]
+            VM.attach_env(e, self._ints[m], self._kickable[m])
+        self._slow = np.zeros(n_envs, dtype=np.int64)
+        self._resume = np.zeros(n_envs, dtype=np.int64)
+        self._tables = _Tables(e0)
+        self._referee_fast = bool(cfg.referee and p.illegal_defense_number == 0)
+        self._max_cycles = int(e0.max_cycles)
+        #: match-steps by the path they took (``vector_kernels.FAST``, ``SLOW_KICK``,
+        #: ``SLOW_COMMAND``, ``SLOW_REFEREE``), summed over the steps so far
+        self.fallbacks = np.zeros(4, dtype=np.int64)
         self._addr = np.zeros(n_envs, dtype=np.uint64)
         self._kick_accel = np.zeros((n_envs, n, 2))
         self._kick_state = np.zeros((n_envs, n), dtype=np.int64)
@@ -194,7 +248,6 @@ class SoccerVectorEnv:
         self._overlap = np.zeros(n_envs, dtype=bool)
         self._active = np.ones(n_envs, dtype=bool)
         self._bad = np.zeros(n_envs, dtype=np.int64)
-        self._score = np.zeros((n_envs, 2), dtype=np.int64)
         self._mode_l = np.zeros(n_envs, dtype=np.int64)
         self._mode_r = np.zeros(n_envs, dtype=np.int64)
         self._t_episode = np.zeros(n_envs)
@@ -230,6 +283,22 @@ class SoccerVectorEnv:
             setattr(sim, name, row)
         sim._kick_accel, sim._kick_state = self._kick_accel[m], self._kick_state[m]
         self._addr[m] = VK.state_address(sim.rng)
+        VM.attach_sim(sim, self._ints[m])
+        ref = sim.referee
+        if ref is not None:
+            VM.attach_referee(ref, self._ints[m], self._flts[m], self._score[m],
+                              self._catch_touched[m])  # fmt: skip
+        self._pull(m)
+
+    def _pull(self, m: int) -> None:
+        """After the single env's code ran on match m: what the kernels read of its
+        Python state (the offside candidates)."""
+        cand = self._cand[m]
+        cand[:] = False
+        ref = self.envs[m].sim.referee
+        if ref is not None:
+            for c, _, _ in ref.offside_ref.candidates:
+                cand[c] = True
 
     def reset(
         self, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
@@ -316,43 +385,45 @@ class SoccerVectorEnv:
         envs = self.envs
         n_envs = self.num_envs
         cls, play_on, holder = self._cls, self._play_on, self._holder
-        st, pr = self.state, self._probe
-        kick_ok = self._kick_allowed
-        prev_modes = []
-        for m, e in enumerate(envs):
-            mode = e.sim.play_mode
-            prev_modes.append(mode)
-            kick_ok[m] = mode not in KICK_REFUSED_MODES
-        prev_ball = st["pos"][:, 0].tolist()
-        kinds = self._kind
+        st, pr, ints, tb = self.state, self._probe, self._ints, self._tables
+        p = pr.params
+        prev_code = ints[:, VM.MODE].copy()
+        np.logical_not(tb.kick_refused[prev_code], out=self._kick_allowed)
+        prev_ball = st["pos"][:, 0].copy()
+        kinds, a0, a1 = self._kind, self._a0, self._a1
         VK.act_basic(
-            kinds, self._a0, self._a1, kick_ok, self._addr, st["command_done"], st["leg_on"],
+            kinds, a0, a1, self._kick_allowed, self._addr, st["command_done"], st["leg_on"],
             st["leg_busy"], st["leg_power"], st["leg_dir"], st["leg_rate"], st["dash_cycles"],
             st["pos"], st["vel"], st["acc"], st["body"], st["body_c"], self._kick_accel,
             self._kick_state, self._kicks, self._extra, pr.inertia, pr.rand, pr.kickable_area,
             pr.psize, pr.kick_power_rate, pr.kickable_margin, pr.kick_rand, pr._dash_limits,
-            pr._turn_limits, pr._kick_limits, pr.params.ball_size, pr.params.ball_speed_max,
-            pr.params.ball_decay, pr.params.side_dash_rate, pr.params.back_dash_rate,
-            pr._player_rand, pr._kick_rand, TURN, KICK, DASH, TACKLE,
+            pr._turn_limits, pr._kick_limits, p.ball_size, p.ball_speed_max, p.ball_decay,
+            p.side_dash_rate, p.back_dash_rate, pr._player_rand, pr._kick_rand, TURN, KICK,
+            DASH, TACKLE,
         )  # fmt: skip
-        kicks, extra = self._kicks, self._extra
-        before = []
-        for m, e in enumerate(envs):  # the rest of Simulator.act, then the mode class
-            sim = e.sim
-            if kicks[m]:
+        slow, resume = self._slow, self._resume
+        VK.act_extra(
+            kinds, a0, self._kicks, self._kick_state, self._cand, ints, tb.catch_mode_ok,
+            tb.move_allowed, tb.free_kick, st["command_done"], st["leg_busy"],
+            st["tackle_cycles"], st["catch_ban"], st["pos"], st["body_c"], pr.goalie,
+            pr.catch_stretch, p.use_offside, p.offside_active_area_size, p.tackle_dist,
+            p.tackle_back_dist, p.tackle_width, p.tackle_exponent, p.tackle_cycles,
+            p.catch_ban_cycle, p.min_catch_angle, p.max_catch_angle, p.catchable_area_l,
+            p.catchable_area_w, TACKLE, CATCH, MOVE, slow, resume,
+        )  # fmt: skip
+        for m in np.flatnonzero(slow).tolist():  # the rest of Simulator.act, its own code
+            sim = envs[m].sim
+            if slow[m] == VK.SLOW_KICK:
                 sim._after_kicks()
-            if extra[m]:
-                _act_rest(sim, kinds[m], self._a0[m], self._a1[m])
-            pbx, pby = prev_ball[m]
-            before.append((prev_modes[m], pbx, pby, sim.kicked_by))
-            mode = sim.play_mode
-            c = _MODE_CLASS.get(mode, VK.PLAYING)
-            if c == VK.STOPPAGE:
-                sim.ball_holder = -1
-            cls[m] = c
-            play_on[m] = mode == "play_on"
-            holder[m] = sim.ball_holder
-        st, pr = self.state, self._probe
+                if self._extra[m]:
+                    _act_rest(sim, kinds[m], a0[m], a1[m], 0)
+            else:
+                _act_rest(sim, kinds[m], a0[m], a1[m], int(resume[m]))
+        code = ints[:, VM.MODE]  # the mode class (Simulator.step)
+        np.take(tb.mode_class, code, out=cls)
+        ints[cls == VK.STOPPAGE, VM.HOLDER] = -1
+        np.equal(code, tb.play_on, out=play_on)
+        holder[:] = ints[:, VM.HOLDER]
         VK.cycle_motion(
             cls, play_on, holder, self._addr, st["pos"], st["vel"], st["acc"], st["body"],
             st["body_c"], st["neck"], st["neck_c"], st["stamina"], st["effort"], st["leg_on"],
@@ -361,12 +432,26 @@ class SoccerVectorEnv:
             st["command_done"], st["dash_count"], st["collided"], st["post_collided"],
             self._touched, self._overlap, pr.extra_stamina, pr.dash_power_rate, pr.psize,
             pr.slowness, pr.rand, pr.accel_max, pr.speed_max, pr.size, pr.decay,
-            GOAL_POST_RADIUS, pr._post_x, pr._post_y, pr.params.min_dash_power,
-            pr.params.max_dash_power, pr._player_rand, pr._any_rand,
+            GOAL_POST_RADIUS, pr._post_x, pr._post_y, p.min_dash_power, p.max_dash_power,
+            pr._player_rand, pr._any_rand,
         )  # fmt: skip
+        n = len(self.agents)
+        rewards = np.zeros((n_envs, n))
+        terms = np.zeros((len(self._reward_names), n_envs, n))
+        terminated = np.zeros(n_envs, dtype=bool)
+        truncated = np.zeros(n_envs, dtype=bool)
         touched, overlap = self._touched, self._overlap
-        for m, e in enumerate(envs):  # the held ball, the referee and the clock, per match
-            sim = e.sim
+        VK.settle_fast(
+            slow, cls, ints, self._flts, self._catch_touched, overlap, touched, st["collided"],
+            st["pos"], prev_ball, self._kickable, envs[0]._area2, tb.play_on, self._referee_fast,
+            tb.half_time, tb.normal_time, tb.out_x, tb.out_y, tb.stuck_on, tb.stuck_area2,
+            p.drop_ball_time, tb.field_x, tb.field_y, envs[0]._max_ball_step2, self._max_cycles,
+            tb.side, tb.term_codes, tb.weights, tb.kernel_rewards, rewards, terms, truncated,
+        )  # fmt: skip
+        self.fallbacks += np.bincount(slow, minlength=4)
+        slow_matches = np.flatnonzero(slow).tolist()
+        for m in slow_matches:  # the held ball, the referee and the clock, its own code
+            sim = envs[m].sim
             ref = sim.referee
             c = cls[m]
             if overlap[m] and ref is not None:
@@ -390,47 +475,48 @@ class SoccerVectorEnv:
                 sim.stoppage += 1
                 if c == VK.BEFORE_KICK_OFF and ref is not None:
                     ref.analyse()
-        p = pr.params
         VK.cycle_stamina(
             self._active, st["stamina"], st["effort"], st["recovery"], st["capacity"],
             st["catch_ban"], pr.effort_min, pr.effort_max, pr.stamina_inc_max, p.stamina_max,
             p.recover_dec_thr, p.recover_dec, p.recover_min, p.effort_dec_thr, p.effort_dec,
             p.effort_inc_thr, p.effort_inc, p.stamina_capacity,
         )  # fmt: skip
-        n = len(self.agents)
-        rewards = np.zeros((n_envs, n))
-        terms_out = {t: np.zeros((n_envs, n)) for t in self._reward_names}
-        terminated = np.zeros(n_envs, dtype=bool)
-        truncated = np.zeros(n_envs, dtype=bool)
-        ok = self._obs_kind
-        mode_l, mode_r, reg = ok._mode_l, ok._mode_r, ok._regulation
-        for m, e in enumerate(envs):  # the env's bookkeeping and rewards, per match
+        if not tb.kernel_rewards:  # terms the kernel does not know: their own code
+            fast = np.flatnonzero(slow == VK.FAST).tolist()
+            self._fast_rewards(fast, prev_ball, rewards, terms)
+        for m in slow_matches:  # the env's bookkeeping and rewards, its own code
+            e = envs[m]
             sim = e.sim
+            kicked = sim.kicked_by
             sim.kicked_by = frozenset()
             sim.recorded_tackles.clear()
             sim.cycle += 1
-            score, terminated[m], truncated[m] = e._settle(*before[m])
-            total, terms = e._rewards.compute(sim, e._events)
+            prev_mode = MODE_NAMES[prev_code[m]]
+            score, terminated[m], truncated[m] = e._settle(
+                prev_mode, float(prev_ball[m, 0]), float(prev_ball[m, 1]), kicked
+            )
+            total, values = e._rewards.compute(sim, e._events)
             rewards[m] = total
-            for t, v in terms.items():
-                terms_out[t][m] = v
+            for k, v in enumerate(values.values()):
+                terms[k, m] = v
             self._score[m] = score
-            holder[m] = sim.ball_holder
-            code = MODE_CODE[sim.play_mode]
-            self._mode_l[m] = mode_l[code]
-            self._mode_r[m] = mode_r[code]
-            mv = e._match
-            self._t_episode[m] = mv.cycle / mv.max_cycles
-            self._t_match[m] = sim.time / reg if reg > 0 else 0.0
+            self._pull(m)
+        code = ints[:, VM.MODE]
+        holder[:] = ints[:, VM.HOLDER]
+        np.take(self._obs_kind._mode_l, code, out=self._mode_l)
+        np.take(self._obs_kind._mode_r, code, out=self._mode_r)
+        np.divide(ints[:, VM.ENV_CYCLE], self._max_cycles, out=self._t_episode)
+        reg = self._obs_kind._regulation
+        if reg > 0:
+            np.divide(ints[:, VM.TIME], reg, out=self._t_match)
         obs = self._observe()
         done = terminated | truncated
+        terms_out = dict(zip(self._reward_names, terms))
         infos: dict[str, Any] = {"score": self._score.copy(), "reward_terms": terms_out}
         if done.any() and not self.autoreset:
             self._ended |= done
             for m in np.flatnonzero(done):
                 envs[m].agents = []
-                if envs[m]._rcg is not None:
-                    envs[m]._rcg.finish()
         elif done.any():
             infos["final_obs"] = np.where(done[:, None, None], obs, 0.0).astype(np.float32)
             infos["_final_obs"] = done.copy()
@@ -438,12 +524,33 @@ class SoccerVectorEnv:
             for m in np.flatnonzero(done):
                 e = envs[m]
                 e.agents = []
-                if e._rcg is not None:
-                    e._rcg.finish()
                 o, _ = e.reset()
                 self._bind(int(m))
                 obs[m] = np.stack([o[a] for a in agents])
         return obs, rewards, terminated, truncated, infos
+
+    def _fast_rewards(self, fast: list[int], prev_ball: np.ndarray, rewards: np.ndarray,
+                      terms: np.ndarray) -> None:  # fmt: skip
+        """The reward terms of quiet cycles by the terms' own code (a term the kernel
+        does not compute is selected): the step events of such a cycle, then
+        ``Rewards.compute``."""
+        ints = self._ints
+        for m in fast:
+            e = self.envs[m]
+            sim = e.sim
+            ev = e._events
+            bx, by = sim.pos[0].tolist()
+            pbx, pby = float(prev_ball[m, 0]), float(prev_ball[m, 1])
+            dx, dy = bx - pbx, by - pby
+            possession = int(ints[m, VM.POSSESSION])
+            ev.goal, ev.prev_ball, ev.ball = 0, (pbx, pby), (bx, by)
+            ev.restarted = dx * dx + dy * dy > e._max_ball_step2
+            ev.toucher, ev.possessor, ev.kicked = -1, e._match.possessor, frozenset()
+            ev.possession = ev.prev_possession = possession
+            total, values = e._rewards.compute(sim, ev)
+            rewards[m] = total
+            for k, v in enumerate(values.values()):
+                terms[k, m] = v
 
     def _observe(self) -> np.ndarray:
         ok, st, pr = self._obs_kind, self.state, self._probe

@@ -20,18 +20,27 @@ continue the same stream. The kernels that draw are compiled per process (no
 from __future__ import annotations
 
 import ctypes
+import math
 
 import numpy as np
 
 from soccer_env import kernels as K
 from soccer_env import obs_kernels as OK
 from soccer_env.kernels import njit
+from soccer_env.params import HALF_LENGTH
+from soccer_env import vector_match as VM
 
 #: the C function behind ``Generator.random()`` for PCG64 (the same for every instance)
 NEXT_DOUBLE = np.random.PCG64().ctypes.next_double
 
 # mode classes of Simulator.step
 BEFORE_KICK_OFF, STOPPAGE, PLAYING, TIME_OVER = range(4)
+# why a match left the compiled cycle (``slow[m]``): not at all, a kick the referee hears,
+# a tackle, catch or move that needs the simulator's code, the referee or the env's
+# bookkeeping (anything but a quiet play_on cycle)
+FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
+# reward terms the compiled cycle computes (others: the terms' own code)
+TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
 
 def next_double_address(rng: np.random.Generator) -> int:
@@ -214,6 +223,204 @@ def act_basic(
 
 
 @njit(cache=True)
+def _in_offside_reach(pos, i, area):
+    """``OffsideRef._intentional``'s test: the ball within ``area`` of player i."""
+    dx = pos[0, 0] - pos[1 + i, 0]
+    dy = pos[0, 1] - pos[1 + i, 1]
+    return dx * dx + dy * dy < area * area
+
+
+@njit(cache=True)
+def act_extra(
+    kind, a0, kicks, kick_state, cand, ints, catch_mode_ok, move_mode, free_kick_mode,
+    command_done, leg_busy, tackle_cycles, catch_ban, pos, body_c, goalie, catch_stretch,
+    use_offside, offside_area, tackle_dist, tackle_back_dist, tackle_width, tackle_exponent,
+    tackle_cycles_p, catch_ban_cycle, min_catch_angle, max_catch_angle, catchable_l,
+    catchable_w, tackle_kind, catch_kind, move_kind, slow, resume,
+):  # fmt: skip
+    """The rest of ``Simulator.act`` (after :func:`act_basic`) where the referee hears
+    nothing, for every match; ``slow[m]`` says where the simulator's code must take over.
+
+    ``SLOW_KICK``: a kick the referee acts on (one taken, or one out of reach by an
+    offside candidate near the ball: ``OffsideRef._intentional``); the caller runs
+    ``Simulator._after_kicks`` and every tackle, catch and move. Otherwise the tackles,
+    catches and moves run here in player order while they are quiet — a tackle with
+    no chance (``prob >= 1``, its failure heard by no offside check), a field player's
+    or a banned goalie's catch, a catch out of the catchable area, a refused move; at
+    the first one that is not, ``slow[m] = SLOW_COMMAND`` and ``resume[m]`` is that
+    player (nothing of his is done here: the caller runs ``_act_rest`` from him).
+    ``cand[m, i]``: player i is an offside candidate (``OffsideRef.candidates``).
+    """
+    n = kind.shape[1]
+    for m in range(kind.shape[0]):
+        slow[m] = FAST
+        resume[m] = -1
+        if kicks[m]:
+            for i in range(n):
+                s = kick_state[m, i]
+                if s == 1 or (s == -1 and use_offside and cand[m, i]
+                              and _in_offside_reach(pos[m], i, offside_area)):  # fmt: skip
+                    slow[m] = SLOW_KICK
+                    break
+            if slow[m] != FAST:
+                continue
+        code = ints[m, VM.MODE]
+        for i in range(n):
+            k = kind[m, i]
+            if k < tackle_kind or command_done[m, i]:
+                continue
+            quiet = True
+            if k == tackle_kind:  # Simulator._tackle (foul = False)
+                rx0 = pos[m, 0, 0] - pos[m, 1 + i, 0]
+                ry0 = pos[m, 0, 1] - pos[m, 1 + i, 1]
+                r = math.sqrt(rx0 * rx0 + ry0 * ry0)
+                t = math.atan2(ry0, rx0) - body_c[m, i]
+                rx, ry = r * math.cos(t), r * math.sin(t)
+                td = tackle_dist if rx > 0.0 else tackle_back_dist
+                if abs(td) > 1.0e-5:
+                    prob = (abs(rx) / td) ** tackle_exponent + (abs(ry) / tackle_width) ** tackle_exponent
+                    if prob < 1.0:
+                        quiet = False  # the success draw
+                    elif use_offside and cand[m, i] and _in_offside_reach(pos[m], i, offside_area):
+                        quiet = False  # failed_tackle_taken may call offside
+                if quiet:
+                    command_done[m, i] = True
+                    leg_busy[m, i, 0] = True
+                    leg_busy[m, i, 1] = True
+                    tackle_cycles[m, i] = tackle_cycles_p
+            elif k == catch_kind:  # Simulator._catch
+                if goalie[i] and catch_ban[m, i] <= 0 and catch_mode_ok[code]:
+                    d = min(max(a0[m, i], min_catch_angle), max_catch_angle)
+                    ang = body_c[m, i] + d * math.pi / 180.0
+                    rx0 = pos[m, 0, 0] - pos[m, 1 + i, 0]
+                    ry0 = pos[m, 0, 1] - pos[m, 1 + i, 1]
+                    r = math.sqrt(rx0 * rx0 + ry0 * ry0)
+                    t = math.atan2(ry0, rx0) - ang
+                    rx, ry = r * math.cos(t), r * math.sin(t)
+                    delta = catchable_l * (catch_stretch[i] - 1.0)
+                    l_max = catchable_l + delta
+                    half_w = catchable_w * 0.5
+                    if 0.0 <= rx <= l_max and -half_w <= ry <= half_w:
+                        quiet = False
+                    else:
+                        catch_ban[m, i] = catch_ban_cycle
+                if quiet:
+                    command_done[m, i] = True
+            elif k == move_kind:  # Simulator._move: refused unless allowed
+                if move_mode[code] or (ints[m, VM.HOLDER] == i and free_kick_mode[code]):
+                    quiet = False
+            if not quiet:
+                slow[m] = SLOW_COMMAND
+                resume[m] = i
+                break
+
+
+@njit(cache=True)
+def settle_fast(
+    slow, cls, ints, flts, catch_touched, overlap, touched, collided, pos, prev_ball,
+    kickable, area2, play_on_code, referee_fast, ht, normal, out_x, out_y, stuck_on,
+    stuck_area2, drop_time, field_x, field_y, max_ball_step2, max_cycles, side, term_codes,
+    weights, kernel_rewards, rewards, terms, truncated,
+):  # fmt: skip
+    """The referee's analysis and the env's bookkeeping of a quiet play_on cycle, for
+    every match still ``FAST`` after the moving (:func:`cycle_motion`).
+
+    Quiet: the mode class is PLAYING and the mode play_on (before and after the
+    commands), nobody holds the ball, the ball touched nobody, it is inside the field
+    lines, no half or time is due (``TimeRef``), the ball is not stuck for the last cycle
+    (``BallStuckRef``), no player is beyond the field's margin
+    (``placePlayersInField``), and the referee is one this kernel knows
+    (``referee_fast``: on, no illegal defence). Then what the referee's parts do in such
+    a cycle is done here — the clock, ``BallStuckRef``'s counter, ``TouchRef``'s previous
+    ball, ``CatchRef``'s touches — and what ``SoccerParallelEnv._settle`` does (the step
+    count, kickable flags, the restart test; no goal, no touch, no end but truncation),
+    and the reward terms ``term_codes`` (all of them when ``kernel_rewards``). Any other
+    match gets ``slow[m] = SLOW_REFEREE``; the caller runs the single env's code for it.
+    """
+    n = side.shape[0]
+    for m in range(pos.shape[0]):
+        if slow[m] != FAST:
+            continue
+        quiet = referee_fast and cls[m] == PLAYING and ints[m, VM.MODE] == play_on_code
+        quiet = quiet and ints[m, VM.HOLDER] < 0 and not collided[m, 0]
+        if quiet and overlap[m]:
+            for i in range(n):
+                if touched[m, i] > 0:
+                    quiet = False
+        t = ints[m, VM.TIME] + 1
+        if quiet and ht > 0 and (t >= ht * (ints[m, VM.HALF_COUNT] + 1) or t >= normal):
+            quiet = False
+        bx, by = pos[m, 0, 0], pos[m, 0, 1]
+        if abs(bx) > out_x or abs(by) > out_y:
+            quiet = False
+        near = False
+        if quiet and stuck_on:
+            dx = bx - flts[m, VM.STUCK_X]
+            dy = by - flts[m, VM.STUCK_Y]
+            near = dx * dx + dy * dy <= stuck_area2
+            if near and ints[m, VM.STUCK_COUNT] + 1 >= drop_time:
+                quiet = False
+        if not quiet or K.any_outside(pos[m], field_x, field_y):
+            slow[m] = SLOW_REFEREE
+            continue
+        # Simulator.step: the clock; Referee.analyse: the parts that act in play_on
+        ints[m, VM.TIME] = t
+        ints[m, VM.STOPPAGE] = 0
+        if stuck_on:
+            if near:
+                ints[m, VM.STUCK_COUNT] += 1
+            else:
+                flts[m, VM.STUCK_X] = bx
+                flts[m, VM.STUCK_Y] = by
+                ints[m, VM.STUCK_COUNT] = 0
+        flts[m, VM.PREV_X] = bx
+        flts[m, VM.PREV_Y] = by
+        catch_touched[m, 0] = False
+        catch_touched[m, 1] = False
+        ints[m, VM.CYCLE] += 1
+        # SoccerParallelEnv._settle
+        c = ints[m, VM.ENV_CYCLE] + 1
+        ints[m, VM.ENV_CYCLE] = c
+        OK.kickable(pos[m], area2, -1, kickable[m])
+        pbx, pby = prev_ball[m, 0], prev_ball[m, 1]
+        dx = bx - pbx
+        dy = by - pby
+        restarted = dx * dx + dy * dy > max_ball_step2
+        truncated[m] = c >= max_cycles
+        if not kernel_rewards:
+            continue
+        # Rewards.compute: the terms in order, those with a value summed
+        poss = ints[m, VM.POSSESSION]
+        first = True
+        for k in range(term_codes.shape[0]):
+            code = term_codes[k]
+            has = False
+            if code == TERM_BALL_PROGRESS and not restarted:
+                has = True
+                progress = (bx - pbx) / HALF_LENGTH
+                for i in range(n):
+                    terms[k, m, i] = side[i] * progress
+            elif code == TERM_POSSESSION and poss != 0:
+                has = True
+                for i in range(n):
+                    terms[k, m, i] = side[i] * float(poss)
+            else:  # scoring: no goal; first_touch: no touch
+                for i in range(n):
+                    terms[k, m, i] = 0.0
+            if has:
+                w = weights[k]
+                for i in range(n):
+                    if first:
+                        rewards[m, i] = w * terms[k, m, i]
+                    else:
+                        rewards[m, i] = rewards[m, i] + w * terms[k, m, i]
+                first = False
+        if first:
+            for i in range(n):
+                rewards[m, i] = 0.0
+
+
+@njit(cache=True)
 def cycle_stamina(
     active, stamina, effort, recovery, capacity, catch_ban, effort_min, effort_max,
     stamina_inc_max, stamina_max, recover_dec_thr, recover_dec, recover_min, effort_dec_thr,
@@ -249,7 +456,8 @@ def full_obs_batch(
 
 
 __all__ = [
-    "BEFORE_KICK_OFF", "PLAYING", "STOPPAGE", "TIME_OVER", "act_basic", "cycle_motion", "cycle_stamina",
-    "decode_commands", "decode_table", "full_obs_batch", "next_double_address",
-    "state_address",
+    "BEFORE_KICK_OFF", "FAST", "PLAYING", "SLOW_COMMAND", "SLOW_KICK", "SLOW_REFEREE",
+    "STOPPAGE", "TERM_BALL_PROGRESS", "TERM_FIRST_TOUCH", "TERM_POSSESSION", "TERM_SCORING",
+    "TIME_OVER", "act_basic", "act_extra", "cycle_motion", "cycle_stamina", "decode_commands",
+    "decode_table", "full_obs_batch", "next_double_address", "settle_fast", "state_address",
 ]  # fmt: skip
