@@ -30,7 +30,12 @@ from __future__ import annotations
 
 import os
 
-for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+for _var in (
+    "NUMBA_NUM_THREADS",
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+):
     os.environ.setdefault(_var, "1")
 
 import argparse
@@ -63,16 +68,32 @@ class SB3Case:
 
         torch.set_num_threads(1)
         t0 = time.perf_counter()
-        self.venv = VecMonitor(SoccerVecEnv(
-            args.scenario, args.sb3_envs, learners="left", opponents=["action_map"],
-            prior="raw", workers=workers, max_cycles=args.max_cycles,
-        ))  # fmt: skip
+        self.venv = VecMonitor(
+            SoccerVecEnv(
+                args.scenario,
+                args.sb3_envs,
+                learners="left",
+                opponents=["action_map"],
+                prior="raw",
+                workers=workers,
+                max_cycles=args.max_cycles,
+            )
+        )
         self.players = self.venv.venv.n_learners
         n_steps = args.batch // (args.sb3_envs * self.players)
-        self.model = PPO("MlpPolicy", self.venv, n_steps=n_steps, batch_size=1024,
-                         n_epochs=5, learning_rate=3e-4, ent_coef=0.01,
-                         policy_kwargs={"net_arch": [128, 128]}, seed=0, device="cpu",
-                         verbose=0)  # fmt: skip
+        self.model = PPO(
+            "MlpPolicy",
+            self.venv,
+            n_steps=n_steps,
+            batch_size=1024,
+            n_epochs=5,
+            learning_rate=3e-4,
+            ent_coef=0.01,
+            policy_kwargs={"net_arch": [128, 128]},
+            seed=0,
+            device="cpu",
+            verbose=0,
+        )
         self.per_iter = n_steps * args.sb3_envs * self.players
         self.setup_s = time.perf_counter() - t0
         self.name = f"SB3 PPO, {args.sb3_envs} matches, workers={workers}"
@@ -100,12 +121,20 @@ class RLlibCase:
         t0 = time.perf_counter()
         register_env(ENV_NAME, make_env)
         self.cfg = RLlibTrainConfig(
-            name="bench", scenario=args.scenario, prior="raw", learners="left",
-            opponents=["action_map"], train_batch_size=args.batch, minibatch_size=1024,
-            num_epochs=5, net_arch=[128, 128], num_env_runners=runners,
-            num_envs_per_env_runner=args.rllib_envs, env={"max_cycles": args.max_cycles},
+            name="bench",
+            scenario=args.scenario,
+            prior="raw",
+            learners="left",
+            opponents=["action_map"],
+            train_batch_size=args.batch,
+            minibatch_size=1024,
+            num_epochs=5,
+            net_arch=[128, 128],
+            num_env_runners=runners,
+            num_envs_per_env_runner=args.rllib_envs,
+            env={"max_cycles": args.max_cycles},
             seed=0,
-        )  # fmt: skip
+        )
         self.algo = build_config(self.cfg).build_algo()
         self._row = iteration_row
         self.setup_s = time.perf_counter() - t0
@@ -142,15 +171,27 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     torch.set_num_threads(1)
-    print(f"{platform.node()} {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} CPUs, python {platform.python_version()}, ray {ray.__version__}, "
-          f"torch {torch.__version__}")  # fmt: skip
-    print(f"scenario {args.scenario} raw vs action_map, max_cycles {args.max_cycles}, "
-          f"{args.batch} agent steps per update; {_load()}")  # fmt: skip
-    ray.init(num_cpus=3, include_dashboard=False, log_to_driver=False,
-             object_store_memory=256 * 2**20)  # fmt: skip
-    cases: list[Any] = [SB3Case(args, 0), SB3Case(args, 2), RLlibCase(args, 1),
-                        RLlibCase(args, 2)]  # fmt: skip
+    print(
+        f"{platform.node()} {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} CPUs, python {platform.python_version()}, ray {ray.__version__}, "
+        f"torch {torch.__version__}"
+    )
+    print(
+        f"scenario {args.scenario} raw vs action_map, max_cycles {args.max_cycles}, "
+        f"{args.batch} agent steps per update; {_load()}"
+    )
+    ray.init(
+        num_cpus=3,
+        include_dashboard=False,
+        log_to_driver=False,
+        object_store_memory=256 * 2**20,
+    )
+    cases: list[Any] = [
+        SB3Case(args, 0),
+        SB3Case(args, 2),
+        RLlibCase(args, 1),
+        RLlibCase(args, 2),
+    ]
     for c in cases:
         c.run(1)  # warm-up (compilation, first resets)
     env_rates: list[list[float]] = [[] for _ in cases]
@@ -161,8 +202,10 @@ def main(argv: list[str] | None = None) -> int:
             env_rates[k].append(env / dt)
             agent_rates[k].append(agent / dt)
     base = statistics.median(env_rates[0])
-    print(f"\n{'engine':<42}{'env steps/s':>12}{'agent steps/s':>15}{'vs SB3 w=0':>12}"
-          f"{'setup s':>9}")  # fmt: skip
+    print(
+        f"\n{'engine':<42}{'env steps/s':>12}{'agent steps/s':>15}{'vs SB3 w=0':>12}"
+        f"{'setup s':>9}"
+    )
     for k, c in enumerate(cases):
         e, a = statistics.median(env_rates[k]), statistics.median(agent_rates[k])
         print(f"{c.name:<42}{e:>12.0f}{a:>15.0f}{e / base:>11.2f}x{c.setup_s:>9.1f}")

@@ -105,14 +105,18 @@ def main() -> None:
         f"python {os.sys.version.split()[0]}, numpy {np.__version__}, {args.steps} steps, "
         f"action kind {args.action_kind!r}"
     )
-    print(f"{'scenario':<10}{'full steps/s':>14}{'see steps/s':>14}{'see/full':>10}{'target':>9}"
-          f"{'visual ms':>11}{'see text ms':>13}")  # fmt: skip
+    print(
+        f"{'scenario':<10}{'full steps/s':>14}{'see steps/s':>14}{'see/full':>10}{'target':>9}"
+        f"{'visual ms':>11}{'see text ms':>13}"
+    )
     for sc in SCENARIOS:
         full, see = bench_pair(sc, args.steps, args.seed, **kw)
         vis, text = bench_sensor(sc, args.seed)
         verdict = "met" if see / full >= TARGET else "MISSED"
-        print(f"{sc:<10}{full:>14,.0f}{see:>14,.0f}{see / full:>10.0%}{verdict:>9}"
-              f"{vis:>11.3f}{text:>13.3f}")  # fmt: skip
+        print(
+            f"{sc:<10}{full:>14,.0f}{see:>14,.0f}{see / full:>10.0%}{verdict:>9}"
+            f"{vis:>11.3f}{text:>13.3f}"
+        )
     print(
         f"(target: see/full >= {TARGET:.0%}, i.e. 'see' costs at most 2x 'full'; visual: "
         "Senses.visual of every player at once; see text: one (see ...) message)"

@@ -33,7 +33,11 @@ def kickoff_positions(n: int, rng: np.random.Generator) -> np.ndarray:
 
 def make_sim(n: int, model: str, seed: int, crowded: bool = False) -> Simulator:
     sim = Simulator(
-        ServerParams(collision_model=model), n_left=n, n_right=n, rng=seed, play_mode="play_on"
+        ServerParams(collision_model=model),
+        n_left=n,
+        n_right=n,
+        rng=seed,
+        play_mode="play_on",
     )
     rng = np.random.default_rng(seed)
     sim.pos[1 : 1 + n] = kickoff_positions(n, rng)
@@ -46,8 +50,14 @@ def make_sim(n: int, model: str, seed: int, crowded: bool = False) -> Simulator:
 
 
 def random_commands(n_players: int, cycles: int, rng: np.random.Generator):
-    kind = rng.choice(np.array([NOOP, DASH, DASH, DASH, TURN, KICK]), size=(cycles, n_players))
-    a0 = np.where(kind == TURN, rng.uniform(-180, 180, kind.shape), rng.uniform(0, 100, kind.shape))
+    kind = rng.choice(
+        np.array([NOOP, DASH, DASH, DASH, TURN, KICK]), size=(cycles, n_players)
+    )
+    a0 = np.where(
+        kind == TURN,
+        rng.uniform(-180, 180, kind.shape),
+        rng.uniform(0, 100, kind.shape),
+    )
     a1 = rng.uniform(-180, 180, size=kind.shape)
     return kind, a0, a1
 
@@ -57,7 +67,9 @@ def bench_sim(
 ) -> tuple[float, float]:
     """Cycles/s and the fraction of cycles that needed pymunk's solver."""
     sim = make_sim(n, model, seed, crowded)
-    kind, a0, a1 = random_commands(sim.n_players, cycles, np.random.default_rng(seed + 1))
+    kind, a0, a1 = random_commands(
+        sim.n_players, cycles, np.random.default_rng(seed + 1)
+    )
     for c in range(100):  # warm-up: numba's compiled kernels are loaded on first use
         sim.act(kind[c], a0[c], a1[c])
         sim.step()
@@ -84,7 +96,9 @@ def bench_bare_pymunk(n: int, cycles: int, seed: int, substep_length: float) -> 
     space.collision_slop = 1e-4
     bodies = []
     for k in range(1 + 2 * n):
-        mass, r = (p.ball_weight, p.ball_size) if k == 0 else (p.player_weight, p.player_size)
+        mass, r = (
+            (p.ball_weight, p.ball_size) if k == 0 else (p.player_weight, p.player_size)
+        )
         b = pymunk.Body(mass, float("inf"))
         s = pymunk.Circle(b, r)
         s.elasticity = 0.5
@@ -113,21 +127,27 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     length = ServerParams().pymunk_substep_length
-    print(f"{'match':<7}{'rcss c/s':>12}{'pymunk c/s':>12}{'solver cycles':>15}"
-          f"{'bare pymunk c/s':>17}")
+    print(
+        f"{'match':<7}{'rcss c/s':>12}{'pymunk c/s':>12}{'solver cycles':>15}"
+        f"{'bare pymunk c/s':>17}"
+    )
     for n in SIZES:
         rcss, _ = bench_sim(n, "rcss", args.cycles, args.seed)
         pm, frac = bench_sim(n, "pymunk", args.cycles, args.seed)
         bare = bench_bare_pymunk(n, max(args.cycles // 10, 200), args.seed, length)
         print(f"{f'{n}v{n}':<7}{rcss:>12,.0f}{pm:>12,.0f}{frac:>14.1%} {bare:>17,.0f}")
-    print("crowded: all players within 0.6·n m of the ball, the ball fed to them every 5 cycles")
+    print(
+        "crowded: all players within 0.6·n m of the ball, the ball fed to them every 5 cycles"
+    )
     for n in SIZES:
         rcss, _ = bench_sim(n, "rcss", args.cycles, args.seed, crowded=True)
         pm, frac = bench_sim(n, "pymunk", args.cycles, args.seed, crowded=True)
         print(f"{f'{n}v{n}':<7}{rcss:>12,.0f}{pm:>12,.0f}{frac:>14.1%}")
-    print(f"(solver cycles: share of cycles in which a contact sent the pymunk model to "
-          f"pymunk's solver; bare pymunk: the same bodies stepped with "
-          f"{max(2, math.ceil(2.0 / length))} sub-steps every cycle, no game logic)")
+    print(
+        f"(solver cycles: share of cycles in which a contact sent the pymunk model to "
+        f"pymunk's solver; bare pymunk: the same bodies stepped with "
+        f"{max(2, math.ceil(2.0 / length))} sub-steps every cycle, no game logic)"
+    )
 
 
 if __name__ == "__main__":

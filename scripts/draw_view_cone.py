@@ -28,9 +28,13 @@ def scene() -> tuple[Simulator, Senses, int]:
     se = Senses(sim)
     sim.trainer("(move (ball) 8 -3 0 0.8 0.3)")
     spots = {
-        ("left", 1): (-48, 0, 0), ("left", 2): (-10, 5, -20), ("left", 3): (5, 12, 30),
-        ("right", 1): (48, 0, 180), ("right", 2): (20, -8, 180), ("right", 3): (-12, 7, 90),
-    }  # fmt: skip
+        ("left", 1): (-48, 0, 0),
+        ("left", 2): (-10, 5, -20),
+        ("left", 3): (5, 12, 30),
+        ("right", 1): (48, 0, 180),
+        ("right", 2): (20, -8, 180),
+        ("right", 3): (-12, 7, 90),
+    }
     for (team, unum), (x, y, b) in spots.items():
         sim.trainer(f"(move (player {team} {unum}) {x} {y} {b} 0 0)")
     i = sim.index("left", 2)

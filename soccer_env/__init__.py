@@ -63,7 +63,19 @@ def _register_gymnasium() -> None:
 _register_gymnasium()
 
 __all__ = [
-    "ENV_ID", "GYM_ENTRY_POINTS", "LEFT", "RIGHT", "EnvConfig", "ServerParams", "Simulator",
-    "SoccerParallelEnv", "SoccerVectorEnv", "__version__", "env", "make_config",
-    "parallel_env", "raw_env", "vector_env",
-]  # fmt: skip
+    "ENV_ID",
+    "GYM_ENTRY_POINTS",
+    "LEFT",
+    "RIGHT",
+    "EnvConfig",
+    "ServerParams",
+    "Simulator",
+    "SoccerParallelEnv",
+    "SoccerVectorEnv",
+    "__version__",
+    "env",
+    "make_config",
+    "parallel_env",
+    "raw_env",
+    "vector_env",
+]

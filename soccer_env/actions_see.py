@@ -68,12 +68,17 @@ class SensorCommandsAction(CommandsAction):
     def to_senses(self, buf: np.ndarray, senses: Senses) -> None:
         """Give every player its ``turn_neck`` (a non-zero moment) and ``change_view`` (a
         width other than the current one); ``to_sim`` has checked the values are finite."""
-        see_kernels.commands_to_senses(buf, NECK, VIEW, self.neck_lo, self.neck_hi, self._moment,
-                              self._width)  # fmt: skip
+        see_kernels.commands_to_senses(
+            buf, NECK, VIEW, self.neck_lo, self.neck_hi, self._moment, self._width
+        )
         senses.sensor_commands(self._moment, self._width, checked=True)
 
     def encode(
-        self, cmd: commands.PlayerCommand | None, *, neck: float = 0.0, view: str | None = None
+        self,
+        cmd: commands.PlayerCommand | None,
+        *,
+        neck: float = 0.0,
+        view: str | None = None,
     ) -> np.ndarray:
         """The action of a main command plus a neck moment (degrees) and a view width
         (``None``: keep)."""

@@ -55,9 +55,12 @@ class Command:
         """The entry function (imports its module: may raise ImportError)."""
         module_name, _, function = self.target.partition(":")
         if not module_name or not function:
-            raise ValueError(f"a command's target is 'module:function', got {self.target!r}")
-        entry: Callable[[list[str]], int] = getattr(importlib.import_module(module_name),
-                                                    function)  # fmt: skip
+            raise ValueError(
+                f"a command's target is 'module:function', got {self.target!r}"
+            )
+        entry: Callable[[list[str]], int] = getattr(
+            importlib.import_module(module_name), function
+        )
         return entry
 
 
@@ -76,10 +79,17 @@ class Warmup:
 
 #: this package's own subcommands
 BUILTIN: dict[str, Command] = {
-    "conformance": Command("soccer_env.conformance:main", "replay rcssserver recordings and compare"),
-    "replay": Command("soccer_env.replay:main", "read an rcssserver game log (.rcg): video, browser viewer"),
-    "warmup": Command("soccer_env.cli:warmup_main", "compile the numba kernels into their cache"),
-}  # fmt: skip
+    "conformance": Command(
+        "soccer_env.conformance:main", "replay rcssserver recordings and compare"
+    ),
+    "replay": Command(
+        "soccer_env.replay:main",
+        "read an rcssserver game log (.rcg): video, browser viewer",
+    ),
+    "warmup": Command(
+        "soccer_env.cli:warmup_main", "compile the numba kernels into their cache"
+    ),
+}
 
 
 class _Subcommands(Mapping[str, Command]):
@@ -100,8 +110,10 @@ class _Subcommands(Mapping[str, Command]):
         ep = self._points()[name]  # KeyError: not a subcommand
         command = ep.load()
         if not isinstance(command, Command):
-            raise ValueError(f"the entry point {ep.name} = {ep.value!r} of the group "
-                            f"{COMMAND_GROUP!r} is not a soccer_env.cli.Command")  # fmt: skip
+            raise ValueError(
+                f"the entry point {ep.name} = {ep.value!r} of the group "
+                f"{COMMAND_GROUP!r} is not a soccer_env.cli.Command"
+            )
         return command
 
     def __iter__(self) -> Iterator[str]:
@@ -119,11 +131,19 @@ SUBCOMMANDS: Mapping[str, Command] = _Subcommands()
 
 #: the extra (``pip install 'soccer-env[EXTRA]'``) that provides a top-level module
 EXTRAS: dict[str, str] = {
-    "torch": "train", "stable_baselines3": "train", "sb3_contrib": "train",
-    "tensorboard": "train", "rich": "train", "ray": "rllib", "matplotlib": "maps",
-    "PIL": "render", "pygame": "render", "imageio": "render", "imageio_ffmpeg": "render",
+    "torch": "train",
+    "stable_baselines3": "train",
+    "sb3_contrib": "train",
+    "tensorboard": "train",
+    "rich": "train",
+    "ray": "rllib",
+    "matplotlib": "maps",
+    "PIL": "render",
+    "pygame": "render",
+    "imageio": "render",
+    "imageio_ffmpeg": "render",
     "tqdm": "render",
-}  # fmt: skip
+}
 
 
 _ROLE = re.compile(r":(?:func|mod|class|meth|attr|data|obj|exc):`~?([^`]+)`")
@@ -147,14 +167,22 @@ class HelpFormatter(argparse.HelpFormatter):
     def _format_action(self, action: argparse.Action) -> str:
         default = action.default
         unset = any(default is v for v in (None, False, argparse.SUPPRESS)) or (
-            isinstance(default, (list, tuple)) and not default)
-        shown = (bool(action.option_strings) and not unset and action.nargs != 0
-                 and "default" not in (action.help or "").lower())  # fmt: skip
+            isinstance(default, (list, tuple)) and not default
+        )
+        shown = (
+            bool(action.option_strings)
+            and not unset
+            and action.nargs != 0
+            and "default" not in (action.help or "").lower()
+        )
         if shown or action.help:
             action = copy.copy(action)
             text = plain(action.help or "")
-            action.help = (f"{text} (default: %(default)s)" if text else "default: %(default)s") \
-                if shown else text  # fmt: skip
+            action.help = (
+                (f"{text} (default: %(default)s)" if text else "default: %(default)s")
+                if shown
+                else text
+            )
         return super()._format_action(action)
 
 
@@ -182,8 +210,10 @@ def _missing(name: str, exc: ModuleNotFoundError) -> str:
     extra = EXTRAS.get(root)
     if extra is None:
         return f"soccer {name}: {exc}"
-    return (f"soccer {name}: the {extra!r} extra is not installed (no module {root!r}); "
-            f"install it with: pip install 'soccer-env[{extra}]'")  # fmt: skip
+    return (
+        f"soccer {name}: the {extra!r} extra is not installed (no module {root!r}); "
+        f"install it with: pip install 'soccer-env[{extra}]'"
+    )
 
 
 def warmups() -> list[Warmup]:
@@ -235,7 +265,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0 if argv else 2
     name, rest = argv[0], argv[1:]
     if name not in SUBCOMMANDS:
-        print(f"soccer: unknown subcommand {name!r}; try 'soccer --help'", file=sys.stderr)
+        print(
+            f"soccer: unknown subcommand {name!r}; try 'soccer --help'", file=sys.stderr
+        )
         return 2
     try:
         entry = SUBCOMMANDS[name].load()

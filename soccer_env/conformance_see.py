@@ -349,10 +349,16 @@ class SeeReplay:
                 else:
                     named = False
                     cands = [
-                        j for j in range(n)
-                        if j not in taken_p and (base.pl_close[r, j] if head[0] == "P" else base.pl_seen[r, j])
+                        j
+                        for j in range(n)
+                        if j not in taken_p
+                        and (
+                            base.pl_close[r, j]
+                            if head[0] == "P"
+                            else base.pl_seen[r, j]
+                        )
                         and (team is None or se._names[j] == team)
-                    ]  # fmt: skip
+                    ]
                     close_player = _closest(
                         cands,
                         int(toks[1]),

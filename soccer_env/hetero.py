@@ -47,7 +47,11 @@ import random
 from collections.abc import Mapping
 from typing import Any
 
-from soccer_env.params import EPS, PITCH_LENGTH, PITCH_WIDTH  # EPS: rcssserver's src/utility.h
+from soccer_env.params import (
+    EPS,
+    PITCH_LENGTH,
+    PITCH_WIDTH,
+)  # EPS: rcssserver's src/utility.h
 
 MAX_TRIAL = 1000
 
@@ -86,26 +90,60 @@ DEFAULT_PLAYER_PARAM: dict[str, float | int] = {
 
 #: The fields of a ``(player_type …)`` message of a v19 client, in the server's order.
 PLAYER_TYPE_FIELDS: tuple[str, ...] = (
-    "id", "player_speed_max", "stamina_inc_max", "player_decay", "inertia_moment",
-    "dash_power_rate", "player_size", "kickable_margin", "kick_rand", "extra_stamina",
-    "effort_max", "effort_min", "kick_power_rate", "foul_detect_probability",
-    "catchable_area_l_stretch", "unum_far_length", "unum_too_far_length", "team_far_length",
-    "team_too_far_length", "player_max_observation_length", "ball_vel_far_length",
-    "ball_vel_too_far_length", "ball_max_observation_length", "flag_chg_far_length",
-    "flag_chg_too_far_length", "flag_max_observation_length", "dist_noise_rate",
-    "focus_dist_noise_rate", "land_dist_noise_rate", "land_focus_dist_noise_rate",
-)  # fmt: skip
+    "id",
+    "player_speed_max",
+    "stamina_inc_max",
+    "player_decay",
+    "inertia_moment",
+    "dash_power_rate",
+    "player_size",
+    "kickable_margin",
+    "kick_rand",
+    "extra_stamina",
+    "effort_max",
+    "effort_min",
+    "kick_power_rate",
+    "foul_detect_probability",
+    "catchable_area_l_stretch",
+    "unum_far_length",
+    "unum_too_far_length",
+    "team_far_length",
+    "team_too_far_length",
+    "player_max_observation_length",
+    "ball_vel_far_length",
+    "ball_vel_too_far_length",
+    "ball_max_observation_length",
+    "flag_chg_far_length",
+    "flag_chg_too_far_length",
+    "flag_max_observation_length",
+    "dist_noise_rate",
+    "focus_dist_noise_rate",
+    "land_dist_noise_rate",
+    "land_focus_dist_noise_rate",
+)
 
 #: server_param defaults the generator reads (rcssserver 19.0.0), for callers without a full set.
 DEFAULT_SERVER_PARAM: dict[str, float] = {
-    "player_speed_max": 1.05, "stamina_inc_max": 45.0, "player_decay": 0.4,
-    "inertia_moment": 5.0, "dash_power_rate": 0.006, "player_size": 0.3,
-    "kickable_margin": 0.7, "kick_rand": 0.1, "extra_stamina": 50.0, "effort_init": 1.0,
-    "effort_min": 0.6, "kick_power_rate": 0.027, "foul_detect_probability": 0.5,
-    "maxpower": 100.0, "player_speed_max_min": 0.75, "dist_noise_rate": 0.0125,
-    "focus_dist_noise_rate": 0.0125, "land_dist_noise_rate": 0.00125,
+    "player_speed_max": 1.05,
+    "stamina_inc_max": 45.0,
+    "player_decay": 0.4,
+    "inertia_moment": 5.0,
+    "dash_power_rate": 0.006,
+    "player_size": 0.3,
+    "kickable_margin": 0.7,
+    "kick_rand": 0.1,
+    "extra_stamina": 50.0,
+    "effort_init": 1.0,
+    "effort_min": 0.6,
+    "kick_power_rate": 0.027,
+    "foul_detect_probability": 0.5,
+    "maxpower": 100.0,
+    "player_speed_max_min": 0.75,
+    "dist_noise_rate": 0.0125,
+    "focus_dist_noise_rate": 0.0125,
+    "land_dist_noise_rate": 0.00125,
     "land_focus_dist_noise_rate": 0.00125,
-}  # fmt: skip
+}
 
 
 class Mt19937Uniform:
@@ -148,16 +186,22 @@ def _delta(rng: Mt19937Uniform, lo: float, hi: float) -> float:
 def _observation_params(sp: Mapping[str, Any]) -> dict[str, float]:
     diag = math.sqrt(PITCH_LENGTH**2 + PITCH_WIDTH**2)
     return {
-        "unum_far_length": 20.0, "unum_too_far_length": 40.0, "team_far_length": diag,
-        "team_too_far_length": diag, "player_max_observation_length": diag,
-        "ball_vel_far_length": 20.0, "ball_vel_too_far_length": 40.0,
-        "ball_max_observation_length": diag, "flag_chg_far_length": 20.0,
-        "flag_chg_too_far_length": 40.0, "flag_max_observation_length": diag,
+        "unum_far_length": 20.0,
+        "unum_too_far_length": 40.0,
+        "team_far_length": diag,
+        "team_too_far_length": diag,
+        "player_max_observation_length": diag,
+        "ball_vel_far_length": 20.0,
+        "ball_vel_too_far_length": 40.0,
+        "ball_max_observation_length": diag,
+        "flag_chg_far_length": 20.0,
+        "flag_chg_too_far_length": 40.0,
+        "flag_max_observation_length": diag,
         "dist_noise_rate": float(sp["dist_noise_rate"]),
         "focus_dist_noise_rate": float(sp["focus_dist_noise_rate"]),
         "land_dist_noise_rate": float(sp["land_dist_noise_rate"]),
         "land_focus_dist_noise_rate": float(sp["land_focus_dist_noise_rate"]),
-    }  # fmt: skip
+    }
 
 
 def default_type(server_param: Mapping[str, Any] | None = None) -> dict[str, float]:
@@ -184,14 +228,18 @@ def default_type(server_param: Mapping[str, Any] | None = None) -> dict[str, flo
     return t
 
 
-def _random_type(rng: Mt19937Uniform, sp: Mapping[str, Any], pp: Mapping[str, Any]) -> dict | None:
+def _random_type(
+    rng: Mt19937Uniform, sp: Mapping[str, Any], pp: Mapping[str, Any]
+) -> dict | None:
     """One trial of ``HeteroPlayer::HeteroPlayer``; None if the trial is abandoned or rejected."""
     t: dict[str, float] = {}
     d = _delta(rng, pp["player_speed_max_delta_min"], pp["player_speed_max_delta_max"])
     t["player_speed_max"] = sp["player_speed_max"] + d
     if t["player_speed_max"] <= 0.0:
         return None
-    t["stamina_inc_max"] = sp["stamina_inc_max"] + d * pp["stamina_inc_max_delta_factor"]
+    t["stamina_inc_max"] = (
+        sp["stamina_inc_max"] + d * pp["stamina_inc_max_delta_factor"]
+    )
     if t["stamina_inc_max"] <= 0.0:
         return None
     d = _delta(rng, pp["player_decay_delta_min"], pp["player_decay_delta_max"])
@@ -208,11 +256,15 @@ def _random_type(rng: Mt19937Uniform, sp: Mapping[str, Any], pp: Mapping[str, An
     t["player_size"] = sp["player_size"] + d * pp["player_size_delta_factor"]
     if t["player_size"] <= 0.0:
         return None
-    d = _delta(rng, pp["new_dash_power_rate_delta_min"], pp["new_dash_power_rate_delta_max"])
+    d = _delta(
+        rng, pp["new_dash_power_rate_delta_min"], pp["new_dash_power_rate_delta_max"]
+    )
     t["dash_power_rate"] = sp["dash_power_rate"] + d
     if t["dash_power_rate"] <= 0.0:
         return None
-    t["stamina_inc_max"] = sp["stamina_inc_max"] + d * pp["new_stamina_inc_max_delta_factor"]
+    t["stamina_inc_max"] = (
+        sp["stamina_inc_max"] + d * pp["new_stamina_inc_max_delta_factor"]
+    )
     if t["stamina_inc_max"] <= 0.0:
         return None
     d = _delta(rng, pp["kickable_margin_delta_min"], pp["kickable_margin_delta_max"])
@@ -238,7 +290,12 @@ def _random_type(rng: Mt19937Uniform, sp: Mapping[str, Any], pp: Mapping[str, An
     t["catchable_area_l_stretch"] = _delta(
         rng, pp["catchable_area_l_stretch_min"], pp["catchable_area_l_stretch_max"]
     )
-    real_speed_max = sp["maxpower"] * t["dash_power_rate"] * t["effort_max"] / (1.0 - t["player_decay"])
+    real_speed_max = (
+        sp["maxpower"]
+        * t["dash_power_rate"]
+        * t["effort_max"]
+        / (1.0 - t["player_decay"])
+    )
     if sp["player_speed_max_min"] - EPS < real_speed_max < t["player_speed_max"] + EPS:
         return t
     return None
@@ -374,12 +431,19 @@ def resolve_player_types(
         if spec == "default":
             return [0] * n
         if spec != "hetero":
-            raise ValueError(f"player_types must be 'default', 'hetero' or a list of type ids, got {spec!r}")
+            raise ValueError(
+                f"player_types must be 'default', 'hetero' or a list of type ids, got {spec!r}"
+            )
         out = [0] * n
         for s in sorted(set(side), reverse=True):
             idx = [i for i in range(n) if side[i] == s]
-            for i, t in zip(idx, assign_first_kick_off([goalie[i] for i in idx], player_types=player_types,
-                                                       pt_max=pt_max), strict=True):  # fmt: skip
+            for i, t in zip(
+                idx,
+                assign_first_kick_off(
+                    [goalie[i] for i in idx], player_types=player_types, pt_max=pt_max
+                ),
+                strict=True,
+            ):
                 out[i] = t
         return out
     ids = list(spec)
@@ -387,11 +451,15 @@ def resolve_player_types(
         raise ValueError(f"player_types lists {len(ids)} type ids for {n} players")
     for t in ids:
         if isinstance(t, bool) or not isinstance(t, int) or not 0 <= t < player_types:
-            raise ValueError(f"player_types: {t!r} is not a type id (0..{player_types - 1})")
+            raise ValueError(
+                f"player_types: {t!r} is not a type id (0..{player_types - 1})"
+            )
     return ids
 
 
-def env_types(spec: Any, params: Any, cfg: Any, *, seed: int = 1) -> tuple[list[dict[str, float]] | None, list[int] | None]:
+def env_types(
+    spec: Any, params: Any, cfg: Any, *, seed: int = 1
+) -> tuple[list[dict[str, float]] | None, list[int] | None]:
     """The env's ``player_types`` option: the type table (``seed``, the env's parameters)
     and each player's type id, or (None, None) for ``"default"``.
 
@@ -401,9 +469,15 @@ def env_types(spec: Any, params: Any, cfg: Any, *, seed: int = 1) -> tuple[list[
     if isinstance(spec, str) and spec == "default":
         return None, None
     n_left, n_right = int(cfg.team_size_left), int(cfg.team_size_right)
-    gl, gr = cfg.goalies if cfg.goalies is not None else (1 if n_left else None, 1 if n_right else None)
+    gl, gr = (
+        cfg.goalies
+        if cfg.goalies is not None
+        else (1 if n_left else None, 1 if n_right else None)
+    )
     side = [1] * n_left + [-1] * n_right
-    goalie = [u == gl for u in range(1, n_left + 1)] + [u == gr for u in range(1, n_right + 1)]
+    goalie = [u == gl for u in range(1, n_left + 1)] + [
+        u == gr for u in range(1, n_right + 1)
+    ]
     ids = resolve_player_types(spec, side, goalie)
     return generate_player_types(server_values(params), {"random_seed": seed}), ids
 
@@ -473,8 +547,17 @@ def check_player_types(
 
 
 __all__ = [
-    "DEFAULT_PLAYER_PARAM", "PLAYER_TYPE_FIELDS", "Mt19937Uniform", "assign_first_kick_off",
-    "check_player_types", "env_types", "resolve_player_types", "server_values",
-    "default_type", "format_player_type", "format_value", "generate_player_types",
+    "DEFAULT_PLAYER_PARAM",
+    "PLAYER_TYPE_FIELDS",
+    "Mt19937Uniform",
+    "assign_first_kick_off",
+    "check_player_types",
+    "env_types",
+    "resolve_player_types",
+    "server_values",
+    "default_type",
+    "format_player_type",
+    "format_value",
+    "generate_player_types",
     "parse_player_type",
-]  # fmt: skip
+]

@@ -66,9 +66,25 @@ from soccer_env.sensors import DEG2RAD, LANDMARK_POS, Draws, Senses
 
 MAX_AGE = 30  # cycles after which an unseen object is forgotten
 SELF_FEATURES = (
-    "x", "y", "head_cos", "head_sin", "body_cos", "body_sin", "neck", "vx", "vy", "stamina",
-    "effort", "narrow", "normal", "wide", "see_age", "goalie", "localised", "kickable",
-)  # fmt: skip
+    "x",
+    "y",
+    "head_cos",
+    "head_sin",
+    "body_cos",
+    "body_sin",
+    "neck",
+    "vx",
+    "vy",
+    "stamina",
+    "effort",
+    "narrow",
+    "normal",
+    "wide",
+    "see_age",
+    "goalie",
+    "localised",
+    "kickable",
+)
 BALL_FEATURES = ("known", "seen", "age", "x", "y", "vx", "vy", "rel_x", "rel_y")
 SLOT_FEATURES = ("known", "seen", "age", "x", "y", "vx", "vy", "body_cos", "body_sin")
 MATCH_FEATURES = ("score_us", "score_them", "episode_time", "match_time")
@@ -161,11 +177,22 @@ class SeeObservation:
         self._mode_l, self._mode_r = MODE_REL[0].tolist(), MODE_REL[1].tolist()
         self._regulation = params.half_time_cycles * max(params.nr_normal_halfs, 1)
         self.senses: Senses | None = None
-        self._consts = np.array([
-            HALF_LENGTH, HALF_WIDTH, params.player_speed_max, params.ball_speed_max,
-            REL_SCALE, params.stamina_max, params.kickable_area, LIM_POS, LIM_VEL, LIM_REL,
-            LIM_SCORE, LIM_MATCH,
-        ])  # fmt: skip
+        self._consts = np.array(
+            [
+                HALF_LENGTH,
+                HALF_WIDTH,
+                params.player_speed_max,
+                params.ball_speed_max,
+                REL_SCALE,
+                params.stamina_max,
+                params.kickable_area,
+                LIM_POS,
+                LIM_VEL,
+                LIM_REL,
+                LIM_SCORE,
+                LIM_MATCH,
+            ]
+        )
 
     # ------------------------------------------------------------------------------------
     def reset(self, sim: Any, rng: np.random.Generator) -> None:
@@ -259,25 +286,68 @@ class SeeObservation:
         """Carry the memories over ``cycles`` cycles (:func:`see_kernels.dead_reckon`)."""
         p = self.params
         see_kernels.dead_reckon(
-            cycles, sim.vel, sim.body_c, sim.neck_c, self._last_body, self._last_neck,
-            p.player_decay, p.ball_decay, self.self_pos, self.self_head, self._own_vel,
-            self.ball_pos, self.ball_vel, self.ball_age, self.pl_pos, self.pl_vel,
-            self.pl_age, self.see_age,
-        )  # fmt: skip
+            cycles,
+            sim.vel,
+            sim.body_c,
+            sim.neck_c,
+            self._last_body,
+            self._last_neck,
+            p.player_decay,
+            p.ball_decay,
+            self.self_pos,
+            self.self_head,
+            self._own_vel,
+            self.ball_pos,
+            self.ball_vel,
+            self.ball_age,
+            self.pl_pos,
+            self.pl_vel,
+            self.pl_age,
+            self.see_age,
+        )
 
     def _take_in(self, f: Any, due: np.ndarray) -> None:
         """Update the memories of the ``due`` agents with their new see (compiled:
         :func:`soccer_env.see_kernels.take_in`)."""
         see_kernels.take_in(
-            due, self.side, LANDMARK_POS, MAX_AGE,
-            f.flag_seen, f.flag_dist, f.flag_dir, f.ball_seen, f.ball_close, f.ball_dist,
-            f.ball_dir, f.ball_vel, f.ball_dist_chg, f.ball_dir_chg,
-            f.pl_seen, f.pl_close, f.pl_unum, f.pl_dist, f.pl_dir, f.pl_dist_chg,
-            f.pl_dir_chg, f.pl_body,
-            self.self_pos, self.self_head, self.localised, self.see_age, self._own_vel,
-            self.ball_pos, self.ball_vel, self.ball_age, self.ball_dist, self.pl_pos,
-            self.pl_vel, self.pl_body, self.pl_age, self._updated, self._scratch,
-        )  # fmt: skip
+            due,
+            self.side,
+            LANDMARK_POS,
+            MAX_AGE,
+            f.flag_seen,
+            f.flag_dist,
+            f.flag_dir,
+            f.ball_seen,
+            f.ball_close,
+            f.ball_dist,
+            f.ball_dir,
+            f.ball_vel,
+            f.ball_dist_chg,
+            f.ball_dir_chg,
+            f.pl_seen,
+            f.pl_close,
+            f.pl_unum,
+            f.pl_dist,
+            f.pl_dir,
+            f.pl_dist_chg,
+            f.pl_dir_chg,
+            f.pl_body,
+            self.self_pos,
+            self.self_head,
+            self.localised,
+            self.see_age,
+            self._own_vel,
+            self.ball_pos,
+            self.ball_vel,
+            self.ball_age,
+            self.ball_dist,
+            self.pl_pos,
+            self.pl_vel,
+            self.pl_body,
+            self.pl_age,
+            self._updated,
+            self._scratch,
+        )
 
     def _vector(self, sim: Any, match: MatchView, p: ServerParams) -> np.ndarray:
         out = np.empty((self.n, self.dim), dtype=np.float32)
@@ -285,13 +355,37 @@ class SeeObservation:
         reg = self._regulation
         assert self.senses is not None  # attached by observe()
         see_kernels.vector(
-            out, self.side, self.slot_of, sim.neck_c, sim.stamina, sim.effort, sim.goalie,
-            self.senses.view, self.see_age, self.localised, self._own_vel, self.self_pos,
-            self.self_head, self.ball_pos, self.ball_vel, self.ball_age, self.ball_dist,
-            self.pl_pos, self.pl_vel, self.pl_body, self.pl_age, MAX_AGE, self._consts,
-            self._mode_l[code], self._mode_r[code], self.mode_offset, match.score[0],
-            match.score[1], match.cycle / match.max_cycles, sim.time / reg if reg > 0 else 0.0,
-        )  # fmt: skip
+            out,
+            self.side,
+            self.slot_of,
+            sim.neck_c,
+            sim.stamina,
+            sim.effort,
+            sim.goalie,
+            self.senses.view,
+            self.see_age,
+            self.localised,
+            self._own_vel,
+            self.self_pos,
+            self.self_head,
+            self.ball_pos,
+            self.ball_vel,
+            self.ball_age,
+            self.ball_dist,
+            self.pl_pos,
+            self.pl_vel,
+            self.pl_body,
+            self.pl_age,
+            MAX_AGE,
+            self._consts,
+            self._mode_l[code],
+            self._mode_r[code],
+            self.mode_offset,
+            match.score[0],
+            match.score[1],
+            match.cycle / match.max_cycles,
+            sim.time / reg if reg > 0 else 0.0,
+        )
         return out
 
     # ------------------------------------------------------------------------------------
@@ -312,8 +406,14 @@ class SeeObservation:
         def slots(start: int, count: int) -> tuple[np.ndarray, ...]:
             x = o[..., start : start + _NP * count].reshape(o.shape[:-1] + (count, _NP))
             known = x[..., 0] > 0.5
-            return (known, x[..., 1] > 0.5, np.rint(x[..., 2] * MAX_AGE), x[..., 3:5] * xy,
-                    x[..., 5:7] * p.player_speed_max, np.arctan2(x[..., 8], x[..., 7]) * known)  # fmt: skip
+            return (
+                known,
+                x[..., 1] > 0.5,
+                np.rint(x[..., 2] * MAX_AGE),
+                x[..., 3:5] * xy,
+                x[..., 5:7] * p.player_speed_max,
+                np.arctan2(x[..., 8], x[..., 7]) * known,
+            )
 
         b = self.ball_off
         mates = slots(self.mate_off, s - 1)
@@ -322,22 +422,43 @@ class SeeObservation:
         m = self.mode_offset
         k = self.dim - 4
         return SeeView(
-            pos=o[..., 0:2] * xy, head=np.arctan2(o[..., 3], o[..., 2]),
-            body=np.arctan2(o[..., 5], o[..., 4]), neck=o[..., 6] * 90.0 * DEG2RAD,
-            vel=o[..., 7:9] * p.player_speed_max, stamina=o[..., 9] * p.stamina_max,
-            effort=o[..., 10], view=views[np.argmax(o[..., 11:14], axis=-1)],
-            see_age=np.rint(o[..., 14] * 3), localised=o[..., 16] > 0.5, kickable=o[..., 17] > 0.5,
-            ball_known=o[..., b] > 0.5, ball_seen=o[..., b + 1] > 0.5,
-            ball_age=np.rint(o[..., b + 2] * MAX_AGE), ball_pos=o[..., b + 3 : b + 5] * xy,
-            ball_vel=o[..., b + 5 : b + 7] * p.ball_speed_max, ball_rel=o[..., b + 7 : b + 9] * REL_SCALE,
-            mates_known=mates[0], mates_seen=mates[1], mates_age=mates[2], mates_pos=mates[3],
-            mates_vel=mates[4], mates_body=mates[5],
-            opps_known=opps[0], opps_seen=opps[1], opps_age=opps[2], opps_pos=opps[3],
-            opps_vel=opps[4], opps_body=opps[5],
-            play_mode=np.array(REL_MODES)[np.argmax(o[..., m : m + len(REL_MODES)], axis=-1)],
-            score_us=np.rint(o[..., k] * 10.0), score_them=np.rint(o[..., k + 1] * 10.0),
-            episode_time=o[..., k + 2], match_time=o[..., k + 3],
-        )  # fmt: skip
+            pos=o[..., 0:2] * xy,
+            head=np.arctan2(o[..., 3], o[..., 2]),
+            body=np.arctan2(o[..., 5], o[..., 4]),
+            neck=o[..., 6] * 90.0 * DEG2RAD,
+            vel=o[..., 7:9] * p.player_speed_max,
+            stamina=o[..., 9] * p.stamina_max,
+            effort=o[..., 10],
+            view=views[np.argmax(o[..., 11:14], axis=-1)],
+            see_age=np.rint(o[..., 14] * 3),
+            localised=o[..., 16] > 0.5,
+            kickable=o[..., 17] > 0.5,
+            ball_known=o[..., b] > 0.5,
+            ball_seen=o[..., b + 1] > 0.5,
+            ball_age=np.rint(o[..., b + 2] * MAX_AGE),
+            ball_pos=o[..., b + 3 : b + 5] * xy,
+            ball_vel=o[..., b + 5 : b + 7] * p.ball_speed_max,
+            ball_rel=o[..., b + 7 : b + 9] * REL_SCALE,
+            mates_known=mates[0],
+            mates_seen=mates[1],
+            mates_age=mates[2],
+            mates_pos=mates[3],
+            mates_vel=mates[4],
+            mates_body=mates[5],
+            opps_known=opps[0],
+            opps_seen=opps[1],
+            opps_age=opps[2],
+            opps_pos=opps[3],
+            opps_vel=opps[4],
+            opps_body=opps[5],
+            play_mode=np.array(REL_MODES)[
+                np.argmax(o[..., m : m + len(REL_MODES)], axis=-1)
+            ],
+            score_us=np.rint(o[..., k] * 10.0),
+            score_them=np.rint(o[..., k + 1] * 10.0),
+            episode_time=o[..., k + 2],
+            match_time=o[..., k + 3],
+        )
 
 
 def _bounds(feature: str) -> tuple[float, float]:

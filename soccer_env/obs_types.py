@@ -27,10 +27,21 @@ from soccer_env.params import ServerParams
 
 #: the Simulator's per-player type arrays shown, in this order
 TYPE_FEATURES = (
-    "speed_max", "accel", "dash_power_rate", "inertia", "size", "decay", "kickable_margin",
-    "kick_power_rate", "kick_rand", "stamina_inc_max", "extra_stamina", "effort_max",
-    "effort_min", "catch_stretch",
-)  # fmt: skip
+    "speed_max",
+    "accel",
+    "dash_power_rate",
+    "inertia",
+    "size",
+    "decay",
+    "kickable_margin",
+    "kick_power_rate",
+    "kick_rand",
+    "stamina_inc_max",
+    "extra_stamina",
+    "effort_max",
+    "effort_min",
+    "catch_stretch",
+)
 TYPE_HI = 4.0  # the bound of a ratio to the default type
 
 
@@ -62,23 +73,50 @@ class FullTypesObservation(FullObservation):
             [np.arange(roster.n)[:, None], self.mate_idx, self.opp_idx], axis=1
         )
         p = params
-        default = np.array([
-            p.player_speed_max, p.player_accel_max, p.dash_power_rate, p.inertia_moment,
-            p.player_size, p.player_decay, p.kickable_margin, p.kick_power_rate,
-            p.kick_rand, p.stamina_inc_max, p.extra_stamina,
-            p.effort_max, p.effort_min, p.catchable_area_l_stretch,
-        ])  # fmt: skip
-        self._default = np.where(default > 0.0, default, 1.0)  # a zero default: raw values
+        default = np.array(
+            [
+                p.player_speed_max,
+                p.player_accel_max,
+                p.dash_power_rate,
+                p.inertia_moment,
+                p.player_size,
+                p.player_decay,
+                p.kickable_margin,
+                p.kick_power_rate,
+                p.kick_rand,
+                p.stamina_inc_max,
+                p.extra_stamina,
+                p.effort_max,
+                p.effort_min,
+                p.catchable_area_l_stretch,
+            ]
+        )
+        self._default = np.where(
+            default > 0.0, default, 1.0
+        )  # a zero default: raw values
 
     def _table(self, sim: Any) -> np.ndarray:
         """(n_players, len(TYPE_FEATURES)) ratios to the default type."""
         o = slice(1, None)
-        values = np.stack([
-            sim.speed_max[o], sim.accel_max[o], sim.dash_power_rate, sim.inertia, sim.size[o],
-            sim.decay[o], sim.kickable_margin, sim.kick_power_rate, sim.kick_rand,
-            sim.stamina_inc_max, sim.extra_stamina, sim.effort_max, sim.effort_min,
-            sim.catch_stretch,
-        ], axis=1)  # fmt: skip
+        values = np.stack(
+            [
+                sim.speed_max[o],
+                sim.accel_max[o],
+                sim.dash_power_rate,
+                sim.inertia,
+                sim.size[o],
+                sim.decay[o],
+                sim.kickable_margin,
+                sim.kick_power_rate,
+                sim.kick_rand,
+                sim.stamina_inc_max,
+                sim.extra_stamina,
+                sim.effort_max,
+                sim.effort_min,
+                sim.catch_stretch,
+            ],
+            axis=1,
+        )
         return np.clip(values / self._default, 0.0, TYPE_HI)
 
     def observe(self, sim: Any, match: MatchView) -> np.ndarray:
@@ -102,8 +140,12 @@ class FullTypesObservation(FullObservation):
         k, s = len(TYPE_FEATURES), self.slots
         b = o[..., self.full_dim :].reshape(o.shape[:-1] + (2 * s, k))
         fields = {f: getattr(base, f) for f in FullView.__dataclass_fields__}
-        return FullTypesView(**fields, self_type=b[..., 0, :], mates_type=b[..., 1:s, :],
-                             opps_type=b[..., s:, :])  # fmt: skip
+        return FullTypesView(
+            **fields,
+            self_type=b[..., 0, :],
+            mates_type=b[..., 1:s, :],
+            opps_type=b[..., s:, :],
+        )
 
 
 __all__ = ["TYPE_FEATURES", "FullTypesObservation", "FullTypesView"]

@@ -150,7 +150,9 @@ class ServerParams:
     # stamina model
     stamina_max: float = _p(8000.0, "positive")
     stamina_inc_max: float = _p(45.0, "non_negative")
-    stamina_capacity: float = _p(130600.0, "finite", "per-half recovery budget; < 0 disables")
+    stamina_capacity: float = _p(
+        130600.0, "finite", "per-half recovery budget; < 0 disables"
+    )
     extra_stamina: float = _p(50.0, "non_negative")
     recover_init: float = _p(1.0, "unit")
     recover_dec_thr: float = _p(0.3, "unit")
@@ -229,9 +231,13 @@ class ServerParams:
     game_over_wait: int = _p(100, "non_negative", "not modelled: only its default")
     # default player type (player_type 0) fields the server does not take from server_param
     effort_max: float = _p(1.0, "unit", "player_type effort_max")
-    catchable_area_l_stretch: float = _p(1.0, "positive", "player_type catchable_area_l_stretch")
+    catchable_area_l_stretch: float = _p(
+        1.0, "positive", "player_type catchable_area_l_stretch"
+    )
     # --- simulator settings (not server parameters) -------------------------------------
-    collision_model: str = _p("rcss", "finite", "'rcss' (the server's, default) or 'pymunk'")
+    collision_model: str = _p(
+        "rcss", "finite", "'rcss' (the server's, default) or 'pymunk'"
+    )
     pymunk_substep_length: float = _p(
         0.04, "positive", "metres an object may move per pymunk sub-step (pymunk model)"
     )
@@ -290,7 +296,9 @@ class ServerParams:
         return {name: getattr(self, name) for name in self.names()}
 
     @classmethod
-    def from_dict(cls, values: Mapping[str, Any], *, base: ServerParams | None = None) -> ServerParams:
+    def from_dict(
+        cls, values: Mapping[str, Any], *, base: ServerParams | None = None
+    ) -> ServerParams:
         """Parameters from a mapping of names to values (unknown names raise ValueError)."""
         _check_names(values)
         return (base or cls()).replace(**dict(values))
@@ -308,7 +316,9 @@ class ServerParams:
 
     @classmethod
     def from_server_messages(
-        cls, server_param: Mapping[str, Any], player_type_0: Mapping[str, Any] | None = None
+        cls,
+        server_param: Mapping[str, Any],
+        player_type_0: Mapping[str, Any] | None = None,
     ) -> ServerParams:
         """Parameters from the server's ``(server_param ...)`` / ``(player_type 0 ...)`` values
         (as stored in the rcss reference files); names this class does not model are ignored."""
@@ -329,7 +339,11 @@ class ServerParams:
     @property
     def half_time_cycles(self) -> int:
         """Cycles per half (the server's ``half_time`` seconds · 1000 / simulator_step)."""
-        return int(self.half_time * 1000 // self.simulator_step) if self.half_time > 0 else 0
+        return (
+            int(self.half_time * 1000 // self.simulator_step)
+            if self.half_time > 0
+            else 0
+        )
 
     @property
     def extra_half_time_cycles(self) -> int:

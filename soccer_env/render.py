@@ -388,20 +388,38 @@ class Renderer:
         for sx in (-1.0, 1.0):
             self._polyline(
                 d,
-                [(sx * hl, -pa_y), (sx * pa_x, -pa_y), (sx * pa_x, pa_y), (sx * hl, pa_y)],
-                lw, line,
-            )  # fmt: skip
+                [
+                    (sx * hl, -pa_y),
+                    (sx * pa_x, -pa_y),
+                    (sx * pa_x, pa_y),
+                    (sx * hl, pa_y),
+                ],
+                lw,
+                line,
+            )
             self._polyline(
                 d,
-                [(sx * hl, -ga_y), (sx * ga_x, -ga_y), (sx * ga_x, ga_y), (sx * hl, ga_y)],
-                lw, line,
-            )  # fmt: skip
+                [
+                    (sx * hl, -ga_y),
+                    (sx * ga_x, -ga_y),
+                    (sx * ga_x, ga_y),
+                    (sx * hl, ga_y),
+                ],
+                lw,
+                line,
+            )
             self._disc(d, sx * spot_x, 0.0, spot, line)
             towards = 0.0 if sx < 0 else 180.0  # the arc bulges towards the centre
             self._arc(
-                d, sx * spot_x, 0.0, CENTER_CIRCLE_R, towards - arc_half, towards + arc_half,
-                lw, line,
-            )  # fmt: skip
+                d,
+                sx * spot_x,
+                0.0,
+                CENTER_CIRCLE_R,
+                towards - arc_half,
+                towards + arc_half,
+                lw,
+                line,
+            )
         # corner arcs (the quarter inside the pitch)
         for cx, cy, a0 in (
             (-hl, -hw, 0.0),
@@ -415,9 +433,14 @@ class Renderer:
         for sx in (-1.0, 1.0):
             for sy in (-1.0, 1.0):
                 self._disc(
-                    d, sx * (hl - GOAL_POST_RADIUS), sy * (gy + GOAL_POST_RADIUS), post,
-                    POST_COLOUR, PLAYER_OUTLINE_COLOUR, self._len(0.06, 0.5),
-                )  # fmt: skip
+                    d,
+                    sx * (hl - GOAL_POST_RADIUS),
+                    sy * (gy + GOAL_POST_RADIUS),
+                    post,
+                    POST_COLOUR,
+                    PLAYER_OUTLINE_COLOUR,
+                    self._len(0.06, 0.5),
+                )
         return img
 
     def _pitch(self, goal_width: float) -> Any:
@@ -492,8 +515,9 @@ class Renderer:
                 r0, r1 = DIRECTION_TICK
                 d.line(
                     (px + r0 * c, py + r0 * sn, px + r1 * c, py + r1 * sn),
-                    fill=DIRECTION_COLOUR, width=tick_w,
-                )  # fmt: skip
+                    fill=DIRECTION_COLOUR,
+                    width=tick_w,
+                )
             labels.append((x, y, str(int(sim.unum[i])), _text_colour_on(colour), r))
         # uniform numbers
         for x, y, label, colour, r in labels:
@@ -528,8 +552,14 @@ class Renderer:
         gap, sq = h * 0.5, h * 0.45
         # centre: [swatch] left  2 - 1  right [swatch]
         text = self._text
-        sw = text(d, (w / 2, cy), f"{int(score[0])} - {int(score[1])}", font,
-                  HEADER_TEXT_COLOUR, caps=True)  # fmt: skip
+        sw = text(
+            d,
+            (w / 2, cy),
+            f"{int(score[0])} - {int(score[1])}",
+            font,
+            HEADER_TEXT_COLOUR,
+            caps=True,
+        )
         x = w / 2 - sw / 2 - gap
         x -= text(d, (x, cy), str(team_names[0]), font, LEFT_COLOUR, "right", True)
         x -= gap * 0.6
@@ -650,7 +680,9 @@ class VideoWriter:
         self.path = Path(path)
         self.suffix = self.path.suffix.lower()
         if self.suffix not in (".gif", ".mp4"):
-            raise ValueError(f"unsupported video format {self.path.suffix!r}: use .gif or .mp4")
+            raise ValueError(
+                f"unsupported video format {self.path.suffix!r}: use .gif or .mp4"
+            )
         if not fps or fps <= 0:
             raise ValueError(f"fps must be > 0, got {fps!r}")
         self.fps = fps
@@ -679,9 +711,14 @@ class VideoWriter:
             import imageio.v2 as iio
 
             self._writer = iio.get_writer(
-                self.path, format="FFMPEG", mode="I", fps=self.fps, codec="libx264",
-                pixelformat="yuv420p", macro_block_size=1,
-            )  # fmt: skip
+                self.path,
+                format="FFMPEG",
+                mode="I",
+                fps=self.fps,
+                codec="libx264",
+                pixelformat="yuv420p",
+                macro_block_size=1,
+            )
         self._writer.append_data(a)
 
     def close(self) -> Path:
@@ -691,8 +728,13 @@ class VideoWriter:
             self._writer = None
         elif self._images:
             first, rest = self._images[0], self._images[1:]
-            first.save(self.path, save_all=True, append_images=rest,
-                       duration=round(1000 / self.fps), loop=0)  # fmt: skip
+            first.save(
+                self.path,
+                save_all=True,
+                append_images=rest,
+                duration=round(1000 / self.fps),
+                loop=0,
+            )
             self._images = []
         elif self.count == 0:
             raise ValueError("no frames to write")

@@ -21,9 +21,26 @@ RAD2DEG = 180.0 / PI
 DEG2RAD = PI / 180.0
 
 # indices of the parameter vector ``prm`` (built by Senses)
-(P_VIS_DIST, P_QSTEP, P_QSTEP_L, P_DIR_QSTEP, P_MAX_OBS, P_UNUM_FAR, P_UNUM_TOO_FAR,
- P_TEAM_FAR, P_TEAM_TOO_FAR, P_BALL_FAR, P_BALL_TOO_FAR, P_FLAG_FAR, P_FLAG_TOO_FAR,
- P_DIST_RATE, P_FOCUS_RATE, P_LAND_RATE, P_LAND_FOCUS_RATE, P_POINT_DURATION) = range(18)  # fmt: skip
+(
+    P_VIS_DIST,
+    P_QSTEP,
+    P_QSTEP_L,
+    P_DIR_QSTEP,
+    P_MAX_OBS,
+    P_UNUM_FAR,
+    P_UNUM_TOO_FAR,
+    P_TEAM_FAR,
+    P_TEAM_TOO_FAR,
+    P_BALL_FAR,
+    P_BALL_TOO_FAR,
+    P_FLAG_FAR,
+    P_FLAG_TOO_FAR,
+    P_DIST_RATE,
+    P_FOCUS_RATE,
+    P_LAND_RATE,
+    P_LAND_FOCUS_RATE,
+    P_POINT_DURATION,
+) = range(18)
 N_PRM = 18
 
 
@@ -74,15 +91,65 @@ def _vel(rx, ry, d, dobs, dvx, dvy, dir_qstep, gauss):
 
 @njit(cache=True)
 def visual(
-    obs, pos, vel, body, neck, half_angle, focus_dist, focus_dir, gauss_on, arm_timer,
-    arm_dest, tackle_cycles, kicked, lm, prm,
-    u, z,
-    f_seen, f_close, f_dist, f_dir, f_vel, f_dc, f_ac, f_prob, f_true, f_focus,
-    b_seen, b_close, b_dist, b_dir, b_vel, b_dc, b_ac, b_prob, b_true, b_focus,
-    p_seen, p_close, p_team, p_unum, p_dist, p_dir, p_dc, p_ac, p_body, p_head,
-    p_pointing, p_point, p_point_mean, p_sigma, p_marker, p_prob, p_true, p_focus,
-    l_seen, l_dist, l_dir,
-):  # fmt: skip
+    obs,
+    pos,
+    vel,
+    body,
+    neck,
+    half_angle,
+    focus_dist,
+    focus_dir,
+    gauss_on,
+    arm_timer,
+    arm_dest,
+    tackle_cycles,
+    kicked,
+    lm,
+    prm,
+    u,
+    z,
+    f_seen,
+    f_close,
+    f_dist,
+    f_dir,
+    f_vel,
+    f_dc,
+    f_ac,
+    f_prob,
+    f_true,
+    f_focus,
+    b_seen,
+    b_close,
+    b_dist,
+    b_dir,
+    b_vel,
+    b_dc,
+    b_ac,
+    b_prob,
+    b_true,
+    b_focus,
+    p_seen,
+    p_close,
+    p_team,
+    p_unum,
+    p_dist,
+    p_dir,
+    p_dc,
+    p_ac,
+    p_body,
+    p_head,
+    p_pointing,
+    p_point,
+    p_point_mean,
+    p_sigma,
+    p_marker,
+    p_prob,
+    p_true,
+    p_focus,
+    l_seen,
+    l_dist,
+    l_dir,
+):
     m = obs.shape[0]
     n = body.shape[0]
     nl = lm.shape[0]
@@ -285,12 +352,44 @@ def visual(
 
 @njit(cache=True)
 def take_in(
-    due, side, lm, max_age,
-    f_seen, f_dist, f_dir, b_seen, b_close, b_dist, b_dir, b_vel, b_dc, b_ac,
-    p_seen, p_close, p_unum, p_dist, p_dir, p_dc, p_ac, p_body,
-    self_pos, self_head, localised, see_age, own_vel, ball_pos, ball_vel, ball_age,
-    ball_dist, pl_pos, pl_vel, pl_body, pl_age, updated, scratch,
-):  # fmt: skip
+    due,
+    side,
+    lm,
+    max_age,
+    f_seen,
+    f_dist,
+    f_dir,
+    b_seen,
+    b_close,
+    b_dist,
+    b_dir,
+    b_vel,
+    b_dc,
+    b_ac,
+    p_seen,
+    p_close,
+    p_unum,
+    p_dist,
+    p_dir,
+    p_dc,
+    p_ac,
+    p_body,
+    self_pos,
+    self_head,
+    localised,
+    see_age,
+    own_vel,
+    ball_pos,
+    ball_vel,
+    ball_age,
+    ball_dist,
+    pl_pos,
+    pl_vel,
+    pl_body,
+    pl_age,
+    updated,
+    scratch,
+):
     """The ``"see"`` memory update of the agents ``due`` with their new see (rows)."""
     n = side.shape[0]
     nl = lm.shape[0]
@@ -397,10 +496,25 @@ def take_in(
 
 @njit(cache=True)
 def dead_reckon(
-    cycles, vel, body, neck, last_body, last_neck, player_decay, ball_decay,
-    self_pos, self_head, own_vel, ball_pos, ball_vel, ball_age, pl_pos, pl_vel, pl_age,
+    cycles,
+    vel,
+    body,
+    neck,
+    last_body,
+    last_neck,
+    player_decay,
+    ball_decay,
+    self_pos,
+    self_head,
+    own_vel,
+    ball_pos,
+    ball_vel,
+    ball_age,
+    pl_pos,
+    pl_vel,
+    pl_age,
     see_age,
-):  # fmt: skip
+):
     """Carry every agent's memory over ``cycles`` cycles without a see.
 
     Own head: + the change of the player's own body and neck (what its turn and turn_neck
@@ -450,11 +564,37 @@ def _clip(x, lo, hi):
 
 @njit(cache=True)
 def vector(
-    out, side, slot_of, neck, stamina, effort, goalie, view, see_age, localised, own_vel,
-    self_pos, self_head, ball_pos, ball_vel, ball_age, ball_dist, pl_pos, pl_vel,
-    pl_body, pl_age, max_age, consts, mode_l, mode_r, mode_offset, score_l, score_r,
-    episode_time, match_time,
-):  # fmt: skip
+    out,
+    side,
+    slot_of,
+    neck,
+    stamina,
+    effort,
+    goalie,
+    view,
+    see_age,
+    localised,
+    own_vel,
+    self_pos,
+    self_head,
+    ball_pos,
+    ball_vel,
+    ball_age,
+    ball_dist,
+    pl_pos,
+    pl_vel,
+    pl_body,
+    pl_age,
+    max_age,
+    consts,
+    mode_l,
+    mode_r,
+    mode_offset,
+    score_l,
+    score_r,
+    episode_time,
+    match_time,
+):
     """Every agent's ``"see"`` observation row (layout: soccer_env.obs_see).
 
     consts: half length, half width, player speed max, ball speed max, relative scale,
@@ -532,8 +672,17 @@ def vector(
 
 @njit(cache=True)
 def sensor_commands(
-    moment, width, neck, neck_c, turn_neck_done, view, counts, neck_col, view_col, limits
-):  # fmt: skip
+    moment,
+    width,
+    neck,
+    neck_c,
+    turn_neck_done,
+    view,
+    counts,
+    neck_col,
+    view_col,
+    limits,
+):
     """Every player's ``turn_neck`` (moment 0: none) and ``change_view`` (width −1 or the
     current one: none), as ``Player::turn_neck`` / ``change_view`` do them.
 

@@ -55,12 +55,25 @@ DEG2RAD = PI / 180.0
 
 #: The 55 landmarks (flags and goals) in the order of the server's ``Field::landmarks()``.
 LANDMARKS: tuple[tuple[str, float, float], ...] = (
-    ("f c", 0.0, 0.0), ("f c t", 0.0, -34.0), ("f c b", 0.0, 34.0),
-    ("f r t", 52.5, -34.0), ("f r b", 52.5, 34.0), ("f l t", -52.5, -34.0), ("f l b", -52.5, 34.0),
-    ("f g r b", 52.5, 7.01), ("g r", 52.5, 0.0), ("f g r t", 52.5, -7.01),
-    ("f g l b", -52.5, 7.01), ("g l", -52.5, 0.0), ("f g l t", -52.5, -7.01),
-    ("f p r b", 36.0, 20.16), ("f p r c", 36.0, 0.0), ("f p r t", 36.0, -20.16),
-    ("f p l b", -36.0, 20.16), ("f p l c", -36.0, 0.0), ("f p l t", -36.0, -20.16),
+    ("f c", 0.0, 0.0),
+    ("f c t", 0.0, -34.0),
+    ("f c b", 0.0, 34.0),
+    ("f r t", 52.5, -34.0),
+    ("f r b", 52.5, 34.0),
+    ("f l t", -52.5, -34.0),
+    ("f l b", -52.5, 34.0),
+    ("f g r b", 52.5, 7.01),
+    ("g r", 52.5, 0.0),
+    ("f g r t", 52.5, -7.01),
+    ("f g l b", -52.5, 7.01),
+    ("g l", -52.5, 0.0),
+    ("f g l t", -52.5, -7.01),
+    ("f p r b", 36.0, 20.16),
+    ("f p r c", 36.0, 0.0),
+    ("f p r t", 36.0, -20.16),
+    ("f p l b", -36.0, 20.16),
+    ("f p l c", -36.0, 0.0),
+    ("f p l t", -36.0, -20.16),
     ("f t 0", 0.0, -39.0),
     *((f"f t r {x}", float(x), -39.0) for x in (10, 20, 30, 40, 50)),
     *((f"f t l {x}", float(-x), -39.0) for x in (10, 20, 30, 40, 50)),
@@ -73,7 +86,7 @@ LANDMARKS: tuple[tuple[str, float, float], ...] = (
     ("f l 0", -57.5, 0.0),
     *((f"f l t {y}", -57.5, float(-y)) for y in (10, 20, 30)),
     *((f"f l b {y}", -57.5, float(y)) for y in (10, 20, 30)),
-)  # fmt: skip
+)
 LANDMARK_NAMES = tuple(n for n, _, _ in LANDMARKS)
 LANDMARK_POS = np.array([(x, y) for _, x, y in LANDMARKS])
 IS_GOAL = np.array([n.startswith("g") for n in LANDMARK_NAMES])
@@ -89,8 +102,16 @@ VIEW_INTERVAL = np.array([1, 2, 3])
 
 #: ``(sense_body ...)`` counters, in the order they are printed.
 COUNT_NAMES = (
-    "kick", "dash", "turn", "say", "turn_neck", "catch", "move", "change_view", "change_focus",
-)  # fmt: skip
+    "kick",
+    "dash",
+    "turn",
+    "say",
+    "turn_neck",
+    "catch",
+    "move",
+    "change_view",
+    "change_focus",
+)
 KICK_C, DASH_C, TURN_C, SAY_C, NECK_C, CATCH_C, MOVE_C, VIEW_C, FOCUS_C = range(9)
 MARKER_NONE, MARKER_KICK, MARKER_TACKLE = 0, 1, 2
 
@@ -357,14 +378,28 @@ class Senses:
         self._buffers: dict[
             int, tuple
         ] = {}  # visual(reuse=True): arrays (and frame) per m
-        self._prm = np.array([
-            p.visible_distance, p.quantize_step, p.quantize_step_l, p.dir_qstep,
-            p.max_observation_length, p.unum_far_length, p.unum_too_far_length,
-            p.team_far_length, p.team_too_far_length, p.ball_vel_far_length,
-            p.ball_vel_too_far_length, p.flag_chg_far_length, p.flag_chg_too_far_length,
-            p.dist_noise_rate, p.focus_dist_noise_rate, p.land_dist_noise_rate,
-            p.land_focus_dist_noise_rate, float(p.point_to_duration),
-        ])  # fmt: skip
+        self._prm = np.array(
+            [
+                p.visible_distance,
+                p.quantize_step,
+                p.quantize_step_l,
+                p.dir_qstep,
+                p.max_observation_length,
+                p.unum_far_length,
+                p.unum_too_far_length,
+                p.team_far_length,
+                p.team_too_far_length,
+                p.ball_vel_far_length,
+                p.ball_vel_too_far_length,
+                p.flag_chg_far_length,
+                p.flag_chg_too_far_length,
+                p.dist_noise_rate,
+                p.focus_dist_noise_rate,
+                p.land_dist_noise_rate,
+                p.land_focus_dist_noise_rate,
+                float(p.point_to_duration),
+            ]
+        )
         self._names = [f'"{sim.team_names[0 if s == LEFT else 1]}"' for s in sim.side]
 
     # ------------------------------------------------------------------------------------
@@ -467,9 +502,17 @@ class Senses:
                     f"view widths are 0..2 (or -1 to keep), got {width.tolist()}"
                 )
         changed = see_kernels.sensor_commands(
-            moment, width, sim.neck, sim.neck_c, sim.turn_neck_done, self.view, self.counts,
-            NECK_C, VIEW_C, self._neck_limits,
-        )  # fmt: skip
+            moment,
+            width,
+            sim.neck,
+            sim.neck_c,
+            sim.turn_neck_done,
+            self.view,
+            self.counts,
+            NECK_C,
+            VIEW_C,
+            self._neck_limits,
+        )
         if changed and self.focus_dir.any():  # the focus stays inside the new cone
             for i in np.flatnonzero(self.focus_dir):
                 half = float(self.visible_angle(int(i))) * 0.5
@@ -598,9 +641,15 @@ class Senses:
     def after_step(self) -> None:
         """Advance the sensor timers by one cycle (call after every ``Simulator.step``)."""
         see_kernels.after_step(
-            self.arm_timer, self.params.point_to_duration, self.see_timer, self.view,
-            VIEW_INTERVAL, self.due, self.kicked, self._kicked,
-        )  # fmt: skip
+            self.arm_timer,
+            self.params.point_to_duration,
+            self.see_timer,
+            self.view,
+            VIEW_INTERVAL,
+            self.due,
+            self.kicked,
+            self._kicked,
+        )
 
     def visible_angle(self, player: int | np.ndarray) -> float | np.ndarray:
         """The view angle in radians (synch_see)."""
@@ -649,19 +698,46 @@ class Senses:
         else:
             fl, bl, pl, ln = _frame_buffers(m, n)
         see_kernels.visual(
-            obs, sim.pos, sim.vel, sim.body_c, sim.neck_c, half, self.focus_dist,
-            self.focus_dir, gauss, self.arm_timer, self.arm_dest, sim.tackle_cycles,
-            self.kicked, LANDMARK_POS, self._prm,
+            obs,
+            sim.pos,
+            sim.vel,
+            sim.body_c,
+            sim.neck_c,
+            half,
+            self.focus_dist,
+            self.focus_dir,
+            gauss,
+            self.arm_timer,
+            self.arm_dest,
+            sim.tackle_cycles,
+            self.kicked,
+            LANDMARK_POS,
+            self._prm,
             np.ascontiguousarray(draws.u, dtype=np.float64),
-            np.ascontiguousarray(draws.z, dtype=np.float64), *fl, *bl, *pl, *ln,
-        )  # fmt: skip
+            np.ascontiguousarray(draws.z, dtype=np.float64),
+            *fl,
+            *bl,
+            *pl,
+            *ln,
+        )
         if frame is not None:  # the same buffers: only the per-call fields change
             frame.observers, frame.time, frame.gaussian = obs, sim.time, gauss
             return frame
         frame = SeeFrame(  # type: ignore[call-arg]  # mypy cannot count star-unpacked fields
-            obs, sim.time, *fl[:8], *bl[:8], *pl[:16], *ln, gauss,
-            fl[8], fl[9], bl[8], bl[9], pl[16], pl[17],
-        )  # fmt: skip
+            obs,
+            sim.time,
+            *fl[:8],
+            *bl[:8],
+            *pl[:16],
+            *ln,
+            gauss,
+            fl[8],
+            fl[9],
+            bl[8],
+            bl[9],
+            pl[16],
+            pl[17],
+        )
         if reuse:
             self._buffers[m] = (fl, bl, pl, ln, frame)
         return frame
@@ -877,4 +953,4 @@ __all__ = [
     "format_see",
     "normalize_angle",
     "quantize",
-]  # fmt: skip
+]

@@ -53,8 +53,10 @@ def _hex(rgb: Sequence[int]) -> str:
 def _colours() -> tuple[list[str], list[str]]:
     from soccer_env import render
 
-    return ([_hex(render.LEFT_COLOUR), _hex(render.RIGHT_COLOUR)],
-            [_hex(render.LEFT_GOALIE_COLOUR), _hex(render.RIGHT_GOALIE_COLOUR)])  # fmt: skip
+    return (
+        [_hex(render.LEFT_COLOUR), _hex(render.RIGHT_COLOUR)],
+        [_hex(render.LEFT_GOALIE_COLOUR), _hex(render.RIGHT_GOALIE_COLOUR)],
+    )
 
 
 class FrameRecorder:
@@ -65,10 +67,14 @@ class FrameRecorder:
         team_names: shown names (default ``sim.team_names``).
     """
 
-    def __init__(self, sim: Simulator, team_names: tuple[str, str] | None = None) -> None:
+    def __init__(
+        self, sim: Simulator, team_names: tuple[str, str] | None = None
+    ) -> None:
         self.team_names = tuple(team_names or sim.team_names)
-        self.slots = [["l" if s == LEFT else "r", int(u), bool(g)]
-                      for s, u, g in zip(sim.side, sim.unum, sim.goalie, strict=True)]  # fmt: skip
+        self.slots = [
+            ["l" if s == LEFT else "r", int(u), bool(g)]
+            for s, u, g in zip(sim.side, sim.unum, sim.goalie, strict=True)
+        ]
         self.goal_width = float(sim.params.goal_width)
         self.frames: list[dict[str, Any]] = []
 
@@ -76,11 +82,15 @@ class FrameRecorder:
         """Append the current state; returns its frame index."""
         p = np.round(sim.pos[1:], 2).tolist()
         b = np.round(np.degrees(sim.body_c), 1).tolist()
-        self.frames.append({
-            "t": int(sim.time), "m": _MODE_INDEX[sim.play_mode], "s": [int(score[0]), int(score[1])],
-            "b": np.round(sim.pos[0], 2).tolist(),
-            "p": [[x, y, a] for (x, y), a in zip(p, b, strict=True)],
-        })  # fmt: skip
+        self.frames.append(
+            {
+                "t": int(sim.time),
+                "m": _MODE_INDEX[sim.play_mode],
+                "s": [int(score[0]), int(score[1])],
+                "b": np.round(sim.pos[0], 2).tolist(),
+                "p": [[x, y, a] for (x, y), a in zip(p, b, strict=True)],
+            }
+        )
         return len(self.frames) - 1
 
 
@@ -99,10 +109,20 @@ def frames_from_log(log: Any) -> tuple[list[list], list[dict[str, Any]]]:
         ps = []
         for key in order:
             pl = f.players.get(key)
-            ps.append(None if pl is None or not pl.enabled
-                      else [round(pl.pos[0], 2), round(pl.pos[1], 2), round(pl.body, 1)])  # fmt: skip
-        frames.append({"t": f.time, "m": _MODE_INDEX.get(f.mode, 0), "s": list(f.score),
-                       "b": [round(f.ball[0], 2), round(f.ball[1], 2)], "p": ps})  # fmt: skip
+            ps.append(
+                None
+                if pl is None or not pl.enabled
+                else [round(pl.pos[0], 2), round(pl.pos[1], 2), round(pl.body, 1)]
+            )
+        frames.append(
+            {
+                "t": f.time,
+                "m": _MODE_INDEX.get(f.mode, 0),
+                "s": list(f.score),
+                "b": [round(f.ball[0], 2), round(f.ball[1], 2)],
+                "p": ps,
+            }
+        )
     return slots, frames
 
 
@@ -132,8 +152,13 @@ def overlay_entry(
         cell: the chosen (direction, value) indices.
         x, y, body: the player's position and global body angle (degrees) at the decision.
     """
-    out: dict[str, Any] = {"task": task, "sub": subtask, "x": round(float(x), 2),
-                           "y": round(float(y), 2), "body": round(float(body), 2)}  # fmt: skip
+    out: dict[str, Any] = {
+        "task": task,
+        "sub": subtask,
+        "x": round(float(x), 2),
+        "y": round(float(y), 2),
+        "body": round(float(body), 2),
+    }
     if weights is None:
         return out
     w = np.asarray(weights, dtype=np.float64)
@@ -141,13 +166,23 @@ def overlay_entry(
         raise ValueError(f"overlay map of shape {w.shape} does not fit its grid")
     key = f"{kind}{w.shape[0]}x{w.shape[1]}"
     if key not in grids:
-        grids[key] = {"dirs": np.round(np.degrees(dirs), 3).tolist(),
-                      "values": np.round(np.asarray(values, dtype=np.float64), 4).tolist()}  # fmt: skip
+        grids[key] = {
+            "dirs": np.round(np.degrees(dirs), 3).tolist(),
+            "values": np.round(np.asarray(values, dtype=np.float64), 4).tolist(),
+        }
     top = float(np.max(np.abs(w))) if w.size else 0.0
-    q = np.zeros(w.shape, dtype=np.int8) if top <= 0 or not math.isfinite(top) else \
-        np.clip(np.rint(w / top * 127), -127, 127).astype(np.int8)
-    out.update(kind=kind, name=name, grid=key, w=base64.b64encode(q.tobytes()).decode("ascii"),
-               cell=list(cell) if cell is not None else None)  # fmt: skip
+    q = (
+        np.zeros(w.shape, dtype=np.int8)
+        if top <= 0 or not math.isfinite(top)
+        else np.clip(np.rint(w / top * 127), -127, 127).astype(np.int8)
+    )
+    out.update(
+        kind=kind,
+        name=name,
+        grid=key,
+        w=base64.b64encode(q.tobytes()).decode("ascii"),
+        cell=list(cell) if cell is not None else None,
+    )
     return out
 
 
@@ -165,19 +200,31 @@ def match_data(
     if not frames:
         raise ValueError("no frames to show")
     if overlay is not None and len(overlay["frames"]) != len(frames):
-        raise ValueError(f"overlay has {len(overlay['frames'])} entries for {len(frames)} frames")
+        raise ValueError(
+            f"overlay has {len(overlay['frames'])} entries for {len(frames)} frames"
+        )
     colours, goalie_colours = _colours()
     return {
-        "title": title or f"{team_names[0]} vs {team_names[1]}", "teams": list(team_names),
-        "colors": colours, "goalie_colors": goalie_colours, "fps": int(fps),
-        "goal_width": float(goal_width), "modes": list(PLAY_MODES), "slots": slots,
-        "frames": frames, "overlay": dict(overlay) if overlay is not None else None,
-    }  # fmt: skip
+        "title": title or f"{team_names[0]} vs {team_names[1]}",
+        "teams": list(team_names),
+        "colors": colours,
+        "goalie_colors": goalie_colours,
+        "fps": int(fps),
+        "goal_width": float(goal_width),
+        "modes": list(PLAY_MODES),
+        "slots": slots,
+        "frames": frames,
+        "overlay": dict(overlay) if overlay is not None else None,
+    }
 
 
 def render_html(data: Mapping[str, Any]) -> str:
     """The page with ``data`` inline."""
-    template = resources.files("soccer_env").joinpath("data/viewer.html").read_text(encoding="utf-8")
+    template = (
+        resources.files("soccer_env")
+        .joinpath("data/viewer.html")
+        .read_text(encoding="utf-8")
+    )
     blob = json.dumps(data, separators=(",", ":"), allow_nan=False)
     blob = blob.replace("</", "<\\/")  # never close the script element early
     title = str(data["title"]).replace("&", "&amp;").replace("<", "&lt;")
@@ -210,11 +257,24 @@ def write_html(
         names = team_names or tuple(source.team_names)
         goal_width = float(source.server_param.get("goal_width", 14.02))
         title = title or f"{names[0]} vs {names[1]} ({source.path.name})"
-    data = match_data(slots, frames, team_names=(names[0], names[1]), title=title,
-                      goal_width=goal_width, overlay=overlay)  # fmt: skip
+    data = match_data(
+        slots,
+        frames,
+        team_names=(names[0], names[1]),
+        title=title,
+        goal_width=goal_width,
+        overlay=overlay,
+    )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(render_html(data), encoding="utf-8")
     return path
 
 
-__all__ = ["FrameRecorder", "frames_from_log", "match_data", "overlay_entry", "render_html", "write_html"]
+__all__ = [
+    "FrameRecorder",
+    "frames_from_log",
+    "match_data",
+    "overlay_entry",
+    "render_html",
+    "write_html",
+]

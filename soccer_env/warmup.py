@@ -36,7 +36,11 @@ from pathlib import Path
 from typing import Any, TextIO
 
 #: the environment's modules with compiled kernels
-ENV_KERNEL_MODULES = ("soccer_env.kernels", "soccer_env.obs_kernels", "soccer_env.see_kernels")
+ENV_KERNEL_MODULES = (
+    "soccer_env.kernels",
+    "soccer_env.obs_kernels",
+    "soccer_env.see_kernels",
+)
 #: what the CLI prints before compiling
 COMPILING = "compiling kernels, once per install (~30 s)…"
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -69,7 +73,9 @@ def cache_dir(
         return None
     if writable(package_dir / "__pycache__"):
         return None
-    base = env.get("XDG_CACHE_HOME") or str(Path(env.get("HOME") or "~").expanduser() / ".cache")
+    base = env.get("XDG_CACHE_HOME") or str(
+        Path(env.get("HOME") or "~").expanduser() / ".cache"
+    )
     user = Path(base) / "soccer_env" / "numba"
     if writable(user):
         return str(user)
@@ -95,8 +101,9 @@ OWN_PACKAGES = ("soccer_env", "agents", "training")
 _ANNOUNCER: list[object] = []
 
 
-def compile_notice(stream: TextIO | None = None,
-                   packages: Iterable[str] = OWN_PACKAGES) -> Any:  # fmt: skip
+def compile_notice(
+    stream: TextIO | None = None, packages: Iterable[str] = OWN_PACKAGES
+) -> Any:
     """A numba event listener (``numba:compile``) that prints :data:`COMPILING` on
     ``stream`` (stderr at the time) at the first compilation of a function of
     ``packages``, and never again."""
@@ -186,8 +193,9 @@ def compile_env_kernels(cycles: int = 60) -> None:
     import soccer_env
 
     for referee, obs_kind in ((True, "full"), (False, "full"), (True, "see")):
-        env = soccer_env.parallel_env("3v3", max_cycles=cycles, referee=referee,
-                                      obs_kind=obs_kind)  # fmt: skip
+        env = soccer_env.parallel_env(
+            "3v3", max_cycles=cycles, referee=referee, obs_kind=obs_kind
+        )
         env.reset(seed=0)
         rng = np.random.default_rng(0)
         while env.agents:
@@ -196,9 +204,11 @@ def compile_env_kernels(cycles: int = 60) -> None:
         env.close()
 
 
-def main(argv: list[str] | None = None,
-         extra: Callable[[], None] | None = None,
-         modules: Iterable[str] = ENV_KERNEL_MODULES) -> int:  # fmt: skip
+def main(
+    argv: list[str] | None = None,
+    extra: Callable[[], None] | None = None,
+    modules: Iterable[str] = ENV_KERNEL_MODULES,
+) -> int:
     """``soccer warmup``: compile every kernel into the cache and say where it is.
 
     Args:
@@ -211,7 +221,8 @@ def main(argv: list[str] | None = None,
     p = argparse.ArgumentParser(
         prog="soccer warmup",
         description="Compile the numba kernels into their cache (once per install), "
-                    "so that the first match starts at once.")  # fmt: skip
+        "so that the first match starts at once.",
+    )
     p.parse_args(argv)
     modules = list(modules)
     cold = cold_kernels(modules)
@@ -221,14 +232,24 @@ def main(argv: list[str] | None = None,
     if extra is not None:
         extra()
     still = cold_kernels(modules)
-    print(f"kernels: {len(_dispatchers(modules))} in {', '.join(where(modules))}; "
-          f"{len(set(cold) - set(still))} compiled now, {len(still)} compile when first "
-          f"used ({time.perf_counter() - t0:.1f} s)")  # fmt: skip
+    print(
+        f"kernels: {len(_dispatchers(modules))} in {', '.join(where(modules))}; "
+        f"{len(set(cold) - set(still))} compiled now, {len(still)} compile when first "
+        f"used ({time.perf_counter() - t0:.1f} s)"
+    )
     return 0
 
 
 __all__ = [
-    "COMPILING", "ENV_KERNEL_MODULES", "OWN_PACKAGES", "announce_compilation",
-    "cache_dir", "cold_kernels", "compile_env_kernels", "compile_notice",
-    "configure_cache", "main", "where"
-]  # fmt: skip
+    "COMPILING",
+    "ENV_KERNEL_MODULES",
+    "OWN_PACKAGES",
+    "announce_compilation",
+    "cache_dir",
+    "cold_kernels",
+    "compile_env_kernels",
+    "compile_notice",
+    "configure_cache",
+    "main",
+    "where",
+]

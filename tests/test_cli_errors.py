@@ -34,8 +34,13 @@ def test_version(capsys):
 
 
 def test_version_of_the_installed_script():
-    out = subprocess.run([sys.executable, "-m", "soccer_env.cli", "--version"],
-                         capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-m", "soccer_env.cli", "--version"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert out.returncode == 0 and out.stdout.startswith("soccer-env ")
 
 
@@ -48,13 +53,16 @@ def test_conformance_missing_recording(capsys, tmp_path):
     _fails(capsys, ["conformance", str(path)], str(path), "No such file")
 
 
-@pytest.mark.parametrize("name, content", [
-    ("garbage.json", b"this is not json"),
-    ("notgzip.json.gz", b"{}"),
-    ("list.json", b"[1, 2]"),
-    ("schema.json", json.dumps({"schema": "something-else"}).encode()),
-    ("truncated.json.gz", gzip.compress(json.dumps({"schema": "x"}).encode())[:20]),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "name, content",
+    [
+        ("garbage.json", b"this is not json"),
+        ("notgzip.json.gz", b"{}"),
+        ("list.json", b"[1, 2]"),
+        ("schema.json", json.dumps({"schema": "something-else"}).encode()),
+        ("truncated.json.gz", gzip.compress(json.dumps({"schema": "x"}).encode())[:20]),
+    ],
+)
 def test_conformance_malformed_recording(capsys, tmp_path, name, content):
     path = tmp_path / name
     path.write_bytes(content)
@@ -70,13 +78,27 @@ def test_conformance_incomplete_recording(capsys, tmp_path):
     _fails(capsys, ["conformance", str(path)], str(path), "'scenarios'")
 
 
-@pytest.mark.parametrize("argv", [
-    ["rollout", "--scenario", "{bad}", "--quiet"],
-    ["eval", "--left", "chaser", "--right", "random", "--scenario", "{bad}", "--episodes", "1"],
-    ["ablations", "--config", "{bad}"],
-    ["experiment", "--config", "{bad}"],
-    ["train", "--config", "{bad}"],
-], ids=lambda a: a[0])  # fmt: skip
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["rollout", "--scenario", "{bad}", "--quiet"],
+        [
+            "eval",
+            "--left",
+            "chaser",
+            "--right",
+            "random",
+            "--scenario",
+            "{bad}",
+            "--episodes",
+            "1",
+        ],
+        ["ablations", "--config", "{bad}"],
+        ["experiment", "--config", "{bad}"],
+        ["train", "--config", "{bad}"],
+    ],
+    ids=lambda a: a[0],
+)
 def test_malformed_toml_names_the_file(capsys, tmp_path, argv):
     if argv[0] in ("train", "experiment"):
         pytest.importorskip("stable_baselines3")
@@ -101,12 +123,33 @@ sys.exit(main(sys.argv[1:]))
 
 
 def test_sb3_policy_without_the_train_extra(tmp_path):
-    model = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1_options_maskable_ppo.zip"
+    model = (
+        Path(__file__).resolve().parents[1]
+        / "checkpoints"
+        / "1v1_options_maskable_ppo.zip"
+    )
     out = subprocess.run(
-        [sys.executable, "-c", _NO_TRAIN, "rollout", "--scenario", "1v1", "--left",
-         f"sb3:{model}", "--right", "chaser", "--cycles", "5", "--quiet"],
-        capture_output=True, text=True, timeout=300, cwd=tmp_path, check=False,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-c",
+            _NO_TRAIN,
+            "rollout",
+            "--scenario",
+            "1v1",
+            "--left",
+            f"sb3:{model}",
+            "--right",
+            "chaser",
+            "--cycles",
+            "5",
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+        check=False,
+    )
     assert out.returncode == 2, out.stderr[-2000:]
     err = out.stderr.strip()
     assert len(err.splitlines()) == 1, err
@@ -121,8 +164,11 @@ def test_every_extra_named_exists():
     else:  # pragma: no cover
         import tomli as tomllib
     root = Path(__file__).resolve().parents[1]
-    declared = set(tomllib.loads((root / "pyproject.toml").read_text())["project"]
-                   ["optional-dependencies"])  # fmt: skip
+    declared = set(
+        tomllib.loads((root / "pyproject.toml").read_text())["project"][
+            "optional-dependencies"
+        ]
+    )
     assert set(EXTRAS.values()) - {"rllib"} <= declared
 
 

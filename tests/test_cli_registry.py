@@ -11,7 +11,14 @@ from importlib.metadata import EntryPoint
 import pytest
 
 from soccer_env import cli
-from soccer_env.cli import COMMAND_GROUP, SUBCOMMANDS, WARMUP_GROUP, Command, Warmup, main
+from soccer_env.cli import (
+    COMMAND_GROUP,
+    SUBCOMMANDS,
+    WARMUP_GROUP,
+    Command,
+    Warmup,
+    main,
+)
 
 from .conftest import ROOT
 
@@ -33,7 +40,9 @@ def test_the_installed_registrations_are_pyprojects():
         assert isinstance(record, Command) and record.help, name
         assert target.split(":")[0].split(".")[0] in ("agents", "training"), target
     warm = PYPROJECT["project"]["entry-points"][WARMUP_GROUP]
-    assert all(isinstance(w, Warmup) for w in cli.warmups()) and len(cli.warmups()) == len(warm)
+    assert all(isinstance(w, Warmup) for w in cli.warmups()) and len(
+        cli.warmups()
+    ) == len(warm)
 
 
 @pytest.fixture
@@ -46,11 +55,18 @@ def fake_group(monkeypatch):
     mod.NEEDS_TORCH = Command("fake_soccer_needs_torch:main", "needs the train extra")
     monkeypatch.setitem(sys.modules, "fake_soccer_plugin", mod)
     monkeypatch.setitem(sys.modules, "fake_soccer_needs_torch", None)
-    points = [EntryPoint(name, f"fake_soccer_plugin:{attr}", COMMAND_GROUP) for name, attr in
-              [("good", "GOOD"), ("bad", "NOT_A_COMMAND"), ("torchy", "NEEDS_TORCH"),
-               ("replay", "GOOD")]]  # fmt: skip
-    monkeypatch.setattr(cli, "entry_points",
-                        lambda group: points if group == COMMAND_GROUP else [])  # fmt: skip
+    points = [
+        EntryPoint(name, f"fake_soccer_plugin:{attr}", COMMAND_GROUP)
+        for name, attr in [
+            ("good", "GOOD"),
+            ("bad", "NOT_A_COMMAND"),
+            ("torchy", "NEEDS_TORCH"),
+            ("replay", "GOOD"),
+        ]
+    ]
+    monkeypatch.setattr(
+        cli, "entry_points", lambda group: points if group == COMMAND_GROUP else []
+    )
     return mod
 
 
@@ -77,6 +93,8 @@ def test_a_missing_module_is_one_line(fake_group, capsys):
 
 
 def test_a_bad_target_is_one_line(monkeypatch, capsys):
-    monkeypatch.setitem(cli.BUILTIN, "broken", Command("no_colon_here", "a broken target"))
+    monkeypatch.setitem(
+        cli.BUILTIN, "broken", Command("no_colon_here", "a broken target")
+    )
     assert main(["broken"]) == 2
     assert "'module:function'" in capsys.readouterr().err

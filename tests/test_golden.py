@@ -40,10 +40,18 @@ def env_digest(scenario: str, cycles: int, seed: int, action_seed: int) -> str:
     return h.hexdigest()
 
 
-def match_digest(left: str, right: str, scenario: str, cycles: int, seed: int) -> tuple[str, tuple]:
+def match_digest(
+    left: str, right: str, scenario: str, cycles: int, seed: int
+) -> tuple[str, tuple]:
     h = hashlib.sha256()
-    res = play_match(left, right, scenario=scenario, seed=seed, max_cycles=cycles,
-                     render=lambda env: _fold(h, env))
+    res = play_match(
+        left,
+        right,
+        scenario=scenario,
+        seed=seed,
+        max_cycles=cycles,
+        render=lambda env: _fold(h, env),
+    )
     return h.hexdigest(), tuple(res["score"])
 
 
@@ -52,7 +60,10 @@ def test_env_11v11_random_actions_3000_cycles():
 
 
 def test_action_map_vs_action_map_3v3():
-    assert match_digest("action_map", "action_map", "3v3", 1500, seed=3) == GOLDEN["am_3v3"]
+    assert (
+        match_digest("action_map", "action_map", "3v3", 1500, seed=3)
+        == GOLDEN["am_3v3"]
+    )
 
 
 def test_action_map_vs_chaser_1v1():
@@ -61,6 +72,12 @@ def test_action_map_vs_chaser_1v1():
 
 GOLDEN: dict = {
     "env_11v11": "3e49f2b524e287ceb12a45caddf96ecf382f051a70b759808b5cc19ecc58de9b",
-    "am_3v3": ("52e64d283177e7aaef41fa747d16d28c8b95e1e7216700675bbe9cd7b0a2743b", (2, 0)),
-    "am_1v1": ("31b80ae305a3925b3d36588ff9288c1f240d2a0e43026628e58f56db03ca2eb4", (2, 1)),
+    "am_3v3": (
+        "52e64d283177e7aaef41fa747d16d28c8b95e1e7216700675bbe9cd7b0a2743b",
+        (2, 0),
+    ),
+    "am_1v1": (
+        "31b80ae305a3925b3d36588ff9288c1f240d2a0e43026628e58f56db03ca2eb4",
+        (2, 1),
+    ),
 }

@@ -64,18 +64,31 @@ def imports(source: str, name: str, is_package: bool = False) -> set[str]:
             found |= {f"{target}.{alias.name}" for alias in node.names}
         elif isinstance(node, ast.Call) and node.args:
             func = node.func
-            called = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", "")
+            called = (
+                func.attr
+                if isinstance(func, ast.Attribute)
+                else getattr(func, "id", "")
+            )
             arg = node.args[0]
-            if called in IMPORT_CALLS and isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+            if (
+                called in IMPORT_CALLS
+                and isinstance(arg, ast.Constant)
+                and isinstance(arg.value, str)
+            ):
                 found.add(arg.value)
     return found
 
 
 def upward_names(source: str) -> set[str]:
     """String constants of ``source`` that name a module of ``agents`` or ``training``."""
-    return {node.value for node in ast.walk(ast.parse(source))
-            if isinstance(node, ast.Constant) and isinstance(node.value, str)
-            and UPWARD_NAME.match(node.value) and ("." in node.value or ":" in node.value)}  # fmt: skip
+    return {
+        node.value
+        for node in ast.walk(ast.parse(source))
+        if isinstance(node, ast.Constant)
+        and isinstance(node.value, str)
+        and UPWARD_NAME.match(node.value)
+        and ("." in node.value or ":" in node.value)
+    }
 
 
 def violations(package: str, root: Path = ROOT) -> list[str]:
@@ -117,13 +130,18 @@ def test_the_checker_catches_each_kind_of_import(tmp_path):
     (tmp_path / "soccer_env" / "sub").mkdir(parents=True)
     (tmp_path / "agents").mkdir()
     (tmp_path / "soccer_env" / "__init__.py").write_text("import numpy\n")
-    (tmp_path / "soccer_env" / "sub" / "__init__.py").write_text("from .. import params\n")
+    (tmp_path / "soccer_env" / "sub" / "__init__.py").write_text(
+        "from .. import params\n"
+    )
     (tmp_path / "soccer_env" / "lazy.py").write_text(
-        "def f():\n    from agents.cli import main\n    return main\n")
+        "def f():\n    from agents.cli import main\n    return main\n"
+    )
     (tmp_path / "soccer_env" / "dyn.py").write_text(
-        "import importlib\nM = importlib.import_module('training.train')\n")
+        "import importlib\nM = importlib.import_module('training.train')\n"
+    )
     (tmp_path / "soccer_env" / "named.py").write_text(
-        "TABLE = {'rollout': 'agents.cli:rollout_main'}\nOK = 'agents'\n")
+        "TABLE = {'rollout': 'agents.cli:rollout_main'}\nOK = 'agents'\n"
+    )
     (tmp_path / "agents" / "__init__.py").write_text("import torch.nn\nimport pymunk\n")
     (tmp_path / "agents" / "ok.py").write_text("from soccer_env import params\n")
     assert violations("soccer_env", tmp_path) == [
@@ -133,6 +151,11 @@ def test_the_checker_catches_each_kind_of_import(tmp_path):
         "soccer_env.lazy imports agents.cli.main",
         "soccer_env.named names 'agents.cli:rollout_main'",
     ]
-    assert violations("agents", tmp_path) == ["agents imports pymunk", "agents imports torch.nn"]
+    assert violations("agents", tmp_path) == [
+        "agents imports pymunk",
+        "agents imports torch.nn",
+    ]
     assert imports("from .. import params\n", "soccer_env.sub", is_package=True) == {
-        "soccer_env", "soccer_env.params"}  # fmt: skip
+        "soccer_env",
+        "soccer_env.params",
+    }

@@ -28,9 +28,20 @@ def test_defaults_equal_the_real_servers_messages(name):
         if key in ServerParams.names() and key not in changed:
             assert getattr(p, key) == coerce_value(key, value), key
             compared += 1
-    for key in ("effort_max", "catchable_area_l_stretch", "player_speed_max", "player_decay",
-                "inertia_moment", "dash_power_rate", "player_size", "kickable_margin",
-                "extra_stamina", "stamina_inc_max", "effort_min", "kick_power_rate"):
+    for key in (
+        "effort_max",
+        "catchable_area_l_stretch",
+        "player_speed_max",
+        "player_decay",
+        "inertia_moment",
+        "dash_power_rate",
+        "player_size",
+        "kickable_margin",
+        "extra_stamina",
+        "stamina_inc_max",
+        "effort_min",
+        "kick_power_rate",
+    ):
         assert getattr(p, key) == rec["player_type_0"][key], key
     assert compared > 100
 
@@ -86,7 +97,9 @@ def test_keyword_overrides_and_immutability():
 def test_config_files_in_configs_load():
     p = ServerParams.from_toml(ROOT / "configs" / "server" / "reference.toml")
     assert p.ball_rand == 0.0 and p.kick_rand == 0.0 and p.wind_none is True
-    q = ServerParams.from_toml(ROOT / "configs" / "server" / "pymunk.toml", ball_decay=0.9)
+    q = ServerParams.from_toml(
+        ROOT / "configs" / "server" / "pymunk.toml", ball_decay=0.9
+    )
     assert q.collision_model == "pymunk" and q.ball_decay == 0.9
 
 
@@ -101,4 +114,6 @@ def test_toml_with_unknown_name_raises(tmp_path):
 def test_parameters_that_are_not_modelled_are_refused_off_their_default(name, value):
     with pytest.raises(ValueError, match=f"{name} = {value} is not modelled"):
         ServerParams(**{name: value})
-    assert getattr(ServerParams(), name) == getattr(ServerParams(**{name: getattr(ServerParams(), name)}), name)
+    assert getattr(ServerParams(), name) == getattr(
+        ServerParams(**{name: getattr(ServerParams(), name)}), name
+    )

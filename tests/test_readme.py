@@ -52,8 +52,11 @@ def _extras_table() -> dict[str, str]:
 
 def test_readme_names_the_extra_of_every_command():
     table = _extras_table()
-    declared = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-                   ["optional-dependencies"])  # fmt: skip
+    declared = set(
+        tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+            "optional-dependencies"
+        ]
+    )
     assert set(table.values()) - {"none"} <= declared, table
     listed = " ".join(table)
     missing = [name for name in SUBCOMMANDS if f"`soccer {name}" not in listed]
@@ -65,12 +68,18 @@ def test_readme_says_how_to_get_the_cpu_torch_wheel():
 
 
 def test_ci_runs_the_readme_test_command():
-    (command,) = [ln for ln in re.findall(r"```bash\n(.*?)```", README, flags=re.DOTALL)
-                  if "pytest" in ln]  # fmt: skip
+    (command,) = [
+        ln
+        for ln in re.findall(r"```bash\n(.*?)```", README, flags=re.DOTALL)
+        if "pytest" in ln
+    ]
     ci = (ROOT / ".ci" / "run").read_text()
     assert command.strip() in ci.splitlines()
     assert CPU_INDEX in command
-    assert "python -m pytest -q -m slow tests/test_packaging.py tests/test_readme.py" in ci.splitlines()
+    assert (
+        "python -m pytest -q -m slow tests/test_packaging.py tests/test_readme.py"
+        in ci.splitlines()
+    )
 
 
 _NO_EXTRAS = """
@@ -84,8 +93,14 @@ sys.exit(main(sys.argv[1:]))
 
 
 def _bare(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", _NO_EXTRAS, *argv], cwd=cwd,
-                          capture_output=True, text=True, timeout=600, check=False)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-c", _NO_EXTRAS, *argv],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
 
 
 @pytest.mark.slow
@@ -94,23 +109,53 @@ def test_commands_without_an_extra_work_bare_and_the_others_name_theirs(tmp_path
     others stop with one line naming their extra."""
     ok = [
         ["rollout", "--scenario", "1v1", "--cycles", "5", "--quiet", "--rcg", "m.rcg"],
-        ["eval", "--left", "chaser", "--right", "random", "--scenario", "1v1",
-         "--episodes", "2", "--max-cycles", "5"],
+        [
+            "eval",
+            "--left",
+            "chaser",
+            "--right",
+            "random",
+            "--scenario",
+            "1v1",
+            "--episodes",
+            "2",
+            "--max-cycles",
+            "5",
+        ],
         ["conformance", str(REFERENCE / "kick.json.gz")],
-    ]  # fmt: skip
+    ]
     for argv in ok:
         out = _bare(argv, tmp_path)
         assert out.returncode == 0, (argv, out.stderr[-2000:])
     need = {
-        "render": ["rollout", "--scenario", "1v1", "--cycles", "3", "--quiet", "--video",
-                   "m.gif"],
-        "maps": ["maps", "--scenario", "1v1", "--cycle", "1", "--player", "left_1", "--out",
-                 "maps"],
+        "render": [
+            "rollout",
+            "--scenario",
+            "1v1",
+            "--cycles",
+            "3",
+            "--quiet",
+            "--video",
+            "m.gif",
+        ],
+        "maps": [
+            "maps",
+            "--scenario",
+            "1v1",
+            "--cycle",
+            "1",
+            "--player",
+            "left_1",
+            "--out",
+            "maps",
+        ],
         "train": ["train", "--config", "smoke"],
-    }  # fmt: skip
+    }
     table = _extras_table()
     for extra, argv in need.items():
-        assert any(f"`soccer {argv[0]}" in cmd and e == extra for cmd, e in table.items())
+        assert any(
+            f"`soccer {argv[0]}" in cmd and e == extra for cmd, e in table.items()
+        )
         out = _bare(argv, tmp_path)
         err = out.stderr.strip()
         assert out.returncode == 2 and len(err.splitlines()) == 1, (argv, err[-2000:])
@@ -126,14 +171,20 @@ FORBIDDEN = {
 
 
 def _docs() -> list[Path]:
-    files = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")),
-             *sorted((ROOT / "configs").rglob("*.toml"))]  # fmt: skip
+    files = [
+        ROOT / "README.md",
+        *sorted((ROOT / "docs").rglob("*.md")),
+        *sorted((ROOT / "configs").rglob("*.toml")),
+    ]
     return files + [p for p in [ROOT / "checkpoints" / "README.md"] if p.exists()]
 
 
 def _offences(text: str) -> list[str]:
-    return [f"{what}: {m.group(0)!r}" for what, rx in FORBIDDEN.items()
-            for m in rx.finditer(text)]  # fmt: skip
+    return [
+        f"{what}: {m.group(0)!r}"
+        for what, rx in FORBIDDEN.items()
+        for m in rx.finditer(text)
+    ]
 
 
 def test_docs_stand_on_their_own():
@@ -148,7 +199,10 @@ def test_docs_stand_on_their_own():
 def _helps(monkeypatch, capsys) -> dict[str, tuple[str, list[argparse.ArgumentParser]]]:
     """Every subcommand's ``--help`` through ``soccer``, and the parsers it built."""
     parsers: list[argparse.ArgumentParser] = []
-    parse_args, parse_known = argparse.ArgumentParser.parse_args, argparse.ArgumentParser.parse_known_args
+    parse_args, parse_known = (
+        argparse.ArgumentParser.parse_args,
+        argparse.ArgumentParser.parse_known_args,
+    )
 
     def record(self, *a, **k):
         parsers.append(self)
@@ -173,15 +227,25 @@ def test_help_texts_are_plain_and_show_defaults(monkeypatch, capsys):
     helps = _helps(monkeypatch, capsys)
     assert {"rollout", "eval", "conformance", "warmup"} <= set(helps)
     for name, (text, parsers) in helps.items():
-        assert "``" not in text and not re.search(r":(func|mod|class|meth):`", text), name
+        assert "``" not in text and not re.search(r":(func|mod|class|meth):`", text), (
+            name
+        )
         assert not _offences(text), (name, _offences(text))
         assert parsers, name
         fmt = parsers[-1].formatter_class(prog=parsers[-1].prog)
         for action in parsers[-1]._actions:
             default = action.default
-            if (not action.option_strings or action.help == argparse.SUPPRESS
-                    or any(default is v for v in (None, False, argparse.SUPPRESS))
-                    or default == [] or action.nargs == 0):  # fmt: skip
+            if (
+                not action.option_strings
+                or action.help == argparse.SUPPRESS
+                or any(default is v for v in (None, False, argparse.SUPPRESS))
+                or default == []
+                or action.nargs == 0
+            ):
                 continue
             fmt_help = fmt._format_action(action)
-            assert "default" in fmt_help.lower(), (name, action.option_strings, fmt_help)
+            assert "default" in fmt_help.lower(), (
+                name,
+                action.option_strings,
+                fmt_help,
+            )

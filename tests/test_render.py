@@ -35,8 +35,14 @@ def make_sim(n_left: int = 3, n_right: int = 3, **kw) -> Simulator:
 def placed_sim() -> Simulator:
     """3 v 3 with every player and the ball well apart; left face +x, right face -x."""
     sim = make_sim()
-    spots = [(-40.0, -20.0), (-20.0, 10.0), (-5.0, -25.0), (40.0, 20.0), (20.0, -10.0),
-             (5.0, 25.0)]  # fmt: skip
+    spots = [
+        (-40.0, -20.0),
+        (-20.0, 10.0),
+        (-5.0, -25.0),
+        (40.0, 20.0),
+        (20.0, -10.0),
+        (5.0, 25.0),
+    ]
     for i, p in enumerate(spots):
         sim.pos[1 + i] = p
     sim.body[:3] = 0.0
@@ -45,8 +51,9 @@ def placed_sim() -> Simulator:
     return sim
 
 
-def pixel(img: np.ndarray, renderer: R.Renderer, x: float, y: float,
-          dy_px: float = 0.0) -> np.ndarray:  # fmt: skip
+def pixel(
+    img: np.ndarray, renderer: R.Renderer, x: float, y: float, dy_px: float = 0.0
+) -> np.ndarray:
     col, row = renderer.to_pixel(x, y)
     return img[int(row + dy_px), int(col)].astype(int)
 
@@ -120,9 +127,11 @@ def test_player_pixels_have_team_colour_and_ball_is_white():
 
 def test_team_and_goalie_colours_differ():
     colours = {
-        R.Renderer.team_colour(1), R.Renderer.team_colour(-1),
-        R.Renderer.team_colour(1, True), R.Renderer.team_colour(-1, True),
-    }  # fmt: skip
+        R.Renderer.team_colour(1),
+        R.Renderer.team_colour(-1),
+        R.Renderer.team_colour(1, True),
+        R.Renderer.team_colour(-1, True),
+    }
     assert len(colours) == 4
     r = R.Renderer(840)
     sim = placed_sim()
@@ -158,8 +167,18 @@ def test_pitch_markings():
     sim.pos[0] = (0.0, -60.0)  # ball off the picture
     img = r.frame(sim)
     white = (240, 240, 240)
-    for x, y in [(0.0, 0.0), (-41.5, 0.0), (41.5, 0.0), (0.0, 20.0), (-52.5, 30.0),
-                 (52.5, -30.0), (0.0, 9.15), (-36.0, 15.0), (47.0, 5.0), (20.0, -34.0)]:  # fmt: skip
+    for x, y in [
+        (0.0, 0.0),
+        (-41.5, 0.0),
+        (41.5, 0.0),
+        (0.0, 20.0),
+        (-52.5, 30.0),
+        (52.5, -30.0),
+        (0.0, 9.15),
+        (-36.0, 15.0),
+        (47.0, 5.0),
+        (20.0, -34.0),
+    ]:
         assert close_to(pixel(img, r, x, y), white, 50), (x, y, pixel(img, r, x, y))
     # the goal net behind the goal line, grass beside it
     assert close_to(pixel(img, r, -53.7, 0.0), R.GOAL_NET_COLOUR, 20)

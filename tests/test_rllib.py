@@ -19,7 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("ray.rllib", reason="needs the rllib extra: pip install -e '.[rllib]'")
+pytest.importorskip(
+    "ray.rllib", reason="needs the rllib extra: pip install -e '.[rllib]'"
+)
 
 import torch  # noqa: E402
 from ray.rllib.core.columns import Columns  # noqa: E402
@@ -60,8 +62,9 @@ def _play(env: SoccerMultiAgentEnv, seed: int, rng_seed: int = 0) -> list:
 # ---------------------------------------------------------------------------- env
 @pytest.mark.parametrize("prior", ["raw", "options", "grid", "maps_obs"])
 def test_env_passes_rllib_check_and_ends_episodes(prior: str) -> None:
-    env = SoccerMultiAgentEnv({**SMOKE, "scenario": "3v3", "prior": prior,
-                               "opponents": ["chaser"]})  # fmt: skip
+    env = SoccerMultiAgentEnv(
+        {**SMOKE, "scenario": "3v3", "prior": prior, "opponents": ["chaser"]}
+    )
     check_multiagent_environments(env)
     assert env.possible_agents == ["left_1", "left_2", "left_3"]
     assert {policy_mapping_fn(a) for a in env.possible_agents} == {"left"}
@@ -80,7 +83,9 @@ def test_env_passes_rllib_check_and_ends_episodes(prior: str) -> None:
 
 
 def test_discrete_action_kind_gets_a_categorical_module() -> None:
-    env = SoccerMultiAgentEnv({**SMOKE, "env": {"max_cycles": 30, "action_kind": "discrete"}})
+    env = SoccerMultiAgentEnv(
+        {**SMOKE, "env": {"max_cycles": 30, "action_kind": "discrete"}}
+    )
     space = env.action_spaces["left_1"]
     assert space.__class__.__name__ == "Discrete"
     module = module_spec(env.observation_spaces["left_1"], space, [16]).build()
@@ -101,7 +106,10 @@ def test_env_seeding_is_reproducible() -> None:
 def test_both_sides_learn_with_one_module_each() -> None:
     env = SoccerMultiAgentEnv({**SMOKE, "learners": "both"})
     assert env.opponent_side is None
-    assert sorted({policy_mapping_fn(a) for a in env.possible_agents}) == ["left", "right"]
+    assert sorted({policy_mapping_fn(a) for a in env.possible_agents}) == [
+        "left",
+        "right",
+    ]
     obs, _ = env.reset(seed=0)
     assert set(obs) == {"left_1", "right_1"}
 
@@ -122,7 +130,9 @@ def test_env_rejects_bad_config() -> None:
 # ---------------------------------------------------------------------------- module
 def _masked_module() -> tuple[MaskedPPOTorchRLModule, SoccerMultiAgentEnv]:
     env = SoccerMultiAgentEnv({**SMOKE, "prior": "options"})
-    spec = module_spec(env.observation_spaces["left_1"], env.action_spaces["left_1"], [16])
+    spec = module_spec(
+        env.observation_spaces["left_1"], env.action_spaces["left_1"], [16]
+    )
     module = spec.build()
     assert isinstance(module, MaskedPPOTorchRLModule)
     return module, env
@@ -138,13 +148,17 @@ def test_masked_module_never_picks_an_illegal_action() -> None:
     mask[torch.rand(256, n) < 0.3] = 1.0
     batch = {Columns.OBS: {OBS_KEY: torch.randn(256, obs_dim), MASK_KEY: mask}}
     out = module.forward_exploration(batch)
-    dist = module.get_exploration_action_dist_cls().from_logits(out[Columns.ACTION_DIST_INPUTS])
+    dist = module.get_exploration_action_dist_cls().from_logits(
+        out[Columns.ACTION_DIST_INPUTS]
+    )
     for _ in range(5):
         a = dist.sample()
         assert bool(mask[torch.arange(256), a].all())
     greedy = dist.to_deterministic().sample()
     assert bool(mask[torch.arange(256), greedy].all())
-    train = module.forward_train({Columns.OBS: {OBS_KEY: batch[Columns.OBS][OBS_KEY], MASK_KEY: mask}})
+    train = module.forward_train(
+        {Columns.OBS: {OBS_KEY: batch[Columns.OBS][OBS_KEY], MASK_KEY: mask}}
+    )
     probs = torch.softmax(train[Columns.ACTION_DIST_INPUTS].detach(), -1)
     assert float(probs[mask == 0].max()) < 1e-6
     values = module.compute_values({Columns.OBS: batch[Columns.OBS]})
@@ -163,7 +177,9 @@ def test_masked_module_needs_the_dict_space() -> None:
 def test_snapshot_opponent_plays_the_learners_weights_inside_the_env() -> None:
     module, _ = _masked_module()
     env = SoccerMultiAgentEnv({**SMOKE, "prior": "options", "hiddens": [16]})
-    env.set_snapshots({"snap_1": module.state_dict()}, base=["chaser"], base_weights=[0.0])
+    env.set_snapshots(
+        {"snap_1": module.state_dict()}, base=["chaser"], base_weights=[0.0]
+    )
     assert env.pool == ["chaser", "snapshot:snap_1"]
     env.reset(seed=0)
     opp = env.opponent
@@ -179,17 +195,23 @@ def test_snapshot_opponent_plays_the_learners_weights_inside_the_env() -> None:
     *_, info, _, _ = _play(env, seed=1)
     assert info["left_1"]["opponent"] == "snapshot:snap_1"
     env.set_snapshots({}, base=["chaser"])  # dropped snapshots leave the pool
-    assert env.pool == ["chaser"] and not any(k.startswith("snapshot:") for k in env._policies)
+    assert env.pool == ["chaser"] and not any(
+        k.startswith("snapshot:") for k in env._policies
+    )
 
 
 # ---------------------------------------------------------------------------- config
 def test_config_files_load_and_check() -> None:
-    paths = sorted((Path(__file__).resolve().parents[1] / "configs" / "train").glob("rllib_*.toml"))
+    paths = sorted(
+        (Path(__file__).resolve().parents[1] / "configs" / "train").glob("rllib_*.toml")
+    )
     assert {p.stem for p in paths} >= {"rllib_smoke", "rllib_3v3", "rllib_1v1_selfplay"}
     for path in paths:
         cfg = RLlibTrainConfig.from_toml(path)
         assert cfg.num_env_runners >= 1 and cfg.train_batch_size >= cfg.minibatch_size
-    cfg = apply_overrides(RLlibTrainConfig.from_toml("rllib_smoke"), ["num_env_runners=1"])
+    cfg = apply_overrides(
+        RLlibTrainConfig.from_toml("rllib_smoke"), ["num_env_runners=1"]
+    )
     assert cfg.num_env_runners == 1
     with pytest.raises(ValueError, match="--set"):
         apply_overrides(cfg, ["n_envs=2"])
@@ -199,17 +221,25 @@ def test_config_files_load_and_check() -> None:
         RLlibTrainConfig.from_toml("3v3_raw")  # an SB3 config
 
 
-def test_train_cli_dispatches_to_rllib(capsys: pytest.CaptureFixture, tmp_path: Path) -> None:
+def test_train_cli_dispatches_to_rllib(
+    capsys: pytest.CaptureFixture, tmp_path: Path
+) -> None:
     from training.train import main
 
     assert main(["--engine", "rllib", "--config", "3v3_raw"]) == 2
     assert "for --engine rllib" in capsys.readouterr().err
-    assert main(["--engine", "rllib", "--config", "rllib_smoke", "--set", "prior=none"]) == 2
+    assert (
+        main(["--engine", "rllib", "--config", "rllib_smoke", "--set", "prior=none"])
+        == 2
+    )
     assert "prior 'none'" in capsys.readouterr().err
     run = tmp_path / "rllib_smoke__s0"
     run.mkdir()
     (run / "config.json").write_text("{}")
-    assert main(["--engine", "rllib", "--config", "rllib_smoke", "--out", str(tmp_path)]) == 2
+    assert (
+        main(["--engine", "rllib", "--config", "rllib_smoke", "--out", str(tmp_path)])
+        == 2
+    )
     assert "already holds a run" in capsys.readouterr().err
 
 
@@ -231,8 +261,20 @@ def test_train_two_env_runners_checkpoint_reload_eval_resume(
     from training.evaluate import main as eval_main
     from training.train import main as train_main
 
-    assert train_main(["--engine", "rllib", "--config", "rllib_smoke", "--out",
-                       str(tmp_path), "--no-progress"]) == 0  # fmt: skip
+    assert (
+        train_main(
+            [
+                "--engine",
+                "rllib",
+                "--config",
+                "rllib_smoke",
+                "--out",
+                str(tmp_path),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     run = tmp_path / "rllib_smoke__s0"
     rows = [json.loads(x) for x in (run / "train.jsonl").read_text().splitlines()]
     assert [r["timesteps"] for r in rows] == [400, 800, 1200]
@@ -241,7 +283,10 @@ def test_train_two_env_runners_checkpoint_reload_eval_resume(
     assert all(np.isfinite(losses)) and len(set(losses)) == 3  # the loss moves
     # self-play: snapshots were saved and played against inside the env runners
     assert sorted(p.name for p in (run / "snapshots").iterdir()) == [
-        "snap_1200", "snap_400", "snap_800"]  # fmt: skip
+        "snap_1200",
+        "snap_400",
+        "snap_800",
+    ]
     drawn = {k for r in rows for k in r["opponents"]}
     assert "chaser" in drawn and any(k.startswith("snapshot:") for k in drawn), drawn
     ev = [json.loads(x) for x in (run / "eval.jsonl").read_text().splitlines()]
@@ -253,19 +298,53 @@ def test_train_two_env_runners_checkpoint_reload_eval_resume(
     # the weights moved away from the first snapshot's
     first = RLlibTeamPolicy(_env1v1(), "left", run / "snapshots" / "snap_400").module
     final = RLlibTeamPolicy(_env1v1(), "left", run).module
-    diffs = [float((first.state_dict()[k] - v).abs().max())
-             for k, v in final.state_dict().items() if v.dtype.is_floating_point]  # fmt: skip
+    diffs = [
+        float((first.state_dict()[k] - v).abs().max())
+        for k, v in final.state_dict().items()
+        if v.dtype.is_floating_point
+    ]
     assert max(diffs) > 1e-4
     # reload and play through soccer eval (rllib: prefix via the entry point)
     capsys.readouterr()
-    assert eval_main(["--left", f"rllib:{run}", "--right", "chaser", "--scenario", "1v1",
-                      "--episodes", "2", "--max-cycles", "60", "--json"]) == 0  # fmt: skip
+    assert (
+        eval_main(
+            [
+                "--left",
+                f"rllib:{run}",
+                "--right",
+                "chaser",
+                "--scenario",
+                "1v1",
+                "--episodes",
+                "2",
+                "--max-cycles",
+                "60",
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["episodes"] == 2 and out["wins"] + out["draws"] + out["losses"] == 2
     # resume: the count goes on from the checkpoint's
-    assert train_main(["--engine", "rllib", "--config", "rllib_smoke", "--out",
-                       str(tmp_path), "--resume", str(run / "final"),
-                       "--total-timesteps", "1600", "--no-progress"]) == 0  # fmt: skip
+    assert (
+        train_main(
+            [
+                "--engine",
+                "rllib",
+                "--config",
+                "rllib_smoke",
+                "--out",
+                str(tmp_path),
+                "--resume",
+                str(run / "final"),
+                "--total-timesteps",
+                "1600",
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     rows = [json.loads(x) for x in (run / "train.jsonl").read_text().splitlines()]
     assert rows[-1]["timesteps"] == 1600
     assert resolve_checkpoint(run)[1]["timesteps"] == 1600
@@ -297,16 +376,38 @@ def test_train_on_an_existing_two_node_cluster(tmp_path: Path) -> None:
 
     from training.train import main as train_main
 
-    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1,
-                      "include_dashboard": False})  # fmt: skip
+    cluster = Cluster(
+        initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False}
+    )
     try:
         cluster.add_node(num_cpus=2)
         cluster.wait_for_nodes()
-        assert train_main(["--engine", "rllib", "--config", "rllib_smoke", "--out",
-                           str(tmp_path), "--address", cluster.address, "--no-progress",
-                           "--set", "self_play=false", "--set", "total_timesteps=400",
-                           "--set", "eval_every=0", "--set", "checkpoint_every=0",
-                           "--set", "num_cpus=0"]) == 0  # fmt: skip
+        assert (
+            train_main(
+                [
+                    "--engine",
+                    "rllib",
+                    "--config",
+                    "rllib_smoke",
+                    "--out",
+                    str(tmp_path),
+                    "--address",
+                    cluster.address,
+                    "--no-progress",
+                    "--set",
+                    "self_play=false",
+                    "--set",
+                    "total_timesteps=400",
+                    "--set",
+                    "eval_every=0",
+                    "--set",
+                    "checkpoint_every=0",
+                    "--set",
+                    "num_cpus=0",
+                ]
+            )
+            == 0
+        )
         assert ray.is_initialized()  # connected, not started: the cluster stays up
         assert len([n for n in ray.nodes() if n["Alive"]]) == 2
         ray.shutdown()
@@ -321,8 +422,10 @@ def test_only_the_rllib_modules_import_ray() -> None:
     import subprocess
     import sys
 
-    code = ("import sys, soccer_env, agents, training.train, training.evaluate, "
-            "training.vec_env, training.rllib_config; "
-            "assert 'ray' not in sys.modules, sorted(m for m in sys.modules if 'ray' in m)")  # fmt: skip
+    code = (
+        "import sys, soccer_env, agents, training.train, training.evaluate, "
+        "training.vec_env, training.rllib_config; "
+        "assert 'ray' not in sys.modules, sorted(m for m in sys.modules if 'ray' in m)"
+    )
     root = Path(__file__).resolve().parents[1]
     subprocess.run([sys.executable, "-c", code], check=True, cwd=root)

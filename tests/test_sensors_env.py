@@ -164,8 +164,9 @@ def test_the_server_sensor_parameters_take_effect():
     """visible_distance / quantize_step set on the env reach the senses."""
     from soccer_env.sensors import Senses
 
-    env = soccer_env.parallel_env("1v1", obs_kind="see", visible_distance=5.0,
-                                  quantize_step=0.2, max_cycles=3)  # fmt: skip
+    env = soccer_env.parallel_env(
+        "1v1", obs_kind="see", visible_distance=5.0, quantize_step=0.2, max_cycles=3
+    )
     env.reset(seed=0)
     p = Senses(env.sim).params
     assert (p.visible_distance, p.quantize_step, p.quantize_step_l) == (5.0, 0.2, 0.01)

@@ -13,8 +13,9 @@ from agents.ablations import AblationConfig, Variant, run, summarize, verdict
 from agents.stats import holm, mean_ci_t, one_sample_t, t_cdf, t_ppf, welch_t
 
 
-@pytest.mark.parametrize("df, q975", [(1, 12.7062), (2, 4.3027), (4, 2.7764),
-                                      (9, 2.2622), (99, 1.9842)])  # fmt: skip
+@pytest.mark.parametrize(
+    "df, q975", [(1, 12.7062), (2, 4.3027), (4, 2.7764), (9, 2.2622), (99, 1.9842)]
+)
 def test_t_quantiles_match_the_tables(df, q975):
     assert t_ppf(0.975, df) == pytest.approx(q975, abs=1e-4)
     assert t_cdf(t_ppf(0.3, df), df) == pytest.approx(0.3, abs=1e-10)
@@ -38,8 +39,17 @@ def test_tests_and_holm():
 
 
 def _m(name, seed, gf, ga):
-    return {"variant": name, "seed": seed, "side": "left", "for": gf, "against": ga,
-            "out_us": 0, "out_them": 0, "coll_us": 0, "coll_them": 0}  # fmt: skip
+    return {
+        "variant": name,
+        "seed": seed,
+        "side": "left",
+        "for": gf,
+        "against": ga,
+        "out_us": 0,
+        "out_them": 0,
+        "coll_us": 0,
+        "coll_them": 0,
+    }
 
 
 def test_verdicts_use_the_corrected_p_value():
@@ -52,7 +62,9 @@ def test_verdicts_use_the_corrected_p_value():
     assert verdict(rows["a"]) == "better"
     assert verdict(rows["b"]) == "no evidence of an effect"
     assert rows["a"]["p_holm"] == pytest.approx(2 * rows["a"]["p"])
-    assert rows["b"]["delta"] == 0.0 and rows["b"]["paired"] == 40  # same matches as control
+    assert (
+        rows["b"]["delta"] == 0.0 and rows["b"]["paired"] == 40
+    )  # same matches as control
     assert rows["a"]["delta"] == pytest.approx(rows["a"]["gd"] - rows["control"]["gd"])
 
 

@@ -28,7 +28,9 @@ def test_numba_default_when_the_sources_are_writable(tmp_path):
 
 def test_numba_cache_dir_variable_wins(tmp_path):
     env = {"NUMBA_CACHE_DIR": str(tmp_path / "mine"), "HOME": str(tmp_path)}
-    assert W.cache_dir(env, tmp_path / "pkg", _writable_except(tmp_path / "pkg")) is None
+    assert (
+        W.cache_dir(env, tmp_path / "pkg", _writable_except(tmp_path / "pkg")) is None
+    )
 
 
 def test_system_wide_install_caches_in_the_users_cache_dir(tmp_path):
@@ -36,7 +38,9 @@ def test_system_wide_install_caches_in_the_users_cache_dir(tmp_path):
     pkg = tmp_path / "site-packages" / "soccer_env"
     writable = _writable_except(tmp_path / "site-packages")
     env = {"HOME": str(tmp_path / "home"), "XDG_CACHE_HOME": str(tmp_path / "xdg")}
-    assert W.cache_dir(env, pkg, writable) == str(tmp_path / "xdg" / "soccer_env" / "numba")
+    assert W.cache_dir(env, pkg, writable) == str(
+        tmp_path / "xdg" / "soccer_env" / "numba"
+    )
     env = {"HOME": str(tmp_path / "home")}
     assert W.cache_dir(env, pkg, writable) == str(
         tmp_path / "home" / ".cache" / "soccer_env" / "numba"

@@ -21,7 +21,9 @@ def _truth(sim, side: str) -> tuple[np.ndarray, np.ndarray]:
     return sim.pos[0] * s, sim.pos[1:] * s
 
 
-def assert_no_unseen_truth(policy: SeeActionMapPolicy, worlds: dict[int, World], sim) -> None:
+def assert_no_unseen_truth(
+    policy: SeeActionMapPolicy, worlds: dict[int, World], sim
+) -> None:
     """No player's world holds the true position of an object it does not see now, and
     none holds an object it does not remember."""
     ball, players = _truth(sim, policy.side)
@@ -38,7 +40,10 @@ def assert_no_unseen_truth(policy: SeeActionMapPolicy, worlds: dict[int, World],
         assert w.n_them == len(known), (k, w.n_them, known)
         for j in theirs:
             if mem.pl_age[g, j] > 0 and w.n_them:
-                assert np.min(np.linalg.norm(w.them_pos - players[j], axis=1)) > EPS, (k, j)
+                assert np.min(np.linalg.norm(w.them_pos - players[j], axis=1)) > EPS, (
+                    k,
+                    j,
+                )
         for kk, j in enumerate(mine):
             if kk != k and mem.pl_age[g, j] > 0:
                 assert np.linalg.norm(w.us_pos[kk] - players[j]) > EPS, (k, j)
@@ -57,7 +62,9 @@ def _match(seed: int, cycles: int, check=None, scenario: str = "3v3", see_side="
         acts = see.act(obs)
         if check is not None:
             check(see, env, obs)
-        trace.append(tuple(sorted((a, np.asarray(x).tobytes()) for a, x in acts.items())))
+        trace.append(
+            tuple(sorted((a, np.asarray(x).tobytes()) for a, x in acts.items()))
+        )
         acts.update(opp.act(obs))
         obs, *_ = env.step(acts)
     return trace, env.score
@@ -81,8 +88,9 @@ def test_the_check_fails_on_the_true_state():
 
     def check(policy, env, obs):
         view = env.observation_kind.decode(np.stack([obs[a] for a in policy.agents]))
-        full = build_world(view, list(range(len(policy.agents))), policy.agents,
-                           policy.model, True)  # fmt: skip
+        full = build_world(
+            view, list(range(len(policy.agents))), policy.agents, policy.model, True
+        )
         worlds = dict.fromkeys(policy.worlds, full)
         try:
             assert_no_unseen_truth(policy, worlds, env.sim)
@@ -187,7 +195,9 @@ def test_the_see_draws_leave_the_match_generator_alone():
 
 
 def test_a_short_match_against_chaser():
-    r = agents.play_match("action_map:see", "chaser", scenario="3v3", seed=0, max_cycles=1000)
+    r = agents.play_match(
+        "action_map:see", "chaser", scenario="3v3", seed=0, max_cycles=1000
+    )
     assert r["cycles"] == 1000
     assert r["left"] == "action_map:see"
     assert r["score"][0] >= r["score"][1]

@@ -118,11 +118,19 @@ def _train_one(cfg: ExperimentConfig, scenario: str, prior: str, seed: int) -> s
         shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     cmd = [
-        sys.executable, "-m", "training.train",
-        "--config", str(CONFIG_DIR / "train" / f"{scenario}_{prior}.toml"),
-        "--seed", str(seed), "--total-timesteps", str(cfg.timesteps[scenario]),
-        "--out", cfg.out, "--no-progress",
-    ]  # fmt: skip
+        sys.executable,
+        "-m",
+        "training.train",
+        "--config",
+        str(CONFIG_DIR / "train" / f"{scenario}_{prior}.toml"),
+        "--seed",
+        str(seed),
+        "--total-timesteps",
+        str(cfg.timesteps[scenario]),
+        "--out",
+        cfg.out,
+        "--no-progress",
+    ]
     overrides = {k: v for k, v in cfg.train.items() if k not in cfg.scenarios}
     overrides.update(cfg.train.get(scenario, {}))  # [train.SCENARIO] wins
     for key, value in overrides.items():
@@ -145,11 +153,22 @@ def _eval_one(cfg: ExperimentConfig, scenario: str, prior: str, seed: int) -> st
     if not (run_dir / "final.zip").is_file():
         return f"{run_dir}: not trained yet (run the train stage)"
     cmd = [
-        sys.executable, "-m", "training.evaluate",
-        "--left", f"sb3:{run_dir / 'final.zip'}", "--right", cfg.eval_opponent,
-        "--scenario", scenario, "--episodes", str(cfg.eval_episodes.get(scenario, 10)),
-        "--seed", str(cfg.eval_seed), "--json", "--no-progress",
-    ]  # fmt: skip
+        sys.executable,
+        "-m",
+        "training.evaluate",
+        "--left",
+        f"sb3:{run_dir / 'final.zip'}",
+        "--right",
+        cfg.eval_opponent,
+        "--scenario",
+        scenario,
+        "--episodes",
+        str(cfg.eval_episodes.get(scenario, 10)),
+        "--seed",
+        str(cfg.eval_seed),
+        "--json",
+        "--no-progress",
+    ]
     res = subprocess.run(cmd, check=False, capture_output=True, text=True, cwd=REPO)
     if res.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed: {res.stderr.strip()}")
@@ -224,10 +243,16 @@ def _plot(cfg: ExperimentConfig, scenario: str, path: Path) -> None:
             continue
         for ax, key in zip(axes, ("win", "gd")):
             y = c[key]
-            line = ax.plot(c["steps"], y.mean(0), marker="o", ms=3,
-                           label=f"{PRIOR_LABELS.get(prior, prior)} ({len(y)} seeds)")  # fmt: skip
-            ax.fill_between(c["steps"], y.min(0), y.max(0), alpha=0.15,
-                            color=line[0].get_color())  # fmt: skip
+            line = ax.plot(
+                c["steps"],
+                y.mean(0),
+                marker="o",
+                ms=3,
+                label=f"{PRIOR_LABELS.get(prior, prior)} ({len(y)} seeds)",
+            )
+            ax.fill_between(
+                c["steps"], y.min(0), y.max(0), alpha=0.15, color=line[0].get_color()
+            )
     axes[0].set_ylabel(f"win rate vs {cfg.eval_opponent}")
     axes[1].set_ylabel(f"goal difference per match vs {cfg.eval_opponent}")
     axes[1].axhline(0.0, color="grey", lw=0.8)
@@ -236,8 +261,11 @@ def _plot(cfg: ExperimentConfig, scenario: str, path: Path) -> None:
         ax.set_xlabel("env steps (all learning players)")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle(f"{scenario}: PPO against the action-map team, mean over seeds "
-                 "(shaded: the seeds' range)", fontsize=10)  # fmt: skip
+    fig.suptitle(
+        f"{scenario}: PPO against the action-map team, mean over seeds "
+        "(shaded: the seeds' range)",
+        fontsize=10,
+    )
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -303,8 +331,12 @@ def report(cfg: ExperimentConfig, doc: Path) -> str:
                     f"| {PRIOR_LABELS.get(prior, prior)} | 0 | – | – | – | – |"
                 )
                 continue
-            gd = np.concatenate([[m["goals_for"] - m["goals_against"] for m in f["matches"]]
-                                 for f in fin])  # fmt: skip
+            gd = np.concatenate(
+                [
+                    [m["goals_for"] - m["goals_against"] for m in f["matches"]]
+                    for f in fin
+                ]
+            )
             m, (lo, hi) = mean_ci95(gd)
             w = sum(f["wins"] for f in fin)
             d = sum(f["draws"] for f in fin)
@@ -368,15 +400,25 @@ def _targets(
             met = "yes"
         else:  # reached by the first evaluation, which comes after the limit
             met = f"undetermined (first evaluation at {first / budget:.2f})"
-        out.append(f"| {PRIOR_LABELS.get(prior, prior)} | {_reach(sw, first, budget)} | "
-                   f"{_reach(sg, first, budget)} | {met} |")  # fmt: skip
+        out.append(
+            f"| {PRIOR_LABELS.get(prior, prior)} | {_reach(sw, first, budget)} | "
+            f"{_reach(sg, first, budget)} | {met} |"
+        )
     if raw["win"] == 0:
-        out += ["", ("The raw baseline won no final match, so reaching its win rate is "
-                "trivial; the goal difference decides the target.")]  # fmt: skip
+        out += [
+            "",
+            (
+                "The raw baseline won no final match, so reaching its win rate is "
+                "trivial; the goal difference decides the target."
+            ),
+        ]
     if scenario == "1v1":
         beat = [p for p, s in summary.items() if s["best_lo"] > 0]
-        out += ["", "A learned 1v1 policy with a goal-difference CI above 0 against "
-                f"{cfg.eval_opponent}: " + (", ".join(beat) if beat else "none")]  # fmt: skip
+        out += [
+            "",
+            "A learned 1v1 policy with a goal-difference CI above 0 against "
+            f"{cfg.eval_opponent}: " + (", ".join(beat) if beat else "none"),
+        ]
     return out
 
 
@@ -389,8 +431,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--stage", default="all", choices=["all", "train", "eval", "report"])
     p.add_argument("--jobs", type=int, help="override jobs")
     p.add_argument("--out", help="override out")
-    p.add_argument("--doc", default=str(REPO / "docs" / "results.md"),
-                   help="the markdown file whose 'priors' section is (re)written")  # fmt: skip
+    p.add_argument(
+        "--doc",
+        default=str(REPO / "docs" / "results.md"),
+        help="the markdown file whose 'priors' section is (re)written",
+    )
     return p
 
 

@@ -48,13 +48,22 @@ def arm_name(run_dir: str | Path) -> str:
     return SEED_SUFFIX.sub("", Path(run_dir).resolve().name)
 
 
-def arm_curves(rows_per_seed: list[list[dict[str, Any]]], key: str) -> dict[str, np.ndarray]:
+def arm_curves(
+    rows_per_seed: list[list[dict[str, Any]]], key: str
+) -> dict[str, np.ndarray]:
     """Mean and t-CI band across seeds on the steps that every seed reached."""
-    common = sorted(set.intersection(*[{r["timesteps"] for r in rows} for rows in rows_per_seed]))
+    common = sorted(
+        set.intersection(*[{r["timesteps"] for r in rows} for rows in rows_per_seed])
+    )
     if not common:
         return {}
-    y = np.array([[next(r[key] for r in rows if r["timesteps"] == t) for t in common]
-                  for rows in rows_per_seed], dtype=np.float64)  # fmt: skip
+    y = np.array(
+        [
+            [next(r[key] for r in rows if r["timesteps"] == t) for t in common]
+            for rows in rows_per_seed
+        ],
+        dtype=np.float64,
+    )
     stats = [mean_ci_t(y[:, j]) for j in range(y.shape[1])]
     return {
         "steps": np.asarray(common, dtype=np.float64),
@@ -64,8 +73,12 @@ def arm_curves(rows_per_seed: list[list[dict[str, Any]]], key: str) -> dict[str,
     }
 
 
-def plot(run_dirs: list[str], out: str | Path, by: str | None = None,
-         title: str | None = None) -> Path:  # fmt: skip
+def plot(
+    run_dirs: list[str],
+    out: str | Path,
+    by: str | None = None,
+    title: str | None = None,
+) -> Path:
     """Draw the learning curves of ``run_dirs`` into the PNG ``out`` (module docs)."""
     if not run_dirs:
         raise ValueError("give at least one run folder")
@@ -90,18 +103,33 @@ def plot(run_dirs: list[str], out: str | Path, by: str | None = None,
     for ax, key in zip(axes, ("goal_diff", "win_rate")):
         if by == "run":
             for d, rows in data.items():
-                ax.plot([r["timesteps"] for r in rows], [r[key] for r in rows], marker="o",
-                        ms=3, label=Path(d).name)  # fmt: skip
+                ax.plot(
+                    [r["timesteps"] for r in rows],
+                    [r[key] for r in rows],
+                    marker="o",
+                    ms=3,
+                    label=Path(d).name,
+                )
         else:
             for arm, dirs in arms.items():
                 c = arm_curves([data[d] for d in dirs], key)
                 if not c:
                     continue
-                line = ax.plot(c["steps"], c["mean"], marker="o", ms=3,
-                               label=f"{arm} ({len(dirs)} seed{'s' * (len(dirs) > 1)})")  # fmt: skip
+                line = ax.plot(
+                    c["steps"],
+                    c["mean"],
+                    marker="o",
+                    ms=3,
+                    label=f"{arm} ({len(dirs)} seed{'s' * (len(dirs) > 1)})",
+                )
                 if len(dirs) > 1:
-                    ax.fill_between(c["steps"], c["lo"], c["hi"], alpha=0.2,
-                                    color=line[0].get_color())  # fmt: skip
+                    ax.fill_between(
+                        c["steps"],
+                        c["lo"],
+                        c["hi"],
+                        alpha=0.2,
+                        color=line[0].get_color(),
+                    )
         ax.set_xlabel("env steps")
         ax.grid(alpha=0.3)
         ax.xaxis.set_major_formatter(lambda x, _: f"{x / 1000:.0f}k")
@@ -111,8 +139,11 @@ def plot(run_dirs: list[str], out: str | Path, by: str | None = None,
     axes[1].set_ylabel(f"win rate vs {vs}")
     axes[1].set_ylim(-0.02, 1.02)
     axes[0].legend(fontsize=8)
-    band = " (band: 95% CI across seeds)" if by == "arm" and any(
-        len(v) > 1 for v in arms.values()) else ""  # fmt: skip
+    band = (
+        " (band: 95% CI across seeds)"
+        if by == "arm" and any(len(v) > 1 for v in arms.values())
+        else ""
+    )
     fig.suptitle(title or f"periodic evaluations{band}", fontsize=10)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -122,10 +153,16 @@ def plot(run_dirs: list[str], out: str | Path, by: str | None = None,
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="soccer plot", description=__doc__.split("\n\n")[0])
-    p.add_argument("runs", nargs="+", metavar="RUN_DIR", help="soccer train run folders")
+    p = argparse.ArgumentParser(
+        prog="soccer plot", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument(
+        "runs", nargs="+", metavar="RUN_DIR", help="soccer train run folders"
+    )
     p.add_argument("--out", required=True, help="the PNG to write")
-    p.add_argument("--by", choices=["run", "arm"], help="one line per run, or a band per arm")
+    p.add_argument(
+        "--by", choices=["run", "arm"], help="one line per run, or a band per arm"
+    )
     p.add_argument("--title", help="figure title")
     return p
 

@@ -106,7 +106,9 @@ class RLlibTrainConfig:
         if not path.is_file() and path.suffix != ".toml":  # a name in configs/train
             path = CONFIG_DIR / "train" / f"{path}.toml"
         if not path.is_file():
-            raise ValueError(f"config {str(path)!r} does not exist (see configs/train/)")
+            raise ValueError(
+                f"config {str(path)!r} does not exist (see configs/train/)"
+            )
         with path.open("rb") as f:
             data = tomllib.load(f)
         flat: dict[str, Any] = {}
@@ -136,8 +138,15 @@ class RLlibTrainConfig:
             raise ValueError(
                 "self_play snapshots need one learning side (learners = 'left')"
             )
-        positive = ("total_timesteps", "train_batch_size", "minibatch_size", "num_epochs",
-                    "num_envs_per_env_runner", "eval_episodes", "torch_threads")  # fmt: skip
+        positive = (
+            "total_timesteps",
+            "train_batch_size",
+            "minibatch_size",
+            "num_epochs",
+            "num_envs_per_env_runner",
+            "eval_episodes",
+            "torch_threads",
+        )
         for key in positive:
             if int(getattr(self, key)) < 1:
                 raise ValueError(f"{key} must be >= 1, got {getattr(self, key)}")
@@ -146,8 +155,14 @@ class RLlibTrainConfig:
                 f"minibatch_size {self.minibatch_size} exceeds train_batch_size "
                 f"{self.train_batch_size}; lower it"
             )
-        for key in ("num_env_runners", "num_cpus", "object_store_mb", "eval_every",
-                    "checkpoint_every", "eval_max_cycles"):  # fmt: skip
+        for key in (
+            "num_env_runners",
+            "num_cpus",
+            "object_store_mb",
+            "eval_every",
+            "checkpoint_every",
+            "eval_max_cycles",
+        ):
             if int(getattr(self, key)) < 0:
                 raise ValueError(f"{key} must be >= 0, got {getattr(self, key)}")
         if self.self_play and self.snapshot_every < 1:

@@ -45,9 +45,15 @@ SNAPSHOT_PREFIX = "snapshot:"
 """pool entries that name a self-play snapshot (``snapshot:NAME``)"""
 
 ENV_CONFIG_KEYS = (
-    "scenario", "learners", "prior", "opponents", "opponent_weights", "hiddens",
-    "torch_threads", "env",
-)  # fmt: skip
+    "scenario",
+    "learners",
+    "prior",
+    "opponents",
+    "opponent_weights",
+    "hiddens",
+    "torch_threads",
+    "env",
+)
 
 
 def policy_mapping_fn(agent_id: str, episode: Any = None, **kwargs: Any) -> str:
@@ -113,7 +119,8 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
         self.opponent_spec: str | None = None
         if self.opponent_side is not None:
             self.set_opponent_pool(
-                cfg.get("opponents", ["action_map"]), cfg.get("opponent_weights") or None
+                cfg.get("opponents", ["action_map"]),
+                cfg.get("opponent_weights") or None,
             )
         self._rng = np.random.default_rng()
         self._obs: dict[str, np.ndarray] = {}
@@ -133,7 +140,9 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
         """Replace the pool of policy specs (takes effect at the next reset)."""
         specs = [str(s) for s in specs]
         if not specs:
-            raise ValueError("the opponent pool is empty; give at least one policy spec")
+            raise ValueError(
+                "the opponent pool is empty; give at least one policy spec"
+            )
         w = [float(x) for x in weights] if weights is not None else [1.0] * len(specs)
         if len(w) != len(specs) or min(w) < 0 or sum(w) <= 0:
             raise ValueError(f"opponent_weights {w} do not fit the pool {specs}")
@@ -162,7 +171,9 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
             return make_team_policy(spec, env=self.env, side=side)
         name = spec[len(SNAPSHOT_PREFIX) :]
         if name not in self._snapshots:
-            raise ValueError(f"no self-play snapshot {name!r} (have {list(self._snapshots)})")
+            raise ValueError(
+                f"no self-play snapshot {name!r} (have {list(self._snapshots)})"
+            )
         # the learner's module, rebuilt for the opponent's side (same spaces: own frame)
         prior = make_prior(self.prior_name, self.env, side)
         space = (
@@ -219,7 +230,9 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
 
     def step(
         self, action_dict: Mapping[str, Any]
-    ) -> tuple[dict[str, Any], dict[str, float], dict[str, bool], dict[str, bool], dict]:
+    ) -> tuple[
+        dict[str, Any], dict[str, float], dict[str, bool], dict[str, bool], dict
+    ]:
         """One cycle: the learners' actions (through their priors) and the opponent's."""
         missing = [a for a in self.agents if a not in action_dict]
         if missing:

@@ -34,7 +34,9 @@ OBS_KEY = "observations"
 MASK_KEY = "action_mask"
 
 
-def masked_space(obs_space: gymnasium.spaces.Box, n_actions: int) -> gymnasium.spaces.Dict:
+def masked_space(
+    obs_space: gymnasium.spaces.Box, n_actions: int
+) -> gymnasium.spaces.Dict:
     """The observation space of a masked prior: the observation and the legal actions."""
     return gymnasium.spaces.Dict(
         {
@@ -48,7 +50,9 @@ class MaskedPPOTorchRLModule(DefaultPPOTorchRLModule):
     """PPO actor-critic on ``obs["observations"]`` with ``obs["action_mask"]`` applied
     to the action logits (module docs). The networks are built for the inner space."""
 
-    def __init__(self, *args: Any, observation_space: Any = None, **kwargs: Any) -> None:
+    def __init__(
+        self, *args: Any, observation_space: Any = None, **kwargs: Any
+    ) -> None:
         if not isinstance(observation_space, gymnasium.spaces.Dict) or set(
             observation_space.spaces
         ) != {OBS_KEY, MASK_KEY}:
@@ -117,4 +121,10 @@ def module_spec(
     )
 
 
-__all__ = ["MASK_KEY", "OBS_KEY", "MaskedPPOTorchRLModule", "masked_space", "module_spec"]
+__all__ = [
+    "MASK_KEY",
+    "OBS_KEY",
+    "MaskedPPOTorchRLModule",
+    "masked_space",
+    "module_spec",
+]

@@ -150,7 +150,10 @@ class RLlibTeamPolicy:
             checkpoint, meta = resolve_checkpoint(path)
             module = load_module(checkpoint, meta, side)
             prior = prior or meta.get("prior", "raw")
-            name = name or f"rllib:{meta.get('name', checkpoint.parent.name)}/{checkpoint.name}"
+            name = (
+                name
+                or f"rllib:{meta.get('name', checkpoint.parent.name)}/{checkpoint.name}"
+            )
         elif prior is None:
             raise ValueError("RLlibTeamPolicy(module=...) needs the module's prior")
         self.module = module
@@ -188,13 +191,19 @@ class RLlibTeamPolicy:
             np.stack([self.prior.mask(a) for a in own]) if self.prior.maskable else None
         )
         acts = actions_from_module(
-            self.module, obs, mask, self.prior.action_space, self.deterministic, self._rng
+            self.module,
+            obs,
+            mask,
+            self.prior.action_space,
+            self.deterministic,
+            self._rng,
         )
         return {a: self.prior.to_env(a, act) for a, act in zip(own, acts)}
 
 
-def rllib_policy(path: str, *, env: Any, side: str, seed: int | None = None,
-                 **kw: Any) -> RLlibTeamPolicy:  # fmt: skip
+def rllib_policy(
+    path: str, *, env: Any, side: str, seed: int | None = None, **kw: Any
+) -> RLlibTeamPolicy:
     """The ``rllib:`` prefix of ``agents.make_policy`` (entry point in pyproject.toml)."""
     return RLlibTeamPolicy(env, side, path, seed=seed, **kw)
 

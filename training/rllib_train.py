@@ -82,8 +82,9 @@ class TeamStatsCallback(RLlibCallback):
     ``team/episodes``, ``team/wins``, ``team/goal_diff_sum`` and per opponent spec
     ``team/opponents/SPEC`` (summed per iteration, under ``env_runners``)."""
 
-    def on_episode_end(self, *, episode: Any, metrics_logger: Any = None,
-                       **kwargs: Any) -> None:  # fmt: skip
+    def on_episode_end(
+        self, *, episode: Any, metrics_logger: Any = None, **kwargs: Any
+    ) -> None:
         infos = episode.get_infos(-1)
         info = next((v for v in infos.values() if "outcome" in v), None)
         if info is None or metrics_logger is None:
@@ -170,8 +171,9 @@ def start_ray(cfg: RLlibTrainConfig, address: str | None) -> bool:
 
 
 # ---------------------------------------------------------------------------- checkpoints
-def save_checkpoint(algo: Algorithm, path: Path, cfg: RLlibTrainConfig,
-                    timesteps: int) -> Path:  # fmt: skip
+def save_checkpoint(
+    algo: Algorithm, path: Path, cfg: RLlibTrainConfig, timesteps: int
+) -> Path:
     """An algorithm checkpoint with its sidecar (so ``rllib:PATH`` plays it)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     algo.save_to_path(str(path.resolve()))
@@ -191,34 +193,51 @@ def save_checkpoint(algo: Algorithm, path: Path, cfg: RLlibTrainConfig,
     return path
 
 
-def save_snapshot(algo: Algorithm, path: Path, cfg: RLlibTrainConfig, timesteps: int,
-                  ) -> dict[str, Any]:  # fmt: skip
+def save_snapshot(
+    algo: Algorithm,
+    path: Path,
+    cfg: RLlibTrainConfig,
+    timesteps: int,
+) -> dict[str, Any]:
     """Save the learner's module (a playable folder) and return its weights."""
     mid = module_ids(cfg)[0]
     module = algo.get_module(mid)
     path.mkdir(parents=True, exist_ok=True)
     module.save_to_path(str((path / "module").resolve()))
-    write_sidecar(path, engine="rllib", algo="PPO", modules={mid: "module"},
-                  prior=cfg.prior, scenario=cfg.scenario, learners=cfg.learners,
-                  net_arch=list(cfg.net_arch), timesteps=int(timesteps), seed=cfg.seed,
-                  name=f"{cfg.name}/{path.name}")  # fmt: skip
+    write_sidecar(
+        path,
+        engine="rllib",
+        algo="PPO",
+        modules={mid: "module"},
+        prior=cfg.prior,
+        scenario=cfg.scenario,
+        learners=cfg.learners,
+        net_arch=list(cfg.net_arch),
+        timesteps=int(timesteps),
+        seed=cfg.seed,
+        name=f"{cfg.name}/{path.name}",
+    )
     return {k: v.detach().cpu().clone() for k, v in module.state_dict().items()}
 
 
 def load_snapshots(run_dir: Path, cfg: RLlibTrainConfig) -> dict[str, dict[str, Any]]:
     """The last ``max_snapshots`` snapshots saved in ``run_dir`` (a resumed run's pool)."""
-    paths = sorted((run_dir / "snapshots").glob("snap_*"),
-                   key=lambda p: int(p.name.split("_")[1]))[-cfg.max_snapshots :]  # fmt: skip
+    paths = sorted(
+        (run_dir / "snapshots").glob("snap_*"), key=lambda p: int(p.name.split("_")[1])
+    )[-cfg.max_snapshots :]
     out = {}
     for p in paths:
         _, meta = resolve_checkpoint(p)
         module = load_module(p, meta, module_ids(cfg)[0])
-        out[p.name] = {k: v.detach().cpu().clone() for k, v in module.state_dict().items()}
+        out[p.name] = {
+            k: v.detach().cpu().clone() for k, v in module.state_dict().items()
+        }
     return out
 
 
-def push_snapshots(algo: Algorithm, cfg: RLlibTrainConfig,
-                   snapshots: dict[str, dict[str, Any]]) -> None:  # fmt: skip
+def push_snapshots(
+    algo: Algorithm, cfg: RLlibTrainConfig, snapshots: dict[str, dict[str, Any]]
+) -> None:
     """Send the snapshot weights to every env runner's envs (through Ray)."""
     base, weights = list(cfg.opponents), list(cfg.opponent_weights) or None
 
@@ -241,15 +260,23 @@ def run_eval(algo: Algorithm, cfg: RLlibTrainConfig, timesteps: int) -> dict[str
 
     def learner(env: Any, side: str) -> RLlibTeamPolicy:
         mid = side if side in mids else mids[0]
-        return RLlibTeamPolicy(env, side, module=algo.get_module(mid), prior=cfg.prior,
-                               name="learner")  # fmt: skip
+        return RLlibTeamPolicy(
+            env, side, module=algo.get_module(mid), prior=cfg.prior, name="learner"
+        )
 
     overrides = dict(cfg.env)
     if cfg.eval_max_cycles:
         overrides["max_cycles"] = cfg.eval_max_cycles
-    s = evaluate(learner, cfg.eval_opponent, cfg.scenario, cfg.eval_episodes,
-                 seed=10_000 + cfg.seed, a_name="learner", b_name=cfg.eval_opponent,
-                 **overrides)  # fmt: skip
+    s = evaluate(
+        learner,
+        cfg.eval_opponent,
+        cfg.scenario,
+        cfg.eval_episodes,
+        seed=10_000 + cfg.seed,
+        a_name="learner",
+        b_name=cfg.eval_opponent,
+        **overrides,
+    )
     return {
         "timesteps": int(timesteps),
         "win_rate": s.win_rate,
@@ -332,8 +359,13 @@ def train(
             ray.shutdown()
 
 
-def _loop(algo: Algorithm, cfg: RLlibTrainConfig, run_dir: Path, resume: str | None,
-          progress: bool) -> Path:  # fmt: skip
+def _loop(
+    algo: Algorithm,
+    cfg: RLlibTrainConfig,
+    run_dir: Path,
+    resume: str | None,
+    progress: bool,
+) -> Path:
     t = 0
     if resume:
         checkpoint, meta = resolve_checkpoint(resume)
@@ -351,7 +383,9 @@ def _loop(algo: Algorithm, cfg: RLlibTrainConfig, run_dir: Path, resume: str | N
             row = iteration_row(result, cfg)
             if row["agent_steps"] < 1:
                 raise RuntimeError(f"iteration {row['iteration']} sampled no steps")
-            t += row["agent_steps"]  # counted here: a resumed run goes on from its count
+            t += row[
+                "agent_steps"
+            ]  # counted here: a resumed run goes on from its count
             row["timesteps"], row["seconds"] = t, round(time.perf_counter() - t0, 2)
             with (run_dir / "train.jsonl").open("a") as f:
                 f.write(json.dumps(row) + "\n")
@@ -364,7 +398,9 @@ def _loop(algo: Algorithm, cfg: RLlibTrainConfig, run_dir: Path, resume: str | N
             if next_snap is not None and t >= next_snap:
                 next_snap = _next(t, cfg.snapshot_every)
                 name = f"snap_{t}"
-                snapshots[name] = save_snapshot(algo, run_dir / "snapshots" / name, cfg, t)
+                snapshots[name] = save_snapshot(
+                    algo, run_dir / "snapshots" / name, cfg, t
+                )
                 while len(snapshots) > cfg.max_snapshots:
                     snapshots.pop(next(iter(snapshots)))
                 push_snapshots(algo, cfg, snapshots)
@@ -378,8 +414,11 @@ def _loop(algo: Algorithm, cfg: RLlibTrainConfig, run_dir: Path, resume: str | N
                     f.write(json.dumps(ev) + "\n")
     except KeyboardInterrupt:
         path = save_checkpoint(algo, run_dir / "interrupted", cfg, t)
-        print(f"\ninterrupted at {t} timesteps; saved {path} (continue with --resume "
-              f"{path})", file=sys.stderr)  # fmt: skip
+        print(
+            f"\ninterrupted at {t} timesteps; saved {path} (continue with --resume "
+            f"{path})",
+            file=sys.stderr,
+        )
         return path
     path = save_checkpoint(algo, run_dir / "final", cfg, t)
     print(f"trained {t} timesteps in {time.perf_counter() - t0:.0f} s; saved {path}")
@@ -390,17 +429,29 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="soccer train --engine rllib", description=__doc__.split("\n\n")[0]
     )
-    p.add_argument("--config", required=True, help="a TOML file (configs/train/rllib_*.toml)")
+    p.add_argument(
+        "--config", required=True, help="a TOML file (configs/train/rllib_*.toml)"
+    )
     p.add_argument("--total-timesteps", type=int, help="override total_timesteps")
     p.add_argument("--seed", type=int, help="override seed")
     p.add_argument("--out", help="override out (the parent of the run directory)")
-    p.add_argument("--address", help="an existing Ray cluster (else RAY_ADDRESS, else local)")
+    p.add_argument(
+        "--address", help="an existing Ray cluster (else RAY_ADDRESS, else local)"
+    )
     p.add_argument("--resume", help="continue from a checkpoint folder of this run")
-    p.add_argument("--overwrite", action="store_true",
-                   help="delete an existing run folder of the same name first")  # fmt: skip
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="delete an existing run folder of the same name first",
+    )
     p.add_argument("--no-progress", action="store_true", help="no line per iteration")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config field with a TOML value")  # fmt: skip
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config field with a TOML value",
+    )
     return p
 
 
@@ -413,8 +464,13 @@ def main(argv: list[str] | None = None) -> int:
             if getattr(args, key) is not None:
                 setattr(cfg, key, getattr(args, key))
         apply_overrides(cfg, args.set)
-        path = train(cfg, resume=args.resume, address=args.address,
-                     progress=not args.no_progress, overwrite=args.overwrite)  # fmt: skip
+        path = train(
+            cfg,
+            resume=args.resume,
+            address=args.address,
+            progress=not args.no_progress,
+            overwrite=args.overwrite,
+        )
     except (ValueError, FileNotFoundError) as exc:
         print(f"soccer train: {exc}", file=sys.stderr)
         return 2

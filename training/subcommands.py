@@ -13,8 +13,11 @@ from soccer_env.cli import Command
 
 TRAIN = Command("training.train:main", "train a policy with Stable-Baselines3")
 EVAL = Command("training.evaluate:main", "evaluate policies against each other")
-EXPERIMENT = Command("training.experiment:main",
-                     "the priors experiment: train, evaluate, report")  # fmt: skip
-PLOT = Command("training.plot:main", "learning curves of training runs (eval.jsonl) as a PNG")
+EXPERIMENT = Command(
+    "training.experiment:main", "the priors experiment: train, evaluate, report"
+)
+PLOT = Command(
+    "training.plot:main", "learning curves of training runs (eval.jsonl) as a PNG"
+)
 
 __all__ = ["EVAL", "EXPERIMENT", "PLOT", "TRAIN"]
