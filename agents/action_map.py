@@ -39,7 +39,7 @@ from agents.base import TeamPolicy
 from agents.formation import Formation
 from agents.physics import make_model
 from agents.primitives import MapConfig, MapContext
-from agents.world import World, build_world
+from agents.world import World, build_world, build_worlds, layout_key
 from soccer_env import commands as C
 
 TOUCH_NOISE = 0.06  # ball velocity change beyond ball_rand·|v| that counts as a touch
@@ -93,13 +93,31 @@ class ActionMapPolicy(TeamPolicy):
         agents = self.own(observations)
         if not agents:
             return {}
-        return self.decide(self.decode(observations, agents), agents)
+        if layout_key(self.obs_kind) is None:
+            return self.decide(self.decode(observations, agents), agents)
+        w = self._worlds(np.stack([observations[a] for a in agents]), [self], [agents])[0]
+        self._perceived(w, agents)
+        return self._commands()
+
+    def _commands(self) -> dict[str, Any]:
+        """The perceived cycle's decisions, sent (recorded) and encoded."""
+        return {a: self.encode(d.command) for a, d in self._decisions(record=True).items()}
+
+    @staticmethod
+    def _worlds(obs: np.ndarray, teams: Sequence[ActionMapPolicy],
+                agents: Sequence[list[str]]) -> list[World]:  # fmt: skip
+        """The worlds of ``teams`` (one observation layout) from their agents' stacked
+        observations (:func:`~agents.world.build_worlds`)."""
+        p = teams[0]
+        return build_worlds(obs, [([t.index[a] for a in ags], t.agents)
+                                  for t, ags in zip(teams, agents)],
+                            p.obs_kind, p.model, bool(p.params.use_offside))  # fmt: skip
 
     def decide(self, view: Any, agents: list[str], start: int = 0) -> dict[str, Any]:
         """The cycle's actions from the decoded observations of ``agents`` (rows
         ``start``, ``start + 1``, ... of ``view``; see :func:`decide_many`)."""
         self.perceive(view, agents, start)
-        return {a: self.encode(d.command) for a, d in self._decisions(record=True).items()}
+        return self._commands()
 
     # ----------------------------------------------------------------------- perception
     def perceive(self, view: Any, agents: list[str], start: int = 0) -> None:
@@ -112,18 +130,25 @@ class ActionMapPolicy(TeamPolicy):
         rows = [self.index[a] for a in agents]
         w = build_world(view, rows, self.agents, self.model, bool(self.params.use_offside),
                         start)  # fmt: skip
+        self._perceived(w, agents)
+
+    def _perceived(self, w: World, agents: list[str]) -> None:
+        """:meth:`perceive` from the cycle's world model ``w`` of ``agents``."""
         self.world = w
         self._update_memory(w)
         self.team = self._team(w)
         self.kicked = set()
-        self._pending = list(zip(agents, rows))
+        self._pending = [(a, self.index[a]) for a in agents]
         self._last = None
         self.prev_world = w
 
     def perceive_observations(self, observations: Mapping[str, np.ndarray]) -> None:
         """:meth:`perceive` from the env's observation dict (nothing without our agents)."""
         agents = self.own(observations)
-        if agents:
+        if agents and layout_key(self.obs_kind) is not None:
+            obs = np.stack([observations[a] for a in agents])
+            self._perceived(self._worlds(obs, [self], [agents])[0], agents)
+        elif agents:
             self.perceive(self.decode(observations, agents), agents)
         else:
             self._pending, self._last = [], {}
@@ -258,45 +283,38 @@ class ActionMapPolicy(TeamPolicy):
                           catch_ban=self.catch_ban)  # fmt: skip
 
 
-def _layout(policy: ActionMapPolicy) -> tuple:
-    """What the decoding of a policy's observations depends on: policies with the same
-    key can have their observations decoded together."""
-    kind = policy.obs_kind
-    scales = getattr(kind, "_scales", None)
-    if scales is None:  # an unknown layout: decode it alone
-        return (id(kind),)
-    return (type(kind), kind.dim, kind.slots, kind.mode_offset, tuple(scales))
-
-
 def decide_many(policies: Sequence[Any], observations: Sequence[Mapping[str, np.ndarray]]
                 ) -> list[dict[str, Any]]:  # fmt: skip
     """Actions of several team policies, each in its own match, in one call.
 
     ``policies[i]`` acts on ``observations[i]`` (``None``: no policy, ``{}``). The
-    action-map teams' observations of all matches are decoded in one batched call per
-    observation layout and each team then decides on its rows; other policies act as
-    usual. The result is exactly ``[p.act(obs) for p, obs in zip(...)]``.
+    action-map teams' world models of all matches are built in one compiled call per
+    observation layout (:func:`~agents.world.build_worlds`) and each team then decides
+    on its own; other policies act as usual. The result is exactly
+    ``[p.act(obs) for p, obs in zip(...)]``.
     """
     out: list[dict[str, Any] | None] = [None] * len(policies)
     batches: dict[tuple, list[tuple[int, ActionMapPolicy, list[str]]]] = {}
     for i, (pol, obs) in enumerate(zip(policies, observations)):
         if pol is None:
             out[i] = {}
-        elif type(pol).act is ActionMapPolicy.act and pol.obs_kind.name == "full":
-            agents = pol.own(obs)
-            if agents:
-                batches.setdefault(_layout(pol), []).append((i, pol, agents))
-            else:
-                out[i] = {}
-        else:
+            continue
+        key = layout_key(pol.obs_kind) if type(pol).act is ActionMapPolicy.act else None
+        if key is None:
             out[i] = pol.act(obs)
+            continue
+        agents = pol.own(obs)
+        if agents:
+            batches.setdefault(key, []).append((i, pol, agents))
+        else:
+            out[i] = {}
     for batch in batches.values():
         stacked = np.stack([observations[i][a] for i, _, agents in batch for a in agents])
-        view = batch[0][1].obs_kind.decode(stacked)
-        start = 0
-        for i, pol, agents in batch:
-            out[i] = pol.decide(view, agents, start)
-            start += len(agents)
+        worlds = ActionMapPolicy._worlds(stacked, [p for _, p, _ in batch],
+                                         [agents for _, _, agents in batch])  # fmt: skip
+        for (i, pol, agents), w in zip(batch, worlds):
+            pol._perceived(w, agents)
+            out[i] = pol._commands()
     return out  # type: ignore[return-value]
 
 

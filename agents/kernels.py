@@ -814,3 +814,147 @@ def obstacle_paths(P, U, t, f, decay, speed_max, out):
             for i in range(t.shape[0]):
                 out[q, i, 0] = P[q, 0] + f[i] * ux
                 out[q, i, 1] = P[q, 1] + f[i] * uy
+
+
+@njit(cache=True)
+def team_worlds(O, first, count, uidx, n_us, slots, scales, mode_offset, n_modes, score_at,
+                stamina_max, f_ball, area, catch_r, kick_r, decay, max_turn, inertia, table,
+                v_max, us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos,
+                them_vel, them_body, them_goalie, n_them, ball, ball_vel, held, mode, score,
+                path, icpt, d_us, d_them):  # fmt: skip
+    """The world models of several teams from their stacked "full" observations, in one
+    pass: the arithmetic of ``FullObservation.decode`` + :func:`agents.world.build_world`
+    (arrangement by uniform number), :meth:`agents.world.World.ball_path` and
+    :meth:`~agents.world.World.intercepts`, and the players' distances to the ball.
+
+    Args:
+        O: (R, dim) float64 observations; team t has rows ``first[t] .. first[t] +
+            count[t] − 1``, row r of agent uniform index ``uidx[r]`` (0-based); its
+            first row gives the teammates, the ball, the opponents and the mode.
+        n_us: (T,) team sizes; slots: the layout's team slots S.
+        scales: (sx, sy, player_speed_max, ball_speed_max, stamina_max) of the layout.
+        mode_offset, n_modes: the one-hot play-mode block; score_at: index of score_us.
+        stamina_max: default stamina of an unseen teammate.
+        f_ball: (H+1,) coasting factors of the ball path; area: (x_hi, x_lo, y_max) of
+            the own penalty area; catch_r: a goalie's reach in its area; kick_r: (ours,
+            theirs) interception radii; the rest: the reach test's model constants.
+        us_* (T, S[, 2]), them_* (T, S[, 2]) compacted, n_them (T,), ball, ball_vel
+            (T, 2), held (T, 2) (us, them), mode (T,), score (T, 2), path (T, H+1, 2),
+            icpt (T, 2S) (ours, then theirs), d_us, d_them (T, S): outputs.
+    """
+    sx, sy, pv, bv, smax = scales[0], scales[1], scales[2], scales[3], scales[4]
+    mates_at = 18
+    opps_at = 18 + 9 * (slots - 1)
+    n_t = first.shape[0]
+    H = f_ball.shape[0] - 1
+    for t in range(n_t):
+        b = first[t]
+        n = n_us[t]
+        k0 = uidx[b]
+        for k in range(n):
+            us_pos[t, k, 0] = 0.0
+            us_pos[t, k, 1] = 0.0
+            us_vel[t, k, 0] = 0.0
+            us_vel[t, k, 1] = 0.0
+            us_body[t, k] = 0.0
+            us_stamina[t, k] = stamina_max
+            us_goalie[t, k] = False
+            us_kick[t, k] = False
+        # teammates from the first row's view, in uniform order (self left out)
+        s = 0
+        for k in range(n):
+            if k == k0:
+                continue
+            if s >= slots - 1:
+                break
+            c = mates_at + 9 * s
+            if O[b, c] > 0.5:
+                us_pos[t, k, 0] = O[b, c + 1] * sx
+                us_pos[t, k, 1] = O[b, c + 2] * sy
+                us_vel[t, k, 0] = O[b, c + 3] * pv
+                us_vel[t, k, 1] = O[b, c + 4] * pv
+                us_body[t, k] = math.atan2(O[b, c + 6], O[b, c + 5]) * 1.0
+                us_stamina[t, k] = O[b, c + 7] * smax
+                us_goalie[t, k] = O[b, c + 8] > 0.5
+            s += 1
+        # every agent's own view of itself
+        for r in range(b, b + count[t]):
+            k = uidx[r]
+            us_pos[t, k, 0] = O[r, 0] * sx
+            us_pos[t, k, 1] = O[r, 1] * sy
+            us_vel[t, k, 0] = O[r, 2] * pv
+            us_vel[t, k, 1] = O[r, 3] * pv
+            us_body[t, k] = math.atan2(O[r, 5], O[r, 4])
+            us_stamina[t, k] = O[r, 6] * smax
+            us_goalie[t, k] = O[r, 7] > 0.5
+            us_kick[t, k] = O[r, 8] > 0.5
+        ball[t, 0] = O[b, 10] * sx
+        ball[t, 1] = O[b, 11] * sy
+        ball_vel[t, 0] = O[b, 12] * bv
+        ball_vel[t, 1] = O[b, 13] * bv
+        held[t, 0] = O[b, 16] > 0.5
+        held[t, 1] = O[b, 17] > 0.5
+        q = 0
+        for s in range(slots):
+            c = opps_at + 9 * s
+            if O[b, c] > 0.5:
+                them_pos[t, q, 0] = O[b, c + 1] * sx
+                them_pos[t, q, 1] = O[b, c + 2] * sy
+                them_vel[t, q, 0] = O[b, c + 3] * pv
+                them_vel[t, q, 1] = O[b, c + 4] * pv
+                them_body[t, q] = math.atan2(O[b, c + 6], O[b, c + 5]) * 1.0
+                them_goalie[t, q] = O[b, c + 8] > 0.5
+                q += 1
+        n_them[t] = q
+        best = 0
+        for i in range(1, n_modes):  # argmax: the first maximum
+            if O[b, mode_offset + i] > O[b, mode_offset + best]:
+                best = i
+        mode[t] = best
+        score[t, 0] = np.rint(O[b, score_at] * 10.0)
+        score[t, 1] = np.rint(O[b, score_at + 1] * 10.0)
+        # the free-ball path (a held ball stays put)
+        vx = ball_vel[t, 0]
+        vy = ball_vel[t, 1]
+        if held[t, 0] or held[t, 1]:
+            vx = 0.0
+            vy = 0.0
+        for i in range(H + 1):
+            path[t, i, 0] = ball[t, 0] + f_ball[i] * vx
+            path[t, i, 1] = ball[t, 1] + f_ball[i] * vy
+        # every player's interception step (World.intercepts)
+        m = n + q
+        P = np.empty((m, 2))
+        U = np.empty((m, 2))
+        body = np.empty(m)
+        radius = np.empty(m)
+        own = np.zeros(m, dtype=np.bool_)
+        zeros = np.zeros(m, dtype=np.int64)
+        for k in range(m):
+            if k < n:
+                P[k, 0], P[k, 1] = us_pos[t, k, 0], us_pos[t, k, 1]
+                U[k, 0], U[k, 1] = us_vel[t, k, 0], us_vel[t, k, 1]
+                body[k] = us_body[t, k]
+                own[k] = True
+                radius[k] = kick_r[0]
+                goalie = us_goalie[t, k]
+                x = P[k, 0]
+            else:
+                P[k, 0], P[k, 1] = them_pos[t, k - n, 0], them_pos[t, k - n, 1]
+                U[k, 0], U[k, 1] = them_vel[t, k - n, 0], them_vel[t, k - n, 1]
+                body[k] = them_body[t, k - n]
+                radius[k] = kick_r[1]
+                goalie = them_goalie[t, k - n]
+                x = -P[k, 0]
+            if goalie and x <= area[0] and x >= area[1] and abs(P[k, 1]) <= area[2]:
+                radius[k] = catch_r
+        out = np.empty(m)
+        intercept_steps(path[t], P, U, body, radius, zeros, zeros, own, decay, max_turn,
+                        inertia, table, v_max, out)  # fmt: skip
+        for k in range(m):
+            icpt[t, k] = out[k]
+        for k in range(n):
+            d_us[t, k] = math.hypot(us_pos[t, k, 0] - ball[t, 0], us_pos[t, k, 1] - ball[t, 1])
+        for k in range(q):
+            d_them[t, k] = math.hypot(them_pos[t, k, 0] - ball[t, 0],
+                                      them_pos[t, k, 1] - ball[t, 1])  # fmt: skip

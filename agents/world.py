@@ -19,10 +19,16 @@ from agents.physics import (
     HALF_LENGTH,
     Model,
     ball_path,
+    coast_steps,
     in_penalty_area,
 )
+from soccer_env.observations import REL_MODES
+from soccer_env.params import PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH
 
 BALL_HORIZON = 100
+# the own penalty area as in_penalty_area tests one point: x_hi, x_lo, |y| max
+_AREA = np.array([-HALF_LENGTH + PENALTY_AREA_LENGTH + 0.0, -HALF_LENGTH - 0.0,
+                  PENALTY_AREA_WIDTH / 2.0 + 0.0])  # fmt: skip
 OPP_BONUS = 0  # extra cycles granted to opponents in reach tests (full observations)
 
 
@@ -220,6 +226,88 @@ def build_world(view: object, rows: list[int], agents: list[str | None], model: 
     )  # fmt: skip
 
 
+def layout_key(obs_kind: object) -> tuple | None:
+    """What :func:`build_worlds` needs of a "full" observation layout (``None``: an
+    unknown layout, decoded by :func:`build_world`)."""
+    scales = getattr(obs_kind, "_scales", None)
+    if getattr(obs_kind, "name", None) != "full" or scales is None:
+        return None
+    return (type(obs_kind), obs_kind.dim, obs_kind.slots, obs_kind.mode_offset, tuple(scales))
+
+
+def build_worlds(obs: np.ndarray, teams: list[tuple[list[int], list[str | None]]],
+                 obs_kind: object, model: Model, use_offside: bool) -> list[World]:  # fmt: skip
+    """The worlds of several teams from their stacked "full" observations, in one
+    compiled pass (:func:`agents.kernels.team_worlds`): the same values as
+    ``build_world(obs_kind.decode(obs), ...)`` for each team, with the ball path and
+    every player's interception step already computed.
+
+    Args:
+        obs: (R, dim) observations; team t's rows follow those of team t − 1.
+        teams: per team the uniform index (0-based) of each of its rows and its agent
+            names by uniform index.
+        obs_kind: the env's ``"full"`` observation kind (:func:`layout_key` not ``None``).
+        model, use_offside: as :func:`build_world`.
+    """
+    n_t = len(teams)
+    S = int(obs_kind.slots)
+    o = np.asarray(obs, dtype=np.float64)
+    count = np.array([len(rows) for rows, _ in teams], dtype=np.int64)
+    first = np.zeros(n_t, dtype=np.int64)
+    first[1:] = np.cumsum(count)[:-1]
+    uidx = np.array([k for rows, _ in teams for k in rows], dtype=np.int64)
+    n_us = np.array([len(agents) for _, agents in teams], dtype=np.int64)
+    sx, sy, pv, bv, _rel, smax = obs_kind._scales
+    H = BALL_HORIZON
+    f_ball = coast_steps(H, model.ball_decay)[1]
+    us_pos = np.empty((n_t, S, 2))
+    us_vel = np.empty((n_t, S, 2))
+    us_body = np.empty((n_t, S))
+    us_stamina = np.empty((n_t, S))
+    us_goalie = np.empty((n_t, S), dtype=bool)
+    us_kick = np.empty((n_t, S), dtype=bool)
+    them_pos = np.empty((n_t, S, 2))
+    them_vel = np.empty((n_t, S, 2))
+    them_body = np.empty((n_t, S))
+    them_goalie = np.empty((n_t, S), dtype=bool)
+    n_them = np.empty(n_t, dtype=np.int64)
+    ball = np.empty((n_t, 2))
+    ball_vel = np.empty((n_t, 2))
+    held = np.empty((n_t, 2), dtype=bool)
+    mode = np.empty(n_t, dtype=np.int64)
+    score = np.empty((n_t, 2))
+    path = np.empty((n_t, H + 1, 2))
+    icpt = np.empty((n_t, 2 * S))
+    d_us = np.empty((n_t, S))
+    d_them = np.empty((n_t, S))
+    KN.team_worlds(
+        o, first, count, uidx, n_us, S, np.array([sx, sy, pv, bv, smax], dtype=np.float64),
+        int(obs_kind.mode_offset), len(REL_MODES), int(obs_kind.full_dim) - 4,
+        float(model.stamina_max), f_ball, _AREA, max(model.catch_reach, model.kickable_area) - 0.1,
+        np.array([model.kickable_area - 0.1, model.kickable_area]), model.player_decay,
+        math.radians(model.maxmoment), model.inertia_moment, model.dash_table, model.v_max,
+        us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos, them_vel,
+        them_body, them_goalie, n_them, ball, ball_vel, held, mode, score, path, icpt, d_us,
+        d_them,
+    )  # fmt: skip
+    out = []
+    for t, (_, agents) in enumerate(teams):
+        n, q = len(agents), int(n_them[t])
+        cache = {("ball", H): path[t], "icpt": icpt[t, : n + q], "d_us": d_us[t, :n],
+                 "d_them": d_them[t, :q]}  # fmt: skip
+        out.append(World(
+            model=model, mode=REL_MODES[mode[t]], ball=ball[t], ball_vel=ball_vel[t],
+            us_pos=us_pos[t, :n], us_vel=us_vel[t, :n], us_body=us_body[t, :n],
+            us_stamina=us_stamina[t, :n], us_goalie=us_goalie[t, :n],
+            us_kickable=us_kick[t, :n], them_pos=them_pos[t, :q], them_vel=them_vel[t, :q],
+            them_body=them_body[t, :q], them_goalie=them_goalie[t, :q],
+            held_us=bool(held[t, 0]), held_them=bool(held[t, 1]), agents=agents,
+            score=(int(score[t, 0]), int(score[t, 1])), use_offside=use_offside,
+            _cache=cache,
+        ))  # fmt: skip
+    return out
+
+
 def make_world(model: Model, ball: tuple[float, float], us: list[tuple[float, ...]],
                them: list[tuple[float, ...]] = (), ball_vel: tuple[float, float] = (0.0, 0.0),
                mode: str = "play_on", us_goalie: int | None = None,
@@ -252,4 +340,4 @@ def make_world(model: Model, ball: tuple[float, float], us: list[tuple[float, ..
                  use_offside=use_offside)  # fmt: skip
 
 
-__all__ = ["BALL_HORIZON", "World", "build_world", "make_world"]
+__all__ = ["BALL_HORIZON", "World", "build_world", "build_worlds", "layout_key", "make_world"]
