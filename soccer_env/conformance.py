@@ -350,9 +350,9 @@ def replay_scenario(
         referee_factory = Referee
     sim = make_simulator(recording, collision_model, initial_play_mode(recording, scenario))
     if "player_types" in recording:  # the server's type table, for (change_player_type ...)
-        sim.player_types = _generated_types(recording)
+        sim.set_type_table(_generated_types(recording))
     if referee_on:
-        sim.referee = referee_factory(sim)
+        sim.attach_referee(referee_factory(sim))
     states = {s["k"]: s for s in scenario["states"]}
     commands = {c["k"]: c for c in scenario.get("commands", ())}
     worst = _Worst()
@@ -361,7 +361,7 @@ def replay_scenario(
             sim.trainer(text)
         t0 = states[0]["time"] if 0 in states else None
         if t0 is not None:  # the server's clock at the set-up step (half time depends on it)
-            sim.time = max(0, int(t0) - (0 if sim.play_mode in _CLOCK_STOPPED else 1))
+            sim.set_time(max(0, int(t0) - (0 if sim.play_mode in _CLOCK_STOPPED else 1)))
         sim.step()
         if 0 in states:
             _compare_state(sim, states[0], worst, referee_on)

@@ -320,14 +320,12 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         if referee:
             from soccer_env.referee import Referee
 
-            ref = Referee(sim)
-            if sim.referee is None:
-                sim.referee = ref
+            Referee(sim)  # attaches itself to sim
         kick_off = cfg.start.mode == "kick_off"
         if self._type_ids is not None:  # player_types: each player's type (soccer_env.hetero)
-            sim.player_types = self._type_table
+            sim.set_type_table(self._type_table)
             for i, t in enumerate(self._type_ids):
-                sim.set_player_type(i, self._type_table[t], t)
+                sim.change_player_type(i, t)
             self._area2[:] = sim.kickable_area**2
         put_ball(sim, cfg, self.np_random)  # first: placing players resolves collisions
         put_players(sim, cfg, self.np_random, kick_off_side=1 if kick_off else 0)
@@ -536,8 +534,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         """No referee: after a goal, kick-off spots again and the ball at the centre."""
         sim = self.sim
         put_players(sim, self._episode_config, self.np_random, kick_off_side)
-        sim.place_ball(0.0, 0.0)
-        sim.ball_holder = -1
+        sim.move_ball(0.0, 0.0)
 
     def _start_half(self) -> None:
         """The referee stopped for half time: players to their spots, then the kick-off."""

@@ -28,12 +28,11 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from soccer_env import kernels as K
+from soccer_env.areas import RArea, circle_edge
 from soccer_env.params import (
     CENTER_CIRCLE_R,
     EPS,
@@ -96,46 +95,6 @@ _KICK_OFF_SIDE = {
 def sfx(side: int) -> str:
     """The play-mode suffix of a side."""
     return "l" if side == LEFT else "r"
-
-
-# --- the server's areas (src/object.h) ---------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class RArea:
-    """An axis-aligned rectangle, edges inclusive (``RArea``)."""
-
-    left: float
-    right: float
-    top: float
-    bottom: float
-
-    @classmethod
-    def centred(cls, cx: float, cy: float, sx: float, sy: float) -> RArea:
-        return cls(cx - sx / 2, cx + sx / 2, cy - sy / 2, cy + sy / 2)
-
-    def contains(self, x: float, y: float) -> bool:
-        return self.left <= x <= self.right and self.top <= y <= self.bottom
-
-    def nearest_v_edge(self, x: float, y: float) -> tuple[float, float]:
-        ex = self.left if abs(x - self.left) < abs(x - self.right) else self.right
-        return ex, min(max(y, self.top), self.bottom)
-
-    def nearest_h_edge(self, x: float, y: float) -> tuple[float, float]:
-        ey = self.top if abs(y - self.top) < abs(y - self.bottom) else self.bottom
-        return min(max(x, self.left), self.right), ey
-
-    def nearest_edge(self, x: float, y: float) -> tuple[float, float]:
-        if min(abs(x - self.left), abs(x - self.right)) < min(abs(y - self.top), abs(y - self.bottom)):
-            return self.nearest_v_edge(x, y)
-        return self.nearest_h_edge(x, y)
-
-
-def _circle_edge(cx: float, cy: float, r: float, x: float, y: float) -> tuple[float, float]:
-    """``CArea::nearestEdge``: the point of the circle nearest to (x, y)."""
-    dx, dy = x - cx, y - cy
-    if dx == 0.0 and dy == 0.0:
-        dx, dy = EPS, EPS
-    k = r / math.sqrt(dx * dx + dy * dy)
-    return cx + dx * k, cy + dy * k
 
 
 def truncate_to_pitch(x: float, y: float) -> tuple[float, float]:
@@ -388,7 +347,7 @@ class OffsideRef(_Part):
             pos = (ox, oy)
         side = self.last_kicker_side
         ref.place_ball(f"offside_{sfx(side)}", -side, *pos)
-        self.sim.ball_holder = -1
+        self.sim.release_ball()
         self.candidates = []
         ref.place_players_in_field()
         self.after_time = 0
@@ -427,11 +386,11 @@ class OffsideRef(_Part):
             x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
             dx, dy = ox - x, oy - y
             if math.sqrt(dx * dx + dy * dy) <= OFFSIDE_CIRCLE_R:
-                x, y = _circle_edge(ox, oy, OFFSIDE_CIRCLE_R, x, y)
+                x, y = circle_edge(ox, oy, OFFSIDE_CIRCLE_R, x, y)
             if not fld.contains(x, y):
                 ex, ey = fld.nearest_v_edge(x, y)
                 x, y = ex - clear * side, ey
-            sim.pos[1 + j] = (x, y)
+            sim.move_player_to(int(j), x, y)
 
 
 # --- IllegalDefenseRef -------------------------------------------------------------------------
@@ -499,7 +458,7 @@ class IllegalDefenseRef(_Part):
                 self.counters[k] = 0
         for k, side in ((0, LEFT), (1, RIGHT)):
             if self.counters[k] > p.illegal_defense_duration:
-                sim.ball_holder = -1
+                sim.release_ball()
                 x = -ILLEGAL_DEFENSE_FREE_KICK_X * side
                 self.ref.place_ball(f"illegal_defense_{sfx(side)}", -side, x, 0.0)
                 self.counters[k] = 0
@@ -596,7 +555,7 @@ class FreeKickRef(_Part):
         if mode not in FREE_KICKS and mode not in GOAL_KICKS:
             self.timer = -1
         if mode.startswith("free_kick_fault_"):
-            self.sim.ball_holder = -1
+            self.sim.release_ball()
             self.after_fault_time = 0
 
     def _countdown(self) -> None:
@@ -657,7 +616,7 @@ class FreeKickRef(_Part):
                 nx, ny = grown.nearest_edge(x, y)
                 if nx * opp >= HALF_L:
                     nx = (HALF_L - PENALTY_AREA_LENGTH - s) * opp
-                sim.pos[1 + j] = (nx, ny)
+                sim.move_player_to(int(j), nx, ny)
 
 
 # --- TouchRef -----------------------------------------------------------------------------------
@@ -864,7 +823,7 @@ class CatchRef(_Part):
         sim = self.sim
         x, y = truncate_to_pitch(float(sim.pos[0, 0]), float(sim.pos[0, 1]))
         x, y = move_out_of_goal_area(side, x, y)
-        sim.ball_holder = -1
+        sim.release_ball()
         self.ref.place_ball(f"back_pass_{sfx(side)}", -side, x, y)
         self.last_passer = -1
         self.after_back_pass_time = 0
@@ -915,8 +874,7 @@ class FoulRef(_Part):
                 continue
             pre = False
             if foul:
-                sim.foul_cycles[j] = p.foul_cycles
-                sim.command_done[j] = True
+                sim.set_foul_charged(j)
                 if rng.random() < p.foul_detect_probability:
                     pre = charge = True
             if sim.dash_cycles[j] < 0:
@@ -950,7 +908,7 @@ class FoulRef(_Part):
         side = int(sim.side[t])
         x, y = truncate_to_pitch(float(sim.pos[1 + t, 0]), float(sim.pos[1 + t, 1]))
         x, y = move_out_of_goal_area(NEUTRAL, x, y)
-        sim.ball_holder = -1
+        sim.release_ball()
         x, y = move_out_of_penalty(-side, x, y)
         self.ref.place_ball(f"foul_charge_{sfx(side)}", -side, x, y)
         self.after_foul_time = 0
@@ -1023,7 +981,7 @@ class Referee:
         )  # fmt: skip
         # per hook, only the parts that override it (the others' hooks are no-ops)
         self._on = {h: _overriding(self.parts, h) for h in _HOOKS}
-        sim.referee = self
+        sim.attach_referee(self)
 
     # --- hooks called by the simulator ---------------------------------------------------
     def kick_taken(self, player: int, accel: float) -> None:
@@ -1112,21 +1070,21 @@ class Referee:
     def call_half_time(self, side: int, count: int) -> None:
         """``Stadium::callHalfTime``."""
         sim, p = self.sim, self.sim.params
-        sim.ball_holder = -1
+        sim.release_ball()
         self.place_ball("before_kick_off", side, 0.0, 0.0)
         ht = p.half_time_cycles
         if count < p.nr_normal_halfs:
-            sim.time = ht * count
+            sim.set_time(ht * count)
         else:
-            sim.time = ht * p.nr_normal_halfs + p.extra_half_time_cycles * (count - p.nr_normal_halfs)
+            sim.set_time(ht * p.nr_normal_halfs + p.extra_half_time_cycles * (count - p.nr_normal_halfs))
         if count == p.nr_normal_halfs:
-            sim.capacity[:] = p.stamina_capacity
+            sim.recover_capacity()
 
     def call_fault(self, kind: str, side: int, x: float, y: float) -> None:
         """A fault of ``side`` (``callFreeKickFault`` / ``callCatchFault``): the ball at
         (x, y) truncated to the pitch and moved out of ``side``'s penalty area."""
         x, y = move_out_of_penalty(side, *truncate_to_pitch(x, y))
-        self.sim.ball_holder = -1
+        self.sim.release_ball()
         self.place_ball(f"{kind}_{sfx(side)}", -side, x, y)
 
     def award_free_kick(self, side: int, x: float, y: float) -> None:
@@ -1134,41 +1092,32 @@ class Referee:
         self.place_ball(f"free_kick_{sfx(side)}", side, x, y)
 
     def award_goal_kick(self, side: int, x: float, y: float) -> None:
-        self.sim.ball_holder = -1
+        self.sim.release_ball()
         y = GOAL_AREA_Y if y > 0 else -GOAL_AREA_Y
         x = -GOAL_AREA_X if side == LEFT else GOAL_AREA_X
         self.place_ball(f"goal_kick_{sfx(side)}", side, x, y)
 
     def award_corner_kick(self, side: int, x: float, y: float) -> None:
-        self.sim.ball_holder = -1
+        self.sim.release_ball()
         m = self.sim.params.ckick_margin
         y = HALF_W - m if y > 0 else -HALF_W + m
         x = HALF_L - m if side == LEFT else -HALF_L + m
         self.place_ball(f"corner_kick_{sfx(side)}", side, x, y)
 
     def award_kick_in(self, side: int, x: float, y: float) -> None:
-        self.sim.ball_holder = -1
+        self.sim.release_ball()
         self.place_ball(f"kick_in_{sfx(side)}", side, *truncate_to_pitch(x, y))
 
     def award_drop_ball(self, x: float, y: float) -> None:
-        self.sim.ball_holder = -1
+        self.sim.release_ball()
         x, y = move_out_of_penalty(NEUTRAL, *truncate_to_pitch(x, y))
         self.place_ball("drop_ball", NEUTRAL, x, y)
         self.place_players_in_field()
         self.change_mode("play_on")
 
     def place_players_in_field(self) -> None:
-        """``Stadium::placePlayersInField``: players beyond pitch + 5 m onto its edge."""
-        sim = self.sim
-        max_x, max_y = HALF_L + PITCH_MARGIN, HALF_W + PITCH_MARGIN
-        if not K.any_outside(sim.pos, max_x, max_y):  # the common case, checked in one call
-            return
-        fld = RArea(-max_x, max_x, -max_y, max_y)
-        pos = sim.pos
-        for j in range(sim.n_players):
-            x, y = float(pos[1 + j, 0]), float(pos[1 + j, 1])
-            if not fld.contains(x, y):
-                pos[1 + j] = fld.nearest_edge(x, y)
+        """``Stadium::placePlayersInField`` (:meth:`Simulator.place_players_in_field`)."""
+        self.sim.place_players_in_field()
 
     def place_players_in_their_field(self) -> None:
         """``Referee::placePlayersInTheirField``: each team in its half; the other side out
@@ -1191,8 +1140,8 @@ class Referee:
             if side != self.kick_off_side:
                 r = CENTER_CIRCLE_R + size
                 if math.sqrt(x * x + y * y) <= r:
-                    x, y = _circle_edge(0.0, 0.0, r, x, y)
-            sim.pos[1 + j] = (x, y)
+                    x, y = circle_edge(0.0, 0.0, r, x, y)
+            sim.move_player_to(j, x, y)
 
     def clear_players_from_ball(self, side: int) -> None:
         """``Referee::clearPlayersFromBall``: ``side``'s players (NEUTRAL: all) off the ball."""
@@ -1219,7 +1168,7 @@ class Referee:
                 dx, dy = bx - x, by - y  # CArea::inArea: (centre - p).r(), x*x not pow
                 if math.sqrt(dx * dx + dy * dy) > r:
                     continue
-                nx, ny = _circle_edge(bx, by, r + 1.0e-5, x, y)
+                nx, ny = circle_edge(bx, by, r + 1.0e-5, x, y)
                 if at_corner and abs(nx) > HALF_L and abs(ny) > HALF_W:
                     nx, ny = 2 * bx - nx, 2 * by - ny
                 if indirect and abs(nx) > HALF_L:
@@ -1236,9 +1185,7 @@ class Referee:
                     ny = -max_y if ny < 0 else max_y
                 if abs(nx) > max_x or abs(ny) > max_y:
                     nx, ny = 2 * bx - nx, 2 * by - ny
-                sim.pos[1 + j] = (nx, ny)  # Player::place: at rest
-                sim.vel[1 + j] = 0.0
-                sim.acc[1 + j] = 0.0
+                sim.place_player(j, nx, ny)  # Player::place: at rest
                 moved = True
             if not moved:
                 break

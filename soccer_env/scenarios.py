@@ -127,12 +127,9 @@ def put_players(sim: Simulator, cfg: EnvConfig, rng: np.random.Generator,
             xy += rng.uniform(-jitter, jitter, size=xy.shape)
         body = np.deg2rad(spots[:, 2]) + (0.0 if side > 0 else math.pi)
         body = np.arctan2(np.sin(body), np.cos(body))
-        rows = slice(1 + first, 1 + first + n)
-        sim.pos[rows] = side * xy
-        sim.vel[rows] = 0.0
-        sim.acc[rows] = 0.0
-        sim.body[first : first + n] = body
-        sim.body_c[first : first + n] = body
+        xy = side * xy
+        for k in range(n):
+            sim.place_player(first + k, xy[k, 0], xy[k, 1], body=body[k])
     sim.collisions()
 
 
@@ -143,10 +140,7 @@ def put_ball(sim: Simulator, cfg: EnvConfig, rng: np.random.Generator) -> None:
     if j > 0.0:
         dx, dy = rng.uniform(-j, j, size=2)
         x, y = x + dx, y + dy
-    sim.ball_holder = -1
-    sim.pos[0] = (x, y)
-    sim.vel[0] = cfg.start.ball_vel
-    sim.acc[0] = 0.0
+    sim.move_ball(x, y, *cfg.start.ball_vel)
 
 
 __all__ = [

@@ -41,6 +41,7 @@ import numpy as np
 
 from soccer_env import commands as C
 from soccer_env import kernels as K
+from soccer_env.areas import RArea
 from soccer_env.geometry import (
     PI,
     deg2rad,
@@ -50,6 +51,9 @@ from soccer_env.geometry import (
 from soccer_env.params import (
     EPS,
     GOAL_POST_RADIUS,
+    HALF_LENGTH,
+    HALF_WIDTH,
+    PITCH_MARGIN,
     WIND_WEIGHT,
     ServerParams,
 )
@@ -589,22 +593,17 @@ class Simulator:
                 self.trainer(c)
             return
         if isinstance(cmd, C.MoveBall):  # Coach::parse_move, Stadium::moveBall
-            self.ball_holder = -1
-            self.pos[0] = (cmd.x, cmd.y)
-            self.vel[0] = (cmd.vx, cmd.vy) if cmd.vx is not None else 0.0
-            self.acc[0] = 0.0
+            if cmd.vx is not None:
+                self.move_ball(cmd.x, cmd.y, cmd.vx, cmd.vy)
+            else:
+                self.move_ball(cmd.x, cmd.y)
         elif isinstance(cmd, C.MovePlayer):  # Stadium::movePlayer: omitted values are kept
             p = self.params
-            i = self.index(cmd.team, cmd.unum)
-            self.pos[1 + i] = (cmd.x, cmd.y)
+            body = None
             if cmd.direction is not None:
-                b = deg2rad(min(max(cmd.direction, p.minmoment), p.maxmoment))
-            else:
-                b = self.body_c[i]
-            self.body[i] = self.body_c[i] = b
-            if cmd.vx is not None:
-                self.vel[1 + i] = (cmd.vx, cmd.vy)
-            self.collisions()
+                body = deg2rad(min(max(cmd.direction, p.minmoment), p.maxmoment))
+            vel = (cmd.vx, cmd.vy) if cmd.vx is not None else None
+            self.move_player(self.index(cmd.team, cmd.unum), cmd.x, cmd.y, body=body, vel=vel)
         elif isinstance(cmd, C.ChangeMode):
             self.change_mode(cmd.mode)
         elif isinstance(cmd, C.Recover):
@@ -615,22 +614,6 @@ class Simulator:
             self.change_player_type(self.index(cmd.team, cmd.unum), cmd.type_id)
         else:
             raise ValueError(f"not a trainer command: {cmd!r}")
-
-    def change_mode(self, mode: str) -> None:
-        """Set the play mode (``Stadium::change_play_mode``)."""
-        if mode not in C.PLAY_MODES:
-            raise ValueError(f"unknown play mode {mode!r}")
-        self.play_mode = mode
-        if self.referee is not None:
-            self.referee.play_mode_changed(mode)
-
-    def recover_all(self) -> None:
-        """Stamina to stamina_max, effort to effort_max, recovery and capacity reset."""
-        p = self.params
-        self.stamina[:] = p.stamina_max
-        self.effort[:] = self.effort_max
-        self.recovery[:] = 1.0  # Player::recoverAll sets a literal 1.0
-        self.capacity[:] = p.stamina_capacity
 
     def kick_off(self) -> None:
         """``Stadium::kickOff``: start a half if the clock is at its start."""
@@ -645,14 +628,130 @@ class Simulator:
         half = self.time // ht if ht > 0 else 0
         self.change_mode("kick_off_l" if half % 2 == 0 else "kick_off_r")
 
-    def place_ball(self, x: float, y: float) -> None:
-        """Put the ball at (x, y) at rest (``Stadium::placeBall``)."""
+    # ------------------------------------------------------------------------------------
+    # the stadium: what a referee, a scenario, a replay or the trainer may change. Nothing
+    # outside the simulator writes its arrays; each operation is here once (rcssserver's
+    # Stadium and Player methods: placeBall, moveBall, movePlayer, changePlayMode, ...).
+    def attach_referee(self, referee: Referee) -> None:
+        """The referee to call at every event and cycle (``Stadium``'s ``M_referees``)."""
+        self.referee = referee
+
+    def change_mode(self, mode: str) -> None:
+        """Set the play mode (``Stadium::changePlayMode``); the referee hears of it.
+
+        Raises:
+            ValueError: ``mode`` is not one of the server's play modes.
+        """
+        if mode not in C.PLAY_MODES:
+            raise ValueError(f"unknown play mode {mode!r}")
+        self.play_mode = mode
+        if self.referee is not None:
+            self.referee.play_mode_changed(mode)
+
+    def place_ball(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
+        """The ball to (x, y) with velocity (vx, vy), at rest by default, no acceleration
+        (``Stadium::placeBall``, ``Stadium::moveBall``: ``Ball::moveTo``). A goalie who
+        holds the ball keeps holding it (:meth:`release_ball`)."""
         self.pos[0] = (x, y)
-        self.vel[0] = 0.0
+        self.vel[0] = (vx, vy)
         self.acc[0] = 0.0
+
+    def move_ball(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
+        """The trainer's ``(move (ball) ...)``: the goalie lets go (``Coach::parse_move``),
+        then :meth:`place_ball`."""
+        self.release_ball()
+        self.place_ball(x, y, vx, vy)
+
+    def release_ball(self) -> None:
+        """No goalie holds the ball any more (``Stadium::clearBallCatcher``)."""
+        self.ball_holder = -1
+
+    def move_player_to(self, i: int, x: float, y: float) -> None:
+        """Player ``i`` to (x, y); velocity, acceleration and angles kept
+        (``MPObject::moveTo(pos)``, as the referee moves players out of areas)."""
+        self.pos[1 + i] = (x, y)
+
+    def place_player(self, i: int, x: float, y: float, body: float | None = None) -> None:
+        """Player ``i`` at rest at (x, y) (``Player::place``); with ``body`` (radians,
+        global frame) facing that way, committed. No collisions are resolved."""
+        self.pos[1 + i] = (x, y)
+        self.vel[1 + i] = 0.0
+        self.acc[1 + i] = 0.0
+        if body is not None:
+            self.body[i] = self.body_c[i] = body
+
+    def move_player(
+        self,
+        i: int,
+        x: float,
+        y: float,
+        *,
+        body: float | None = None,
+        vel: tuple[float, float] | None = None,
+    ) -> None:
+        """``Stadium::movePlayer``: player ``i`` to (x, y), facing ``body`` (radians; the
+        committed body angle if ``None``), with velocity ``vel`` (kept if ``None``); the
+        acceleration is kept. Then the collisions are resolved."""
+        self.pos[1 + i] = (x, y)
+        b = self.body_c[i] if body is None else body
+        self.body[i] = self.body_c[i] = b
+        if vel is not None:
+            self.vel[1 + i] = vel
+        self.collisions()
+
+    def place_players_in_field(self) -> None:
+        """``Stadium::placePlayersInField``: players beyond the pitch + ``PITCH_MARGIN``
+        onto the nearest edge of that area (``moveTo``: velocities kept)."""
+        max_x, max_y = HALF_LENGTH + PITCH_MARGIN, HALF_WIDTH + PITCH_MARGIN
+        if not K.any_outside(self.pos, max_x, max_y):  # the common case, checked in one call
+            return
+        fld = RArea(-max_x, max_x, -max_y, max_y)
+        pos = self.pos
+        for j in range(self.n_players):
+            x, y = float(pos[1 + j, 0]), float(pos[1 + j, 1])
+            if not fld.contains(x, y):
+                self.move_player_to(j, *fld.nearest_edge(x, y))
+
+    def set_foul_charged(self, i: int) -> None:
+        """``Player::setFoulCharged``: player ``i`` is frozen for ``foul_cycles`` cycles and
+        his command of this cycle is used up."""
+        self.foul_cycles[i] = self.params.foul_cycles
+        self.command_done[i] = True
+
+    def set_time(self, time: int) -> None:
+        """Set the server clock (``Stadium::callHalfTime``; replays of recordings)."""
+        self.time = int(time)
+
+    def advance_clock(self) -> None:
+        """The clock runs: one cycle of time passes, the stoppage count restarts."""
+        self.time += 1
+        self.stoppage = 0
+
+    def hold_clock(self) -> None:
+        """The clock stands for this cycle (a stoppage): only the stoppage count grows."""
+        self.stoppage += 1
+
+    def recover_all(self) -> None:
+        """Stamina to stamina_max, effort to effort_max, recovery and capacity reset
+        (``Stadium::recoveryPlayers``, the trainer's ``(recover)``)."""
+        p = self.params
+        self.stamina[:] = p.stamina_max
+        self.effort[:] = self.effort_max
+        self.recovery[:] = 1.0  # Player::recoverAll sets a literal 1.0
+        self.capacity[:] = p.stamina_capacity
+
+    def recover_capacity(self) -> None:
+        """Every player's stamina capacity back to ``stamina_capacity`` (``callHalfTime``
+        at the start of extra time), nothing else."""
+        self.capacity[:] = self.params.stamina_capacity
 
     # ------------------------------------------------------------------------------------
     # heterogeneous player types (the table and the first kick-off rule: soccer_env.hetero)
+    def set_type_table(self, table: list | None) -> None:
+        """The match's player-type table (``soccer_env.hetero``), which
+        :meth:`change_player_type` picks from (``None``: generated when first needed)."""
+        self.player_types = table
+
     def change_player_type(self, i: int, type_id: int) -> None:
         """``(change_player_type ...)``: player ``i`` takes type ``type_id`` of the match's
         type table (:attr:`player_types`; when there is none, the server's table for these
@@ -718,24 +817,22 @@ class Simulator:
         mode = self.play_mode
         if mode == "before_kick_off":
             self._turn_objects()
-            self.stoppage += 1
+            self.hold_clock()
             if self.referee is not None:
                 self.referee.analyse()
         elif mode in STOPPAGE_MODES:
-            self.ball_holder = -1
+            self.release_ball()
             self._move_objects()
-            self.stoppage += 1
+            self.hold_clock()
             if self.referee is not None and self.referee.analyse():
-                self.time += 1
-                self.stoppage = 0
+                self.advance_clock()
         elif mode != "time_over":
             self._move_objects()
-            self.time += 1
-            self.stoppage = 0
+            self.advance_clock()
             if self.referee is not None:
                 self.referee.analyse()
         else:
-            self.stoppage += 1
+            self.hold_clock()
         self._update_stamina()
         self.kicked_by = frozenset()
         self.recorded_tackles.clear()
