@@ -120,7 +120,6 @@ random generators); the restored env continues bitwise identically.
 from __future__ import annotations
 
 import copy
-import importlib.util
 from collections.abc import Mapping
 from typing import Any
 
@@ -132,6 +131,7 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from soccer_env import obs_kernels as OK
+from soccer_env import possession
 from soccer_env import hetero as _hetero
 from soccer_env import rcg as _rcg
 from soccer_env.actions import ACTION_KINDS
@@ -142,7 +142,7 @@ from soccer_env.observations import (
     global_state,
     state_space,
 )
-from soccer_env.params import GOAL_POST_RADIUS, PITCH_LENGTH, PITCH_WIDTH
+from soccer_env.referee import Judge, Referee, goal_scored
 from soccer_env.rewards import Rewards, StepEvents
 from soccer_env.scenarios import put_ball, put_players
 from soccer_env.simulator import Simulator
@@ -220,11 +220,6 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
                 f"render_mode: {render_mode!r} is not supported; use one of "
                 f"{self.metadata['render_modes']} or None"
             )
-        if cfg.referee and importlib.util.find_spec("soccer_env.referee") is None:
-            raise ValueError(
-                "referee = true needs soccer_env.referee, which is not available; "
-                "pass referee=False for pure physics"
-            )
         self.config = cfg
         self.render_mode = render_mode
         self.params = cfg.params()
@@ -258,10 +253,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self._side = roster.side
         self._match = MatchView(n, self.max_cycles)
         self._events = StepEvents()
-        self._goal_x = PITCH_LENGTH / 2.0 + self.params.ball_size
-        self._out_y = PITCH_WIDTH / 2.0 + self.params.ball_size
-        self._goal_y = self.params.goal_width / 2.0 + GOAL_POST_RADIUS
-        self._max_ball_step2 = (2.0 * self.params.ball_speed_max) ** 2
+        self._judge = Judge(self.params, self._place_players)
+        self._max_ball_step2 = self._judge.max_ball_step2  # read by the batched env
         self._human = render_mode == "human"
         self.sim: Simulator | None = None
         self._score = [0, 0]
@@ -318,8 +311,6 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             play_mode="before_kick_off" if referee else "play_on",
         )  # fmt: skip
         if referee:
-            from soccer_env.referee import Referee
-
             Referee(sim)  # attaches itself to sim
         kick_off = cfg.start.mode == "kick_off"
         if self._type_ids is not None:  # player_types: each player's type (soccer_env.hetero)
@@ -358,11 +349,40 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
     def step(self, actions: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         """One server cycle for every agent (actions: agent → action; missing: no-op).
 
+        In order: the actions become commands (:meth:`_act`), the simulator runs its
+        cycle, the judge rules on it and possession is updated (:meth:`_settle`), then the
+        observations, the rewards and the infos.
+
         Raises:
             RuntimeError: before :meth:`reset`, or after the episode ended.
             ValueError: an unknown agent, or a malformed or non-finite action (the
                 message names the agent).
         """
+        sim = self._running_sim(actions)
+        self.action_kind.fill(actions, self._buf)
+        self.action_kind.to_sim(self._buf, self._kind, self._a0, self._a1)
+        before = self._act()
+        sim.step()
+        score, terminated, truncated = self._settle(*before)
+        obs = self.observation_kind.observe(sim, self._match)
+        total, terms = self._rewards.compute(sim, self._events)
+        agents = self.agents
+        infos = self._infos(agents, score, terms, truncated)
+        out = (
+            dict(zip(agents, obs)), dict(zip(agents, total)),
+            dict.fromkeys(agents, terminated), dict.fromkeys(agents, truncated), infos,
+        )  # fmt: skip
+        if terminated or truncated:
+            self._end_episode()
+        if self._human:
+            self.render()
+        return out
+
+    # ------------------------------------------------------------------------------------
+    # the phases of step() (the batched env, soccer_env.vector_env, runs _act and _settle
+    # per match around its own batched simulator step)
+    def _running_sim(self, actions: Any) -> Simulator:
+        """The match to step; errors for a step out of turn or actions that are no dict."""
         sim = self.sim
         if sim is None:
             raise RuntimeError("step() called before reset(); call reset() first")
@@ -370,45 +390,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             raise RuntimeError("step() called after the episode ended; call reset()")
         if type(actions) is not dict and not isinstance(actions, Mapping):
             raise ValueError(f"actions must be a dict of agent -> action, got {actions!r}")
-        act = self.action_kind
-        act.fill(actions, self._buf)
-        act.to_sim(self._buf, self._kind, self._a0, self._a1)
-        before = self._act()
-        sim.step()
-        score, terminated, truncated = self._settle(*before)
-        m = self._match
-        ev = self._events
-        obs = self.observation_kind.observe(sim, m)
-        total, terms = self._rewards.compute(sim, ev)
-        agents = self.agents
-        observations = dict(zip(agents, obs))
-        rewards = dict(zip(agents, total))
-        terminations = dict.fromkeys(agents, terminated)
-        truncations = dict.fromkeys(agents, truncated)
-        names = tuple(terms)
-        if not names:  # every weight zero: no terms, but every agent still gets its info
-            infos = {a: {"reward_terms": {}, "score": score} for a in agents}
-        elif len(names) == 1:
-            t0 = names[0]
-            infos = {a: {"reward_terms": {t0: v}, "score": score}
-                     for a, v in zip(agents, terms[t0])}  # fmt: skip
-        else:
-            infos = {a: {"reward_terms": dict(zip(names, row)), "score": score}
-                     for a, row in zip(agents, zip(*terms.values()))}  # fmt: skip
-        if truncated:
-            for info in infos.values():
-                info["TimeLimit.truncated"] = True
-        if terminated or truncated:
-            self.agents = []
-            if self._rcg is not None:
-                self._rcg.finish()
-        if self._human:
-            self.render()
-        return observations, rewards, terminations, truncations, infos
+        return sim
 
-    # ------------------------------------------------------------------------------------
-    # the phases of step() (the batched env, soccer_env.vector_env, runs them per match
-    # around its own batched simulator step)
     def _act(self) -> tuple[str, float, float, frozenset[int]]:
         """The filled ``_kind``/``_a0``/``_a1`` commands given to the simulator; returns
         what :meth:`_settle` needs of the state before the cycle."""
@@ -423,126 +406,93 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
     def _settle(
         self, prev_mode: str, pbx: float, pby: float, kicked: frozenset[int]
     ) -> tuple[tuple[int, int], bool, bool]:
-        """After the simulator's cycle: goals, restarts, possession, the step events and
-        the end of the episode; returns (score, terminated, truncated)."""
+        """After the simulator's cycle: the judge's verdict, the score, possession, the
+        step's events and the end of the episode; returns (score, terminated, truncated)."""
         sim = self.sim
+        cfg = self._episode_config
         self._cycle += 1
         bx, by = sim.pos[0].tolist()
-        cfg = self._episode_config
-        mode = sim.play_mode
-        goal = 0
-        restarted = False
-        out_of_play = False
-        if sim.referee is not None:
-            if mode != prev_mode:
-                if mode == "goal_l":
-                    goal = 1
-                elif mode == "goal_r":
-                    goal = -1
-                restarted = mode != "play_on"
-                out_of_play = prev_mode == "play_on" and mode != "play_on"
-            if mode == "before_kick_off":
-                self._start_half()
-                restarted = True
-        else:
-            if abs(bx) > self._goal_x:
-                goal = self._crossed_goal_line(pbx, pby, bx, by)
-            out_of_play = abs(bx) > self._goal_x or abs(by) > self._out_y
-            if goal:
-                self._score[0 if goal > 0 else 1] += 1
-                if not cfg.end_on_goal and not cfg.end_on_out_of_play:
-                    self._restart(kick_off_side=-goal)
-                    restarted = True
-        if not restarted:  # a ball moved further than physics can: the referee placed it
-            dx, dy = bx - pbx, by - pby
-            restarted = dx * dx + dy * dy > self._max_ball_step2
+        verdict = self._judge.judge(
+            sim, prev_mode, (pbx, pby), (bx, by),
+            restart_after_goal=not cfg.end_on_goal and not cfg.end_on_out_of_play,
+        )  # fmt: skip
+        if verdict.goal and sim.referee is None:
+            self._score[0 if verdict.goal > 0 else 1] += 1
         m = self._match
-        ref = sim.referee
-        if ref is not None:
-            score = (int(ref.score[0]), int(ref.score[1]))
-        else:
-            score = (self._score[0], self._score[1])
-        m.score = score
+        m.score = score = self._current_score()
         m.cycle = self._cycle
-        OK.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
-        if sim.ball_holder < 0 and not kicked and not sim.collided[0]:
-            toucher = -1
-        else:
-            toucher = self._toucher(kicked)
         prev_possession = self._possession
-        if toucher >= 0:
-            m.possessor = toucher
-            self._possession = int(self._side[toucher])
+        toucher = self._update_possession(kicked)
         ev = self._events
-        ev.goal, ev.prev_ball, ev.ball, ev.restarted = goal, (pbx, pby), (bx, by), restarted
+        ev.goal, ev.prev_ball, ev.ball, ev.restarted = verdict.goal, (pbx, pby), (bx, by), verdict.restarted
         ev.toucher, ev.possessor, ev.kicked = toucher, m.possessor, kicked
         ev.possession, ev.prev_possession = self._possession, prev_possession
         terminated = (
-            (goal != 0 and cfg.end_on_goal)
+            (verdict.goal != 0 and cfg.end_on_goal)
             or sim.play_mode == "time_over"
-            or (out_of_play and cfg.end_on_out_of_play)
+            or (verdict.out_of_play and cfg.end_on_out_of_play)
             or (cfg.end_on_possession_change and prev_possession != 0
                 and self._possession != prev_possession)
         )  # fmt: skip
         truncated = not terminated and self._cycle >= self.max_cycles
         return score, terminated, truncated
 
-    # ------------------------------------------------------------------------------------
-    def _toucher(self, kicked: frozenset[int]) -> int:
-        """The player who touched the ball this cycle (−1: nobody): the goalie holding
-        it, else the nearest player who collided with it, else the nearest kicker."""
+    def _update_possession(self, kicked: frozenset[int]) -> int:
+        """Who can kick the ball (the observation's flags), who touched it and who has it
+        now (``soccer_env.possession``); returns the cycle's toucher (−1: nobody)."""
         sim = self.sim
-        if sim.ball_holder >= 0:
-            return int(sim.ball_holder)
-        collided = sim.collided
-        if collided[0]:
-            candidates = np.flatnonzero(collided[1:])
-        elif kicked:
-            candidates = np.fromiter(kicked, dtype=np.int64)
+        m = self._match
+        OK.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
+        toucher = possession.toucher(sim, kicked)
+        if toucher >= 0:
+            m.possessor = toucher
+            self._possession = possession.side_of(toucher, self._side)
+        return toucher
+
+    def _infos(
+        self, agents: list[str], score: tuple[int, int], terms: Mapping[str, np.ndarray],
+        truncated: bool,
+    ) -> dict[str, dict[str, Any]]:  # fmt: skip
+        """Every agent's info: its reward terms (unweighted), the score, the truncation."""
+        names = tuple(terms)
+        if not names:  # every weight zero: no terms, but every agent still gets its info
+            infos = {a: {"reward_terms": {}, "score": score} for a in agents}
+        elif len(names) == 1:
+            t0 = names[0]
+            infos = {a: {"reward_terms": {t0: v}, "score": score}
+                     for a, v in zip(agents, terms[t0])}  # fmt: skip
         else:
-            return -1
-        if candidates.size == 0:
-            return -1
-        if candidates.size == 1:
-            return int(candidates[0])
-        d = sim.pos[1 + candidates] - sim.pos[0]
-        return int(candidates[np.argmin(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])])
+            infos = {a: {"reward_terms": dict(zip(names, row)), "score": score}
+                     for a, row in zip(agents, zip(*terms.values()))}  # fmt: skip
+        if truncated:
+            for info in infos.values():
+                info["TimeLimit.truncated"] = True
+        return infos
+
+    def _end_episode(self) -> None:
+        """The episode is over: no agents are left; a running game log is closed."""
+        self.agents = []
+        if self._rcg is not None:
+            self._rcg.finish()
 
     def _current_score(self) -> tuple[int, int]:
-        ref = self.sim.referee if self.sim is not None else None
+        """Goals (left, right): the referee's, or the judge's count with the referee off."""
+        ref = self.sim.referee
         if ref is not None:
             left, right = ref.score
             return (int(left), int(right))
         return (self._score[0], self._score[1])
 
-    def _crossed_goal_line(self, pbx: float, pby: float, bx: float, by: float) -> int:
-        """``Referee::crossGoalLine``: +1 the ball went into the right goal (the left team
-        scored), −1 into the left goal, 0 no goal."""
-        gx = self._goal_x
-        if pbx == bx or abs(bx) <= gx or abs(pbx) > gx:
-            return 0
-        if abs(pby) > self._goal_y and abs(pbx) > PITCH_LENGTH / 2.0:
-            return 0
-        gradient = (by - pby) / (bx - pbx)
-        offset = pby - gradient * pbx
-        x = gx if bx > 0 else -gx
-        if abs(gradient * x + offset) <= self._goal_y:
-            return 1 if bx > 0 else -1
-        return 0
-
-    def _restart(self, kick_off_side: int) -> None:
-        """No referee: after a goal, kick-off spots again and the ball at the centre."""
-        sim = self.sim
+    def _place_players(self, sim: Simulator, kick_off_side: int) -> None:
+        """The judge's restarts: the players to this episode's start spots."""
         put_players(sim, self._episode_config, self.np_random, kick_off_side)
-        sim.move_ball(0.0, 0.0)
 
-    def _start_half(self) -> None:
-        """The referee stopped for half time: players to their spots, then the kick-off."""
-        sim = self.sim
-        ht = self.params.half_time_cycles
-        half = sim.time // ht if ht > 0 else 0
-        put_players(sim, self._episode_config, self.np_random, 1 if half % 2 == 0 else -1)
-        sim.kick_off()
+    def _crossed_goal_line(self, pbx: float, pby: float, bx: float, by: float) -> int:
+        """The referee-off goal test (``soccer_env.referee.goal_scored``): +1 the ball went
+        into the right goal (the left team scored), −1 into the left goal, 0 no goal."""
+        p = self.params
+        return goal_scored((pbx, pby), (bx, by), p.ball_size, p.goal_width)
+
 
     # ------------------------------------------------------------------------------------
     def state(self) -> np.ndarray:

@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -47,6 +48,7 @@ from soccer_env.params import (
 )
 
 if TYPE_CHECKING:  # pragma: no cover
+    from soccer_env.params import ServerParams
     from soccer_env.simulator import Simulator
 
 LEFT, NEUTRAL, RIGHT = 1, 0, -1
@@ -129,6 +131,43 @@ def in_penalty_area(side: int, x: float, y: float, ball_size: float) -> bool:
     if side != RIGHT and RArea.centred(-cx, 0.0, sx, sy).contains(x, y):
         return True
     return side != LEFT and RArea.centred(cx, 0.0, sx, sy).contains(x, y)
+
+
+def cross_goal_line(
+    side: int,
+    prev: tuple[float, float],
+    ball: tuple[float, float],
+    ball_size: float,
+    goal_width: float,
+) -> bool:
+    """``Referee::crossGoalLine``: the ball, moving from ``prev`` to ``ball`` in this cycle,
+    entered ``side``'s goal (LEFT: the goal at x = −52.5) between the posts.
+
+    The goal test of both referee modes (:class:`TouchRef` and :class:`Judge`), in the
+    server's arithmetic: the line through the two positions, its height at the goal line
+    (pitch half-length + ball size), within the goal's half-width + the post radius.
+    """
+    px, py = prev
+    cx, cy = ball
+    line = HALF_L + ball_size
+    if px == cx or abs(cx) <= line or abs(px) > line or side * cx >= 0:
+        return False
+    post_y = goal_width / 2 + GOAL_POST_RADIUS
+    if abs(py) > post_y and abs(px) > HALF_L:
+        return False  # the ball came from behind the goal line, outside the posts
+    gradient = (cy - py) / (cx - px)
+    offset = py - gradient * px
+    return abs(gradient * (line * -side) + offset) <= post_y
+
+
+def goal_scored(prev: tuple[float, float], ball: tuple[float, float], ball_size: float,
+                goal_width: float) -> int:  # fmt: skip
+    """The side that scored in this cycle (the ball entered the other side's goal:
+    :func:`cross_goal_line`), ``NEUTRAL`` for none."""
+    for goal_side in (LEFT, RIGHT):
+        if cross_goal_line(goal_side, prev, ball, ball_size, goal_width):
+            return -goal_side
+    return NEUTRAL
 
 
 class _Part:
@@ -700,16 +739,8 @@ class TouchRef(_Part):
     def _cross_goal_line(self, side: int) -> bool:
         """``Referee::crossGoalLine``: the ball entered ``side``'s goal in this cycle."""
         sim = self.sim
-        px, py = self.prev_ball
-        cx, cy = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        line = HALF_L + sim.params.ball_size
-        if px == cx or abs(cx) <= line or abs(px) > line or side * cx >= 0:
-            return False
-        if abs(py) > sim.params.goal_width / 2 + GOAL_POST_RADIUS and abs(px) > HALF_L:
-            return False
-        x = line * -side
-        y = py + (cy - py) / (cx - px) * (x - px)
-        return abs(y) <= sim.params.goal_width / 2 + GOAL_POST_RADIUS
+        ball = (float(sim.pos[0, 0]), float(sim.pos[0, 1]))
+        return cross_goal_line(side, self.prev_ball, ball, sim.params.ball_size, sim.params.goal_width)
 
     def _check_goal(self) -> bool:
         sim, ref = self.sim, self.ref
@@ -1210,3 +1241,117 @@ class Referee:
         self.kick_off_side = state["kick_off_side"]
         for part, s in zip(self.parts, state["parts"], strict=False):
             part.restore(s)
+
+
+# --- the env's judge ----------------------------------------------------------------------------
+class Verdict(NamedTuple):
+    """What the judge made of one cycle."""
+
+    goal: int  #: the side that scored (LEFT, RIGHT), NEUTRAL for no goal
+    restarted: bool  #: play restarts: a set play began, or the ball was put back
+    out_of_play: bool  #: play stopped in this cycle (the ball out, a foul, an offside, ...)
+
+
+class Judge:
+    """Goals, restarts and half time as the env sees them, with the referee on or off.
+
+    * Referee on (``sim.referee`` set): the :class:`Referee` decides and the judge reads
+      its play-mode change — ``goal_l``/``goal_r`` a goal, any change to a mode but
+      ``play_on`` a restart, ``play_on`` stopping out of play. When the referee stops for
+      half time (``before_kick_off``), the judge puts the players back on their spots and
+      kicks off the next half at once (the server's auto mode waits for the clients).
+    * Referee off: the judge is the referee, a small one. The ball crossing a goal line
+      between the posts is a goal (:func:`cross_goal_line`, the referee's own test);
+      beyond a goal line or a touch line (by the ball size) it is out of play, but nothing
+      is called. After a goal the players go back to their kick-off spots (the conceding
+      team kicks off) and the ball to the centre at rest — unless the episode ends there.
+
+    Either way, a ball that moved farther in the cycle than physics lets it
+    (2 · ``ball_speed_max``) was put somewhere: a restart.
+
+    Args:
+        params: the match's server parameters.
+        place_players: ``place_players(sim, kick_off_side)`` puts the players on their
+            start spots with ``kick_off_side`` (LEFT, RIGHT) kicking off (the env's start
+            placement, :func:`soccer_env.scenarios.put_players`).
+    """
+
+    def __init__(self, params: ServerParams, place_players: Callable[[Simulator, int], None]) -> None:
+        self.params = params
+        self.place_players = place_players
+        self._goal_x = HALF_L + params.ball_size
+        self._out_y = HALF_W + params.ball_size
+        #: the square of the farthest a ball moves in a cycle by physics (2 · speed max)
+        self.max_ball_step2 = (2.0 * params.ball_speed_max) ** 2
+
+    def judge(
+        self,
+        sim: Simulator,
+        prev_mode: str,
+        prev_ball: tuple[float, float],
+        ball: tuple[float, float],
+        restart_after_goal: bool,
+    ) -> Verdict:
+        """The verdict on the cycle just simulated.
+
+        Args:
+            sim: the match, after its cycle.
+            prev_mode: the play mode before the cycle (before the commands).
+            prev_ball: the ball's position before the cycle.
+            ball: its position after the cycle.
+            restart_after_goal: referee off: restart play after a goal (False where the
+                episode ends at it).
+        """
+        if sim.referee is not None:
+            goal, restarted, out_of_play = self._read_referee(sim, prev_mode)
+        else:
+            goal, restarted, out_of_play = self._referee_off(sim, prev_ball, ball, restart_after_goal)
+        if not restarted:  # a ball moved further than physics can: the referee placed it
+            dx, dy = ball[0] - prev_ball[0], ball[1] - prev_ball[1]
+            restarted = dx * dx + dy * dy > self.max_ball_step2
+        return Verdict(goal, restarted, out_of_play)
+
+    def _read_referee(self, sim: Simulator, prev_mode: str) -> tuple[int, bool, bool]:
+        mode = sim.play_mode
+        goal, restarted, out_of_play = NEUTRAL, False, False
+        if mode != prev_mode:
+            if mode == "goal_l":
+                goal = LEFT
+            elif mode == "goal_r":
+                goal = RIGHT
+            restarted = mode != "play_on"
+            out_of_play = prev_mode == "play_on" and mode != "play_on"
+        if mode == "before_kick_off":
+            self.start_half(sim)
+            restarted = True
+        return goal, restarted, out_of_play
+
+    def _referee_off(
+        self,
+        sim: Simulator,
+        prev_ball: tuple[float, float],
+        ball: tuple[float, float],
+        restart_after_goal: bool,
+    ) -> tuple[int, bool, bool]:
+        bx, by = ball
+        goal = NEUTRAL
+        if abs(bx) > self._goal_x:
+            goal = goal_scored(prev_ball, ball, self.params.ball_size, self.params.goal_width)
+        out_of_play = abs(bx) > self._goal_x or abs(by) > self._out_y
+        restarted = False
+        if goal and restart_after_goal:
+            self.restart(sim, kick_off_side=-goal)
+            restarted = True
+        return goal, restarted, out_of_play
+
+    def restart(self, sim: Simulator, kick_off_side: int) -> None:
+        """Referee off, after a goal: kick-off spots again and the ball at the centre."""
+        self.place_players(sim, kick_off_side)
+        sim.move_ball(0.0, 0.0)
+
+    def start_half(self, sim: Simulator) -> None:
+        """The referee stopped for half time: players to their spots, then the kick-off."""
+        ht = self.params.half_time_cycles
+        half = sim.time // ht if ht > 0 else 0
+        self.place_players(sim, LEFT if half % 2 == 0 else RIGHT)
+        sim.kick_off()
