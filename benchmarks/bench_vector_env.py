@@ -38,15 +38,24 @@ import bench_env  # noqa: E402  (the single env's runner)
 from soccer_env.vector_env import vector_env  # noqa: E402
 
 
-def vector_runner(scenario: str, n_envs: int, seed: int, clock):
-    """A warmed-up ``run(env_steps) -> seconds`` of the batched env (random actions)."""
+def vector_runner(scenario: str, n_envs: int, seed: int, clock, spread: int = 1000):
+    """A warmed-up ``run(env_steps) -> seconds`` of the batched env (random actions).
+
+    The warm-up spreads the matches over the first ``spread`` cycles of an episode (match
+    m is reset at warm-up step ``m * spread // n_envs``), so that the timed steps see
+    the play modes in their proportions of an episode, not N kick-offs at once."""
     venv = vector_env(scenario, num_envs=n_envs)
     venv.reset(seed=seed)
     rng = np.random.default_rng(seed)
     shape = (n_envs, len(venv.agents)) + venv.single_action_space.shape
     actions = [rng.uniform(-1, 1, size=shape).astype(np.float32) for _ in range(16)]
-    for t in range(20):  # warm-up: the kernels compile on first use
+    due = [m * spread // n_envs for m in range(n_envs)]
+    for t in range(max(spread, 20)):  # warm-up: kernels compile on first use; phases
+        for m in range(n_envs):
+            if due[m] == t:
+                venv.reset_match(m)
         venv.step(actions[t % 16])
+    venv.fallbacks[:] = 0
     state = {"t": 0}
 
     def run(env_steps: int) -> float:
@@ -57,7 +66,16 @@ def vector_runner(scenario: str, n_envs: int, seed: int, clock):
         state["t"] += k
         return (clock() - t0) * env_steps / (k * n_envs)  # seconds for env_steps
 
+    run.venv = venv  # type: ignore[attr-defined]  (its fallback counts)
     return run
+
+
+def fallback_share(venv) -> str:
+    """The share of match-steps that ran the single env's Python code, by reason."""
+    f = venv.fallbacks
+    total = max(int(f.sum()), 1)
+    return (f"{100 * (total - f[0]) / total:.1f} % (kick {100 * f[1] / total:.1f}, "
+            f"command {100 * f[2] / total:.1f}, referee/mode {100 * f[3] / total:.1f})")
 
 
 def memory_per_match(scenario: str, n_envs: int) -> tuple[float, float]:
@@ -105,6 +123,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scenarios", nargs="+", default=["1v1", "11v11"])
+    ap.add_argument("--spread", type=int, default=1000,
+                    help="the batched matches' episode phases spread over this many cycles")
     ap.add_argument("--memory-n", type=int, default=256, help="matches for the memory figure")
     ap.add_argument("--wall", action="store_true", help="time by the wall clock, not CPU time")
     ap.add_argument("--ppo", type=int, default=0, help="matches for the PPO figure (0: none)")
@@ -117,7 +137,7 @@ def main() -> None:
           f"{'wall' if args.wall else 'CPU'} time, load average "
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")  # fmt: skip
     print(f"{'scenario':<10}{'single steps/s':>16}{'batched env-steps/s':>21}{'ratio':>8}"
-          f"{'state B/match':>15}{'all kB/match':>14}")  # fmt: skip
+          f"{'state B/match':>15}{'all kB/match':>14}   Python path")  # fmt: skip
     for sc in args.scenarios:
         if args.memory_only:
             t0 = time.perf_counter()
@@ -127,7 +147,7 @@ def main() -> None:
                   f"built in {time.perf_counter() - t0:.0f} s)")  # fmt: skip
             continue
         single = bench_env.env_runner(sc, args.seed)
-        batched = vector_runner(sc, args.n, args.seed, clock)
+        batched = vector_runner(sc, args.n, args.seed, clock, args.spread)
         chunk = max(args.steps // args.repeats, 1)
         best_s = best_b = 0.0
         for _ in range(args.repeats):  # interleaved: one round of each in turn
@@ -135,10 +155,11 @@ def main() -> None:
             best_b = max(best_b, chunk / batched(chunk))
         state_b, all_b = memory_per_match(sc, args.memory_n)
         print(f"{sc:<10}{best_s:>16,.0f}{best_b:>21,.0f}{best_b / best_s:>7.1f}x"
-              f"{state_b:>15,.0f}{all_b / 1024:>14,.1f}")  # fmt: skip
+              f"{state_b:>15,.0f}{all_b / 1024:>14,.1f}   {fallback_share(batched.venv)}")  # fmt: skip
     print(f"(single: SoccerParallelEnv.step with dict actions; batched: vector_env(N={args.n})"
           f".step with (N, agents, 13) arrays; memory: {args.memory_n} matches built and "
-          "reset, tracemalloc)")  # fmt: skip
+          "reset, tracemalloc; Python path: the match-steps of the timed rounds that left "
+          "the compiled cycle, vector_env.fallbacks)")  # fmt: skip
     if args.ppo:
         print(f"{'scenario':<10}{'PPO steps/s SoccerVecEnv':>26}{'BatchedSoccerVecEnv':>21}"
               f"{'ratio':>8}   ({args.ppo} matches, action-map opponents)")  # fmt: skip

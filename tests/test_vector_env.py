@@ -5,6 +5,8 @@ tests/test_vector_env.py``)."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -12,10 +14,14 @@ import soccer_env
 from soccer_env.vector_env import STATE_ARRAYS, vector_env
 
 
-def compare(scenario: str, n_envs: int, cycles: int, seed: int = 100, **overrides) -> set[str]:
-    """Step a vector env and ``n_envs`` single envs with the same random actions; assert
-    every output and the whole simulator state agree bitwise at every cycle. Returns
-    the play modes seen."""
+def compare(
+    scenario: str, n_envs: int, cycles: int, seed: int = 100, policy=None,
+    events: set[str] | None = None, **overrides,
+) -> set[str]:  # fmt: skip
+    """Step a vector env and ``n_envs`` single envs with the same actions (uniform random,
+    or ``policy(venv, rng)``); assert every output and the whole simulator state agree
+    bitwise at every cycle. Returns the play modes seen; ``events`` gets the kinds of
+    the single envs' referee messages (``kick_in_l``, ``goal_l``, ``drop_ball``, ...)."""
     venv = vector_env(scenario, num_envs=n_envs, **overrides)
     singles = [soccer_env.parallel_env(scenario, **overrides) for _ in range(n_envs)]
     agents = venv.agents
@@ -28,7 +34,9 @@ def compare(scenario: str, n_envs: int, cycles: int, seed: int = 100, **override
     modes: set[str] = set()
     ends = 0
     for t in range(cycles):
-        if discrete:
+        if policy is not None:
+            act = policy(venv, rng)
+        elif discrete:
             act = rng.integers(0, venv.single_action_space.n, size=(n_envs, len(agents)))
         else:
             act = rng.uniform(-1, 1, size=(n_envs, len(agents), 13)).astype(np.float32)
@@ -47,6 +55,7 @@ def compare(scenario: str, n_envs: int, cycles: int, seed: int = 100, **override
             if done:
                 ends += 1
                 assert info["_final_obs"][m]
+                _messages(e, events)
                 o, _ = e.reset()
                 assert np.array_equal(obs[m], np.stack([o[a] for a in agents])), where
             vs, ss = venv.envs[m].sim, e.sim
@@ -58,7 +67,15 @@ def compare(scenario: str, n_envs: int, cycles: int, seed: int = 100, **override
             assert np.shares_memory(vs.pos, venv.state["pos"])  # the state is the batch's
             modes.add(vs.play_mode)
     assert ends > 0 or "max_cycles" not in overrides
+    for e in singles:
+        _messages(e, events)
     return modes
+
+
+def _messages(env, events: set[str] | None) -> None:
+    """The kinds of the referee's messages of ``env``'s episode (numbers dropped)."""
+    if events is not None and env.sim.referee is not None:
+        events.update(msg.rstrip("0123456789").rstrip("_") for _, msg in env.sim.referee.messages)
 
 
 def test_1v1_bitwise_through_resets():
@@ -156,3 +173,128 @@ def test_11v11_set_pieces_bitwise():
     start = {"mode": "play_on", "ball": [44.0, 25.0], "ball_vel": [2.0, 2.2], "ball_jitter": 3.0}
     modes = compare("11v11", 2, 250, max_cycles=100, start=start)
     assert "goal_kick_r" in modes, modes
+
+
+def busy_actions(
+    venv, rng: np.random.Generator, explore: float = 0.2, back: float = 0.0
+) -> np.ndarray:
+    """"commands" actions that make things happen: the three players of each team nearest
+    the ball dash to it, kick it when it is at their feet (towards the other goal, give
+    or take 30° or 180°; a share ``back`` to the own goal) or, within 2 m, tackle it now and then, goalies try to catch it within 2 m; the others wander; a share
+    ``explore`` of all actions is uniform random (tackles, turns, catches anywhere).
+    Computed from the batched state, which is the single envs' state."""
+    st = venv.state
+    pos, body = st["pos"], st["body"]
+    n_envs, n = body.shape
+    side = venv._tables.side
+    goalie = venv._probe.goalie
+    act = np.zeros((n_envs, n, 13), np.float32)
+    rel = pos[:, :1, :] - pos[:, 1:, :]  # (N, n, 2) ball relative to each player
+    dist = np.hypot(rel[..., 0], rel[..., 1])
+    to_ball = np.degrees(np.arctan2(rel[..., 1], rel[..., 0]) - body)
+    to_ball = (to_ball + 180.0) % 360.0 - 180.0
+    rank = np.zeros((n_envs, n), dtype=np.int64)
+    for s in (1.0, -1.0):
+        team = np.flatnonzero(side == s)
+        order = np.argsort(dist[:, team], axis=1)
+        rank[:, team] = np.argsort(order, axis=1)
+    goal = np.stack([52.5 * side + 0.0 * dist, 0.0 * dist], axis=-1) - pos[:, 1:, :]
+    to_goal = np.degrees(np.arctan2(goal[..., 1], goal[..., 0]) - body)
+    spread = np.where(rng.random(dist.shape) < 0.5, 30.0, 180.0)
+    aim = to_goal + spread * rng.uniform(-1, 1, dist.shape)
+    home = rng.random(dist.shape) < back  # a share ``back`` of the kicks to the own goal
+    aim = np.where(home, to_goal + 180.0 + rng.uniform(-20, 20, dist.shape), aim)
+    kick_dir = (aim + 180.0) % 360.0 - 180.0
+    chase = rank < 3
+    kick = dist < 1.0
+    catch = goalie[None, :] & (dist < 2.0)
+    act[..., 1] = np.where(chase | (rng.random(dist.shape) < 0.3), 1.0, 0.0)  # dash
+    act[..., 6] = 1.0
+    wander = (to_goal + rng.uniform(-120, 120, dist.shape) + 180.0) % 360.0 - 180.0
+    act[..., 7] = np.where(chase, to_ball, wander) / 180.0
+    act[..., 3] = np.where(kick, 2.0, 0.0)
+    act[..., 9] = rng.uniform(0.2, 1.0, dist.shape)
+    act[..., 10] = kick_dir / 180.0
+    act[..., 5] = np.where(catch & (rng.random(dist.shape) < 0.5), 3.0, 0.0)
+    act[..., 12] = np.clip(to_ball / 90.0, -1, 1)
+    tackle = chase & (dist < 2.0) & (rng.random(dist.shape) < 0.3)
+    act[..., 4] = np.where(tackle, 4.0, 0.0)
+    act[..., 11] = to_goal / 180.0
+    wild = rng.random(dist.shape) < explore
+    act[wild] = rng.uniform(-1, 1, size=(int(wild.sum()), 13))
+    return act
+
+
+#: what the referee says in every kind of event (message kinds, ``compare(events=)``)
+SET_PIECES = {"kick_in_l", "kick_in_r", "corner_kick_l", "corner_kick_r", "goal_kick_l",
+              "goal_kick_r", "free_kick_l", "free_kick_r"}  # fmt: skip
+BACK_PASS_START = {
+    "mode": "play_on", "ball": [-40.0, 0.0], "ball_jitter": 4.0, "jitter": 2.0,
+    "left": [[-50.0, 0.0, 0.0], [-39.0, 0.0, 180.0], [-20.0, 10.0, 0.0]],
+    "right": [[-50.0, 0.0, 0.0], [10.0, 0.0, 180.0], [20.0, 5.0, 180.0]],
+}  # fmt: skip
+
+
+def test_busy_11v11_bitwise():
+    """Players that chase, kick, tackle and catch: set pieces, stoppages and goalies'
+    catches leave the compiled cycle and come back, bitwise."""
+    events: set[str] = set()
+    compare("11v11", 2, 400, policy=busy_actions, events=events, max_cycles=350, half_time=15)
+    assert len(events & SET_PIECES) >= 2 and "half_time" in events, events
+
+
+def test_back_passes_and_catches_bitwise():
+    """3v3 from the defence, half the kicks going home: goalies catch (free kicks), back
+    passes (indirect free kicks), own goals, catch faults."""
+    events: set[str] = set()
+    home = functools.partial(busy_actions, back=0.5)
+    compare("3v3", 6, 360, seed=101, policy=home, events=events, max_cycles=120,
+            start=BACK_PASS_START)  # fmt: skip
+    assert {"goalie_catch_ball_l", "back_pass_l", "indirect_free_kick_r"} <= events, events
+    assert "goal_r" in events, events
+
+
+def test_reward_terms_bitwise():
+    """The terms the compiled cycle computes (ball_progress, possession, first_touch,
+    scoring), and checkpoints, which it leaves to the terms' own code."""
+    terms = {"scoring": 1.0, "ball_progress": 0.5, "possession": 0.01, "first_touch": 0.2}
+    compare("1v1", 2, 300, policy=busy_actions, rewards=terms, max_cycles=200)
+    compare("1v1", 2, 200, policy=busy_actions, rewards={**terms, "checkpoints": 1.0},
+            max_cycles=150)  # fmt: skip
+
+
+def test_referee_off_and_illegal_defence_bitwise():
+    """Configurations the compiled referee does not know run the single env's code."""
+    compare("1v1", 2, 250, policy=busy_actions, referee=False, max_cycles=200)
+    compare("3v3", 2, 250, policy=busy_actions, illegal_defense_number=2,
+            illegal_defense_duration=3, max_cycles=200)  # fmt: skip
+
+
+def test_fallback_counts():
+    """Most match-steps of a match take the compiled cycle; the counts add up."""
+    venv = vector_env("1v1", num_envs=8)
+    venv.reset(seed=3)
+    for _ in range(150):
+        venv.step(venv.action_space.sample())
+    f = venv.fallbacks
+    assert f.sum() == 8 * 150 and f[0] > 0.8 * f.sum() and f[3] > 0, f
+
+
+@pytest.mark.slow
+def test_busy_11v11_bitwise_over_thousands_of_cycles():
+    events: set[str] = set()
+    modes = compare("11v11", 2, 3000, policy=busy_actions, events=events, max_cycles=1300,
+                    half_time=60)  # fmt: skip
+    assert "play_on" in modes
+    need = {"goal", "kick_in", "corner_kick", "goal_kick", "offside", "free_kick", "half_time",
+            "goalie_catch_ball", "drop_ball"}  # fmt: skip
+    seen = {e.removesuffix("_l").removesuffix("_r") for e in events}
+    assert need <= seen, need - seen
+
+
+@pytest.mark.slow
+def test_busy_1v1_bitwise_over_thousands_of_cycles():
+    events: set[str] = set()
+    compare("1v1", 4, 3000, policy=busy_actions, events=events, max_cycles=900)
+    seen = {e.removesuffix("_l").removesuffix("_r") for e in events}
+    assert {"goal", "kick_in", "time_up"} <= seen, seen
