@@ -125,6 +125,13 @@ class _Tables:
         self.free_kick = np.array([m in ("free_kick_l", "free_kick_r") for m in names])
         assert len(self.mode_class) == n_modes
         self.play_on = MODE_CODE["play_on"]
+        quiet = {"play_on": VK.QUIET_PLAY_ON}
+        for sfx in "lr":
+            quiet[f"kick_off_{sfx}"] = VK.QUIET_KICK_OFF
+            for mode in ("kick_in", "free_kick", "corner_kick"):
+                quiet[f"{mode}_{sfx}"] = VK.QUIET_SET_PLAY
+            quiet[f"indirect_free_kick_{sfx}"] = VK.QUIET_INDIRECT
+        self.quiet_kind = np.array([quiet.get(m, VK.NOT_QUIET) for m in names], dtype=np.int64)
         self.half_time = int(p.half_time_cycles)
         self.normal_time = int(p.half_time_cycles * p.nr_normal_halfs)
         self.out_x = HALF_LENGTH + p.ball_size  # TouchRef: the ball over a line
@@ -443,10 +450,12 @@ class SoccerVectorEnv:
         touched, overlap = self._touched, self._overlap
         VK.settle_fast(
             slow, cls, ints, self._flts, self._catch_touched, overlap, touched, st["collided"],
-            st["pos"], prev_ball, self._kickable, envs[0]._area2, tb.play_on, self._referee_fast,
-            tb.half_time, tb.normal_time, tb.out_x, tb.out_y, tb.stuck_on, tb.stuck_area2,
-            p.drop_ball_time, tb.field_x, tb.field_y, envs[0]._max_ball_step2, self._max_cycles,
-            tb.side, tb.term_codes, tb.weights, tb.kernel_rewards, rewards, terms, truncated,
+            st["pos"], st["vel"], prev_ball, self._kickable, self._cand, envs[0]._area2,
+            tb.quiet_kind, self._referee_fast, tb.half_time, tb.normal_time, tb.out_x, tb.out_y,
+            tb.stuck_on, tb.stuck_area2, p.drop_ball_time, tb.field_x, tb.field_y,
+            p.use_offside, p.forbid_kick_off_offside, pr.psize, pr.side,
+            envs[0]._max_ball_step2, self._max_cycles, tb.side, tb.term_codes, tb.weights,
+            tb.kernel_rewards, rewards, terms, truncated,
         )  # fmt: skip
         self.fallbacks += np.bincount(slow, minlength=4)
         slow_matches = np.flatnonzero(slow).tolist()

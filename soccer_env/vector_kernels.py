@@ -27,7 +27,7 @@ import numpy as np
 from soccer_env import kernels as K
 from soccer_env import obs_kernels as OK
 from soccer_env.kernels import njit
-from soccer_env.params import HALF_LENGTH
+from soccer_env.params import CENTER_CIRCLE_R, HALF_LENGTH
 from soccer_env import vector_match as VM
 
 #: the C function behind ``Generator.random()`` for PCG64 (the same for every instance)
@@ -39,6 +39,9 @@ BEFORE_KICK_OFF, STOPPAGE, PLAYING, TIME_OVER = range(4)
 # a tackle, catch or move that needs the simulator's code, the referee or the env's
 # bookkeeping (anything but a quiet play_on cycle)
 FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
+# the cycles settle_fast can run, per play mode: none, play_on, a kick-off, a direct set
+# play (kick-in, free kick, corner kick), an indirect free kick, waiting for the kick
+NOT_QUIET, QUIET_PLAY_ON, QUIET_KICK_OFF, QUIET_SET_PLAY, QUIET_INDIRECT = range(5)
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
@@ -316,32 +319,81 @@ def act_extra(
 
 
 @njit(cache=True)
-def settle_fast(
-    slow, cls, ints, flts, catch_touched, overlap, touched, collided, pos, prev_ball,
-    kickable, area2, play_on_code, referee_fast, ht, normal, out_x, out_y, stuck_on,
-    stuck_area2, drop_time, field_x, field_y, max_ball_step2, max_cycles, side, term_codes,
-    weights, kernel_rewards, rewards, terms, truncated,
+def _set_play_quiet(
+    q, pos, vel, cand, kick_off_side, timer, use_offside, kick_off_offside, psize, pside
 ):  # fmt: skip
-    """The referee's analysis and the env's bookkeeping of a quiet play_on cycle, for
-    every match still ``FAST`` after the moving (:func:`cycle_motion`).
+    """Whether the referee does nothing but count in this cycle of a set play waiting
+    for its kick (:func:`settle_fast`)."""
+    if vel[0, 0] != 0.0 or vel[0, 1] != 0.0:  # FreeKickRef: the ball moves, play on
+        return False
+    if timer > -1 and timer - 1 == 0:  # FreeKickRef._countdown: a drop ball
+        return False
+    n = psize.shape[0]
+    if use_offside:
+        if q == QUIET_KICK_OFF:
+            if kick_off_offside:  # placePlayersInTheirField
+                for j in range(n):
+                    x, y = pos[1 + j, 0], pos[1 + j, 1]
+                    if pside[j] * x > 0:
+                        return False
+                    if pside[j] != kick_off_side:
+                        if math.sqrt(x * x + y * y) <= CENTER_CIRCLE_R + psize[j]:
+                            return False
+        else:
+            for j in range(n):  # OffsideRef: the candidates forgotten
+                if cand[j]:
+                    return False
+    clear = -kick_off_side  # clearPlayersFromBall(-kick_off_side): nobody to move
+    bx, by = pos[0, 0], pos[0, 1]
+    for j in range(n):
+        if clear != 0 and pside[j] != clear:
+            continue
+        x, y = pos[1 + j, 0], pos[1 + j, 1]
+        if q == QUIET_INDIRECT and abs(x) >= HALF_LENGTH:
+            continue
+        dx, dy = bx - x, by - y
+        if not math.sqrt(dx * dx + dy * dy) > CENTER_CIRCLE_R + psize[j]:
+            return False
+    return True
 
-    Quiet: the mode class is PLAYING and the mode play_on (before and after the
-    commands), nobody holds the ball, the ball touched nobody, it is inside the field
-    lines, no half or time is due (``TimeRef``), the ball is not stuck for the last cycle
-    (``BallStuckRef``), no player is beyond the field's margin
-    (``placePlayersInField``), and the referee is one this kernel knows
-    (``referee_fast``: on, no illegal defence). Then what the referee's parts do in such
-    a cycle is done here — the clock, ``BallStuckRef``'s counter, ``TouchRef``'s previous
-    ball, ``CatchRef``'s touches — and what ``SoccerParallelEnv._settle`` does (the step
-    count, kickable flags, the restart test; no goal, no touch, no end but truncation),
-    and the reward terms ``term_codes`` (all of them when ``kernel_rewards``). Any other
-    match gets ``slow[m] = SLOW_REFEREE``; the caller runs the single env's code for it.
+
+@njit(cache=True)
+def settle_fast(
+    slow, cls, ints, flts, catch_touched, overlap, touched, collided, pos, vel, prev_ball,
+    kickable, cand, area2, quiet_kind, referee_fast, ht, normal, out_x, out_y, stuck_on,
+    stuck_area2, drop_time, field_x, field_y, use_offside, kick_off_offside, psize, pside,
+    max_ball_step2, max_cycles, side, term_codes, weights, kernel_rewards, rewards, terms,
+    truncated,
+):  # fmt: skip
+    """The referee's analysis and the env's bookkeeping of a quiet cycle, for every
+    match still ``FAST`` after the moving (:func:`cycle_motion`).
+
+    Quiet: the mode class is PLAYING, the mode one of ``quiet_kind`` (per mode code:
+    play_on, or a set play waiting for its kick — kick-off, kick-in, free kick, corner
+    kick, indirect free kick) and unchanged by the commands, nobody holds the ball, the
+    ball touched nobody, it is inside the field lines, no half or time is due
+    (``TimeRef``), no player is beyond the field's margin (``placePlayersInField``),
+    and the referee is one this kernel knows (``referee_fast``: on, no illegal
+    defence). In play_on, the ball is not stuck for the last cycle (``BallStuckRef``).
+    In a set play, the ball is at rest (``FreeKickRef``: else play_on), nobody of the
+    other side is within the centre-circle radius of it (``clearPlayersFromBall`` has
+    nobody to move), its drop-ball timer does not run out, and offside has nothing to
+    do: at a kick-off (``kick_off_offside``) every player in his half and the other side
+    out of the centre circle (``placePlayersInTheirField`` moves nobody), else no
+    offside candidates to forget (``cand``). Then what the referee's parts do in such a
+    cycle is done here — the clock, ``BallStuckRef``'s counter and last ball,
+    ``FreeKickRef``'s timer, ``TouchRef``'s previous ball, ``CatchRef``'s touches — and
+    what ``SoccerParallelEnv._settle`` does (the step count, kickable flags, the restart
+    test; no goal, no touch, no end but truncation), and the reward terms ``term_codes``
+    (all of them when ``kernel_rewards``). Any other match gets ``slow[m] =
+    SLOW_REFEREE``; the caller runs the single env's code for it.
     """
     n = side.shape[0]
     for m in range(pos.shape[0]):
         if slow[m] != FAST:
             continue
-        quiet = referee_fast and cls[m] == PLAYING and ints[m, VM.MODE] == play_on_code
+        q = quiet_kind[ints[m, VM.MODE]]
+        quiet = referee_fast and cls[m] == PLAYING and q != NOT_QUIET
         quiet = quiet and ints[m, VM.HOLDER] < 0 and not collided[m, 0]
         if quiet and overlap[m]:
             for i in range(n):
@@ -354,18 +406,25 @@ def settle_fast(
         if abs(bx) > out_x or abs(by) > out_y:
             quiet = False
         near = False
-        if quiet and stuck_on:
+        if quiet and q == QUIET_PLAY_ON and stuck_on:
             dx = bx - flts[m, VM.STUCK_X]
             dy = by - flts[m, VM.STUCK_Y]
             near = dx * dx + dy * dy <= stuck_area2
             if near and ints[m, VM.STUCK_COUNT] + 1 >= drop_time:
                 quiet = False
+        if quiet and q != QUIET_PLAY_ON:
+            quiet = _set_play_quiet(
+                q, pos[m], vel[m], cand[m], ints[m, VM.KICK_OFF_SIDE], ints[m, VM.KICK_TIMER],
+                use_offside, kick_off_offside, psize, pside,
+            )  # fmt: skip
         if not quiet or K.any_outside(pos[m], field_x, field_y):
             slow[m] = SLOW_REFEREE
             continue
         # Simulator.step: the clock; Referee.analyse: the parts that act in play_on
         ints[m, VM.TIME] = t
         ints[m, VM.STOPPAGE] = 0
+        if q != QUIET_PLAY_ON and ints[m, VM.KICK_TIMER] > -1:
+            ints[m, VM.KICK_TIMER] -= 1
         if stuck_on:
             if near:
                 ints[m, VM.STUCK_COUNT] += 1
@@ -456,7 +515,8 @@ def full_obs_batch(
 
 
 __all__ = [
-    "BEFORE_KICK_OFF", "FAST", "PLAYING", "SLOW_COMMAND", "SLOW_KICK", "SLOW_REFEREE",
+    "BEFORE_KICK_OFF", "FAST", "NOT_QUIET", "PLAYING", "QUIET_INDIRECT", "QUIET_KICK_OFF",
+    "QUIET_PLAY_ON", "QUIET_SET_PLAY", "SLOW_COMMAND", "SLOW_KICK", "SLOW_REFEREE",
     "STOPPAGE", "TERM_BALL_PROGRESS", "TERM_FIRST_TOUCH", "TERM_POSSESSION", "TERM_SCORING",
     "TIME_OVER", "act_basic", "act_extra", "cycle_motion", "cycle_stamina", "decode_commands",
     "decode_table", "full_obs_batch", "next_double_address", "settle_fast", "state_address",

@@ -14,7 +14,8 @@ Columns of the integer table (``ints[m]``): :data:`MODE` (the play mode's code,
 ``observations.MODE_CODE``), :data:`HOLDER`, :data:`TIME`, :data:`STOPPAGE`,
 :data:`CYCLE` (the simulator's), :data:`ENV_CYCLE` (the env's steps; the match view's
 ``cycle`` too), :data:`POSSESSION`, :data:`HALF_COUNT` (``TimeRef.half_time_count``),
-:data:`STUCK_COUNT` (``BallStuckRef.counter``). Of the float table (``flts[m]``):
+:data:`STUCK_COUNT` (``BallStuckRef.counter``), :data:`KICK_OFF_SIDE`
+(``Referee.kick_off_side``), :data:`KICK_TIMER` (``FreeKickRef.timer``). Of the float table (``flts[m]``):
 :data:`STUCK_X`, :data:`STUCK_Y` (``BallStuckRef.last``), :data:`PREV_X`, :data:`PREV_Y`
 (``TouchRef.prev_ball``). ``score[m]`` is ``Referee.score`` and ``touched[m]`` is
 ``CatchRef.touched`` (both mutable in place, as the lists they replace).
@@ -29,13 +30,14 @@ import numpy as np
 from soccer_env.observations import MODE_CODE, MatchView
 
 __all__ = [
-    "CYCLE", "ENV_CYCLE", "HALF_COUNT", "HOLDER", "MODE", "MODE_NAMES", "N_FLOATS", "N_INTS",
+    "CYCLE", "ENV_CYCLE", "HALF_COUNT", "HOLDER", "KICK_OFF_SIDE", "KICK_TIMER", "MODE", "MODE_NAMES", "N_FLOATS", "N_INTS",
     "POSSESSION", "PREV_X", "PREV_Y", "STOPPAGE", "STUCK_COUNT", "STUCK_X", "STUCK_Y", "TIME",
     "attach_env", "attach_referee", "attach_sim",
 ]  # fmt: skip
 
-MODE, HOLDER, TIME, STOPPAGE, CYCLE, ENV_CYCLE, POSSESSION, HALF_COUNT, STUCK_COUNT = range(9)
-N_INTS = 9
+(MODE, HOLDER, TIME, STOPPAGE, CYCLE, ENV_CYCLE, POSSESSION, HALF_COUNT, STUCK_COUNT,
+ KICK_OFF_SIDE, KICK_TIMER) = range(11)  # fmt: skip
+N_INTS = 11
 STUCK_X, STUCK_Y, PREV_X, PREV_Y = range(4)
 N_FLOATS = 4
 
@@ -98,9 +100,13 @@ _PART_PROPS: dict[str, dict[str, property]] = {
     "time_ref": {"half_time_count": _int_column(HALF_COUNT)},
     "ball_stuck_ref": {"counter": _int_column(STUCK_COUNT), "last": _pair_columns(STUCK_X, STUCK_Y)},
     "touch_ref": {"prev_ball": _pair_columns(PREV_X, PREV_Y)},
+    "free_kick_ref": {"timer": _int_column(KICK_TIMER)},
     "catch_ref": {"touched": _row_view("_vtouched")},
 }
-_REF_PROPS: dict[str, property] = {"score": _row_view("_vscore")}
+_REF_PROPS: dict[str, property] = {
+    "score": _row_view("_vscore"),
+    "kick_off_side": _int_column(KICK_OFF_SIDE),
+}
 _ENV_PROPS: dict[str, property] = {
     "_cycle": _int_column(ENV_CYCLE),
     "_possession": _int_column(POSSESSION),
@@ -137,7 +143,7 @@ def attach_sim(sim: Any, ints: np.ndarray) -> None:
 def attach_referee(ref: Any, ints: np.ndarray, flts: np.ndarray, score: np.ndarray,
                    touched: np.ndarray) -> None:  # fmt: skip
     """Back the referee's score and its parts' per-cycle counters by the match's rows."""
-    _attach(ref, _REF_PROPS, _vscore=score)
+    _attach(ref, _REF_PROPS, _vscore=score, _vi=ints)
     for name, props in _PART_PROPS.items():
         part = getattr(ref, name)
         if name == "catch_ref":

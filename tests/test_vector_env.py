@@ -179,10 +179,12 @@ def busy_actions(
     venv, rng: np.random.Generator, explore: float = 0.2, back: float = 0.0
 ) -> np.ndarray:
     """"commands" actions that make things happen: the three players of each team nearest
-    the ball dash to it, kick it when it is at their feet (towards the other goal, give
-    or take 30° or 180°; a share ``back`` to the own goal) or, within 2 m, tackle it now and then, goalies try to catch it within 2 m; the others wander; a share
-    ``explore`` of all actions is uniform random (tackles, turns, catches anywhere).
-    Computed from the batched state, which is the single envs' state."""
+    the ball dash to it and kick it from up to 1.6 m (beyond the kickable area the kick
+    fails) towards the other goal, give or take 30° or 180° (a share ``back`` to their
+    own goal), or, within 2 m, tackle it now and then; goalies try to catch it within
+    2 m; the others wander, mostly forwards; a share ``explore`` of all actions is
+    uniform random (tackles, turns, catches anywhere). Computed from the batched state,
+    which is the single envs' state."""
     st = venv.state
     pos, body = st["pos"], st["body"]
     n_envs, n = body.shape
@@ -206,7 +208,7 @@ def busy_actions(
     aim = np.where(home, to_goal + 180.0 + rng.uniform(-20, 20, dist.shape), aim)
     kick_dir = (aim + 180.0) % 360.0 - 180.0
     chase = rank < 3
-    kick = dist < 1.0
+    kick = dist < 1.6  # beyond the kickable area (1.085 m) the kick fails
     catch = goalie[None, :] & (dist < 2.0)
     act[..., 1] = np.where(chase | (rng.random(dist.shape) < 0.3), 1.0, 0.0)  # dash
     act[..., 6] = 1.0
@@ -295,6 +297,6 @@ def test_busy_11v11_bitwise_over_thousands_of_cycles():
 @pytest.mark.slow
 def test_busy_1v1_bitwise_over_thousands_of_cycles():
     events: set[str] = set()
-    compare("1v1", 4, 3000, policy=busy_actions, events=events, max_cycles=900)
+    compare("1v1", 4, 3000, policy=busy_actions, events=events, max_cycles=1200)
     seen = {e.removesuffix("_l").removesuffix("_r") for e in events}
-    assert {"goal", "kick_in", "time_up"} <= seen, seen
+    assert {"goal", "corner_kick", "goal_kick", "drop_ball", "time_up"} <= seen, seen
