@@ -40,19 +40,10 @@ import re
 from dataclasses import dataclass, fields
 from typing import Any, Callable, ClassVar
 
-PLAY_MODES: tuple[str, ...] = tuple(
-    """before_kick_off time_over play_on kick_off_l kick_off_r kick_in_l kick_in_r
-    free_kick_l free_kick_r corner_kick_l corner_kick_r goal_kick_l goal_kick_r goal_l
-    goal_r drop_ball offside_l offside_r penalty_kick_l penalty_kick_r first_half_over
-    pause human_judge foul_charge_l foul_charge_r foul_push_l foul_push_r
-    foul_multiple_attack_l foul_multiple_attack_r foul_ballout_l foul_ballout_r
-    back_pass_l back_pass_r free_kick_fault_l free_kick_fault_r catch_fault_l
-    catch_fault_r indirect_free_kick_l indirect_free_kick_r penalty_setup_l
-    penalty_setup_r penalty_ready_l penalty_ready_r penalty_taken_l penalty_taken_r
-    penalty_miss_l penalty_miss_r penalty_score_l penalty_score_r illegal_defense_l
-    illegal_defense_r penalty_onfield_l penalty_onfield_r penalty_foul_l penalty_foul_r
-    goalie_catch_ball_l goalie_catch_ball_r""".split()
-)
+from soccer_env.play_modes import PlayMode
+
+#: the server's play-mode names, in its order (the members of :class:`PlayMode`)
+PLAY_MODES: tuple[PlayMode, ...] = tuple(PlayMode)
 
 # nan/inf are read as numbers so that the command's own check can name the field.
 _NUMBER = re.compile(
@@ -286,11 +277,12 @@ class ChangeMode(_Command):
     """``(change_mode MODE)``: set the play mode; ``mode`` is one of ``PLAY_MODES``."""
 
     NAME: ClassVar[str] = "change_mode"
-    mode: str
+    mode: PlayMode
 
     def _check(self) -> None:
         if self.mode not in PLAY_MODES:
             raise ValueError(f"ChangeMode.mode must be a play mode, got {self.mode!r}")
+        object.__setattr__(self, "mode", PlayMode(self.mode))
 
 
 @dataclass(frozen=True, slots=True)

@@ -27,6 +27,7 @@ import numpy as np
 
 from soccer_env.params import GOAL_POST_RADIUS, ServerParams
 from soccer_env.pymunk_world import touch_interval
+from soccer_env.play_modes import PlayMode
 from soccer_env.simulator import LEFT, RIGHT, STOPPAGE_MODES, Simulator
 
 SCHEMA = "rcss-reference-trajectories/1"
@@ -37,7 +38,7 @@ SCHEMA_2_TRAJECTORIES = frozenset({"game", "hetero"})
 CONTACT_FLAGS = frozenset(
     {"ball_collide", "player_collide", "post_collide", "ball_to_player", "player_to_ball"}
 )
-_CLOCK_STOPPED = frozenset({"before_kick_off", "time_over"}) | STOPPAGE_MODES
+_CLOCK_STOPPED = frozenset({PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}) | STOPPAGE_MODES
 ANGLE_TOL = 1.0e-3  # the monitor prints angles to 0.001 degree
 ABS_FLOOR = 1.0e-6  # values printed near zero carry no more than this
 
@@ -165,7 +166,7 @@ def _has_contact(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> b
     return False
 
 
-def initial_play_mode(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> str:
+def initial_play_mode(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> PlayMode:
     """The play mode the recorded server was in before the scenario's set-up.
 
     A freshly started server with its referees on is in ``before_kick_off`` (a set-up
@@ -173,10 +174,10 @@ def initial_play_mode(recording: Mapping[str, Any], scenario: Mapping[str, Any])
     the recording's first state tells the mode, which nothing changes afterwards.
     """
     if recording.get("referee_active"):
-        return "before_kick_off"
+        return PlayMode.BEFORE_KICK_OFF
     states = scenario.get("states") or ()
     first = min(states, key=lambda st: st["k"], default={})
-    return str(first.get("pm", "play_on"))
+    return PlayMode.parse(first.get("pm", PlayMode.PLAY_ON))
 
 
 def recorded_tackles(
@@ -268,7 +269,7 @@ def _state_matches(sim: Simulator, state: Mapping[str, Any] | None, referee: boo
 def make_simulator(
     recording: Mapping[str, Any],
     collision_model: str = "rcss",
-    play_mode: str = "play_on",
+    play_mode: PlayMode | str = PlayMode.PLAY_ON,
 ) -> Simulator:
     """A simulator set up as the recorded server: its parameters, teams and goalies."""
     params = ServerParams.from_server_messages(

@@ -142,6 +142,7 @@ from soccer_env.observations import (
     global_state,
     state_space,
 )
+from soccer_env.play_modes import PlayMode
 from soccer_env.referee import Judge, Referee, goal_scored
 from soccer_env.rewards import Rewards, StepEvents
 from soccer_env.scenarios import put_ball, put_players
@@ -308,7 +309,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         sim = Simulator(
             self.params, n_left=cfg.team_size_left, n_right=cfg.team_size_right,
             goalies=cfg.goalies, team_names=("left", "right"), rng=rng,
-            play_mode="before_kick_off" if referee else "play_on",
+            play_mode=PlayMode.BEFORE_KICK_OFF if referee else PlayMode.PLAY_ON,
         )  # fmt: skip
         if referee:
             Referee(sim)  # attaches itself to sim
@@ -324,7 +325,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             if kick_off:
                 sim.kick_off()
             else:
-                sim.change_mode("play_on")
+                sim.change_mode(PlayMode.PLAY_ON)
         self.sim = sim
         if self._rcg is not None:  # record_rcg: this episode's game log
             self._rcg.start(sim, self._current_score)
@@ -392,7 +393,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             raise ValueError(f"actions must be a dict of agent -> action, got {actions!r}")
         return sim
 
-    def _act(self) -> tuple[str, float, float, frozenset[int]]:
+    def _act(self) -> tuple[PlayMode, float, float, frozenset[int]]:
         """The filled ``_kind``/``_a0``/``_a1`` commands given to the simulator; returns
         what :meth:`_settle` needs of the state before the cycle."""
         sim = self.sim
@@ -404,7 +405,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         return prev_mode, pbx, pby, sim.kicked_by  # successful kicks and tackles
 
     def _settle(
-        self, prev_mode: str, pbx: float, pby: float, kicked: frozenset[int]
+        self, prev_mode: PlayMode, pbx: float, pby: float, kicked: frozenset[int]
     ) -> tuple[tuple[int, int], bool, bool]:
         """After the simulator's cycle: the judge's verdict, the score, possession, the
         step's events and the end of the episode; returns (score, terminated, truncated)."""
@@ -429,7 +430,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         ev.possession, ev.prev_possession = self._possession, prev_possession
         terminated = (
             (verdict.goal != 0 and cfg.end_on_goal)
-            or sim.play_mode == "time_over"
+            or sim.play_mode == PlayMode.TIME_OVER
             or (verdict.out_of_play and cfg.end_on_out_of_play)
             or (cfg.end_on_possession_change and prev_possession != 0
                 and self._possession != prev_possession)
@@ -450,7 +451,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         return toucher
 
     def _infos(
-        self, agents: list[str], score: tuple[int, int], terms: Mapping[str, np.ndarray],
+        self, agents: list[str], score: tuple[int, int], terms: Mapping[str, Any],
         truncated: bool,
     ) -> dict[str, dict[str, Any]]:  # fmt: skip
         """Every agent's info: its reward terms (unweighted), the score, the truncation."""

@@ -34,6 +34,7 @@ import pymunk
 
 from soccer_env import kernels as K
 from soccer_env.params import CYCLE_SECONDS, GOAL_POST_RADIUS
+from soccer_env.play_modes import PlayMode
 
 if TYPE_CHECKING:  # pragma: no cover
     from soccer_env.simulator import Simulator
@@ -125,7 +126,7 @@ class PymunkWorld:
             body.position = (float(sim.pos[o, 0]), float(sim.pos[o, 1]))
             body.velocity = (float(vel[o, 0]), float(vel[o, 1]))
         ball = self.bodies[0]
-        ball_type = pymunk.Body.DYNAMIC if sim.play_mode == "play_on" else pymunk.Body.KINEMATIC
+        ball_type = pymunk.Body.DYNAMIC if sim.play_mode == PlayMode.PLAY_ON else pymunk.Body.KINEMATIC
         if ball.body_type != ball_type:
             ball.body_type = ball_type
             if ball_type == pymunk.Body.DYNAMIC:
@@ -193,7 +194,7 @@ class PymunkWorld:
         pos = sim.pos
         n = len(pos)
         inv = 1.0 / sim.weight
-        if sim.play_mode != "play_on" or sim.ball_holder >= 0:
+        if sim.play_mode != PlayMode.PLAY_ON or sim.ball_holder >= 0:
             inv = inv.copy()
             inv[0] = 0.0  # the ball is not pushed outside play_on, nor when held
         for _ in range(10):

@@ -59,6 +59,7 @@ import numpy as np
 from soccer_env import commands as C
 from soccer_env import hetero
 from soccer_env.params import ServerParams
+from soccer_env.play_modes import PlayMode
 from soccer_env.simulator import CATCH, DASH, KICK, LEFT, MOVE, TACKLE, TURN, Simulator
 
 HEADER = "ULG6"
@@ -413,9 +414,9 @@ class GameLog:
         """Write the records of the step just simulated (``Logger::writeGameLog``)."""
         sim = self.sim
         mode = sim.play_mode
-        if mode == "before_kick_off":
+        if mode == PlayMode.BEFORE_KICK_OFF:
             return
-        if mode == "time_over":
+        if mode == PlayMode.TIME_OVER:
             if self._time_over_written:
                 return
             self._time_over_written = True

@@ -47,11 +47,34 @@ from soccer_env.params import (
     PITCH_WIDTH,
 )
 
+from soccer_env.play_modes import (
+    BACK_PASS,
+    CATCH_FAULT,
+    CORNER_KICK,
+    FOUL_CHARGE,
+    FOUL_PUSH,
+    FREE_KICK,
+    FREE_KICK_FAULT,
+    GOAL,
+    GOAL_KICK,
+    GOALIE_CATCH_BALL,
+    ILLEGAL_DEFENSE,
+    INDIRECT_FREE_KICK,
+    KICK_IN,
+    KICK_OFF,
+    LEFT,
+    NEUTRAL,
+    OFFSIDE,
+    RIGHT,
+    PlayMode,
+    SidedMode,
+)
+from soccer_env.simulator import STOPPAGE_MODES
+
 if TYPE_CHECKING:  # pragma: no cover
     from soccer_env.params import ServerParams
     from soccer_env.simulator import Simulator
 
-LEFT, NEUTRAL, RIGHT = 1, 0, -1
 HALF_L = PITCH_LENGTH / 2  # 52.5
 HALF_W = PITCH_WIDTH / 2  # 34
 PEN_X = HALF_L - PENALTY_AREA_LENGTH  # 36
@@ -69,33 +92,30 @@ OFFSIDE_CIRCLE_R = 2.5  # checkPlayerAfterOffside's circle (a literal in the ser
 AFTER_ILLEGAL_DEFENSE_WAIT = 30
 ILLEGAL_DEFENSE_FREE_KICK_X = 41.5  # calculateFreeKickPositon: (∓41.5, 0) before the goal
 
-STOPPED_MODES = frozenset(
-    {
-        "goal_l", "goal_r", "offside_l", "offside_r", "illegal_defense_l", "illegal_defense_r",
-        "foul_charge_l", "foul_charge_r", "foul_push_l", "foul_push_r", "back_pass_l",
-        "back_pass_r", "free_kick_fault_l", "free_kick_fault_r", "catch_fault_l", "catch_fault_r",
-    }
-)  # fmt: skip
-FAULT_MODES = STOPPED_MODES - {"goal_l", "goal_r"}
-AFTER_GOAL = frozenset({"goal_l", "goal_r"})
-FREE_KICKS = frozenset(
-    f"{m}_{s}" for m in ("kick_off", "kick_in", "free_kick", "corner_kick", "indirect_free_kick")
-    for s in "lr"
-)  # fmt: skip
-GOAL_KICKS = frozenset({"goal_kick_l", "goal_kick_r"})
-_KICK_OFF_SIDE = {
-    **{f"{m}_l": LEFT for m in ("kick_off", "kick_in", "free_kick", "indirect_free_kick",
-                                "corner_kick", "goal_kick")},
-    **{f"{m}_r": RIGHT for m in ("kick_off", "kick_in", "free_kick", "indirect_free_kick",
-                                 "corner_kick", "goal_kick")},
-    "illegal_defense_r": LEFT,
-    "illegal_defense_l": RIGHT,
-    "drop_ball": NEUTRAL,
-}  # fmt: skip
+#: modes that stop play (TimeRef does not count them; ``Stadium::step``'s stoppages)
+STOPPED_MODES = STOPPAGE_MODES
+#: the stoppages after a fault (all but a goal)
+FAULT_MODES = STOPPED_MODES - set(GOAL)
+#: set plays taken with a kick, and who takes them (``Stadium``'s kick-off side)
+FREE_KICKS = frozenset({*KICK_OFF, *KICK_IN, *FREE_KICK, *CORNER_KICK, *INDIRECT_FREE_KICK})
+_KICK_OFF_SIDE: dict[str, int] = {
+    **{m: m.side for m in (*FREE_KICKS, *GOAL_KICK)},
+    PlayMode.ILLEGAL_DEFENSE_R: LEFT,
+    PlayMode.ILLEGAL_DEFENSE_L: RIGHT,
+    PlayMode.DROP_BALL: NEUTRAL,
+}
+#: where the referee has nothing to do after a kick (no play_on, no timer)
+_STOPPED = frozenset({PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}) | STOPPED_MODES
+_BEFORE_KICK_OFF = frozenset({PlayMode.BEFORE_KICK_OFF, *KICK_OFF})
+_NO_OFFSIDE_MARKS = frozenset({*GOAL_KICK, *KICK_IN, *CORNER_KICK})  # OffsideRef::kickTaken
+_NEAR_CLEAR = frozenset({*ILLEGAL_DEFENSE, *BACK_PASS})  # clearPlayersFromBall: 5.5 m
+_INDIRECT = frozenset({*BACK_PASS, *FOUL_CHARGE, *FOUL_PUSH, *INDIRECT_FREE_KICK})
+_FOULS = frozenset({*FOUL_CHARGE, *FOUL_PUSH})
+_NO_FREE_KICK_CHECK = frozenset({*BACK_PASS, *CATCH_FAULT})  # FreeKickRef::analyse
 
 
 def sfx(side: int) -> str:
-    """The play-mode suffix of a side."""
+    """The suffix of a side in the referee's messages (``goal_l_1``, ``yellow_card_r_5``)."""
     return "l" if side == LEFT else "r"
 
 
@@ -187,10 +207,10 @@ class _Part:
     def ball_touched(self, i: int) -> None: ...
     def ball_caught(self, i: int) -> None: ...
     def ball_punched(self, i: int) -> None: ...
-    def play_mode_change(self, mode: str) -> None: ...
+    def play_mode_change(self, mode: PlayMode) -> None: ...
     def analyse(self) -> None: ...
 
-    def wait(self, counter: str, side: int, wait: int, next_mode: str, every_cycle=None) -> None:
+    def wait(self, counter: str, side: int, wait: int, next_mode: PlayMode, every_cycle=None) -> None:
         """One cycle of a stoppage: count; clear ``side`` from the ball in its last
         ``CLEAR_PLAYER_TIME`` cycles; call ``every_cycle(side)`` (every cycle of the
         stoppage); after ``wait`` cycles go to ``next_mode``."""
@@ -221,7 +241,7 @@ class TimeRef(_Part):
 
     def analyse(self) -> None:
         sim, p, ref = self.sim, self.sim.params, self.ref
-        if sim.play_mode in ("before_kick_off", "time_over") or sim.play_mode in STOPPED_MODES:
+        if sim.play_mode in _STOPPED:
             return
         ht = p.half_time_cycles
         if ht <= 0:
@@ -234,19 +254,19 @@ class TimeRef(_Part):
         if t >= maximum:
             # a tied match would go to the penalty shoot-out, which is not modelled
             ref.audio("time_up")
-            ref.change_mode("time_over")
+            ref.change_mode(PlayMode.TIME_OVER)
         elif t >= normal:
             extra_count = self.half_time_count + 1 - p.nr_normal_halfs
             if sim.n_left == 0 or sim.n_right == 0:
                 ref.audio("time_up_without_a_team")
-                ref.change_mode("time_over")
+                ref.change_mode(PlayMode.TIME_OVER)
             elif p.golden_goal and not tied:
                 ref.audio("time_up")
-                ref.change_mode("time_over")
+                ref.change_mode(PlayMode.TIME_OVER)
             elif t >= normal + extra * extra_count:
                 if extra_count == 0 and not tied:
                     ref.audio("time_up")
-                    ref.change_mode("time_over")
+                    ref.change_mode(PlayMode.TIME_OVER)
                 else:
                     self.half_time_count += 1
                     ref.audio("time_extended")
@@ -275,7 +295,7 @@ class BallStuckRef(_Part):
         if p.ball_stuck_area <= 0 or p.drop_ball_time <= 0:
             return
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        if sim.play_mode != "play_on":
+        if sim.play_mode != PlayMode.PLAY_ON:
             self.last, self.counter = (bx, by), 0
             return
         dx, dy = bx - self.last[0], by - self.last[1]
@@ -314,8 +334,8 @@ class OffsideRef(_Part):
     def failed_tackle_taken(self, i: int, foul: bool) -> None:
         self._intentional(i)
 
-    def play_mode_change(self, mode: str) -> None:
-        if mode != "play_on":
+    def play_mode_change(self, mode: PlayMode) -> None:
+        if mode != PlayMode.PLAY_ON:
             self.candidates = []
 
     def _intentional(self, i: int) -> None:
@@ -350,7 +370,7 @@ class OffsideRef(_Part):
                 return
         self.candidates = []
         mode = sim.play_mode
-        if mode.startswith(("goal_kick_", "kick_in_", "corner_kick_")):
+        if mode in _NO_OFFSIDE_MARKS:
             return
         ball_x = float(sim.pos[0, 0])
         first = second = 0.0
@@ -385,7 +405,7 @@ class OffsideRef(_Part):
         else:
             pos = (ox, oy)
         side = self.last_kicker_side
-        ref.place_ball(f"offside_{sfx(side)}", -side, *pos)
+        ref.place_ball(OFFSIDE.of(side), -side, *pos)
         self.sim.release_ball()
         self.candidates = []
         ref.place_players_in_field()
@@ -396,18 +416,18 @@ class OffsideRef(_Part):
         if not sim.params.use_offside:
             return
         mode = sim.play_mode
-        if mode in ("before_kick_off", "kick_off_l", "kick_off_r"):
+        if mode in _BEFORE_KICK_OFF:
             if sim.params.forbid_kick_off_offside:
                 ref.place_players_in_their_field()
             return
-        if mode in ("offside_l", "offside_r"):
-            side = LEFT if mode == "offside_l" else RIGHT
+        if mode in OFFSIDE:
+            side = mode.side
             self.wait(
-                "after_time", side, AFTER_OFFSIDE_WAIT, f"free_kick_{sfx(-side)}",
+                "after_time", side, AFTER_OFFSIDE_WAIT, FREE_KICK.of(-side),
                 every_cycle=self._check_players_after_offside,
             )  # fmt: skip
             return
-        if mode != "play_on":
+        if mode != PlayMode.PLAY_ON:
             self.candidates = []
 
     def _check_players_after_offside(self, side: int) -> None:
@@ -464,8 +484,8 @@ class IllegalDefenseRef(_Part):
         self.last_kick_time = sim.time
         self.last_kicker_side = side
 
-    def play_mode_change(self, mode: str) -> None:
-        if mode in ("illegal_defense_l", "illegal_defense_r"):
+    def play_mode_change(self, mode: PlayMode) -> None:
+        if mode in ILLEGAL_DEFENSE:
             self.after_time = 0
 
     def analyse(self) -> None:
@@ -473,11 +493,11 @@ class IllegalDefenseRef(_Part):
         if p.illegal_defense_number == 0:
             return
         mode = sim.play_mode
-        if mode in ("illegal_defense_l", "illegal_defense_r"):
-            side = LEFT if mode == "illegal_defense_l" else RIGHT
-            self.wait("after_time", side, AFTER_ILLEGAL_DEFENSE_WAIT, f"free_kick_{sfx(-side)}")
+        if mode in ILLEGAL_DEFENSE:
+            side = mode.side
+            self.wait("after_time", side, AFTER_ILLEGAL_DEFENSE_WAIT, FREE_KICK.of(-side))
             return
-        if mode != "play_on":
+        if mode != PlayMode.PLAY_ON:
             return
         bx = float(sim.pos[0, 0])
         defending = NEUTRAL
@@ -499,7 +519,7 @@ class IllegalDefenseRef(_Part):
             if self.counters[k] > p.illegal_defense_duration:
                 sim.release_ball()
                 x = -ILLEGAL_DEFENSE_FREE_KICK_X * side
-                self.ref.place_ball(f"illegal_defense_{sfx(side)}", -side, x, 0.0)
+                self.ref.place_ball(ILLEGAL_DEFENSE.of(side), -side, x, 0.0)
                 self.counters[k] = 0
                 self.after_time = 0
 
@@ -522,8 +542,8 @@ class FreeKickRef(_Part):
         mode = sim.play_mode
         side = int(sim.side[i])
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        if mode in GOAL_KICKS:
-            if (mode == "goal_kick_l") != (side == LEFT):  # an opponent kicks: retaken
+        if mode in GOAL_KICK:
+            if mode.side != side:  # an opponent kicks: retaken
                 ref.award_goal_kick(-side, bx, by)
                 self.goal_kick_count = -1
                 self.kick_taken_flag = False
@@ -540,12 +560,12 @@ class FreeKickRef(_Part):
                         ref.award_goal_kick(taker_side, bx, by)
             self.kick_taken_flag, self.taker = True, i
             self.taker_dashes = int(sim.dash_count[i])
-        elif mode in ("offside_l", "offside_r"):
+        elif mode in OFFSIDE:
             pass
-        elif mode != "play_on":
+        elif mode != PlayMode.PLAY_ON:
             self.kick_taken_flag, self.taker = True, i
             self.taker_dashes = int(sim.dash_count[i])
-            ref.change_mode("play_on")
+            ref.change_mode(PlayMode.PLAY_ON)
         elif self.kick_taken_flag:
             if self.taker == i and p.free_kick_faults:
                 if sim.dash_count[i] > self.taker_dashes:
@@ -558,7 +578,7 @@ class FreeKickRef(_Part):
         mode = sim.play_mode
         side = int(sim.side[i])
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        if mode in GOAL_KICKS and (mode == "goal_kick_l") != (side == LEFT):
+        if mode in GOAL_KICK and mode.side != side:
             ref.award_goal_kick(-side, bx, by)
             self.goal_kick_count = -1
             self.kick_taken_flag = False
@@ -572,28 +592,28 @@ class FreeKickRef(_Part):
 
     def _fault(self, side: int, x: float, y: float) -> None:
         """``callFreeKickFault``: ``side`` committed it."""
-        self.ref.call_fault("free_kick_fault", side, x, y)
+        self.ref.call_fault(FREE_KICK_FAULT, side, x, y)
         self.after_fault_time = 0
 
-    def play_mode_change(self, mode: str) -> None:
+    def play_mode_change(self, mode: PlayMode) -> None:
         ref = self.ref
-        if mode != "play_on":
+        if mode != PlayMode.PLAY_ON:
             self.kick_taken_flag = False
-        if mode in FREE_KICKS or mode in GOAL_KICKS:
-            ref.clear_players_from_ball(RIGHT if mode.endswith("_l") else LEFT)
-        elif mode == "drop_ball":
+        if mode in FREE_KICKS or mode in GOAL_KICK:
+            ref.clear_players_from_ball(-mode.side)  # the other side
+        elif mode == PlayMode.DROP_BALL:
             ref.clear_players_from_ball(NEUTRAL)
         drop = self.sim.params.drop_ball_time
-        if mode in GOAL_KICKS:
+        if mode in GOAL_KICK:
             self.timer = drop
             self.goal_kick_count += 1
         else:
             self.goal_kick_count = 0
         if mode in FREE_KICKS:
             self.timer = drop
-        if mode not in FREE_KICKS and mode not in GOAL_KICKS:
+        if mode not in FREE_KICKS and mode not in GOAL_KICK:
             self.timer = -1
-        if mode.startswith("free_kick_fault_"):
+        if mode in FREE_KICK_FAULT:
             self.sim.release_ball()
             self.after_fault_time = 0
 
@@ -606,18 +626,18 @@ class FreeKickRef(_Part):
     def analyse(self) -> None:
         sim, ref, p = self.sim, self.ref, self.sim.params
         mode = sim.play_mode
-        if mode in ("free_kick_fault_l", "free_kick_fault_r"):
-            side = LEFT if mode.endswith("_l") else RIGHT
-            self.wait("after_fault_time", side, AFTER_FREE_KICK_FAULT_WAIT, f"free_kick_{sfx(-side)}")
+        if mode in FREE_KICK_FAULT:
+            side = mode.side
+            self.wait("after_fault_time", side, AFTER_FREE_KICK_FAULT_WAIT, FREE_KICK.of(-side))
             return
-        if mode.startswith(("back_pass_", "catch_fault_")):
+        if mode in _NO_FREE_KICK_CHECK:
             return
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        if mode in GOAL_KICKS:
+        if mode in GOAL_KICK:
             self._place_players_for_goal_kick(mode)
             ref.place_players_in_field()
             if not in_penalty_area(NEUTRAL, bx, by, p.ball_size):
-                ref.change_mode("play_on")
+                ref.change_mode(PlayMode.PLAY_ON)
             elif self.kick_taken_flag and p.proper_goal_kicks:
                 if math.hypot(*sim.vel[0]) < p.stopped_ball_vel:
                     taker_side = int(sim.side[self.taker])
@@ -629,21 +649,20 @@ class FreeKickRef(_Part):
                 self._countdown()
             return
         if (
-            mode not in ("play_on", "before_kick_off", "time_over")
-            and mode not in AFTER_GOAL
-            and mode not in FAULT_MODES
+            mode != PlayMode.PLAY_ON
+            and mode not in _STOPPED
             and (sim.vel[0, 0] != 0.0 or sim.vel[0, 1] != 0.0)
         ):
-            ref.change_mode("play_on")
+            ref.change_mode(PlayMode.PLAY_ON)
         ref.place_players_in_field()
-        if mode not in ("play_on", "time_over") and mode not in GOAL_KICKS and mode not in FAULT_MODES:
+        if mode not in (PlayMode.PLAY_ON, PlayMode.TIME_OVER) and mode not in FAULT_MODES:
             ref.clear_players_from_ball(-ref.kick_off_side)
         if mode in FREE_KICKS:
             self._countdown()
 
-    def _place_players_for_goal_kick(self, mode: str) -> None:
+    def _place_players_for_goal_kick(self, mode: PlayMode) -> None:
         sim = self.sim
-        if mode == "goal_kick_l":
+        if mode == PlayMode.GOAL_KICK_L:
             opp, area = RIGHT, RArea(-HALF_L, -PEN_X, -PEN_Y, PEN_Y)
         else:
             opp, area = LEFT, RArea(PEN_X, HALF_L, -PEN_Y, PEN_Y)
@@ -676,7 +695,7 @@ class TouchRef(_Part):
         sim = self.sim
         if abs(sim.pos[0, 0]) > HALF_L + sim.params.ball_size:
             return
-        if sim.play_mode == "play_on" and self.last_indirect_kicker not in (-1, i):
+        if sim.play_mode == PlayMode.PLAY_ON and self.last_indirect_kicker not in (-1, i):
             self.last_indirect_kicker = -1
             self.indirect_mode = False
         if self.indirect_mode:
@@ -689,13 +708,13 @@ class TouchRef(_Part):
     def ball_touched(self, i: int) -> None:
         self.kick_taken(i, 0.0)
 
-    def play_mode_change(self, mode: str) -> None:
-        if mode != "play_on":
+    def play_mode_change(self, mode: PlayMode) -> None:
+        if mode != PlayMode.PLAY_ON:
             self.last_touched = -1
-        if mode.startswith("indirect_free_kick_"):
+        if mode in INDIRECT_FREE_KICK:
             self.last_indirect_kicker = -1
             self.indirect_mode = True
-        elif mode not in ("play_on", "drop_ball"):
+        elif mode not in (PlayMode.PLAY_ON, PlayMode.DROP_BALL):
             self.last_indirect_kicker = -1
             self.indirect_mode = False
 
@@ -706,14 +725,14 @@ class TouchRef(_Part):
     def _analyse(self) -> None:
         sim, ref = self.sim, self.ref
         mode = sim.play_mode
-        if mode in AFTER_GOAL:
+        if mode in GOAL:
             self.after_goal_time += 1
             if self.after_goal_time > AFTER_GOAL_WAIT:
-                kicker = RIGHT if mode == "goal_l" else LEFT
-                ref.place_ball(f"kick_off_{sfx(kicker)}", kicker, 0.0, 0.0)
+                kicker = -mode.side  # the team that conceded
+                ref.place_ball(KICK_OFF.of(kicker), kicker, 0.0, 0.0)
                 ref.place_players_in_their_field()
             return
-        if self._check_goal() or mode == "time_over":
+        if self._check_goal() or mode == PlayMode.TIME_OVER:
             return
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
         bs = sim.params.ball_size
@@ -744,7 +763,7 @@ class TouchRef(_Part):
 
     def _check_goal(self) -> bool:
         sim, ref = self.sim, self.ref
-        if sim.play_mode in AFTER_GOAL or sim.play_mode == "time_over" or self.indirect_mode:
+        if sim.play_mode in GOAL or sim.play_mode == PlayMode.TIME_OVER or self.indirect_mode:
             return False
         if abs(sim.pos[0, 0]) <= HALF_L + sim.params.ball_size:
             return False
@@ -754,15 +773,15 @@ class TouchRef(_Part):
                 scorer = -goal_side
                 if (sim.n_right if scorer == RIGHT else sim.n_left) > 0:
                     ref.score[0 if scorer == LEFT else 1] += 1
-                ref.audio(f"goal_{sfx(scorer)}_{ref.score[0 if scorer == LEFT else 1]}")
+                ref.audio(f"{GOAL.of(scorer)}_{ref.score[0 if scorer == LEFT else 1]}")
                 ref.goals.append((sim.cycle, scorer, self.last_touched))
                 self.after_goal_time = 0
                 ref.place_ball_only(goal_side, float(sim.pos[0, 0]), float(sim.pos[0, 1]))
                 p = sim.params
                 if p.half_time > 0 and p.golden_goal and sim.time >= p.half_time_cycles * p.nr_normal_halfs:
-                    ref.change_mode("time_over")
+                    ref.change_mode(PlayMode.TIME_OVER)
                 else:
-                    ref.change_mode(f"goal_{sfx(scorer)}")
+                    ref.change_mode(GOAL.of(scorer))
                 return True
         return False
 
@@ -798,8 +817,8 @@ class CatchRef(_Part):
     def ball_touched(self, i: int) -> None:
         self._touch(i)
 
-    def play_mode_change(self, mode: str) -> None:
-        if mode != "play_on":
+    def play_mode_change(self, mode: PlayMode) -> None:
+        if mode != PlayMode.PLAY_ON:
             self.last_passer = self.before_last_passer = -1
 
     def _same_team(self, a: int, b: int) -> bool:
@@ -809,7 +828,7 @@ class CatchRef(_Part):
         sim, ref = self.sim, self.ref
         side = int(sim.side[c])
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        stopped = sim.play_mode in AFTER_GOAL or sim.play_mode == "time_over"
+        stopped = sim.play_mode in GOAL or sim.play_mode == PlayMode.TIME_OVER
         if not stopped and not in_penalty_area(side, bx, by, sim.params.ball_size):
             self._catch_fault(side, bx, by)
             return
@@ -829,7 +848,7 @@ class CatchRef(_Part):
         sim = self.sim
         side = int(sim.side[c])
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        stopped = sim.play_mode in AFTER_GOAL or sim.play_mode == "time_over"
+        stopped = sim.play_mode in GOAL or sim.play_mode == PlayMode.TIME_OVER
         if not stopped and not in_penalty_area(side, bx, by, sim.params.ball_size):
             self._catch_fault(side, bx, by)
             return
@@ -847,7 +866,7 @@ class CatchRef(_Part):
 
     def _catch_fault(self, side: int, x: float, y: float) -> None:
         """``callCatchFault``: the goalie of ``side`` caught outside his area."""
-        self.ref.call_fault("catch_fault", side, x, y)
+        self.ref.call_fault(CATCH_FAULT, side, x, y)
         self.after_catch_fault_time = 0
 
     def _back_pass(self, side: int) -> None:
@@ -855,7 +874,7 @@ class CatchRef(_Part):
         x, y = truncate_to_pitch(float(sim.pos[0, 0]), float(sim.pos[0, 1]))
         x, y = move_out_of_goal_area(side, x, y)
         sim.release_ball()
-        self.ref.place_ball(f"back_pass_{sfx(side)}", -side, x, y)
+        self.ref.place_ball(BACK_PASS.of(side), -side, x, y)
         self.last_passer = -1
         self.after_back_pass_time = 0
 
@@ -863,19 +882,18 @@ class CatchRef(_Part):
         sim = self.sim
         self.touched = [False, False]
         mode = sim.play_mode
-        if mode in ("back_pass_l", "back_pass_r"):
-            side = LEFT if mode.endswith("_l") else RIGHT
+        if mode in BACK_PASS:
+            side = mode.side
             self.wait(
-                "after_back_pass_time", side, AFTER_BACKPASS_WAIT,
-                f"indirect_free_kick_{sfx(-side)}",
-            )  # fmt: skip
+                "after_back_pass_time", side, AFTER_BACKPASS_WAIT, INDIRECT_FREE_KICK.of(-side)
+            )
             return
-        if mode in ("catch_fault_l", "catch_fault_r"):
-            side = LEFT if mode.endswith("_l") else RIGHT
-            self.wait("after_catch_fault_time", side, AFTER_CATCH_FAULT_WAIT, f"free_kick_{sfx(-side)}")
+        if mode in CATCH_FAULT:
+            side = mode.side
+            self.wait("after_catch_fault_time", side, AFTER_CATCH_FAULT_WAIT, FREE_KICK.of(-side))
             return
         c = sim.ball_holder
-        if c >= 0 and mode not in AFTER_GOAL and mode != "time_over":
+        if c >= 0 and mode not in GOAL and mode != PlayMode.TIME_OVER:
             side = int(sim.side[c])
             bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
             if not in_penalty_area(side, bx, by, sim.params.ball_size):
@@ -941,7 +959,7 @@ class FoulRef(_Part):
         x, y = move_out_of_goal_area(NEUTRAL, x, y)
         sim.release_ball()
         x, y = move_out_of_penalty(-side, x, y)
-        self.ref.place_ball(f"foul_charge_{sfx(side)}", -side, x, y)
+        self.ref.place_ball(FOUL_CHARGE.of(side), -side, x, y)
         self.after_foul_time = 0
 
     def _card(self, t: int, colour: str) -> None:
@@ -954,19 +972,19 @@ class FoulRef(_Part):
             self.ref.audio(f"red_card_{who}")
             cards.append("red")
 
-    def play_mode_change(self, mode: str) -> None:
-        if mode.startswith(("foul_charge_", "foul_push_")):
+    def play_mode_change(self, mode: PlayMode) -> None:
+        if mode in _FOULS:
             self.after_foul_time = 0
 
     def analyse(self) -> None:
         sim = self.sim
         mode = sim.play_mode
-        if not mode.startswith(("foul_charge_", "foul_push_")):
+        if mode not in _FOULS:
             return
-        side = LEFT if mode.endswith("_l") else RIGHT
+        side = mode.side
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        kind = "indirect_free_kick" if in_penalty_area(side, bx, by, sim.params.ball_size) else "free_kick"
-        self.wait("after_foul_time", side, AFTER_FOUL_WAIT, f"{kind}_{sfx(-side)}")
+        kick = INDIRECT_FREE_KICK if in_penalty_area(side, bx, by, sim.params.ball_size) else FREE_KICK
+        self.wait("after_foul_time", side, AFTER_FOUL_WAIT, kick.of(-side))
 
 
 # --- the façade -----------------------------------------------------------------------------------
@@ -1036,7 +1054,7 @@ class Referee:
             part.ball_touched(player)
 
     def ball_caught(self, player: int) -> None:
-        self.audio(f"goalie_catch_ball_{sfx(int(self.sim.side[player]))}")
+        self.audio(GOALIE_CATCH_BALL.of(int(self.sim.side[player])))
         for part in self._on["ball_caught"]:
             part.ball_caught(player)
 
@@ -1044,13 +1062,13 @@ class Referee:
         for part in self._on["ball_punched"]:
             part.ball_punched(player)
 
-    def play_mode_changed(self, mode: str) -> None:
+    def play_mode_changed(self, mode: PlayMode) -> None:
         """``Stadium::changePlayMode`` after the mode is set: hooks, kick-off side, audio."""
         for part in self._on["play_mode_change"]:
             part.play_mode_change(mode)
         if mode in _KICK_OFF_SIDE:
             self.kick_off_side = _KICK_OFF_SIDE[mode]
-        if mode not in AFTER_GOAL:
+        if mode not in GOAL:
             self.audio(mode)
 
     def analyse(self) -> bool:
@@ -1077,14 +1095,14 @@ class Referee:
         side = LEFT if h <= 0 or (cur // h) % 2 == 0 else RIGHT
         if p.nr_normal_halfs >= 0 and t < ht * p.nr_normal_halfs:
             sim.recover_all()
-        self.place_ball(f"kick_off_{sfx(side)}", side, 0.0, 0.0)
+        self.place_ball(KICK_OFF.of(side), side, 0.0, 0.0)
 
     # --- Stadium's helpers ------------------------------------------------------------------
     def audio(self, message: str) -> None:
         """A referee message, heard by every player (``sendRefereeAudio``)."""
-        self.messages.append((self.sim.time, message))
+        self.messages.append((self.sim.time, str(message)))
 
-    def change_mode(self, mode: str) -> None:
+    def change_mode(self, mode: PlayMode) -> None:
         """``Stadium::changePlayMode``."""
         self.sim.change_mode(mode)
 
@@ -1093,7 +1111,7 @@ class Referee:
         self.sim.place_ball(x, y)
         self.kick_off_side = side
 
-    def place_ball(self, mode: str, side: int, x: float, y: float) -> None:
+    def place_ball(self, mode: PlayMode, side: int, x: float, y: float) -> None:
         """``Stadium::placeBall(pm, side, pos)``: place the ball, then change the mode."""
         self.place_ball_only(side, x, y)
         self.change_mode(mode)
@@ -1102,7 +1120,7 @@ class Referee:
         """``Stadium::callHalfTime``."""
         sim, p = self.sim, self.sim.params
         sim.release_ball()
-        self.place_ball("before_kick_off", side, 0.0, 0.0)
+        self.place_ball(PlayMode.BEFORE_KICK_OFF, side, 0.0, 0.0)
         ht = p.half_time_cycles
         if count < p.nr_normal_halfs:
             sim.set_time(ht * count)
@@ -1111,40 +1129,41 @@ class Referee:
         if count == p.nr_normal_halfs:
             sim.recover_capacity()
 
-    def call_fault(self, kind: str, side: int, x: float, y: float) -> None:
-        """A fault of ``side`` (``callFreeKickFault`` / ``callCatchFault``): the ball at
-        (x, y) truncated to the pitch and moved out of ``side``'s penalty area."""
+    def call_fault(self, fault: SidedMode, side: int, x: float, y: float) -> None:
+        """A fault of ``side`` (``callFreeKickFault`` / ``callCatchFault``: ``fault`` is
+        ``FREE_KICK_FAULT`` or ``CATCH_FAULT``): the ball at (x, y) truncated to the pitch
+        and moved out of ``side``'s penalty area."""
         x, y = move_out_of_penalty(side, *truncate_to_pitch(x, y))
         self.sim.release_ball()
-        self.place_ball(f"{kind}_{sfx(side)}", -side, x, y)
+        self.place_ball(fault.of(side), -side, x, y)
 
     def award_free_kick(self, side: int, x: float, y: float) -> None:
         x, y = move_out_of_penalty(-side, *truncate_to_pitch(x, y))
-        self.place_ball(f"free_kick_{sfx(side)}", side, x, y)
+        self.place_ball(FREE_KICK.of(side), side, x, y)
 
     def award_goal_kick(self, side: int, x: float, y: float) -> None:
         self.sim.release_ball()
         y = GOAL_AREA_Y if y > 0 else -GOAL_AREA_Y
         x = -GOAL_AREA_X if side == LEFT else GOAL_AREA_X
-        self.place_ball(f"goal_kick_{sfx(side)}", side, x, y)
+        self.place_ball(GOAL_KICK.of(side), side, x, y)
 
     def award_corner_kick(self, side: int, x: float, y: float) -> None:
         self.sim.release_ball()
         m = self.sim.params.ckick_margin
         y = HALF_W - m if y > 0 else -HALF_W + m
         x = HALF_L - m if side == LEFT else -HALF_L + m
-        self.place_ball(f"corner_kick_{sfx(side)}", side, x, y)
+        self.place_ball(CORNER_KICK.of(side), side, x, y)
 
     def award_kick_in(self, side: int, x: float, y: float) -> None:
         self.sim.release_ball()
-        self.place_ball(f"kick_in_{sfx(side)}", side, *truncate_to_pitch(x, y))
+        self.place_ball(KICK_IN.of(side), side, *truncate_to_pitch(x, y))
 
     def award_drop_ball(self, x: float, y: float) -> None:
         self.sim.release_ball()
         x, y = move_out_of_penalty(NEUTRAL, *truncate_to_pitch(x, y))
-        self.place_ball("drop_ball", NEUTRAL, x, y)
+        self.place_ball(PlayMode.DROP_BALL, NEUTRAL, x, y)
         self.place_players_in_field()
-        self.change_mode("play_on")
+        self.change_mode(PlayMode.PLAY_ON)
 
     def place_players_in_field(self) -> None:
         """``Stadium::placePlayersInField`` (:meth:`Simulator.place_players_in_field`)."""
@@ -1155,9 +1174,7 @@ class Referee:
         of the centre circle."""
         sim = self.sim
         rng = sim.rng
-        kick_off_offside = sim.params.forbid_kick_off_offside and sim.play_mode in (
-            "kick_off_l", "kick_off_r"
-        )  # fmt: skip
+        kick_off_offside = sim.params.forbid_kick_off_offside and sim.play_mode in KICK_OFF
         for j in range(sim.n_players):
             side = int(sim.side[j])
             size = float(sim.psize[j])
@@ -1180,11 +1197,9 @@ class Referee:
         mode = sim.play_mode
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
         bs = sim.params.ball_size
-        near = mode.startswith(("illegal_defense_", "back_pass_")) or (
-            mode in ("foul_charge_l", "foul_push_l") and in_penalty_area(LEFT, bx, by, bs)
-        ) or (mode in ("foul_charge_r", "foul_push_r") and in_penalty_area(RIGHT, bx, by, bs))
+        near = mode in _NEAR_CLEAR or (mode in _FOULS and in_penalty_area(mode.side, bx, by, bs))
         clear = GOAL_AREA_LENGTH if near else CENTER_CIRCLE_R
-        indirect = mode.startswith(("back_pass_", "foul_charge_", "foul_push_", "indirect_free_kick_"))
+        indirect = mode in _INDIRECT
         max_x, max_y = HALF_L + PITCH_MARGIN, HALF_W + PITCH_MARGIN
         at_corner = abs(bx) > max_x - clear and abs(by) > max_y - clear
         for _ in range(10):
@@ -1287,7 +1302,7 @@ class Judge:
     def judge(
         self,
         sim: Simulator,
-        prev_mode: str,
+        prev_mode: PlayMode,
         prev_ball: tuple[float, float],
         ball: tuple[float, float],
         restart_after_goal: bool,
@@ -1311,17 +1326,15 @@ class Judge:
             restarted = dx * dx + dy * dy > self.max_ball_step2
         return Verdict(goal, restarted, out_of_play)
 
-    def _read_referee(self, sim: Simulator, prev_mode: str) -> tuple[int, bool, bool]:
+    def _read_referee(self, sim: Simulator, prev_mode: PlayMode) -> tuple[int, bool, bool]:
         mode = sim.play_mode
         goal, restarted, out_of_play = NEUTRAL, False, False
         if mode != prev_mode:
-            if mode == "goal_l":
-                goal = LEFT
-            elif mode == "goal_r":
-                goal = RIGHT
-            restarted = mode != "play_on"
-            out_of_play = prev_mode == "play_on" and mode != "play_on"
-        if mode == "before_kick_off":
+            if mode in GOAL:
+                goal = mode.side
+            restarted = mode != PlayMode.PLAY_ON
+            out_of_play = prev_mode == PlayMode.PLAY_ON and mode != PlayMode.PLAY_ON
+        if mode == PlayMode.BEFORE_KICK_OFF:
             self.start_half(sim)
             restarted = True
         return goal, restarted, out_of_play

@@ -43,6 +43,7 @@ from typing import Any
 
 from soccer_env.commands import PLAY_MODES
 from soccer_env.params import ServerParams
+from soccer_env.play_modes import PlayMode
 from soccer_env.simulator import LEFT, Simulator
 
 GOALIE_BIT = 0x8
@@ -276,7 +277,7 @@ class ReplayLog:
         self._sim: Simulator | None = None
 
     def _parse(self) -> None:
-        mode, score = "before_kick_off", (0, 0)
+        mode, score = PlayMode.BEFORE_KICK_OFF, (0, 0)
         with _open(self.path) as fh:
             first = fh.readline()
             head = first.strip()
@@ -369,7 +370,7 @@ class ReplayLog:
             n_left, n_right, goalies = self.roster()
             names = tuple(n if n != "null" else d for n, d in zip(self.team_names, ("left", "right"), strict=True))
             self._sim = Simulator(self.params(), n_left=n_left, n_right=n_right, goalies=goalies,
-                                  team_names=names, rng=0, play_mode="play_on")  # fmt: skip
+                                  team_names=names, rng=0, play_mode=PlayMode.PLAY_ON)  # fmt: skip
         return self._sim
 
     def apply(self, frame: Frame, sim: Simulator | None = None) -> Simulator:
@@ -391,8 +392,8 @@ class ReplayLog:
                 sim.stamina[i], sim.effort[i], sim.recovery[i] = p.stamina[:3]
                 if len(p.stamina) > 3:
                     sim.capacity[i] = p.stamina[3]
-        sim.play_mode = frame.mode
-        sim.time = frame.time
+        sim.set_play_mode(frame.mode)
+        sim.set_time(frame.time)
         self.frame = frame
         return sim
 

@@ -57,20 +57,37 @@ from soccer_env.params import (
     WIND_WEIGHT,
     ServerParams,
 )
+from soccer_env.play_modes import (
+    BACK_PASS,
+    CATCH_FAULT,
+    FOUL_CHARGE,
+    FOUL_PUSH,
+    FREE_KICK,
+    FREE_KICK_FAULT,
+    GOAL,
+    ILLEGAL_DEFENSE,
+    KICK_OFF,
+    LEFT,
+    OFFSIDE,
+    PENALTY_MODES,
+    RIGHT,
+    PlayMode,
+)
 
-LEFT, RIGHT = 1, -1
 
-# play modes in which a kick is refused (Player::kick) / objects are stopped (stoppages)
-KICK_REFUSED_MODES = frozenset(
-    {
-        "before_kick_off", "time_over", "goal_l", "goal_r", "offside_l", "offside_r",
-        "illegal_defense_l", "illegal_defense_r", "foul_charge_l", "foul_charge_r",
-        "foul_push_l", "foul_push_r", "back_pass_l", "back_pass_r",
-        "free_kick_fault_l", "free_kick_fault_r", "catch_fault_l", "catch_fault_r",
-    }
+#: play modes that stop the objects and the clock (``Stadium::step``'s stoppages)
+STOPPAGE_MODES: frozenset[PlayMode] = frozenset(
+    {*GOAL, *OFFSIDE, *ILLEGAL_DEFENSE, *FOUL_CHARGE, *FOUL_PUSH, *BACK_PASS,
+     *FREE_KICK_FAULT, *CATCH_FAULT}
 )  # fmt: skip
-STOPPAGE_MODES = KICK_REFUSED_MODES - {"before_kick_off", "time_over"}
-MOVE_ALLOWED_MODES = frozenset({"before_kick_off", "goal_l", "goal_r"})
+#: play modes in which a kick is refused (``Player::kick``)
+KICK_REFUSED_MODES = STOPPAGE_MODES | {PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}
+#: ... and a tackle's effect (``Player::tackle``: a catch fault does not stop it)
+TACKLE_REFUSED_MODES = KICK_REFUSED_MODES - set(CATCH_FAULT)
+#: play modes in which a player's ``move`` is allowed (else only the goalie's, see _move)
+MOVE_ALLOWED_MODES = frozenset({PlayMode.BEFORE_KICK_OFF, *GOAL})
+#: play modes in which a goalie may catch (``Player::catchBall``)
+CATCH_ALLOWED_MODES = PENALTY_MODES | {PlayMode.PLAY_ON}
 
 # action kinds of the vectorised command interface (Simulator.act)
 NOOP, DASH, TURN, KICK, TACKLE, CATCH, MOVE = range(7)
@@ -86,7 +103,7 @@ class Referee(Protocol):
     def ball_caught(self, player: int) -> None: ...
     def ball_punched(self, player: int) -> None: ...
     def failed_kick_taken(self, player: int) -> None: ...
-    def play_mode_changed(self, mode: str) -> None: ...
+    def play_mode_changed(self, mode: PlayMode) -> None: ...
     def kick_off(self) -> None: ...
     def analyse(self) -> bool:
         """Analyse the cycle; return True if the play mode changed."""
@@ -118,13 +135,12 @@ class Simulator:
         goalies: tuple[int | None, int | None] | None = None,
         team_names: tuple[str, str] = ("left", "right"),
         rng: np.random.Generator | int | None = None,
-        play_mode: str = "before_kick_off",
+        play_mode: PlayMode | str = PlayMode.BEFORE_KICK_OFF,
     ) -> None:
         for name, n in (("n_left", n_left), ("n_right", n_right)):
             if not isinstance(n, (int, np.integer)) or not 0 <= n <= 11:
                 raise ValueError(f"{name} must be an integer in 0..11, got {n!r}")
-        if play_mode not in C.PLAY_MODES:
-            raise ValueError(f"unknown play mode {play_mode!r}")
+        play_mode = PlayMode.parse(play_mode)
         self.params = p = params if params is not None else ServerParams()
         self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         self.team_names = tuple(team_names)
@@ -480,7 +496,7 @@ class Simulator:
             if self.referee is not None:
                 self.referee.failed_tackle_taken(i, foul)
             return
-        if self.play_mode in KICK_REFUSED_MODES - {"catch_fault_l", "catch_fault_r"}:
+        if self.play_mode in TACKLE_REFUSED_MODES:
             return
         if foul:
             self.tackle_cycles[i] = 0
@@ -523,7 +539,7 @@ class Simulator:
         if (
             not self.goalie[i]
             or self.catch_ban[i] > 0
-            or (self.play_mode != "play_on" and not self.play_mode.startswith("penalty_"))
+            or self.play_mode not in CATCH_ALLOWED_MODES
         ):
             return
         self.catch_ban[i] = p.catch_ban_cycle
@@ -565,7 +581,7 @@ class Simulator:
         if self.referee is not None:
             self.referee.ball_touched(i)
             self.referee.ball_caught(i)
-        if self.play_mode in ("free_kick_l", "free_kick_r"):
+        if self.play_mode in FREE_KICK:
             self.ball_holder = i
 
     # -- move ---------------------------------------------------------------------------------
@@ -575,7 +591,7 @@ class Simulator:
         if self.play_mode in MOVE_ALLOWED_MODES:
             self.pos[1 + i] = (x * side, y * side)
             self.collisions()
-        elif self.ball_holder == i and self.play_mode in ("free_kick_l", "free_kick_r"):
+        elif self.ball_holder == i and self.play_mode in FREE_KICK:
             if p.goalie_max_moves < 0 or self.goalie_moves[i] < p.goalie_max_moves:
                 self.pos[1 + i] = (x * side, y * side)
                 self.goalie_moves[i] += 1
@@ -593,16 +609,16 @@ class Simulator:
                 self.trainer(c)
             return
         if isinstance(cmd, C.MoveBall):  # Coach::parse_move, Stadium::moveBall
-            if cmd.vx is not None:
+            if cmd.vx is not None and cmd.vy is not None:  # given together (MoveBall)
                 self.move_ball(cmd.x, cmd.y, cmd.vx, cmd.vy)
             else:
                 self.move_ball(cmd.x, cmd.y)
         elif isinstance(cmd, C.MovePlayer):  # Stadium::movePlayer: omitted values are kept
             p = self.params
-            body = None
+            body: float | None = None
             if cmd.direction is not None:
-                body = deg2rad(min(max(cmd.direction, p.minmoment), p.maxmoment))
-            vel = (cmd.vx, cmd.vy) if cmd.vx is not None else None
+                body = float(deg2rad(min(max(cmd.direction, p.minmoment), p.maxmoment)))
+            vel = (cmd.vx, cmd.vy) if cmd.vx is not None and cmd.vy is not None else None
             self.move_player(self.index(cmd.team, cmd.unum), cmd.x, cmd.y, body=body, vel=vel)
         elif isinstance(cmd, C.ChangeMode):
             self.change_mode(cmd.mode)
@@ -621,12 +637,12 @@ class Simulator:
             self.referee.kick_off()
             return
         ht = self.params.half_time_cycles
-        if self.play_mode != "before_kick_off" or (ht > 0 and self.time % ht != 0):
+        if self.play_mode != PlayMode.BEFORE_KICK_OFF or (ht > 0 and self.time % ht != 0):
             return
         self.recover_all()
         self.place_ball(0.0, 0.0)
         half = self.time // ht if ht > 0 else 0
-        self.change_mode("kick_off_l" if half % 2 == 0 else "kick_off_r")
+        self.change_mode(KICK_OFF.of(LEFT if half % 2 == 0 else RIGHT))
 
     # ------------------------------------------------------------------------------------
     # the stadium: what a referee, a scenario, a replay or the trainer may change. Nothing
@@ -636,17 +652,25 @@ class Simulator:
         """The referee to call at every event and cycle (``Stadium``'s ``M_referees``)."""
         self.referee = referee
 
-    def change_mode(self, mode: str) -> None:
+    def change_mode(self, mode: PlayMode | str) -> None:
         """Set the play mode (``Stadium::changePlayMode``); the referee hears of it.
 
         Raises:
             ValueError: ``mode`` is not one of the server's play modes.
         """
-        if mode not in C.PLAY_MODES:
-            raise ValueError(f"unknown play mode {mode!r}")
+        mode = PlayMode.parse(mode)
         self.play_mode = mode
         if self.referee is not None:
             self.referee.play_mode_changed(mode)
+
+    def set_play_mode(self, mode: PlayMode | str) -> None:
+        """The play mode as a game log gives it; unlike :meth:`change_mode` the referee
+        is not told (nothing happened: the mode is restored).
+
+        Raises:
+            ValueError: ``mode`` is not one of the server's play modes.
+        """
+        self.play_mode = PlayMode.parse(mode)
 
     def place_ball(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
         """The ball to (x, y) with velocity (vx, vy), at rest by default, no acceleration
@@ -815,7 +839,7 @@ class Simulator:
         self._apply_dash_effects()
         self._reset_command_flags()
         mode = self.play_mode
-        if mode == "before_kick_off":
+        if mode == PlayMode.BEFORE_KICK_OFF:
             self._turn_objects()
             self.hold_clock()
             if self.referee is not None:
@@ -826,7 +850,7 @@ class Simulator:
             self.hold_clock()
             if self.referee is not None and self.referee.analyse():
                 self.advance_clock()
-        elif mode != "time_over":
+        elif mode != PlayMode.TIME_OVER:
             self._move_objects()
             self.advance_clock()
             if self.referee is not None:
@@ -906,7 +930,7 @@ class Simulator:
         touched = np.zeros(self.n_players, dtype=np.int64)
         self.collided[:] = False
         K.collisions_rcss(
-            self.pos, self.vel, self.size, self.ball_holder, self.play_mode == "play_on",
+            self.pos, self.vel, self.size, self.ball_holder, self.play_mode == PlayMode.PLAY_ON,
             self.collided, touched, self.rng.random(8),
         )  # fmt: skip
         if self.referee is not None:
@@ -970,6 +994,7 @@ class Simulator:
             target[...] = value
         for name in self._STATE_SCALARS:
             setattr(self, name, state[name])
+        self.play_mode = PlayMode.parse(self.play_mode)  # a member, also from older snapshots
         self.rng.bit_generator.state = state["rng"]
         if "types" in state or np.count_nonzero(self.player_type):
             types = state.get("types") or self._default_types
