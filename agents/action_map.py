@@ -39,7 +39,7 @@ from agents.base import TeamPolicy
 from agents.formation import Formation
 from agents.physics import make_model
 from agents.primitives import MapConfig, MapContext
-from agents.world import World, build_world, build_worlds, layout_key
+from agents.world import World, build_world, build_worlds, layout_key, world_constants
 from soccer_env import commands as C
 
 TOUCH_NOISE = 0.06  # ball velocity change beyond ball_rand·|v| that counts as a touch
@@ -66,6 +66,7 @@ class ActionMapPolicy(TeamPolicy):
         self.arbiter = Arbiter(arbiter)
         self.formation: Formation | None = None  # built from the observed goalie flags
         self.index = {a: k for k, a in enumerate(self.agents)}
+        self._world_constants: tuple[np.ndarray, np.ndarray] | None = None
         self.reset(seed)
 
     def reset(self, seed: int | None = None) -> None:
@@ -109,9 +110,12 @@ class ActionMapPolicy(TeamPolicy):
         """The worlds of ``teams`` (one observation layout) from their agents' stacked
         observations (:func:`~agents.world.build_worlds`)."""
         p = teams[0]
+        if p._world_constants is None:
+            p._world_constants = world_constants(p.obs_kind, p.model)
         return build_worlds(obs, [([t.index[a] for a in ags], t.agents)
                                   for t, ags in zip(teams, agents)],
-                            p.obs_kind, p.model, bool(p.params.use_offside))  # fmt: skip
+                            p.obs_kind, p.model, bool(p.params.use_offside),
+                            p._world_constants)  # fmt: skip
 
     def decide(self, view: Any, agents: list[str], start: int = 0) -> dict[str, Any]:
         """The cycle's actions from the decoded observations of ``agents`` (rows
@@ -265,9 +269,9 @@ class ActionMapPolicy(TeamPolicy):
         if not moved or prev.n_them != w.n_them:
             return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
         reach = m.kickable_area + 0.2
-        near_us = np.hypot(*(prev.us_pos - prev.ball).T) <= reach
-        near_them = (np.hypot(*(prev.them_pos - prev.ball).T) <= reach if prev.n_them
-                     else np.zeros(0, bool))  # fmt: skip
+        d_us, d_them = prev.ball_dists()
+        near_us = d_us <= reach
+        near_them = d_them <= reach if prev.n_them else np.zeros(0, bool)
         return near_us, near_them
 
     def _team(self, w: World) -> TeamShared:
@@ -318,6 +322,29 @@ def decide_many(policies: Sequence[Any], observations: Sequence[Mapping[str, np.
     return out  # type: ignore[return-value]
 
 
+def perceive_many(teams: Sequence[ActionMapPolicy],
+                  observations: Sequence[Mapping[str, np.ndarray]]) -> None:  # fmt: skip
+    """:meth:`ActionMapPolicy.perceive_observations` of several teams, each in its own
+    match (``teams[i]`` perceives ``observations[i]``), their world models built in one
+    compiled call per observation layout; the same state results as one by one."""
+    batches: dict[tuple, list[tuple[ActionMapPolicy, list[str], Mapping]]] = {}
+    for pol, obs in zip(teams, observations):
+        agents = pol.own(obs)
+        key = None
+        if agents and type(pol).perceive_observations is ActionMapPolicy.perceive_observations:
+            key = layout_key(pol.obs_kind)
+        if key is None:
+            pol.perceive_observations(obs)
+        else:
+            batches.setdefault(key, []).append((pol, agents, obs))
+    for batch in batches.values():
+        stacked = np.stack([obs[a] for _, agents, obs in batch for a in agents])
+        worlds = ActionMapPolicy._worlds(stacked, [p for p, _, _ in batch],
+                                         [agents for _, agents, _ in batch])  # fmt: skip
+        for (pol, agents, _), w in zip(batch, worlds):
+            pol._perceived(w, agents)
+
+
 def designated_kicker(w: World) -> int:
     """Our set-piece kicker: the goalie for goal kicks and balls it holds, otherwise the
     field player nearest the ball (lowest uniform number on a tie)."""
@@ -325,11 +352,11 @@ def designated_kicker(w: World) -> int:
     goalies = [k for k, g in enumerate(goalie) if g]
     if goalies and (w.mode == "goal_kick_us" or w.held_us):
         return goalies[0]
-    d = np.hypot(*(w.us_pos - w.ball).T).tolist()
+    d = w.ball_dists()[0].tolist()
     field = [k for k, g in enumerate(goalie) if not g]
     if field:
         return min(field, key=d.__getitem__)  # the first of the nearest, as argmin
     return min(range(len(d)), key=d.__getitem__) if d else -1
 
 
-__all__ = ["ActionMapPolicy", "decide_many", "designated_kicker"]
+__all__ = ["ActionMapPolicy", "decide_many", "designated_kicker", "perceive_many"]

@@ -134,8 +134,7 @@ class Situation:
         """A teammate has the ball in its kickable area."""
         w = self.world
         if "mates_kick" not in w._cache:
-            d = np.hypot(*(w.us_pos - w.ball).T)
-            w._cache["mates_kick"] = (d <= w.model.kickable_area) | w.us_kickable
+            w._cache["mates_kick"] = (w.ball_dists()[0] <= w.model.kickable_area) | w.us_kickable
         kick = w._cache["mates_kick"]
         return bool(kick.sum() - kick[self.k] > 0)
 
@@ -544,11 +543,6 @@ class Arbiter:
 
     def tasks(self, goalie: bool) -> tuple[TaskSpec, ...]:
         return GOALIE if goalie else FIELD
-
-    def valid(self, s: Situation) -> dict[str, bool]:
-        """Which tasks' conditions hold (``keep`` for the active task, else ``enter``)."""
-        return {t.name: bool((t.keep if t.name == s.prev_task else t.enter)(s))
-                for t in self.tasks(s.goalie)}  # fmt: skip
 
     def choose(self, s: Situation) -> TaskSpec:
         tasks = self.tasks(s.goalie)

@@ -817,49 +817,65 @@ def obstacle_paths(P, U, t, f, decay, speed_max, out):
 
 
 @njit(cache=True)
-def team_worlds(O, first, count, uidx, n_us, slots, scales, mode_offset, n_modes, score_at,
-                stamina_max, f_ball, area, catch_r, kick_r, decay, max_turn, inertia, table,
-                v_max, us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos,
-                them_vel, them_body, them_goalie, n_them, ball, ball_vel, held, mode, score,
-                path, icpt, d_us, d_them):  # fmt: skip
+def team_worlds(O, teams, uidx, layout, consts, table, f_ball):
     """The world models of several teams from their stacked "full" observations, in one
     pass: the arithmetic of ``FullObservation.decode`` + :func:`agents.world.build_world`
     (arrangement by uniform number), :meth:`agents.world.World.ball_path` and
     :meth:`~agents.world.World.intercepts`, and the players' distances to the ball.
 
     Args:
-        O: (R, dim) float64 observations; team t has rows ``first[t] .. first[t] +
-            count[t] − 1``, row r of agent uniform index ``uidx[r]`` (0-based); its
-            first row gives the teammates, the ball, the opponents and the mode.
-        n_us: (T,) team sizes; slots: the layout's team slots S.
-        scales: (sx, sy, player_speed_max, ball_speed_max, stamina_max) of the layout.
-        mode_offset, n_modes: the one-hot play-mode block; score_at: index of score_us.
-        stamina_max: default stamina of an unseen teammate.
-        f_ball: (H+1,) coasting factors of the ball path; area: (x_hi, x_lo, y_max) of
-            the own penalty area; catch_r: a goalie's reach in its area; kick_r: (ours,
-            theirs) interception radii; the rest: the reach test's model constants.
-        us_* (T, S[, 2]), them_* (T, S[, 2]) compacted, n_them (T,), ball, ball_vel
-            (T, 2), held (T, 2) (us, them), mode (T,), score (T, 2), path (T, H+1, 2),
-            icpt (T, 2S) (ours, then theirs), d_us, d_them (T, S): outputs.
+        O: (R, dim) float64 observations; team t has rows ``teams[t, 0] .. teams[t, 0]
+            + teams[t, 1] − 1`` and ``teams[t, 2]`` players; row r is of the agent of
+            uniform index ``uidx[r]`` (0-based); a team's first row gives the
+            teammates, the ball, the opponents and the mode.
+        layout: (slots S, mode_offset, number of modes, index of score_us).
+        consts: the layout's scales (x, y, player speed, ball speed, stamina), an
+            unseen teammate's stamina, the own penalty area (x_hi, x_lo, |y| max) as
+            ``in_penalty_area`` tests a point, a goalie's reach in its area, the
+            interception radii (ours, theirs), player_decay, the turn limit (rad),
+            inertia_moment, v_max (:func:`agents.world.world_constants`).
+        table: the dash distance table; f_ball: (H+1,) coasting factors of the ball.
+
+    Returns:
+        us_pos, us_vel (T, S, 2), us_body, us_stamina, us_goalie, us_kick (T, S);
+        them_pos, them_vel (T, S, 2), them_body, them_goalie (T, S) compacted, n_them
+        (T,); ball, ball_vel (T, 2), held (T, 2) (us, them), mode (T,), score (T, 2);
+        path (T, H+1, 2), icpt (T, 2S) (ours, then theirs), d_us, d_them (T, S).
     """
-    sx, sy, pv, bv, smax = scales[0], scales[1], scales[2], scales[3], scales[4]
+    slots, mode_offset, n_modes, score_at = layout[0], layout[1], layout[2], layout[3]
+    sx, sy, pv, bv, smax = consts[0], consts[1], consts[2], consts[3], consts[4]
+    stamina_max = consts[5]
+    catch_r = consts[9]
+    decay, max_turn, inertia, v_max = consts[12], consts[13], consts[14], consts[15]
+    n_t = teams.shape[0]
+    S = slots
+    H = f_ball.shape[0] - 1
+    us_pos = np.zeros((n_t, S, 2))
+    us_vel = np.zeros((n_t, S, 2))
+    us_body = np.zeros((n_t, S))
+    us_stamina = np.full((n_t, S), stamina_max)
+    us_goalie = np.zeros((n_t, S), dtype=np.bool_)
+    us_kick = np.zeros((n_t, S), dtype=np.bool_)
+    them_pos = np.zeros((n_t, S, 2))
+    them_vel = np.zeros((n_t, S, 2))
+    them_body = np.zeros((n_t, S))
+    them_goalie = np.zeros((n_t, S), dtype=np.bool_)
+    n_them = np.zeros(n_t, dtype=np.int64)
+    ball = np.empty((n_t, 2))
+    ball_vel = np.empty((n_t, 2))
+    held = np.zeros((n_t, 2), dtype=np.bool_)
+    mode = np.zeros(n_t, dtype=np.int64)
+    score = np.zeros((n_t, 2))
+    path = np.empty((n_t, H + 1, 2))
+    icpt = np.full((n_t, 2 * S), INF)
+    d_us = np.zeros((n_t, S))
+    d_them = np.zeros((n_t, S))
     mates_at = 18
     opps_at = 18 + 9 * (slots - 1)
-    n_t = first.shape[0]
-    H = f_ball.shape[0] - 1
     for t in range(n_t):
-        b = first[t]
-        n = n_us[t]
+        b = teams[t, 0]
+        n = teams[t, 2]
         k0 = uidx[b]
-        for k in range(n):
-            us_pos[t, k, 0] = 0.0
-            us_pos[t, k, 1] = 0.0
-            us_vel[t, k, 0] = 0.0
-            us_vel[t, k, 1] = 0.0
-            us_body[t, k] = 0.0
-            us_stamina[t, k] = stamina_max
-            us_goalie[t, k] = False
-            us_kick[t, k] = False
         # teammates from the first row's view, in uniform order (self left out)
         s = 0
         for k in range(n):
@@ -878,7 +894,7 @@ def team_worlds(O, first, count, uidx, n_us, slots, scales, mode_offset, n_modes
                 us_goalie[t, k] = O[b, c + 8] > 0.5
             s += 1
         # every agent's own view of itself
-        for r in range(b, b + count[t]):
+        for r in range(b, b + teams[t, 1]):
             k = uidx[r]
             us_pos[t, k, 0] = O[r, 0] * sx
             us_pos[t, k, 1] = O[r, 1] * sy
@@ -936,17 +952,17 @@ def team_worlds(O, first, count, uidx, n_us, slots, scales, mode_offset, n_modes
                 U[k, 0], U[k, 1] = us_vel[t, k, 0], us_vel[t, k, 1]
                 body[k] = us_body[t, k]
                 own[k] = True
-                radius[k] = kick_r[0]
+                radius[k] = consts[10]
                 goalie = us_goalie[t, k]
                 x = P[k, 0]
             else:
                 P[k, 0], P[k, 1] = them_pos[t, k - n, 0], them_pos[t, k - n, 1]
                 U[k, 0], U[k, 1] = them_vel[t, k - n, 0], them_vel[t, k - n, 1]
                 body[k] = them_body[t, k - n]
-                radius[k] = kick_r[1]
+                radius[k] = consts[11]
                 goalie = them_goalie[t, k - n]
                 x = -P[k, 0]
-            if goalie and x <= area[0] and x >= area[1] and abs(P[k, 1]) <= area[2]:
+            if goalie and x <= consts[6] and x >= consts[7] and abs(P[k, 1]) <= consts[8]:
                 radius[k] = catch_r
         out = np.empty(m)
         intercept_steps(path[t], P, U, body, radius, zeros, zeros, own, decay, max_turn,
@@ -958,3 +974,32 @@ def team_worlds(O, first, count, uidx, n_us, slots, scales, mode_offset, n_modes
         for k in range(q):
             d_them[t, k] = math.hypot(them_pos[t, k, 0] - ball[t, 0],
                                       them_pos[t, k, 1] - ball[t, 1])  # fmt: skip
+    return (us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos, them_vel,
+            them_body, them_goalie, n_them, ball, ball_vel, held, mode, score, path, icpt,
+            d_us, d_them)  # fmt: skip
+
+
+@njit(cache=True)
+def mav3(a, b, c, out):
+    """:func:`agents.maps.mav_weights` of the stack (a, b, c) (pass b twice for two maps),
+    elementwise with the same comparisons: the weight of largest magnitude, ties to the
+    negative one; ``out`` flat."""
+    fa = a.reshape(-1)
+    fb = b.reshape(-1)
+    fc = c.reshape(-1)
+    for i in range(fa.shape[0]):
+        top = -1.0
+        neg = -1.0
+        pos = -1.0
+        for w in (fa[i], fb[i], fc[i]):
+            x = abs(w)
+            if x > top:
+                top = x
+            if w < 0.0 and x > neg:
+                neg = x
+            if w > 0.0 and x > pos:
+                pos = x
+        if top > 0.0:
+            out[i] = -top if neg >= top else (top if pos >= top else 0.0)
+        else:
+            out[i] = 0.0

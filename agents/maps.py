@@ -243,8 +243,14 @@ def mav(*maps: ActionMap, name: str = "MAV") -> ActionMap:
             raise ValueError(f"mav(): maps of different grids {grid.shape} and {m.grid.shape}")
     if len(maps) == 1:
         return ActionMap(maps[0].weights.copy(), grid, name)
-    w = np.stack([m.weights for m in maps])
-    return ActionMap(mav_weights(w), grid, name)
+    ws = [m.weights for m in maps]
+    if len(ws) <= 3 and all(type(w) is np.ndarray and w.dtype == np.float64
+                            and w.flags.c_contiguous and w.shape == ws[0].shape
+                            for w in ws):  # fmt: skip
+        out = np.empty(ws[0].shape)
+        KN.mav3(ws[0], ws[1], ws[-1] if len(ws) == 3 else ws[1], out.reshape(-1))
+        return ActionMap(out, grid, name)
+    return ActionMap(mav_weights(np.stack(ws)), grid, name)
 
 
 def mav_weights(w: np.ndarray) -> np.ndarray:

@@ -97,10 +97,6 @@ class Model:
         """Full-power dash acceleration at ``effort``."""
         return self.max_dash_power * self.dash_power_rate * effort
 
-    def top_speed(self, effort: float | np.ndarray) -> float | np.ndarray:
-        """Steady speed of full-power dashing at ``effort``."""
-        return np.minimum(self.player_speed_max, self.accel(effort) / (1.0 - self.player_decay))
-
 
 def make_model(params: ServerParams | None = None) -> Model:
     """The :class:`Model` of a parameter set (default: rcssserver 19 defaults)."""

@@ -268,25 +268,6 @@ class MapContext:
             r = min(r, 0.8 * d0 / (1.0 + math.tan(self.vgrid.bin_width / 2.0)))
         return self._times(("player", idx, h, r), path, r)
 
-    def obstacles(self, side: str) -> list[int]:
-        """Players of ``side`` ("us": teammates, self excluded; "them") near enough to be
-        reached within the avoid horizon (distance culling, spec §10.3)."""
-        w = self.world
-        if side == "us":
-            idx = [q for q in range(w.n_us) if q != self.k]
-            pos, vel = w.us_pos, w.us_vel
-        else:
-            idx = list(range(w.n_them))
-            pos, vel = w.them_pos, w.them_vel
-        if not idx:
-            return []
-        h = self.cfg.avoid_horizon
-        r = 2.0 * self.model.player_size + self.cfg.player_radius_margin
-        sel = np.array(idx)
-        d = np.hypot(*(pos[sel] - self.p).T)
-        reach = (self.model.v_max + np.hypot(*vel[sel].T) / self.model.player_decay) * h
-        return [int(q) for q in sel[d <= reach + r + self.cfg.cull_margin]]
-
     # ----------------------------------------------------------------------- velocity maps
     def goto_ball(self) -> ActionMap:
         t = self._prop("ball", self.times_ball(), False)
@@ -660,15 +641,6 @@ class MapContext:
         reach = self.impulse()["reach"][self.world.n_us :]
         t = reach.min(axis=0) if len(reach) else np.full(self.igrid.shape, np.inf)
         return ActionMap(-weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoOpp_all")
-
-    def receiver(self, cell_i: int, cell_k: int) -> int:
-        """The teammate that first gets the ball of impulse cell (i, k), −1 if none."""
-        reach = self.impulse()["reach"]
-        best, who = math.inf, -1
-        for j in range(self.world.n_us):
-            if j != self.k and reach[j, cell_i, cell_k] < best:
-                best, who = reach[j, cell_i, cell_k], j
-        return who
 
 
 __all__ = ["MAX_TURN_CYCLES", "MapConfig", "MapContext"]

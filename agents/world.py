@@ -85,13 +85,14 @@ class World:
     def all_body(self) -> np.ndarray:
         return np.concatenate([self.us_body, self.them_body])
 
-    @property
-    def them_kickable(self) -> np.ndarray:
-        d = np.hypot(*(self.them_pos - self.ball).T) if self.n_them else np.zeros(0)
-        return d <= self.model.kickable_area
-
-    def ball_dist(self, k: int) -> float:
-        return float(math.hypot(*(self.ball - self.us_pos[k])))
+    def ball_dists(self) -> tuple[np.ndarray, np.ndarray]:
+        """Distances of our players and of theirs to the ball, ``(n_us,)``, ``(n_them,)``."""
+        c = self._cache
+        d_us = c.get("d_us")
+        if d_us is None:
+            d_us = c["d_us"] = np.hypot(*(self.us_pos - self.ball).T)
+            c["d_them"] = np.hypot(*(self.them_pos - self.ball).T)
+        return d_us, c["d_them"]
 
     def offside_line(self) -> float:
         """x of the second-last opponent (never behind the half-way line)."""
@@ -150,9 +151,6 @@ class World:
         t = self.intercepts()[: self.n_us]
         others = np.delete(t, k)
         return float(others.min()) if others.size else math.inf
-
-    def fastest_mate(self) -> int:
-        return int(np.argmin(self.intercepts()[: self.n_us]))
 
     def opp_min(self) -> float:
         t = self.intercepts()[self.n_us :]
@@ -235,8 +233,24 @@ def layout_key(obs_kind: object) -> tuple | None:
     return (type(obs_kind), obs_kind.dim, obs_kind.slots, obs_kind.mode_offset, tuple(scales))
 
 
+def world_constants(obs_kind: object, model: Model) -> tuple[np.ndarray, np.ndarray]:
+    """The layout (int64) and constants (float64) of :func:`agents.kernels.team_worlds`
+    for a "full" observation kind and a model."""
+    sx, sy, pv, bv, _rel, smax = obs_kind._scales
+    layout = np.array([obs_kind.slots, obs_kind.mode_offset, len(REL_MODES),
+                       obs_kind.full_dim - 4], dtype=np.int64)  # fmt: skip
+    consts = np.array([
+        sx, sy, pv, bv, smax, model.stamina_max, *_AREA,
+        max(model.catch_reach, model.kickable_area) - 0.1,
+        model.kickable_area - 0.1, model.kickable_area, model.player_decay,
+        math.radians(model.maxmoment), model.inertia_moment, model.v_max,
+    ], dtype=np.float64)  # fmt: skip
+    return layout, consts
+
+
 def build_worlds(obs: np.ndarray, teams: list[tuple[list[int], list[str | None]]],
-                 obs_kind: object, model: Model, use_offside: bool) -> list[World]:  # fmt: skip
+                 obs_kind: object, model: Model, use_offside: bool,
+                 constants: tuple[np.ndarray, np.ndarray] | None = None) -> list[World]:  # fmt: skip
     """The worlds of several teams from their stacked "full" observations, in one
     compiled pass (:func:`agents.kernels.team_worlds`): the same values as
     ``build_world(obs_kind.decode(obs), ...)`` for each team, with the ball path and
@@ -248,61 +262,36 @@ def build_worlds(obs: np.ndarray, teams: list[tuple[list[int], list[str | None]]
             names by uniform index.
         obs_kind: the env's ``"full"`` observation kind (:func:`layout_key` not ``None``).
         model, use_offside: as :func:`build_world`.
+        constants: :func:`world_constants` of ``obs_kind`` and ``model`` (computed if
+            not given).
     """
-    n_t = len(teams)
-    S = int(obs_kind.slots)
-    o = np.asarray(obs, dtype=np.float64)
-    count = np.array([len(rows) for rows, _ in teams], dtype=np.int64)
-    first = np.zeros(n_t, dtype=np.int64)
-    first[1:] = np.cumsum(count)[:-1]
-    uidx = np.array([k for rows, _ in teams for k in rows], dtype=np.int64)
-    n_us = np.array([len(agents) for _, agents in teams], dtype=np.int64)
-    sx, sy, pv, bv, _rel, smax = obs_kind._scales
-    H = BALL_HORIZON
-    f_ball = coast_steps(H, model.ball_decay)[1]
-    us_pos = np.empty((n_t, S, 2))
-    us_vel = np.empty((n_t, S, 2))
-    us_body = np.empty((n_t, S))
-    us_stamina = np.empty((n_t, S))
-    us_goalie = np.empty((n_t, S), dtype=bool)
-    us_kick = np.empty((n_t, S), dtype=bool)
-    them_pos = np.empty((n_t, S, 2))
-    them_vel = np.empty((n_t, S, 2))
-    them_body = np.empty((n_t, S))
-    them_goalie = np.empty((n_t, S), dtype=bool)
-    n_them = np.empty(n_t, dtype=np.int64)
-    ball = np.empty((n_t, 2))
-    ball_vel = np.empty((n_t, 2))
-    held = np.empty((n_t, 2), dtype=bool)
-    mode = np.empty(n_t, dtype=np.int64)
-    score = np.empty((n_t, 2))
-    path = np.empty((n_t, H + 1, 2))
-    icpt = np.empty((n_t, 2 * S))
-    d_us = np.empty((n_t, S))
-    d_them = np.empty((n_t, S))
-    KN.team_worlds(
-        o, first, count, uidx, n_us, S, np.array([sx, sy, pv, bv, smax], dtype=np.float64),
-        int(obs_kind.mode_offset), len(REL_MODES), int(obs_kind.full_dim) - 4,
-        float(model.stamina_max), f_ball, _AREA, max(model.catch_reach, model.kickable_area) - 0.1,
-        np.array([model.kickable_area - 0.1, model.kickable_area]), model.player_decay,
-        math.radians(model.maxmoment), model.inertia_moment, model.dash_table, model.v_max,
-        us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos, them_vel,
-        them_body, them_goalie, n_them, ball, ball_vel, held, mode, score, path, icpt, d_us,
-        d_them,
-    )  # fmt: skip
+    layout, consts = constants or world_constants(obs_kind, model)
+    info = []
+    uidx: list[int] = []
+    for rows, agents in teams:
+        info += (len(uidx), len(rows), len(agents))
+        uidx += rows
+    (us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos, them_vel, them_body,
+     them_goalie, n_them, ball, ball_vel, held, mode, score, path, icpt, d_us,
+     d_them) = KN.team_worlds(
+        np.asarray(obs, dtype=np.float64), np.array(info, dtype=np.int64).reshape(-1, 3),
+        np.array(uidx, dtype=np.int64), layout, consts, model.dash_table,
+        coast_steps(BALL_HORIZON, model.ball_decay)[1])  # fmt: skip
     out = []
+    n_them_l, mode_l, held_l, score_l = (n_them.tolist(), mode.tolist(), held.tolist(),
+                                         score.tolist())  # fmt: skip
     for t, (_, agents) in enumerate(teams):
-        n, q = len(agents), int(n_them[t])
-        cache = {("ball", H): path[t], "icpt": icpt[t, : n + q], "d_us": d_us[t, :n],
-                 "d_them": d_them[t, :q]}  # fmt: skip
+        n, q = len(agents), n_them_l[t]
+        cache = {("ball", BALL_HORIZON): path[t], "icpt": icpt[t, : n + q],
+                 "d_us": d_us[t, :n], "d_them": d_them[t, :q]}  # fmt: skip
         out.append(World(
-            model=model, mode=REL_MODES[mode[t]], ball=ball[t], ball_vel=ball_vel[t],
+            model=model, mode=REL_MODES[mode_l[t]], ball=ball[t], ball_vel=ball_vel[t],
             us_pos=us_pos[t, :n], us_vel=us_vel[t, :n], us_body=us_body[t, :n],
             us_stamina=us_stamina[t, :n], us_goalie=us_goalie[t, :n],
             us_kickable=us_kick[t, :n], them_pos=them_pos[t, :q], them_vel=them_vel[t, :q],
             them_body=them_body[t, :q], them_goalie=them_goalie[t, :q],
-            held_us=bool(held[t, 0]), held_them=bool(held[t, 1]), agents=agents,
-            score=(int(score[t, 0]), int(score[t, 1])), use_offside=use_offside,
+            held_us=held_l[t][0], held_them=held_l[t][1], agents=agents,
+            score=(int(score_l[t][0]), int(score_l[t][1])), use_offside=use_offside,
             _cache=cache,
         ))  # fmt: skip
     return out
@@ -340,4 +329,5 @@ def make_world(model: Model, ball: tuple[float, float], us: list[tuple[float, ..
                  use_offside=use_offside)  # fmt: skip
 
 
-__all__ = ["BALL_HORIZON", "World", "build_world", "build_worlds", "layout_key", "make_world"]
+__all__ = ["BALL_HORIZON", "World", "build_world", "build_worlds", "layout_key", "make_world",
+           "world_constants"]

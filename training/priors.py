@@ -39,7 +39,7 @@ computed only where they are read: in special situations, and by the imitation e
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import gymnasium
@@ -47,7 +47,7 @@ import numpy as np
 
 from agents import arbiter as AR
 from agents import control as CT
-from agents.action_map import ActionMapPolicy
+from agents.action_map import ActionMapPolicy, perceive_many
 from agents.base import unwrap
 from agents.maps import ActionMap, Cell, best_action, filter_mask, filter_time, mav
 from agents.primitives import MapConfig, MapContext
@@ -377,6 +377,28 @@ class MapsObsPrior(_MapPrior):
         return action
 
 
+def begin_many(priors: Sequence[Prior], observations: Sequence[Mapping[str, np.ndarray]]
+               ) -> None:  # fmt: skip
+    """:meth:`Prior.begin` of several priors (``priors[i]`` with ``observations[i]``, each
+    of its own match or side): the map priors' world models are built in one compiled
+    call (:func:`agents.action_map.perceive_many`); the same state as one by one."""
+    teams, team_obs, perceived = [], [], []
+    for pr, obs in zip(priors, observations):
+        if not isinstance(pr, _MapPrior) or type(pr).begin is not _MapPrior.begin:
+            pr.begin(obs)
+            continue
+        pr._situations = {}
+        if not any(a in obs for a in pr.agents):
+            pr._shared = None
+            continue
+        teams.append(pr.team)
+        team_obs.append(obs)
+        perceived.append(pr)
+    perceive_many(teams, team_obs)
+    for pr in perceived:
+        pr._shared = pr.team.team
+
+
 PRIORS: dict[str, type[Prior]] = {
     "raw": Prior,
     "options": OptionsPrior,
@@ -403,6 +425,7 @@ __all__ = [
     "MapsObsPrior",
     "OptionsPrior",
     "Prior",
+    "begin_many",
     "make_prior",
     "option_names",
 ]

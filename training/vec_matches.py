@@ -27,7 +27,7 @@ import numpy as np
 import soccer_env
 from agents.action_map import decide_many
 from training.opponents import make_team_policy
-from training.priors import Prior, make_prior
+from training.priors import Prior, begin_many, make_prior
 
 
 class MatchGroup:
@@ -133,16 +133,20 @@ class MatchGroup:
         obs_out = []
         opp_actions = decide_many(self.opponent, self._obs)
         first = self.learners[0]
+        stepped = []
         for i, env in enumerate(self.envs):
             pri = self.priors[i]
             acts: dict[str, Any] = dict(opp_actions[i]) if opp_actions[i] else {}
             for j, (a, s) in enumerate(zip(self.learners, self._learner_side)):
                 acts[a] = pri[s].to_env(a, actions[i * L + j])
-            obs, rewards, terms, truncs, env_infos = env.step(acts)
+            stepped.append(env.step(acts))
+        # the priors of every match see the new observations (also at the end: the
+        # terminal observation's maps), their world models built in one call
+        begin_many([pr for pri in self.priors for pr in pri.values()],
+                   [r[0] for r, pri in zip(stepped, self.priors) for _ in pri])  # fmt: skip
+        for i, (obs, rewards, terms, truncs, env_infos) in enumerate(stepped):
             terminated, truncated = bool(terms[first]), bool(truncs[first])
             done = terminated or truncated
-            for pr in pri.values():  # also at the end: the terminal observation's maps
-                pr.begin(obs)
             o = self._observe(i, obs)
             if done:
                 score = tuple(env_infos[first]["score"])
