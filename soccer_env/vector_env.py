@@ -131,6 +131,7 @@ class _Tables:
             for mode in ("kick_in", "free_kick", "corner_kick"):
                 quiet[f"{mode}_{sfx}"] = VK.QUIET_SET_PLAY
             quiet[f"indirect_free_kick_{sfx}"] = VK.QUIET_INDIRECT
+            quiet[f"goal_{sfx}"] = VK.QUIET_AFTER_GOAL
         self.quiet_kind = np.array([quiet.get(m, VK.NOT_QUIET) for m in names], dtype=np.int64)
         self.half_time = int(p.half_time_cycles)
         self.normal_time = int(p.half_time_cycles * p.nr_normal_halfs)

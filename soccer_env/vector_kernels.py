@@ -41,7 +41,9 @@ BEFORE_KICK_OFF, STOPPAGE, PLAYING, TIME_OVER = range(4)
 FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
 # the cycles settle_fast can run, per play mode: none, play_on, a kick-off, a direct set
 # play (kick-in, free kick, corner kick), an indirect free kick, waiting for the kick
-NOT_QUIET, QUIET_PLAY_ON, QUIET_KICK_OFF, QUIET_SET_PLAY, QUIET_INDIRECT = range(5)
+# ... and the stoppage after a goal (the referee waits AFTER_GOAL_WAIT cycles)
+NOT_QUIET, QUIET_PLAY_ON, QUIET_KICK_OFF, QUIET_SET_PLAY, QUIET_INDIRECT, QUIET_AFTER_GOAL = range(6)
+AFTER_GOAL_WAIT = 50  # referee.AFTER_GOAL_WAIT
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
@@ -393,6 +395,20 @@ def settle_fast(
         if slow[m] != FAST:
             continue
         q = quiet_kind[ints[m, VM.MODE]]
+        if q == QUIET_AFTER_GOAL:
+            if referee_fast and cls[m] == STOPPAGE:
+                _after_goal_cycle(m, slow, ints, flts, catch_touched, overlap, touched,
+                                  collided, pos, prev_ball, kickable, cand, area2, stuck_on,
+                                  field_x, field_y, use_offside, psize, pside, max_ball_step2,
+                                  max_cycles, truncated)  # fmt: skip
+            else:
+                slow[m] = SLOW_REFEREE
+            if slow[m] == FAST and kernel_rewards:
+                pbx, pby = prev_ball[m, 0], prev_ball[m, 1]
+                dx, dy = pos[m, 0, 0] - pbx, pos[m, 0, 1] - pby
+                _rewards(m, pos[m, 0, 0] - pbx, dx * dx + dy * dy > max_ball_step2,
+                         ints[m, VM.POSSESSION], side, term_codes, weights, rewards, terms)  # fmt: skip
+            continue
         quiet = referee_fast and cls[m] == PLAYING and q != NOT_QUIET
         quiet = quiet and ints[m, VM.HOLDER] < 0 and not collided[m, 0]
         if quiet and overlap[m]:
@@ -446,37 +462,91 @@ def settle_fast(
         dy = by - pby
         restarted = dx * dx + dy * dy > max_ball_step2
         truncated[m] = c >= max_cycles
-        if not kernel_rewards:
-            continue
-        # Rewards.compute: the terms in order, those with a value summed
-        poss = ints[m, VM.POSSESSION]
-        first = True
-        for k in range(term_codes.shape[0]):
-            code = term_codes[k]
-            has = False
-            if code == TERM_BALL_PROGRESS and not restarted:
-                has = True
-                progress = (bx - pbx) / HALF_LENGTH
-                for i in range(n):
-                    terms[k, m, i] = side[i] * progress
-            elif code == TERM_POSSESSION and poss != 0:
-                has = True
-                for i in range(n):
-                    terms[k, m, i] = side[i] * float(poss)
-            else:  # scoring: no goal; first_touch: no touch
-                for i in range(n):
-                    terms[k, m, i] = 0.0
-            if has:
-                w = weights[k]
-                for i in range(n):
-                    if first:
-                        rewards[m, i] = w * terms[k, m, i]
-                    else:
-                        rewards[m, i] = rewards[m, i] + w * terms[k, m, i]
-                first = False
-        if first:
+        if kernel_rewards:
+            _rewards(m, bx - pbx, restarted, ints[m, VM.POSSESSION], side, term_codes, weights,
+                     rewards, terms)  # fmt: skip
+
+
+@njit(cache=True)
+def _after_goal_cycle(
+    m, slow, ints, flts, catch_touched, overlap, touched, collided, pos, prev_ball, kickable,
+    cand, area2, stuck_on, field_x, field_y, use_offside, psize, pside, max_ball_step2,
+    max_cycles, truncated,
+):  # fmt: skip
+    """A cycle of the wait after a goal (:func:`settle_fast`), if the referee only counts:
+    the ball touched nobody, nobody to clear from it or to put back in the field, no
+    offside candidates to forget, the wait not over. Else ``slow[m] = SLOW_REFEREE``."""
+    n = psize.shape[0]
+    quiet = not collided[m, 0] and ints[m, VM.AFTER_GOAL_TIME] + 1 <= AFTER_GOAL_WAIT
+    if quiet and overlap[m]:
+        for i in range(n):
+            if touched[m, i] > 0:
+                quiet = False
+    if quiet and use_offside:
+        for j in range(n):
+            if cand[m, j]:
+                quiet = False
+    bx, by = pos[m, 0, 0], pos[m, 0, 1]
+    if quiet:
+        clear = -ints[m, VM.KICK_OFF_SIDE]  # FreeKickRef: clearPlayersFromBall
+        for j in range(n):
+            if clear != 0 and pside[j] != clear:
+                continue
+            dx, dy = bx - pos[m, 1 + j, 0], by - pos[m, 1 + j, 1]
+            if not math.sqrt(dx * dx + dy * dy) > CENTER_CIRCLE_R + psize[j]:
+                quiet = False
+    if not quiet or K.any_outside(pos[m], field_x, field_y):
+        slow[m] = SLOW_REFEREE
+        return
+    ints[m, VM.STOPPAGE] += 1  # the clock stands
+    if stuck_on:
+        flts[m, VM.STUCK_X] = bx
+        flts[m, VM.STUCK_Y] = by
+        ints[m, VM.STUCK_COUNT] = 0
+    ints[m, VM.AFTER_GOAL_TIME] += 1
+    flts[m, VM.PREV_X] = bx
+    flts[m, VM.PREV_Y] = by
+    catch_touched[m, 0] = False
+    catch_touched[m, 1] = False
+    ints[m, VM.CYCLE] += 1
+    c = ints[m, VM.ENV_CYCLE] + 1
+    ints[m, VM.ENV_CYCLE] = c
+    OK.kickable(pos[m], area2, -1, kickable[m])
+    truncated[m] = c >= max_cycles
+
+
+@njit(cache=True)
+def _rewards(m, ball_dx, restarted, poss, side, term_codes, weights, rewards, terms):
+    """``Rewards.compute`` of a quiet cycle (no goal, no touch): the terms in order, those
+    with a value summed."""
+    n = side.shape[0]
+    first = True
+    for k in range(term_codes.shape[0]):
+        code = term_codes[k]
+        has = False
+        if code == TERM_BALL_PROGRESS and not restarted:
+            has = True
+            progress = ball_dx / HALF_LENGTH
             for i in range(n):
-                rewards[m, i] = 0.0
+                terms[k, m, i] = side[i] * progress
+        elif code == TERM_POSSESSION and poss != 0:
+            has = True
+            for i in range(n):
+                terms[k, m, i] = side[i] * float(poss)
+        else:  # scoring: no goal; first_touch: no touch
+            for i in range(n):
+                terms[k, m, i] = 0.0
+        if has:
+            w = weights[k]
+            for i in range(n):
+                if first:
+                    rewards[m, i] = w * terms[k, m, i]
+                else:
+                    rewards[m, i] = rewards[m, i] + w * terms[k, m, i]
+            first = False
+    if first:
+        for i in range(n):
+            rewards[m, i] = 0.0
 
 
 @njit(cache=True)

@@ -15,7 +15,8 @@ Columns of the integer table (``ints[m]``): :data:`MODE` (the play mode's code,
 :data:`CYCLE` (the simulator's), :data:`ENV_CYCLE` (the env's steps; the match view's
 ``cycle`` too), :data:`POSSESSION`, :data:`HALF_COUNT` (``TimeRef.half_time_count``),
 :data:`STUCK_COUNT` (``BallStuckRef.counter``), :data:`KICK_OFF_SIDE`
-(``Referee.kick_off_side``), :data:`KICK_TIMER` (``FreeKickRef.timer``). Of the float table (``flts[m]``):
+(``Referee.kick_off_side``), :data:`KICK_TIMER` (``FreeKickRef.timer``),
+:data:`AFTER_GOAL_TIME` (``TouchRef.after_goal_time``). Of the float table (``flts[m]``):
 :data:`STUCK_X`, :data:`STUCK_Y` (``BallStuckRef.last``), :data:`PREV_X`, :data:`PREV_Y`
 (``TouchRef.prev_ball``). ``score[m]`` is ``Referee.score`` and ``touched[m]`` is
 ``CatchRef.touched`` (both mutable in place, as the lists they replace).
@@ -30,14 +31,14 @@ import numpy as np
 from soccer_env.observations import MODE_CODE, MatchView
 
 __all__ = [
-    "CYCLE", "ENV_CYCLE", "HALF_COUNT", "HOLDER", "KICK_OFF_SIDE", "KICK_TIMER", "MODE", "MODE_NAMES", "N_FLOATS", "N_INTS",
+    "AFTER_GOAL_TIME", "CYCLE", "ENV_CYCLE", "HALF_COUNT", "HOLDER", "KICK_OFF_SIDE", "KICK_TIMER", "MODE", "MODE_NAMES", "N_FLOATS", "N_INTS",
     "POSSESSION", "PREV_X", "PREV_Y", "STOPPAGE", "STUCK_COUNT", "STUCK_X", "STUCK_Y", "TIME",
     "attach_env", "attach_referee", "attach_sim",
 ]  # fmt: skip
 
 (MODE, HOLDER, TIME, STOPPAGE, CYCLE, ENV_CYCLE, POSSESSION, HALF_COUNT, STUCK_COUNT,
- KICK_OFF_SIDE, KICK_TIMER) = range(11)  # fmt: skip
-N_INTS = 11
+ KICK_OFF_SIDE, KICK_TIMER, AFTER_GOAL_TIME) = range(12)  # fmt: skip
+N_INTS = 12
 STUCK_X, STUCK_Y, PREV_X, PREV_Y = range(4)
 N_FLOATS = 4
 
@@ -99,7 +100,10 @@ _SIM_PROPS: dict[str, property] = {
 _PART_PROPS: dict[str, dict[str, property]] = {
     "time_ref": {"half_time_count": _int_column(HALF_COUNT)},
     "ball_stuck_ref": {"counter": _int_column(STUCK_COUNT), "last": _pair_columns(STUCK_X, STUCK_Y)},
-    "touch_ref": {"prev_ball": _pair_columns(PREV_X, PREV_Y)},
+    "touch_ref": {
+        "prev_ball": _pair_columns(PREV_X, PREV_Y),
+        "after_goal_time": _int_column(AFTER_GOAL_TIME),
+    },
     "free_kick_ref": {"timer": _int_column(KICK_TIMER)},
     "catch_ref": {"touched": _row_view("_vtouched")},
 }

@@ -256,6 +256,17 @@ def test_back_passes_and_catches_bitwise():
     assert "goal_r" in events, events
 
 
+def test_set_play_timeout_bitwise():
+    """Nobody kicks off: the kick-off's drop-ball timer runs out (a drop ball, play on);
+    then the after-goal waits of GOAL_START's goals."""
+    events: set[str] = set()
+    idle = lambda venv, rng: np.zeros(venv.action_space.shape, np.float32)  # noqa: E731
+    compare("1v1", 2, 260, policy=idle, events=events, max_cycles=250)
+    assert "drop_ball" in events, events
+    compare("1v1", 2, 200, policy=idle, events=events, max_cycles=100, start=GOAL_START)
+    assert {"goal_l", "kick_off_r"} <= events, events
+
+
 def test_reward_terms_bitwise():
     """The terms the compiled cycle computes (ball_progress, possession, first_touch,
     scoring), and checkpoints, which it leaves to the terms' own code."""
