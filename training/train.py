@@ -659,7 +659,8 @@ def train(
                    if "holdout_accuracy" in res else
                    f"held-out NLL {res.get('holdout_nll', float('nan')):.3f}")  # fmt: skip
             print(
-                f"imitation: {res['states']:,} states, {fit}, "
+                f"imitation: {res['states']:,} states ({res['label_fallbacks']:,} labels "
+                f"the prior's mask forbids, taken as TurntoBall), {fit}, "
                 f"{time.perf_counter() - t_bc:.0f} s; saved {path} "
                 f"(loss curve {run_dir / 'imitation_loss.png'})",
                 flush=True,
