@@ -51,8 +51,8 @@ from typing import Any, ClassVar, Protocol
 import gymnasium
 import numpy as np
 
-from soccer_env import commands as C
-from soccer_env import obs_kernels as OK
+from soccer_env import commands
+from soccer_env import obs_kernels
 from soccer_env.config import Roster
 from soccer_env.params import ServerParams
 from soccer_env.simulator import CATCH, DASH, KICK, NOOP, TACKLE, TURN
@@ -83,8 +83,8 @@ class ActionKind(Protocol):
     def to_sim(
         self, buf: np.ndarray, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray
     ) -> None: ...
-    def encode(self, cmd: C.PlayerCommand | None) -> Any: ...
-    def decode(self, action: Any) -> C.PlayerCommand | None: ...
+    def encode(self, cmd: commands.PlayerCommand | None) -> Any: ...
+    def decode(self, action: Any) -> commands.PlayerCommand | None: ...
 
 
 def _unknown_agent(agent: Any, roster: Roster) -> ValueError:
@@ -184,7 +184,7 @@ class CommandsAction:
         Raises:
             ValueError: a NaN or infinity in an agent's action (the message names it).
         """
-        bad = OK.commands_to_sim(buf, self._goalie, self.lo, self.hi, len(SELECT),
+        bad = obs_kernels.commands_to_sim(buf, self._goalie, self.lo, self.hi, len(SELECT),
                                  _SELECT_KIND, kind, a0, a1)  # fmt: skip
         if bad >= 0:
             raise ValueError(
@@ -194,7 +194,7 @@ class CommandsAction:
             )
 
     # -- typed commands --------------------------------------------------------------------
-    def encode(self, cmd: C.PlayerCommand | None) -> np.ndarray:
+    def encode(self, cmd: commands.PlayerCommand | None) -> np.ndarray:
         """The action (float32, in the space) that gives ``cmd`` (``None``: the no-op).
 
         Values beyond the server's ranges are clipped, as the server would clip them.
@@ -208,17 +208,17 @@ class CommandsAction:
         if cmd is None:
             a[0] = 1.0
             return a.astype(np.float32)
-        if isinstance(cmd, C.Dash):
+        if isinstance(cmd, commands.Dash):
             sel, args = 1, ((0, cmd.power), (1, cmd.direction))
-        elif isinstance(cmd, C.Turn):
+        elif isinstance(cmd, commands.Turn):
             sel, args = 2, ((2, cmd.moment),)
-        elif isinstance(cmd, C.Kick):
+        elif isinstance(cmd, commands.Kick):
             sel, args = 3, ((3, cmd.power), (4, cmd.direction))
-        elif isinstance(cmd, C.Tackle):
+        elif isinstance(cmd, commands.Tackle):
             if cmd.foul:
                 raise ValueError(f"the 'commands' action kind has no foul tackle: {cmd}")
             sel, args = 4, ((5, cmd.direction),)
-        elif isinstance(cmd, C.Catch):
+        elif isinstance(cmd, commands.Catch):
             sel, args = 5, ((6, cmd.direction),)
         else:
             raise ValueError(f"the 'commands' action kind cannot express {cmd!r}")
@@ -229,7 +229,7 @@ class CommandsAction:
             a[len(SELECT) + k] = min(max(v, -1.0), 1.0)
         return a.astype(np.float32)
 
-    def decode(self, action: Any) -> C.PlayerCommand | None:
+    def decode(self, action: Any) -> commands.PlayerCommand | None:
         """The typed command an action gives (``None`` for the no-op), in server units.
 
         A ``Catch`` is returned for any agent; for a field player the env makes it a
@@ -237,25 +237,25 @@ class CommandsAction:
         """
         a = self._coerce("(decode)", action)
         kind, a0, a1 = np.zeros(1, np.int64), np.zeros(1), np.zeros(1)
-        bad = OK.commands_to_sim(a[None, :], np.ones(1, dtype=bool), self.lo, self.hi,
+        bad = obs_kernels.commands_to_sim(a[None, :], np.ones(1, dtype=bool), self.lo, self.hi,
                                  len(SELECT), _SELECT_KIND, kind, a0, a1)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action is not finite: {action!r}")
         return _typed(int(kind[0]), float(a0[0]), float(a1[0]))
 
 
-def _typed(kind: int, a0: float, a1: float) -> C.PlayerCommand | None:
+def _typed(kind: int, a0: float, a1: float) -> commands.PlayerCommand | None:
     if kind == NOOP:
         return None
     if kind == DASH:
-        return C.Dash(a0, a1)
+        return commands.Dash(a0, a1)
     if kind == TURN:
-        return C.Turn(a0)
+        return commands.Turn(a0)
     if kind == KICK:
-        return C.Kick(a0, a1)
+        return commands.Kick(a0, a1)
     if kind == TACKLE:
-        return C.Tackle(a0)
-    return C.Catch(a0)
+        return commands.Tackle(a0)
+    return commands.Catch(a0)
 
 
 # --- "discrete" ---------------------------------------------------------------------------
@@ -324,10 +324,10 @@ class DiscreteAction:
 
     def to_sim(self, buf: np.ndarray, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray) -> None:
         """Fill the ``Simulator.act`` arrays from a validated buffer."""
-        OK.table_to_sim(buf, self._goalie, self.t_kind, self.t_a0, self.t_a1, CATCH, NOOP,
+        obs_kernels.table_to_sim(buf, self._goalie, self.t_kind, self.t_a0, self.t_a1, CATCH, NOOP,
                         kind, a0, a1)  # fmt: skip
 
-    def encode(self, cmd: C.PlayerCommand | None) -> int:
+    def encode(self, cmd: commands.PlayerCommand | None) -> int:
         """The id of ``cmd`` in the table (``None``: 0, the no-op).
 
         Raises:
@@ -340,7 +340,7 @@ class DiscreteAction:
                 return i
         raise ValueError(f"the 'discrete' action table has no {cmd!r}")
 
-    def decode(self, action: Any) -> C.PlayerCommand | None:
+    def decode(self, action: Any) -> commands.PlayerCommand | None:
         """The typed command of id ``action`` (``None`` for the no-op)."""
         return _typed(*DISCRETE_TABLE[self._check_id("(decode)", action)])
 

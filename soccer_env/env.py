@@ -130,10 +130,10 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
-from soccer_env import obs_kernels as OK
+from soccer_env import obs_kernels
 from soccer_env import possession
-from soccer_env import hetero as _hetero
-from soccer_env import rcg as _rcg
+from soccer_env import hetero
+from soccer_env import rcg
 from soccer_env.actions import ACTION_KINDS
 from soccer_env.config import EnvConfig, Roster, make_config
 from soccer_env.observations import (
@@ -206,7 +206,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
     ) -> None:
         EzPickle.__init__(self, scenario, render_mode=render_mode, config=config, **overrides)
         rcg_path, rcl = overrides.pop("record_rcg", None), overrides.pop("record_rcl", False)
-        self._rcg = _rcg.EpisodeRecorder(rcg_path, rcl=rcl) if rcg_path is not None else None
+        self._rcg = rcg.EpisodeRecorder(rcg_path, rcl=rcl) if rcg_path is not None else None
         self._player_types = overrides.pop("player_types", "default")  # soccer_env.hetero
         if config is not None:
             if scenario is not None:
@@ -224,7 +224,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self.config = cfg
         self.render_mode = render_mode
         self.params = cfg.params()
-        self._type_table, self._type_ids = _hetero.env_types(self._player_types, self.params, cfg)
+        self._type_table, self._type_ids = hetero.env_types(self._player_types, self.params, cfg)
         self.roster = roster = Roster.from_config(cfg)
         self.possible_agents = list(roster.agents)
         self.agents: list[str] = []
@@ -335,7 +335,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         m = self._match
         m.score, m.cycle, m.max_cycles = self._current_score(), 0, self.max_cycles
         # the player with the ball at his feet at the start owns it
-        m.possessor = OK.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
+        m.possessor = obs_kernels.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
         self._possession = int(self._side[m.possessor]) if m.possessor >= 0 else 0
         self._rewards.reset(sim)
         self.observation_kind.reset(sim, self.np_random)
@@ -443,7 +443,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         now (``soccer_env.possession``); returns the cycle's toucher (−1: nobody)."""
         sim = self.sim
         m = self._match
-        OK.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
+        obs_kernels.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
         toucher = possession.toucher(sim, kicked)
         if toucher >= 0:
             m.possessor = toucher
@@ -566,19 +566,19 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         if self.sim is None:
             raise RuntimeError("render() called before reset()")
         try:
-            from soccer_env import render as R
+            from soccer_env import render
         except ImportError as e:  # pragma: no cover - depends on the installation
             raise gymnasium.error.DependencyNotInstalled(
                 f"rendering needs soccer_env.render and its dependencies ({e}); "
                 'install them with pip install "soccer-env[render]"'
             ) from e
         if self._renderer is None:
-            self._renderer = R.Renderer(width=RENDER_WIDTH)
+            self._renderer = render.Renderer(width=RENDER_WIDTH)
         frame = self._renderer.frame(self.sim, score=self._match.score)
         if self.render_mode == "rgb_array":
             return frame
         if self._window is None:
-            self._window = R.HumanWindow(title="soccer_env")
+            self._window = render.HumanWindow(title="soccer_env")
         self._window.show(frame, fps=FPS)
         return None
 

@@ -16,6 +16,9 @@ import math
 
 import numpy as np
 
+from soccer_env.geometry import PI
+from soccer_env.params import EPS
+
 try:  # pragma: no cover - exercised implicitly
     from numba import njit
 except ImportError:  # pragma: no cover
@@ -27,9 +30,7 @@ except ImportError:  # pragma: no cover
         return lambda f: f
 
 
-PI = math.pi
-TWO_PI = 2.0 * math.pi
-EPS = 1.0e-10
+TWO_PI = 2.0 * PI
 BOX_TOL = 1.0e-9  # see between()
 
 

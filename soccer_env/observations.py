@@ -48,10 +48,10 @@ from typing import Any, ClassVar, Protocol
 import gymnasium
 import numpy as np
 
-from soccer_env import obs_kernels as OK
+from soccer_env import obs_kernels
 from soccer_env.commands import PLAY_MODES
 from soccer_env.config import Roster
-from soccer_env.params import PITCH_LENGTH, PITCH_WIDTH, ServerParams
+from soccer_env.params import HALF_LENGTH, HALF_WIDTH, ServerParams
 
 # --- play modes in a team's frame ------------------------------------------------------
 MODE_CODE: dict[str, int] = {m: k for k, m in enumerate(PLAY_MODES)}
@@ -80,8 +80,6 @@ def relative_mode(mode: str, side: int) -> str:
 
 
 # --- scales and bounds ---------------------------------------------------------------------
-HALF_LENGTH = PITCH_LENGTH / 2.0  # 52.5
-HALF_WIDTH = PITCH_WIDTH / 2.0  # 34
 REL_SCALE = 10.0  # metres per unit of the ball's relative position
 LIM_POS = 2.0
 LIM_VEL = 2.0
@@ -250,7 +248,7 @@ class FullObservation:
         code = MODE_CODE[sim.play_mode]
         score_l, score_r = match.score
         reg = self._regulation
-        OK.full_obs(
+        obs_kernels.full_obs(
             out, sim.pos, sim.vel, sim.body, sim.stamina, sim.goalie, sim.tackle_cycles,
             sim.foul_cycles, match.kickable, sim.side, self.mate_idx, self.opp_idx,
             sim.ball_holder, self._mode_l[code], self._mode_r[code], self.mode_offset,

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pymunk
 
-from soccer_env import kernels as K
+from soccer_env import kernels
 from soccer_env.params import CYCLE_SECONDS, GOAL_POST_RADIUS
 from soccer_env.play_modes import PlayMode
 
@@ -145,7 +145,7 @@ class PymunkWorld:
         exempt = np.zeros(sim.n_players, dtype=bool)
         for i in sim.kicked_by:  # a kicker and the ball it kicks do not collide that cycle
             exempt[i] = True
-        enter, leave = K.first_contact(pos, vel, sim.size, self._posts, GOAL_POST_RADIUS, exempt)
+        enter, leave = kernels.first_contact(pos, vel, sim.size, self._posts, GOAL_POST_RADIUS, exempt)
         if enter > 1.0:
             pos += vel
             return

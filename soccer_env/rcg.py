@@ -56,7 +56,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from soccer_env import commands as C
+from soccer_env import commands
 from soccer_env import hetero
 from soccer_env.params import ServerParams
 from soccer_env.play_modes import PlayMode
@@ -83,8 +83,8 @@ COUNTERS = (
 _COUNTER = {name: i for i, name in enumerate(COUNTERS)}
 _KIND_COUNTER = {DASH: "dash", TURN: "turn", KICK: "kick", TACKLE: "tackle", CATCH: "catch",
                  MOVE: "move"}  # fmt: skip
-_TYPED_COUNTER = {C.Dash: "dash", C.LegDash: "dash", C.Turn: "turn", C.Kick: "kick",
-                  C.Tackle: "tackle", C.Catch: "catch", C.Move: "move", C.TurnNeck: "turn_neck"}  # fmt: skip
+_TYPED_COUNTER = {commands.Dash: "dash", commands.LegDash: "dash", commands.Turn: "turn", commands.Kick: "kick",
+                  commands.Tackle: "tackle", commands.Catch: "catch", commands.Move: "move", commands.TurnNeck: "turn_neck"}  # fmt: skip
 _PARAM_RE = re.compile(r'\((\S+) ("[^"]*"|[^()]*)\)')
 
 
@@ -306,7 +306,7 @@ class GameLog:
                 self._in_text = False
             return
         if not self._in_text:
-            self._rcl_line(f"Recv {self._client(player)}: {C.format_command(cmd)}")
+            self._rcl_line(f"Recv {self._client(player)}: {commands.format_command(cmd)}")
         done, neck = bool(sim.command_done[player]), bool(sim.turn_neck_done[player])
         legs = sim.leg_on[player].copy()
         self._in_typed = True
@@ -318,7 +318,7 @@ class GameLog:
         if name == "turn_neck":
             if not neck and sim.turn_neck_done[player]:
                 self.counts[player, _COUNTER[name]] += 1
-        elif name == "dash" and isinstance(cmd, C.LegDash):
+        elif name == "dash" and isinstance(cmd, commands.LegDash):
             if (sim.leg_on[player] & ~legs).any():
                 self.counts[player, _COUNTER[name]] += 1
         elif name is not None and not done and sim.command_done[player]:
@@ -360,7 +360,7 @@ class GameLog:
 
     def _trainer(self, cmd: Any) -> None:
         if isinstance(cmd, str) or not self._in_text:
-            text = cmd.strip() if isinstance(cmd, str) else C.format_command(cmd)
+            text = cmd.strip() if isinstance(cmd, str) else commands.format_command(cmd)
             self._rcl_line(f"Recv Coach: {text}")
         outer = not self._in_text
         self._in_text = self._in_text or isinstance(cmd, str)
@@ -535,16 +535,16 @@ class GameLog:
 def _act_text(kind: int, a0: float, a1: float) -> str:
     """The server string of one vectorised main command."""
     if kind == DASH:
-        return C.format_command(C.Dash(a0, a1))
+        return commands.format_command(commands.Dash(a0, a1))
     if kind == TURN:
-        return C.format_command(C.Turn(a0))
+        return commands.format_command(commands.Turn(a0))
     if kind == KICK:
-        return C.format_command(C.Kick(a0, a1))
+        return commands.format_command(commands.Kick(a0, a1))
     if kind == TACKLE:
-        return C.format_command(C.Tackle(a0))
+        return commands.format_command(commands.Tackle(a0))
     if kind == CATCH:
-        return C.format_command(C.Catch(a0))
-    return C.format_command(C.Move(a0, a1))
+        return commands.format_command(commands.Catch(a0))
+    return commands.format_command(commands.Move(a0, a1))
 
 
 # ----------------------------------------------------------------------------- recordings
@@ -567,14 +567,14 @@ def log_recording(
     Returns:
         The simulator after the last step.
     """
-    from soccer_env import conformance as cf
+    from soccer_env import conformance
 
     scen = (
         recording["scenarios"][scenario]
         if isinstance(scenario, int)
         else next(s for s in recording["scenarios"] if s["name"] == scenario)
     )
-    sim = cf.make_simulator(recording, "rcss", cf.initial_play_mode(recording, scen))
+    sim = conformance.make_simulator(recording, "rcss", conformance.initial_play_mode(recording, scen))
     if recording.get("referee_active"):
         from soccer_env.referee import Referee
 
@@ -583,17 +583,17 @@ def log_recording(
         path, sim, rcl=rcl, server_param=recording.get("server_param"),
         player_param=recording.get("player_param"), overwrite=overwrite,
     )  # fmt: skip
-    commands = {c["k"]: c for c in scen.get("commands", ())}
+    recorded = {c["k"]: c for c in scen.get("commands", ())}
     try:
         for text in scen.get("setup_trainer_commands", ()):
             sim.trainer(text)
         sim.step()
         for k in range(int(scen["n_steps"])):
-            cmd = commands.get(k, {})
+            cmd = recorded.get(k, {})
             for text in cmd.get("trainer", ()):
                 sim.trainer(text)
             for key, texts in cmd.get("players", {}).items():
-                i = sim.index(*cf._player_key(key))
+                i = sim.index(*conformance._player_key(key))
                 for text in texts:
                     sim.command(i, text)
             sim.step()

@@ -34,12 +34,15 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from soccer_env.areas import RArea, circle_edge
+from soccer_env.geometry import PI
 from soccer_env.params import (
     CENTER_CIRCLE_R,
     EPS,
     GOAL_AREA_LENGTH,
     GOAL_AREA_WIDTH,
     GOAL_POST_RADIUS,
+    HALF_LENGTH,
+    HALF_WIDTH,
     PENALTY_AREA_LENGTH,
     PENALTY_AREA_WIDTH,
     PITCH_LENGTH,
@@ -75,11 +78,9 @@ if TYPE_CHECKING:  # pragma: no cover
     from soccer_env.params import ServerParams
     from soccer_env.simulator import Simulator
 
-HALF_L = PITCH_LENGTH / 2  # 52.5
-HALF_W = PITCH_WIDTH / 2  # 34
-PEN_X = HALF_L - PENALTY_AREA_LENGTH  # 36
+PEN_X = HALF_LENGTH - PENALTY_AREA_LENGTH  # 36
 PEN_Y = PENALTY_AREA_WIDTH / 2  # 20.16
-GOAL_AREA_X = HALF_L - GOAL_AREA_LENGTH  # 47
+GOAL_AREA_X = HALF_LENGTH - GOAL_AREA_LENGTH  # 47
 GOAL_AREA_Y = GOAL_AREA_WIDTH / 2  # 9.16
 AFTER_GOAL_WAIT = 50
 AFTER_OFFSIDE_WAIT = 30
@@ -121,7 +122,7 @@ def sfx(side: int) -> str:
 
 def truncate_to_pitch(x: float, y: float) -> tuple[float, float]:
     """``Referee::truncateToPitch``."""
-    return min(max(x, -HALF_L), HALF_L), min(max(y, -HALF_W), HALF_W)
+    return min(max(x, -HALF_LENGTH), HALF_LENGTH), min(max(y, -HALF_WIDTH), HALF_WIDTH)
 
 
 def move_out_of_penalty(side: int, x: float, y: float) -> tuple[float, float]:
@@ -147,7 +148,7 @@ def move_out_of_goal_area(side: int, x: float, y: float) -> tuple[float, float]:
 def in_penalty_area(side: int, x: float, y: float, ball_size: float) -> bool:
     """``Referee::inPenaltyArea``: ``side``'s area grown by the ball size (NEUTRAL: either)."""
     sx, sy = PENALTY_AREA_LENGTH + 2 * ball_size, PENALTY_AREA_WIDTH + 2 * ball_size
-    cx = HALF_L - PENALTY_AREA_LENGTH / 2
+    cx = HALF_LENGTH - PENALTY_AREA_LENGTH / 2
     if side != RIGHT and RArea.centred(-cx, 0.0, sx, sy).contains(x, y):
         return True
     return side != LEFT and RArea.centred(cx, 0.0, sx, sy).contains(x, y)
@@ -169,11 +170,11 @@ def cross_goal_line(
     """
     px, py = prev
     cx, cy = ball
-    line = HALF_L + ball_size
+    line = HALF_LENGTH + ball_size
     if px == cx or abs(cx) <= line or abs(px) > line or side * cx >= 0:
         return False
     post_y = goal_width / 2 + GOAL_POST_RADIUS
-    if abs(py) > post_y and abs(px) > HALF_L:
+    if abs(py) > post_y and abs(px) > HALF_LENGTH:
         return False  # the ball came from behind the goal line, outside the posts
     gradient = (cy - py) / (cx - px)
     offset = py - gradient * px
@@ -394,11 +395,11 @@ class OffsideRef(_Part):
         ox, oy = self.offside_pos
         sign = 1.0 if oy > 0 else -1.0
         pt = RArea.centred(0.0, 0.0, PITCH_LENGTH - 2.0, PITCH_WIDTH - 2.0)
-        g_r = RArea(GOAL_AREA_X, HALF_L, -GOAL_AREA_Y, GOAL_AREA_Y)
-        g_l = RArea(-HALF_L, -GOAL_AREA_X, -GOAL_AREA_Y, GOAL_AREA_Y)
-        if ox > HALF_L or g_r.contains(ox, oy):
+        g_r = RArea(GOAL_AREA_X, HALF_LENGTH, -GOAL_AREA_Y, GOAL_AREA_Y)
+        g_l = RArea(-HALF_LENGTH, -GOAL_AREA_X, -GOAL_AREA_Y, GOAL_AREA_Y)
+        if ox > HALF_LENGTH or g_r.contains(ox, oy):
             pos = (GOAL_AREA_X, sign * GOAL_AREA_Y)
-        elif ox < -HALF_L or g_l.contains(ox, oy):
+        elif ox < -HALF_LENGTH or g_l.contains(ox, oy):
             pos = (-GOAL_AREA_X, sign * GOAL_AREA_Y)
         elif not pt.contains(ox, oy):
             pos = pt.nearest_edge(ox, oy)
@@ -507,8 +508,8 @@ class IllegalDefenseRef(_Part):
             defending = RIGHT
         counts = [0, 0]
         if defending != NEUTRAL:
-            xs = sim.pos[1:, 0] * defending  # the defenders' own goal line at x = -HALF_L
-            near = (sim.side == defending) & (xs < -HALF_L + p.illegal_defense_dist_x)
+            xs = sim.pos[1:, 0] * defending  # the defenders' own goal line at x = -HALF_LENGTH
+            near = (sim.side == defending) & (xs < -HALF_LENGTH + p.illegal_defense_dist_x)
             counts[0 if defending == LEFT else 1] = int(np.count_nonzero(near))
         for k in (0, 1):
             if counts[k] >= p.illegal_defense_number:
@@ -663,17 +664,17 @@ class FreeKickRef(_Part):
     def _place_players_for_goal_kick(self, mode: PlayMode) -> None:
         sim = self.sim
         if mode == PlayMode.GOAL_KICK_L:
-            opp, area = RIGHT, RArea(-HALF_L, -PEN_X, -PEN_Y, PEN_Y)
+            opp, area = RIGHT, RArea(-HALF_LENGTH, -PEN_X, -PEN_Y, PEN_Y)
         else:
-            opp, area = LEFT, RArea(PEN_X, HALF_L, -PEN_Y, PEN_Y)
+            opp, area = LEFT, RArea(PEN_X, HALF_LENGTH, -PEN_Y, PEN_Y)
         for j in np.flatnonzero(sim.side == opp):
             s = float(sim.psize[j])
             grown = RArea(area.left - s, area.right + s, area.top - s, area.bottom + s)
             x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
             if grown.contains(x, y):
                 nx, ny = grown.nearest_edge(x, y)
-                if nx * opp >= HALF_L:
-                    nx = (HALF_L - PENALTY_AREA_LENGTH - s) * opp
+                if nx * opp >= HALF_LENGTH:
+                    nx = (HALF_LENGTH - PENALTY_AREA_LENGTH - s) * opp
                 sim.move_player_to(int(j), nx, ny)
 
 
@@ -693,7 +694,7 @@ class TouchRef(_Part):
 
     def kick_taken(self, i: int, accel: float) -> None:
         sim = self.sim
-        if abs(sim.pos[0, 0]) > HALF_L + sim.params.ball_size:
+        if abs(sim.pos[0, 0]) > HALF_LENGTH + sim.params.ball_size:
             return
         if sim.play_mode == PlayMode.PLAY_ON and self.last_indirect_kicker not in (-1, i):
             self.last_indirect_kicker = -1
@@ -736,19 +737,19 @@ class TouchRef(_Part):
             return
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
         bs = sim.params.ball_size
-        if abs(bx) > HALF_L + bs:
+        if abs(bx) > HALF_LENGTH + bs:
             side = int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
-            if bx > HALF_L + bs:
+            if bx > HALF_LENGTH + bs:
                 if side == RIGHT:
                     ref.award_corner_kick(LEFT, bx, by)
                 elif sim.ball_holder < 0:
                     ref.award_goal_kick(RIGHT, bx, by)
-            elif bx < HALF_L - bs:
+            elif bx < HALF_LENGTH - bs:
                 if side == LEFT:
                     ref.award_corner_kick(RIGHT, bx, by)
                 elif sim.ball_holder < 0:
                     ref.award_goal_kick(LEFT, bx, by)
-        elif abs(by) > HALF_W + bs:
+        elif abs(by) > HALF_WIDTH + bs:
             side = int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
             if side == NEUTRAL:
                 ref.award_drop_ball(bx, by)
@@ -765,7 +766,7 @@ class TouchRef(_Part):
         sim, ref = self.sim, self.ref
         if sim.play_mode in GOAL or sim.play_mode == PlayMode.TIME_OVER or self.indirect_mode:
             return False
-        if abs(sim.pos[0, 0]) <= HALF_L + sim.params.ball_size:
+        if abs(sim.pos[0, 0]) <= HALF_LENGTH + sim.params.ball_size:
             return False
         holder_side = int(sim.side[sim.ball_holder]) if sim.ball_holder >= 0 else NEUTRAL
         for goal_side in (LEFT, RIGHT):
@@ -935,8 +936,8 @@ class FoulRef(_Part):
             rx, ry = r * math.cos(th), r * math.sin(th)
             if rx < 0.0 or abs(ry) > sim.psize[j] + sim.psize[t]:
                 continue
-            rel = (sim.body_c[j] - ang + math.pi) % (2 * math.pi) - math.pi
-            if abs(rel) > math.pi / 2:
+            rel = (sim.body_c[j] - ang + PI) % (2 * PI) - PI
+            if abs(rel) > PI / 2:
                 continue
             if foul:
                 if pre:
@@ -1150,8 +1151,8 @@ class Referee:
     def award_corner_kick(self, side: int, x: float, y: float) -> None:
         self.sim.release_ball()
         m = self.sim.params.ckick_margin
-        y = HALF_W - m if y > 0 else -HALF_W + m
-        x = HALF_L - m if side == LEFT else -HALF_L + m
+        y = HALF_WIDTH - m if y > 0 else -HALF_WIDTH + m
+        x = HALF_LENGTH - m if side == LEFT else -HALF_LENGTH + m
         self.place_ball(CORNER_KICK.of(side), side, x, y)
 
     def award_kick_in(self, side: int, x: float, y: float) -> None:
@@ -1183,8 +1184,8 @@ class Referee:
                 if kick_off_offside:
                     x = -size * side
                 else:
-                    x = rng.uniform(-HALF_L, 0.0) if side == LEFT else rng.uniform(0.0, HALF_L)
-                    y = rng.uniform(-HALF_W, HALF_W)  # RArea::randomize: x, then y
+                    x = rng.uniform(-HALF_LENGTH, 0.0) if side == LEFT else rng.uniform(0.0, HALF_LENGTH)
+                    y = rng.uniform(-HALF_WIDTH, HALF_WIDTH)  # RArea::randomize: x, then y
             if side != self.kick_off_side:
                 r = CENTER_CIRCLE_R + size
                 if math.sqrt(x * x + y * y) <= r:
@@ -1200,7 +1201,7 @@ class Referee:
         near = mode in _NEAR_CLEAR or (mode in _FOULS and in_penalty_area(mode.side, bx, by, bs))
         clear = GOAL_AREA_LENGTH if near else CENTER_CIRCLE_R
         indirect = mode in _INDIRECT
-        max_x, max_y = HALF_L + PITCH_MARGIN, HALF_W + PITCH_MARGIN
+        max_x, max_y = HALF_LENGTH + PITCH_MARGIN, HALF_WIDTH + PITCH_MARGIN
         at_corner = abs(bx) > max_x - clear and abs(by) > max_y - clear
         for _ in range(10):
             moved = False
@@ -1208,18 +1209,18 @@ class Referee:
                 if side != NEUTRAL and sim.side[j] != side:
                     continue
                 x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
-                if indirect and abs(x) >= HALF_L:
+                if indirect and abs(x) >= HALF_LENGTH:
                     continue  # defenders may stand on their goal line
                 r = clear + float(sim.psize[j])
                 dx, dy = bx - x, by - y  # CArea::inArea: (centre - p).r(), x*x not pow
                 if math.sqrt(dx * dx + dy * dy) > r:
                     continue
                 nx, ny = circle_edge(bx, by, r + 1.0e-5, x, y)
-                if at_corner and abs(nx) > HALF_L and abs(ny) > HALF_W:
+                if at_corner and abs(nx) > HALF_LENGTH and abs(ny) > HALF_WIDTH:
                     nx, ny = 2 * bx - nx, 2 * by - ny
-                if indirect and abs(nx) > HALF_L:
+                if indirect and abs(nx) > HALF_LENGTH:
                     t = (ny - by) / (nx - bx)
-                    nx = HALF_L if nx > 0 else -HALF_L
+                    nx = HALF_LENGTH if nx > 0 else -HALF_LENGTH
                     ny = by + t * (nx - bx)
                 if abs(nx) > max_x:
                     ty = abs(r * math.sin(math.acos(min(1.0, (max_x - abs(bx)) / r))))
@@ -1294,8 +1295,8 @@ class Judge:
     def __init__(self, params: ServerParams, place_players: Callable[[Simulator, int], None]) -> None:
         self.params = params
         self.place_players = place_players
-        self._goal_x = HALF_L + params.ball_size
-        self._out_y = HALF_W + params.ball_size
+        self._goal_x = HALF_LENGTH + params.ball_size
+        self._out_y = HALF_WIDTH + params.ball_size
         #: the square of the farthest a ball moves in a cycle by physics (2 · speed max)
         self.max_ball_step2 = (2.0 * params.ball_speed_max) ** 2
 

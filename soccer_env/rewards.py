@@ -39,9 +39,8 @@ from typing import Any, ClassVar, Protocol
 import numpy as np
 
 from soccer_env.config import Roster
-from soccer_env.params import PITCH_LENGTH, ServerParams
+from soccer_env.params import HALF_LENGTH, ServerParams
 
-HALF_LENGTH = PITCH_LENGTH / 2.0
 N_CHECKPOINTS = 10
 CHECKPOINT_REWARD = 0.1
 

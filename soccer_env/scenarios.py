@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from soccer_env.params import PITCH_LENGTH
+from soccer_env.params import HALF_LENGTH
 
 if TYPE_CHECKING:  # pragma: no cover
     from soccer_env.config import EnvConfig
@@ -30,7 +30,7 @@ _PACKAGED = Path(__file__).resolve().parent / "configs"
 CONFIG_DIR = _PACKAGED if _PACKAGED.is_dir() else Path(__file__).resolve().parent.parent / "configs"
 SCENARIO_DIR = CONFIG_DIR / "scenarios"
 KICK_OFF_SPOT = (-0.6, 0.0)  # the kick-off taker, own frame: the ball is kickable from here
-GOALIE_SPOT = (-PITCH_LENGTH / 2.0 + 2.5, 0.0)
+GOALIE_SPOT = (-HALF_LENGTH + 2.5, 0.0)
 
 # Field players' spots, own frame (attacking +x), own half, outside the centre circle;
 # FIELD_SPOTS[k] is the formation of k field players (the last one takes kick-offs).

@@ -39,8 +39,8 @@ from typing import Protocol
 
 import numpy as np
 
-from soccer_env import commands as C
-from soccer_env import kernels as K
+from soccer_env import commands
+from soccer_env import kernels
 from soccer_env.areas import RArea
 from soccer_env.geometry import (
     PI,
@@ -307,7 +307,7 @@ class Simulator:
 
     # ------------------------------------------------------------------------------------
     # commands
-    def command(self, player: int, cmd: C.PlayerCommand | str) -> None:
+    def command(self, player: int, cmd: commands.PlayerCommand | str) -> None:
         """Give player ``player`` one command (typed or the server's string).
 
         As in the server, only the first main command (dash, turn, kick, tackle, catch,
@@ -317,42 +317,42 @@ class Simulator:
         checks only the legs.)
         """
         if isinstance(cmd, str):
-            for c in C.parse_player_command(cmd):
+            for c in commands.parse_player_command(cmd):
                 self.command(player, c)
             return
         if not isinstance(player, (int, np.integer)) or not 0 <= player < self.n_players:
             raise ValueError(f"no player index {player!r} (there are {self.n_players})")
         player = int(player)
         i = np.array([player])
-        if isinstance(cmd, C.TurnNeck):
+        if isinstance(cmd, commands.TurnNeck):
             if not self.turn_neck_done[player]:
                 self._turn_neck(i, np.array([cmd.moment]))
             return
-        if isinstance(cmd, C.LegDash):  # Player::dashLeftLeg/RightLeg test only the legs
+        if isinstance(cmd, commands.LegDash):  # Player::dashLeftLeg/RightLeg test only the legs
             for leg, spec in enumerate((cmd.left, cmd.right)):
                 if spec is not None and not self.leg_busy[player, leg]:
                     self._dash_leg(i, leg, np.array([spec[0]]), np.array([spec[1]]))
             return
-        if not isinstance(cmd, C.MAIN_COMMANDS):
+        if not isinstance(cmd, commands.MAIN_COMMANDS):
             raise ValueError(f"not a player command: {cmd!r}")
         if self.command_done[player]:
             return
-        if isinstance(cmd, (C.Dash, C.Turn, C.Kick)):
+        if isinstance(cmd, (commands.Dash, commands.Turn, commands.Kick)):
             kind = np.zeros(self.n_players, dtype=np.int64)
             a0 = np.zeros(self.n_players)
             a1 = np.zeros(self.n_players)
-            if isinstance(cmd, C.Dash):
+            if isinstance(cmd, commands.Dash):
                 kind[player], a0[player], a1[player] = DASH, cmd.power, cmd.direction
-            elif isinstance(cmd, C.Turn):
+            elif isinstance(cmd, commands.Turn):
                 kind[player], a0[player] = TURN, cmd.moment
             else:
                 kind[player], a0[player], a1[player] = KICK, cmd.power, cmd.direction
             self.act(kind, a0, a1)
-        elif isinstance(cmd, C.Tackle):
+        elif isinstance(cmd, commands.Tackle):
             self._tackle(player, cmd.direction, cmd.foul)
-        elif isinstance(cmd, C.Catch):
+        elif isinstance(cmd, commands.Catch):
             self._catch(player, cmd.direction)
-        elif isinstance(cmd, C.Move):
+        elif isinstance(cmd, commands.Move):
             self._move(player, cmd.x, cmd.y)
 
     def act(self, kind: np.ndarray, arg0: np.ndarray, arg1: np.ndarray) -> None:
@@ -388,7 +388,7 @@ class Simulator:
             u_kick = self.rng.random((n, 2)) if kicks and self._kick_rand else self._zeros_n2
             self._kick_accel[:] = 0.0
             self._kick_state[:] = 0
-            K.main_commands(
+            kernels.main_commands(
                 kind, arg0, arg1, self.command_done, self.leg_on, self.leg_busy,
                 self.leg_power, self.leg_dir, self.leg_rate, self.dash_cycles, self.pos,
                 self.vel, self.acc, self.body, self.body_c, self.inertia, self.rand,
@@ -458,7 +458,7 @@ class Simulator:
             return
         p = self.params
         u = self.rng.random(self.n_players) if self._player_rand else self._zeros_n
-        K.dash_effects(
+        kernels.dash_effects(
             self.leg_on, self.leg_power, self.leg_dir, self.leg_rate, self.stamina,
             self.extra_stamina, self.effort, self.dash_power_rate, self.pos, self.vel,
             self.acc, self.body, self.body_c, self.psize, self.slowness, self.rand, u,
@@ -602,31 +602,31 @@ class Simulator:
 
     # ------------------------------------------------------------------------------------
     # trainer
-    def trainer(self, cmd: C.TrainerCommand | str) -> None:
+    def trainer(self, cmd: commands.TrainerCommand | str) -> None:
         """Apply a trainer command (typed or the server's string) at once."""
         if isinstance(cmd, str):
-            for c in C.parse_trainer_command(cmd):
+            for c in commands.parse_trainer_command(cmd):
                 self.trainer(c)
             return
-        if isinstance(cmd, C.MoveBall):  # Coach::parse_move, Stadium::moveBall
+        if isinstance(cmd, commands.MoveBall):  # Coach::parse_move, Stadium::moveBall
             if cmd.vx is not None and cmd.vy is not None:  # given together (MoveBall)
                 self.move_ball(cmd.x, cmd.y, cmd.vx, cmd.vy)
             else:
                 self.move_ball(cmd.x, cmd.y)
-        elif isinstance(cmd, C.MovePlayer):  # Stadium::movePlayer: omitted values are kept
+        elif isinstance(cmd, commands.MovePlayer):  # Stadium::movePlayer: omitted values are kept
             p = self.params
             body: float | None = None
             if cmd.direction is not None:
                 body = float(deg2rad(min(max(cmd.direction, p.minmoment), p.maxmoment)))
             vel = (cmd.vx, cmd.vy) if cmd.vx is not None and cmd.vy is not None else None
             self.move_player(self.index(cmd.team, cmd.unum), cmd.x, cmd.y, body=body, vel=vel)
-        elif isinstance(cmd, C.ChangeMode):
+        elif isinstance(cmd, commands.ChangeMode):
             self.change_mode(cmd.mode)
-        elif isinstance(cmd, C.Recover):
+        elif isinstance(cmd, commands.Recover):
             self.recover_all()
-        elif isinstance(cmd, C.Start):
+        elif isinstance(cmd, commands.Start):
             self.kick_off()
-        elif isinstance(cmd, C.ChangePlayerType):
+        elif isinstance(cmd, commands.ChangePlayerType):
             self.change_player_type(self.index(cmd.team, cmd.unum), cmd.type_id)
         else:
             raise ValueError(f"not a trainer command: {cmd!r}")
@@ -727,7 +727,7 @@ class Simulator:
         """``Stadium::placePlayersInField``: players beyond the pitch + ``PITCH_MARGIN``
         onto the nearest edge of that area (``moveTo``: velocities kept)."""
         max_x, max_y = HALF_LENGTH + PITCH_MARGIN, HALF_WIDTH + PITCH_MARGIN
-        if not K.any_outside(self.pos, max_x, max_y):  # the common case, checked in one call
+        if not kernels.any_outside(self.pos, max_x, max_y):  # the common case, checked in one call
             return
         fld = RArea(-max_x, max_x, -max_y, max_y)
         pos = self.pos
@@ -865,7 +865,7 @@ class Simulator:
 
     def _reset_command_flags(self) -> None:
         """``Player::resetCommandFlags``: the legs and flags reset; freezes count down."""
-        K.reset_command_flags(
+        kernels.reset_command_flags(
             self.leg_on, self.leg_busy, self.turn_neck_done, self.dash_cycles,
             self.tackle_cycles, self.foul_cycles, self.command_done,
         )  # fmt: skip
@@ -880,25 +880,25 @@ class Simulator:
     def _move_objects(self) -> None:
         """``incMovableObjects``: every object's ``_inc`` (§3), then collisions (§5)."""
         pos, vel, acc = self.pos, self.vel, self.acc
-        K.accelerate(acc, vel, pos, self.accel_max, self.speed_max, self.slowness)
+        kernels.accelerate(acc, vel, pos, self.accel_max, self.speed_max, self.slowness)
         self.body_c[:] = self.body
         self.neck_c[:] = self.neck
         if self._any_rand:  # polar(U[0, rand·|vel|], U[−π, π]) per object
-            K.add_noise(vel, self.rand, self.rng.random((len(vel), 2)))
+            kernels.add_noise(vel, self.rand, self.rng.random((len(vel), 2)))
         if self._wind_rand >= EPS:
             self._add_wind()
         self.collided[:] = False
         self.post_collided[:] = False
         if self._pymunk is None:
-            K.move_objects(
+            kernels.move_objects(
                 pos, vel, self.size, GOAL_POST_RADIUS, self._post_x, self._post_y,
                 self.post_collided, self.rng.random(),
             )  # fmt: skip
-            K.decay(vel, acc, self.decay)
+            kernels.decay(vel, acc, self.decay)
             self.collisions()
         else:
             self._pymunk.advance(self)
-            K.decay(vel, acc, self.decay)
+            kernels.decay(vel, acc, self.decay)
         if self.ball_holder >= 0:
             self._place_held_ball()
 
@@ -924,12 +924,12 @@ class Simulator:
         if self._pymunk is not None:
             self._pymunk.separate(self)
             return
-        if not K.any_overlap(self.pos, self.size, self.ball_holder):
+        if not kernels.any_overlap(self.pos, self.size, self.ball_holder):
             self.collided[:] = False
             return
         touched = np.zeros(self.n_players, dtype=np.int64)
         self.collided[:] = False
-        K.collisions_rcss(
+        kernels.collisions_rcss(
             self.pos, self.vel, self.size, self.ball_holder, self.play_mode == PlayMode.PLAY_ON,
             self.collided, touched, self.rng.random(8),
         )  # fmt: skip
@@ -947,7 +947,7 @@ class Simulator:
     def _update_stamina(self) -> None:
         """``Player::updateStamina`` for every player (spec §6)."""
         p = self.params
-        K.update_stamina(
+        kernels.update_stamina(
             self.stamina, self.effort, self.recovery, self.capacity, self.effort_min,
             self.effort_max, self.stamina_inc_max, p.stamina_max, p.recover_dec_thr,
             p.recover_dec, p.recover_min, p.effort_dec_thr, p.effort_dec, p.effort_inc_thr,
