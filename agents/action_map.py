@@ -37,10 +37,10 @@ from agents.arbiter import (
 )
 from agents.base import TeamPolicy
 from agents.formation import Formation
-from agents.physics import make_model
+from agents.motion import make_model
 from agents.primitives import MapConfig, MapContext
 from agents.world import World, build_world, build_worlds, layout_key, world_constants
-from soccer_env import commands as C
+from soccer_env import commands
 
 TOUCH_NOISE = 0.06  # ball velocity change beyond ball_rand·|v| that counts as a touch
 
@@ -157,16 +157,16 @@ class ActionMapPolicy(TeamPolicy):
         else:
             self._pending, self._last = [], {}
 
-    def record(self, agent: str, cmd: C.PlayerCommand | None) -> None:
+    def record(self, agent: str, cmd: commands.PlayerCommand | None) -> None:
         """Remember the command ``agent`` sends this cycle: a kick of a kickable ball
         (the last touch, a set-piece taker) or a catch (the catch ban)."""
         w = self.world
         k = self.index[agent]
-        if isinstance(cmd, C.Kick) and w is not None and w.us_kickable[k]:
+        if isinstance(cmd, commands.Kick) and w is not None and w.us_kickable[k]:
             self.kicked.add(k)
             if w.mode in OUR_SET_PLAYS or (w.mode == "free_kick_us" and w.held_us):
                 self.taker_lock = k
-        if isinstance(cmd, C.Catch):
+        if isinstance(cmd, commands.Catch):
             self.catch_ban = int(self.params.catch_ban_cycle) + 1
 
     def _decisions(self, record: bool) -> dict[str, Decision]:

@@ -24,14 +24,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from agents import composites as CM
-from agents import control as CT
+from agents import composites
+from agents import control
 from agents.formation import Formation
 from agents.maps import ActionMap, Cell, best_action, weights_from_times
-from agents.physics import HALF_LENGTH, HALF_WIDTH, in_penalty_area
+from agents.motion import in_penalty_area
 from agents.primitives import MapContext
 from agents.world import World
 from soccer_env.commands import PlayerCommand
+from soccer_env.params import HALF_LENGTH, HALF_WIDTH, KICK_OFF_CLEAR_DISTANCE
 
 TASKS = ("SpecialSituation", "LookAround", "MakeGoal", "Pass", "Dribble", "CatchBall",
          "MovetoDefloc", "TurntoBall")  # fmt: skip
@@ -55,7 +56,7 @@ THEIR_SET_PLAYS = frozenset({"kick_off_them", "kick_in_them", "free_kick_them",
                          "foul_ballout", "illegal_defense")})  # fmt: skip
 KICK_OFF_MODES = frozenset({"before_kick_off", "goal_us", "goal_them", "kick_off_us",
                             "kick_off_them", "first_half_over"})  # fmt: skip
-CLEAR_DISTANCE = 9.15 + 0.5  # KICK_OFF_CLEAR_DISTANCE + a margin [design]
+CLEAR_DISTANCE = KICK_OFF_CLEAR_DISTANCE + 0.5  # a margin [design]
 SPECLOC_RADIUS = 0.3  # the set-piece kicker's GotoLoc radius: it must end at the ball
 
 
@@ -167,7 +168,7 @@ class Situation:
         key = (name,) + tuple(tuple(np.round(a, 6)) if isinstance(a, np.ndarray) else a
                               for a in args)  # fmt: skip
         if key not in self._memo:
-            self._memo[key] = CM.COMPOSITES[name](self.ctx, *args)
+            self._memo[key] = composites.COMPOSITES[name](self.ctx, *args)
         return self._memo[key]
 
     def best(self, name: str, *args) -> Cell | None:
@@ -182,7 +183,7 @@ class Situation:
 # ------------------------------------------------------------------------- commands
 def _move(s: Situation, m: ActionMap, task: str, sub: str | None = None) -> Decision:
     cell = best_action(m)
-    cmd = CT.velocity_command(cell, s.ctx.u, s.ctx.body, s.ctx.effort, s.ctx.model)
+    cmd = control.velocity_command(cell, s.ctx.u, s.ctx.body, s.ctx.effort, s.ctx.model)
     if cmd is None:
         cmd = _turn_to_ball(s)
     return Decision(task, cmd, m, cell, sub)
@@ -193,7 +194,7 @@ def _kick(s: Situation, m: ActionMap, task: str, cell: Cell | None = None,
     cell = cell or best_action(m)
     if cell is None:
         return Decision(task, None, m, None, sub)
-    return Decision(task, CT.impulse_command(cell, s.ctx.kick_factor(), s.ctx.model), m, cell,
+    return Decision(task, control.impulse_command(cell, s.ctx.kick_factor(), s.ctx.model), m, cell,
                     sub)  # fmt: skip
 
 
@@ -202,7 +203,7 @@ def _turn_to_ball(s: Situation) -> PlayerCommand | None:
     if math.hypot(*rel) < 1e-6:
         return None
     ang = math.atan2(rel[1], rel[0])
-    return CT.turn_to(ang, s.ctx.body, float(math.hypot(*s.ctx.u)), s.ctx.model,
+    return control.turn_to(ang, s.ctx.body, float(math.hypot(*s.ctx.u)), s.ctx.model,
                       s.cfg.turn_tolerance)  # fmt: skip
 
 
@@ -231,7 +232,7 @@ def keep_lookaround(s: Situation) -> bool:
 
 def run_lookaround(s: Situation) -> Decision:
     view = math.radians(s.world.model.params.visible_angle)
-    return Decision("LookAround", CT.turn_to(s.ctx.body + view, s.ctx.body, 0.0, s.ctx.model))
+    return Decision("LookAround", control.turn_to(s.ctx.body + view, s.ctx.body, 0.0, s.ctx.model))
 
 
 def enter_make_goal(s: Situation) -> bool:
@@ -285,7 +286,7 @@ def run_dribble(s: Situation) -> Decision:
     cell = best_action(m)
     if cell is not None:
         return _kick(s, m, "Dribble", cell)
-    stop = CT.stop_command(s.world.ball_vel, s.ctx.body, s.ctx.kick_factor(), s.ctx.model)
+    stop = control.stop_command(s.world.ball_vel, s.ctx.body, s.ctx.kick_factor(), s.ctx.model)
     if stop is not None:
         return Decision("Dribble", stop, m, None, "STOP")
     return _least_bad(s, m, "Dribble")
@@ -375,7 +376,7 @@ def enter_catch(s: Situation) -> bool:
 
 
 def run_catch(s: Situation) -> Decision:
-    return Decision("Catch", CT.catch_command(_catch_geometry(s) or 0.0))
+    return Decision("Catch", control.catch_command(_catch_geometry(s) or 0.0))
 
 
 def enter_goalie_pass(s: Situation) -> bool:

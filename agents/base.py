@@ -37,7 +37,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from soccer_env import commands as C
+from soccer_env import commands
 
 SIDES = ("left", "right")
 
@@ -85,7 +85,7 @@ class TeamPolicy:
         self.obs_kind = self.env.observation_kind
         self.action_kind = self.env.action_kind
         self._discrete = getattr(self.action_kind, "name", "") == "discrete"
-        self._table: list[C.PlayerCommand | None] | None = None
+        self._table: list[commands.PlayerCommand | None] | None = None
         self.seed = seed
         self.rng = np.random.default_rng(seed)
 
@@ -108,7 +108,7 @@ class TeamPolicy:
                              f"{self.obs_kind.name!r}")  # fmt: skip
         return self.obs_kind.decode(np.stack([observations[a] for a in agents]))
 
-    def encode(self, cmd: C.PlayerCommand | None) -> Any:
+    def encode(self, cmd: commands.PlayerCommand | None) -> Any:
         """The env action of a typed command (``None``: the no-op). With the discrete
         action kind the nearest table entry is used."""
         if not self._discrete:
@@ -119,25 +119,25 @@ class TeamPolicy:
         return nearest_discrete(cmd, self._table)
 
 
-def nearest_discrete(cmd: C.PlayerCommand | None, table: list[C.PlayerCommand | None]) -> int:
+def nearest_discrete(cmd: commands.PlayerCommand | None, table: list[commands.PlayerCommand | None]) -> int:
     """The id of the ``"discrete"`` table entry closest to ``cmd`` (same command kind).
 
     Args:
         cmd: a typed command (``None``: the no-op, id 0).
         table: the typed command of every id (``action_kind.decode(i)``).
     """
-    if cmd is None or (isinstance(cmd, C.Dash) and cmd.power < 25.0):
+    if cmd is None or (isinstance(cmd, commands.Dash) and cmd.power < 25.0):
         return 0
     best, best_d = 0, np.inf
     for i, entry in enumerate(table):
         if type(entry) is not type(cmd):
             continue
-        if isinstance(cmd, C.Turn):
+        if isinstance(cmd, commands.Turn):
             d = abs(cmd.moment - entry.moment)
-        elif isinstance(cmd, (C.Dash, C.Kick)):
+        elif isinstance(cmd, (commands.Dash, commands.Kick)):
             da = ((cmd.direction - entry.direction + 180.0) % 360.0) - 180.0
             d = abs(cmd.power - entry.power) / 100.0 + abs(da) / 45.0
-        elif isinstance(cmd, (C.Tackle, C.Catch)):
+        elif isinstance(cmd, (commands.Tackle, commands.Catch)):
             d = abs(cmd.direction - entry.direction)
         else:
             continue

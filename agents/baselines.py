@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 
 from agents.base import TeamPolicy
-from agents.physics import HALF_LENGTH, ball_path, make_model
+from agents.motion import ball_path, make_model
+from soccer_env.params import HALF_LENGTH
 from soccer_env.commands import Dash, Kick, Turn
 
 

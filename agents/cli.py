@@ -257,8 +257,8 @@ def maps_main(argv: list[str] | None = None) -> int:
     ``--maps`` given when ``--name`` is set)."""
     import soccer_env
     from agents import make_policy
-    from agents import plotting as PL
-    from agents.inspect import MapNames
+    from agents import plotting
+    from agents.map_names import MapNames
 
     args = maps_parser().parse_args(argv)
     m = re.fullmatch(r"(left|right)_(\d+)", args.player)
@@ -314,16 +314,16 @@ def maps_main(argv: list[str] | None = None) -> int:
         maps.append(mp)
     task = f"task {decision.task}" if decision else ""
     if args.name:
-        fig = PL.map_figure(ctx.world, k, maps, marks=marks, window=args.window,
+        fig = plotting.map_figure(ctx.world, k, maps, marks=marks, window=args.window,
                             title=f"{args.player} cycle {args.cycle} {task}")  # fmt: skip
-        path = PL.save(fig, out / args.name)
+        path = plotting.save(fig, out / args.name)
         print(path)
         return 0
     stem = f"{args.player}_c{args.cycle}"
     for mp in maps:
-        fig = PL.map_figure(ctx.world, k, [mp], marks=marks, window=args.window)
-        print(PL.save(fig, out / f"{stem}_{_safe(mp.name)}.png"))
-    print(PL.save(PL.grid_figure(ctx.world, k, maps, marks=marks), out / f"{stem}_all.png"))
+        fig = plotting.map_figure(ctx.world, k, [mp], marks=marks, window=args.window)
+        print(plotting.save(fig, out / f"{stem}_{_safe(mp.name)}.png"))
+    print(plotting.save(plotting.grid_figure(ctx.world, k, maps, marks=marks), out / f"{stem}_all.png"))
     print(f"{args.player} at cycle {args.cycle}: {task}")
     return 0
 

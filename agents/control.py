@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from agents.maps import Cell
-from agents.physics import Model
+from agents.motion import Model
 from soccer_env.commands import Catch, Dash, Kick, Turn
 
 

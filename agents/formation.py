@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from agents.physics import HALF_LENGTH, HALF_WIDTH
+from soccer_env.params import HALF_LENGTH, HALF_WIDTH
 
 # field players per line (defenders, midfielders, forwards) by number of field players
 LINES: dict[int, tuple[int, int, int]] = {

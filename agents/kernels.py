@@ -3,7 +3,7 @@
 The numpy formulations of spec §2.2 broadcast over (objects, directions, speeds, time);
 these kernels compute the same quantities with early exits, which is what makes 22
 players' maps fit a few milliseconds. Each kernel has a numpy reference elsewhere
-(:func:`agents.physics.trajectory_table`, :func:`agents.maps.propagate_reference`,
+(:func:`agents.motion.trajectory_table`, :func:`agents.maps.propagate_reference`,
 :func:`agents.maps.reach_times_reference`) that the tests compare against.
 
 Conventions: times are in cycles (float, ``inf`` = not within the horizon), angles in
@@ -789,7 +789,7 @@ __all__ = [
 @njit(cache=True)
 def obstacle_paths(P, U, t, f, decay, speed_max, out):
     """Predicted positions of players as obstacles, ``out`` (n, T+1, 2): the same
-    arithmetic as :func:`agents.physics.obstacle_path` (its reference), per player.
+    arithmetic as :func:`agents.motion.obstacle_path` (its reference), per player.
 
     Args:
         P, U: (n, 2) positions and velocities.

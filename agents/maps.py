@@ -32,8 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from agents import kernels as KN
-from agents.physics import Model, trajectory_table
+from agents import kernels
+from agents.motion import Model, trajectory_table
 
 TAU = 10.0  # cycles: the weight time constant (spec §2.1)
 PEN_DIR = 2.0  # cycles per 5° direction bin (spec §3), scaled to the grid's bin width
@@ -184,7 +184,7 @@ def propagate(t: np.ndarray, grid: Grid, pen_dir: float = PEN_DIR,
     rescaled to this grid's bins."""
     pd, ps = bin_penalties(grid, pen_dir, pen_speed)
     out = np.empty_like(t, dtype=np.float64)
-    KN.propagate_times(np.ascontiguousarray(t, dtype=np.float64), pd, ps, out)
+    kernels.propagate_times(np.ascontiguousarray(t, dtype=np.float64), pd, ps, out)
     return out
 
 
@@ -248,7 +248,7 @@ def mav(*maps: ActionMap, name: str = "MAV") -> ActionMap:
                             and w.flags.c_contiguous and w.shape == ws[0].shape
                             for w in ws):  # fmt: skip
         out = np.empty(ws[0].shape)
-        KN.mav3(ws[0], ws[1], ws[-1] if len(ws) == 3 else ws[1], out.reshape(-1))
+        kernels.mav3(ws[0], ws[1], ws[-1] if len(ws) == 3 else ws[1], out.reshape(-1))
         return ActionMap(out, grid, name)
     return ActionMap(mav_weights(np.stack(ws)), grid, name)
 
@@ -291,7 +291,7 @@ def best_action(m: ActionMap | np.ndarray, dither_eps: float = DITHER_EPS,
         w = np.asarray(m)
         if grid is None:
             raise ValueError("best_action() of a bare array needs its grid")
-    i, j = KN.best_cell(np.ascontiguousarray(w, dtype=np.float64), grid.dirs,
+    i, j = kernels.best_cell(np.ascontiguousarray(w, dtype=np.float64), grid.dirs,
                         float(dither_eps), TIE)  # fmt: skip
     if i < 0:
         return None
@@ -316,7 +316,7 @@ def reach_times(p: np.ndarray, u: np.ndarray, body: float, grid: VelocityGrid,
     a_max = min(float(model.accel(eff)), model.player_accel_max)
     tanhalf = math.tan(grid.bin_width / 2.0) if bin_tolerance else 0.0
     out = np.empty(grid.shape)
-    KN.reach_times(float(p[0]), float(p[1]), float(u[0]), float(u[1]), float(body),
+    kernels.reach_times(float(p[0]), float(p[1]), float(u[0]), float(u[1]), float(body),
                    grid.dirs, grid.speeds, a_max, model.player_decay,
                    math.radians(model.maxmoment), model.inertia_moment,
                    np.ascontiguousarray(path, dtype=np.float64), float(radius), tanhalf,

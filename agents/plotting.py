@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from agents.maps import ActionMap, best_action
-from agents.physics import HALF_LENGTH, HALF_WIDTH
+from soccer_env.params import HALF_LENGTH, HALF_WIDTH
 from agents.world import World
 
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from agents import kernels as KN
+from agents import kernels
 from agents.maps import (
     ActionMap,
     ImpulseGrid,
@@ -48,13 +48,9 @@ from agents.maps import (
     reach_times,
     weights_from_times,
 )
-from agents.physics import (
-    HALF_LENGTH,
-    HALF_WIDTH,
-    coast_steps,
-    in_penalty_area,
-)
+from agents.motion import coast_steps, in_penalty_area
 from agents.world import World
+from soccer_env.params import HALF_LENGTH, HALF_WIDTH
 
 MAX_TURN_CYCLES = 3  # a half turn at full speed (spec §1.6.2)
 NO_PROPAGATION = 1e12  # a propagation penalty that leaves no weight (exp(−1e12/τ) = 0)
@@ -228,11 +224,11 @@ class MapContext:
         key = ("ppaths", horizon)
         cache = self.world._cache
         out = cache.get(key)
-        if out is None:  # physics.obstacle_path, compiled
+        if out is None:  # motion.obstacle_path, compiled
             m, w = self.model, self.world
             t, f = coast_steps(horizon, m.player_decay)
             out = np.empty((w.n_us + w.n_them, horizon + 1, 2))
-            KN.obstacle_paths(np.ascontiguousarray(w.all_pos), np.ascontiguousarray(w.all_vel),
+            kernels.obstacle_paths(np.ascontiguousarray(w.all_pos), np.ascontiguousarray(w.all_vel),
                               t, f, m.player_decay, m.player_speed_max, out)  # fmt: skip
             cache[key] = out
         return out
@@ -338,7 +334,7 @@ class MapContext:
         """(D,) turn cycles before each direction row starts moving."""
         if "nturn" not in self._cache:
             m = self.model
-            self._cache["nturn"] = KN.turn_rows(self.vgrid.dirs, float(math.hypot(*self.u)),
+            self._cache["nturn"] = kernels.turn_rows(self.vgrid.dirs, float(math.hypot(*self.u)),
                                                 m.player_decay, math.radians(m.maxmoment),
                                                 m.inertia_moment)  # fmt: skip
         return self._cache["nturn"]
@@ -371,7 +367,7 @@ class MapContext:
         out = np.empty(self.vgrid.shape)
         pd, ps = bin_penalties(self.vgrid, *c.penalties(True))
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)
-        KN.avoid_times(float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]),
+        kernels.avoid_times(float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]),
                        self.body, self.vgrid.dirs, self.vgrid.speeds, a_max, m.player_decay,
                        math.radians(m.maxmoment), m.inertia_moment,
                        np.ascontiguousarray(paths[sl]), use, cull, r,
@@ -413,7 +409,7 @@ class MapContext:
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)
         v_cap = self.speed_cap()
         out = np.empty(self.vgrid.shape)
-        KN.velocity_composite(
+        kernels.velocity_composite(
             float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]), self.body,
             self.vgrid.dirs, self.vgrid.speeds, a_max, m.player_decay, max_turn,
             m.inertia_moment, np.ascontiguousarray(path), float(r),
@@ -505,7 +501,7 @@ class MapContext:
         held = w.held_us or w.held_them
         bv = np.zeros(2) if held else w.ball_vel
         half = m.goal_half_width - m.ball_size - c.post_margin
-        KN.impulse_table(
+        kernels.impulse_table(
             float(w.ball[0]), float(w.ball[1]), float(bv[0]), float(bv[1]), self.body,
             g.dirs, g.mags, m.ball_decay, m.ball_speed_max, T, pos,
             np.ascontiguousarray(w.all_vel), np.ascontiguousarray(w.all_body), radius, bonus,
@@ -534,7 +530,7 @@ class MapContext:
             out = np.empty(self.igrid.shape)
             held = self.world.held_us or self.world.held_them
             imp_vel = self.impulse()["vel"] if "impulse" in self._cache else self._kick_vel(held)
-            KN.forbidden_sector(float(self.p[0]), float(self.p[1]), float(self.u[0]),
+            kernels.forbidden_sector(float(self.p[0]), float(self.p[1]), float(self.u[0]),
                                 float(self.u[1]), float(self.world.ball[0]),
                                 float(self.world.ball[1]), imp_vel, m.ball_decay,
                                 m.player_decay, c.fs_horizon,

@@ -14,18 +14,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from agents import kernels as KN
-from agents.physics import (
-    HALF_LENGTH,
-    Model,
-    ball_path,
-    coast_steps,
-    in_penalty_area,
-)
+from agents import kernels
+from agents.motion import Model, ball_path, coast_steps, in_penalty_area
 from soccer_env.observations import REL_MODES
-from soccer_env.params import PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH
+from soccer_env.params import HALF_LENGTH, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH
 
 BALL_HORIZON = 100
+# the play-mode names of the observation's one-hot block, as build_world names them
+_MODE_NAMES = [str(m) for m in REL_MODES]
 # the own penalty area as in_penalty_area tests one point: x_hi, x_lo, |y| max
 _AREA = np.array([-HALF_LENGTH + PENALTY_AREA_LENGTH + 0.0, -HALF_LENGTH - 0.0,
                   PENALTY_AREA_WIDTH / 2.0 + 0.0])  # fmt: skip
@@ -134,7 +130,7 @@ class World:
             bonus[n_us:] = OPP_BONUS
             delay = np.zeros(n, dtype=np.int64)
             out = np.empty(n)
-            KN.intercept_steps(
+            kernels.intercept_steps(
                 self.ball_path(), pos, np.ascontiguousarray(self.all_vel),
                 np.ascontiguousarray(self.all_body), radius, bonus, delay,
                 own, m.player_decay, math.radians(m.maxmoment), m.inertia_moment,
@@ -273,7 +269,7 @@ def build_worlds(obs: np.ndarray, teams: list[tuple[list[int], list[str | None]]
         uidx += rows
     (us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos, them_vel, them_body,
      them_goalie, n_them, ball, ball_vel, held, mode, score, path, icpt, d_us,
-     d_them) = KN.team_worlds(
+     d_them) = kernels.team_worlds(
         np.asarray(obs, dtype=np.float64), np.array(info, dtype=np.int64).reshape(-1, 3),
         np.array(uidx, dtype=np.int64), layout, consts, model.dash_table,
         coast_steps(BALL_HORIZON, model.ball_decay)[1])  # fmt: skip
@@ -285,7 +281,7 @@ def build_worlds(obs: np.ndarray, teams: list[tuple[list[int], list[str | None]]
         cache = {("ball", BALL_HORIZON): path[t], "icpt": icpt[t, : n + q],
                  "d_us": d_us[t, :n], "d_them": d_them[t, :q]}  # fmt: skip
         out.append(World(
-            model=model, mode=REL_MODES[mode_l[t]], ball=ball[t], ball_vel=ball_vel[t],
+            model=model, mode=_MODE_NAMES[mode_l[t]], ball=ball[t], ball_vel=ball_vel[t],
             us_pos=us_pos[t, :n], us_vel=us_vel[t, :n], us_body=us_body[t, :n],
             us_stamina=us_stamina[t, :n], us_goalie=us_goalie[t, :n],
             us_kickable=us_kick[t, :n], them_pos=them_pos[t, :q], them_vel=them_vel[t, :q],

@@ -8,7 +8,7 @@ import pytest
 import agents
 import soccer_env
 from agents.base import TeamPolicy, nearest_discrete
-from agents.physics import make_model
+from agents.motion import make_model
 from agents.world import build_world
 
 

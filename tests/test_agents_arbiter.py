@@ -10,10 +10,10 @@ import pytest
 from agents.action_map import designated_kicker
 from agents.arbiter import Arbiter, ArbiterConfig, TeamShared, specloc
 from agents.formation import Formation, formation_roles, goalie_location
-from agents.physics import make_model
+from agents.motion import make_model
 from agents.primitives import MapContext
 from agents.world import make_world
-from soccer_env import commands as C
+from soccer_env import commands
 
 MODEL = make_model()
 
@@ -30,7 +30,7 @@ def decide(world, k=0, prev=None, cfg=None, **team):
 def test_kickable_in_front_of_an_open_goal_shoots():
     w = make_world(MODEL, ball=(40.5, 2.0), us=[(40.0, 2.0, 0.0)], them=[(10.0, 0.0, 0.0)])
     d = decide(w)
-    assert d.task == "MakeGoal" and isinstance(d.command, C.Kick)
+    assert d.task == "MakeGoal" and isinstance(d.command, commands.Kick)
     assert d.cell is not None and d.cell.weight >= math.exp(-3.0)
 
 
@@ -40,13 +40,13 @@ def test_goalie_in_the_way_no_shot_but_a_pass_to_the_free_mate():
                    them=[(45.0, 0.0, 180.0), (21.5, -2.0, 90.0), (35.0, -4.0, 180.0)],
                    them_goalie=0)  # fmt: skip
     d = decide(w)
-    assert d.task == "Pass" and isinstance(d.command, C.Kick)
+    assert d.task == "Pass" and isinstance(d.command, commands.Kick)
 
 
 def test_nobody_to_pass_to_dribbles_towards_the_goal():
     w = make_world(MODEL, ball=(-9.5, 0.0), us=[(-10.0, 0.0, 0.0)], them=[(30.0, 20.0, 0.0)])
     d = decide(w)
-    assert d.task == "Dribble" and isinstance(d.command, C.Kick)
+    assert d.task == "Dribble" and isinstance(d.command, commands.Kick)
     ctx = MapContext(w, 0)
     t = ctx.impulse()["reach"][0, d.cell.i, d.cell.j]
     at = ctx.ball_at(np.full(ctx.igrid.shape, t))[d.cell.i, d.cell.j]
@@ -84,19 +84,19 @@ def test_set_piece_kick_when_at_the_ball():
     w = make_world(MODEL, ball=(0.0, 0.0), mode="kick_off_us",
                    us=[(-0.6, 0.0, 0.0), (-10.0, 8.0, 0.0)], them=[(10.0, 0.0, 180.0)])
     early = decide(w, 0, mode_cycles=0)
-    assert early.subtask == "SetPieceKick" and not isinstance(early.command, C.Kick)
+    assert early.subtask == "SetPieceKick" and not isinstance(early.command, commands.Kick)
     d = decide(w, 0, mode_cycles=10)
-    assert d.subtask == "SetPieceKick" and isinstance(d.command, C.Kick)
+    assert d.subtask == "SetPieceKick" and isinstance(d.command, commands.Kick)
 
 
 def test_goalie_catches_unless_it_would_be_a_back_pass():
     w = make_world(MODEL, ball=(-50.0, 1.0), ball_vel=(-0.5, 0.0), us=[(-51.0, 1.0, 0.0)],
                    them=[(-40.0, 0.0, 0.0)], us_goalie=0)  # fmt: skip
     d = decide(w)
-    assert d.task == "Catch" and isinstance(d.command, C.Catch)
+    assert d.task == "Catch" and isinstance(d.command, commands.Catch)
     assert abs(d.command.direction) <= 90.0
     back = decide(w, last_touch_us=True)
-    assert back.task in ("Pass", "Clear") and isinstance(back.command, C.Kick)
+    assert back.task in ("Pass", "Clear") and isinstance(back.command, commands.Kick)
     banned = decide(w, catch_ban=3)
     assert banned.task != "Catch"
 
@@ -162,7 +162,7 @@ def test_players_standing_close_together_do_not_freeze(gap):
     for k in (0, 1):
         d = decide(w, k)
         assert d.task in ("CatchBall", "MovetoDefloc")
-        assert isinstance(d.command, (C.Dash, C.Turn))
+        assert isinstance(d.command, (commands.Dash, commands.Turn))
 
 
 def test_low_stamina_caps_the_speed():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from agents import control as CT
+from agents import control
 from agents.maps import (
     ActionMap,
     ImpulseGrid,
@@ -26,10 +26,10 @@ from agents.maps import (
     signed_times,
     weights_from_times,
 )
-from agents.physics import ball_path, make_model, trajectory_table, turn_cycles
+from agents.motion import ball_path, make_model, trajectory_table, turn_cycles
 from agents.primitives import MapContext
 from agents.world import make_world
-from soccer_env import commands as C
+from soccer_env import commands
 from soccer_env.params import ServerParams
 from soccer_env.simulator import Simulator
 
@@ -56,10 +56,10 @@ def _run_cell(sim, theta, v, cycles):
         rel = math.remainder(target - body, 2 * math.pi)
         u = sim.vel[1]
         if abs(rel) > 1e-9:
-            sim.command(0, C.Turn(CT.turn_moment(rel, float(math.hypot(*u)), MODEL)))
+            sim.command(0, commands.Turn(control.turn_moment(rel, float(math.hypot(*u)), MODEL)))
         elif v > 0:
-            cell = CT.Cell(0, 1, 0.0, v, 1.0)
-            cmd = CT.velocity_command(cell, u, body, 1.0, MODEL)
+            cell = control.Cell(0, 1, 0.0, v, 1.0)
+            cmd = control.velocity_command(cell, u, body, 1.0, MODEL)
             sim.command(0, cmd)
         sim.step()
         path.append(sim.pos[1].copy())
@@ -153,7 +153,7 @@ def test_executing_the_best_goto_action_reaches_the_object():
         p, u, body = sim.pos[1].copy(), sim.vel[1].copy(), float(sim.body[0])
         t = reach_times(p, u, body, GRID, path, 1.0, MODEL)
         cell = best_action(goto_map(t, GRID))
-        cmd = CT.velocity_command(cell, u, body, 1.0, MODEL)
+        cmd = control.velocity_command(cell, u, body, 1.0, MODEL)
         if cmd is not None:
             sim.command(0, cmd)
         sim.step()
@@ -239,8 +239,8 @@ def test_feasible_mask_and_kick_inversion_give_the_intended_ball_velocity():
     g = ctx.igrid
     k = int(np.flatnonzero(feas[0])[-1])  # the hardest feasible impulse
     i = 9  # 45° left of the body
-    cell = CT.Cell(i, k, float(g.dirs[i]), float(g.mags[k]), 1.0)
-    cmd = CT.impulse_command(cell, ctx.kick_factor(), MODEL)
+    cell = control.Cell(i, k, float(g.dirs[i]), float(g.mags[k]), 1.0)
+    cmd = control.impulse_command(cell, ctx.kick_factor(), MODEL)
     assert cmd.power <= MODEL.maxpower + 1e-9
     before = sim.vel[0].copy()
     sim.command(0, cmd)
@@ -313,17 +313,17 @@ def test_filter_mask_and_readout_rules():
     all_zero = np.zeros(g.shape)
     assert best_action(ActionMap(all_zero, g)) is None
     # the velocity command of a cell
-    assert CT.velocity_command(None, np.zeros(2), 0.0, 1.0, MODEL) is None
-    turn = CT.velocity_command(CT.Cell(2, 1, math.radians(90), 0.5, 1), np.zeros(2), 0, 1, MODEL)
-    assert isinstance(turn, C.Turn) and turn.moment == pytest.approx(90.0)
-    dash = CT.velocity_command(CT.Cell(0, 1, 0.0, 0.6, 1), np.zeros(2), 0.0, 1.0, MODEL)
-    assert isinstance(dash, C.Dash) and dash.power == pytest.approx(100.0)
+    assert control.velocity_command(None, np.zeros(2), 0.0, 1.0, MODEL) is None
+    turn = control.velocity_command(control.Cell(2, 1, math.radians(90), 0.5, 1), np.zeros(2), 0, 1, MODEL)
+    assert isinstance(turn, commands.Turn) and turn.moment == pytest.approx(90.0)
+    dash = control.velocity_command(control.Cell(0, 1, 0.0, 0.6, 1), np.zeros(2), 0.0, 1.0, MODEL)
+    assert isinstance(dash, commands.Dash) and dash.power == pytest.approx(100.0)
 
 
 def test_fused_velocity_composites_equal_the_operator_form():
     """The compiled composites are MAV(Goto, F(AvoidOpp_all), F(AvoidTeam_all), ...) ⊙
     stamina, cell for cell."""
-    from agents import composites as CM
+    from agents import composites
 
     rng = np.random.default_rng(7)
     for trial in range(12):
@@ -338,9 +338,9 @@ def test_fused_velocity_composites_equal_the_operator_form():
                        stamina=MODEL.stamina_max * (0.3 if trial % 3 == 0 else 1.0))  # fmt: skip
         ctx = MapContext(w, 0)
         loc = np.array(rng.uniform(-25, 25, 2))
-        for fused, ref in ((CM.catch_ball(ctx), CM.catch_ball(ctx, fused=False)),
-                           (CM.moveto_defloc(ctx, loc), CM.moveto_defloc(ctx, loc, fused=False)),
-                           (CM.moveto_specloc(ctx, loc), CM.moveto_specloc(ctx, loc, fused=False))):
+        for fused, ref in ((composites.catch_ball(ctx), composites.catch_ball(ctx, fused=False)),
+                           (composites.moveto_defloc(ctx, loc), composites.moveto_defloc(ctx, loc, fused=False)),
+                           (composites.moveto_specloc(ctx, loc), composites.moveto_specloc(ctx, loc, fused=False))):
             assert np.allclose(fused.weights, ref.weights, rtol=1e-9, atol=1e-12)
 
 
@@ -358,7 +358,7 @@ def _crowded_world(rng):
                                     {"avoid_opp": False, "avoid_team": False},
                                     {"propagate": False}])  # fmt: skip
 def test_switched_fused_composites_equal_the_operator_form(switch):
-    from agents import composites as CM
+    from agents import composites
     from agents.primitives import MapConfig
 
     rng = np.random.default_rng(11)
@@ -367,19 +367,19 @@ def test_switched_fused_composites_equal_the_operator_form(switch):
         ctx = MapContext(w, 0, MapConfig(**switch))
         assert ctx.cfg.fusable
         loc = np.array(rng.uniform(-25, 25, 2))
-        for fused, ref in ((CM.catch_ball(ctx), CM.catch_ball(ctx, fused=False)),
-                           (CM.moveto_defloc(ctx, loc), CM.moveto_defloc(ctx, loc, fused=False))):
+        for fused, ref in ((composites.catch_ball(ctx), composites.catch_ball(ctx, fused=False)),
+                           (composites.moveto_defloc(ctx, loc), composites.moveto_defloc(ctx, loc, fused=False))):
             assert np.allclose(fused.weights, ref.weights, rtol=1e-9, atol=1e-12)
 
 
 def test_without_avoid_opp_the_opponent_leaves_no_negative_cell():
-    from agents import composites as CM
+    from agents import composites
     from agents.primitives import MapConfig
 
     w = make_world(MODEL, ball=(12.0, -8.0), ball_vel=(0.0, 0.8), us=[(0.0, 0.0, 0.0)],
                    them=[(6.0, -1.0, 0.0)])  # fmt: skip
-    with_avoid = CM.catch_ball(MapContext(w, 0))
-    without = CM.catch_ball(MapContext(w, 0, MapConfig(avoid_opp=False)))
+    with_avoid = composites.catch_ball(MapContext(w, 0))
+    without = composites.catch_ball(MapContext(w, 0, MapConfig(avoid_opp=False)))
     assert (with_avoid.weights < 0).any()
     assert not (without.weights < 0).any()
     assert np.allclose(without.weights, MapContext(w, 0).goto_ball().weights)
@@ -398,7 +398,7 @@ def test_without_propagation_only_reaching_cells_have_weight():
 
 
 def test_summed_votes_are_the_sum_of_the_maps():
-    from agents import composites as CM
+    from agents import composites
     from agents.primitives import MapConfig
 
     w = _crowded_world(np.random.default_rng(3))
@@ -408,13 +408,13 @@ def test_summed_votes_are_the_sum_of_the_maps():
     total = (ctx.goto_ball().weights + ctx.avoid_group("them", c.t_avoid_opp).weights
              + ctx.avoid_group("us", c.t_avoid_team).weights)  # fmt: skip
     expect = total * ctx.stamina_mask()
-    assert np.allclose(CM.catch_ball(ctx).weights, expect)
+    assert np.allclose(composites.catch_ball(ctx).weights, expect)
     with pytest.raises(ValueError, match="combine"):
         MapConfig(combine="max")
 
 
 def test_forbidden_sector_switch():
-    from agents import composites as CM
+    from agents import composites
     from agents.primitives import MapConfig
 
     # the ball just behind a player who faces the goal: shots go through the player
@@ -422,15 +422,15 @@ def test_forbidden_sector_switch():
     ctx = MapContext(w, 0)
     fs = ctx.forbidden_sector()
     assert (fs == 0).any()
-    off = CM.make_goal(MapContext(w, 0, MapConfig(use_forbidden_sector=False)))
-    on = CM.make_goal(ctx)
+    off = composites.make_goal(MapContext(w, 0, MapConfig(use_forbidden_sector=False)))
+    on = composites.make_goal(ctx)
     assert (on.weights[fs == 0] == 0).all()
     assert (off.weights[fs == 0] != 0).any()
 
 
 def test_boundary_avoid_maps_push_away_from_the_touch_line():
-    from agents import composites as CM
-    from agents.physics import HALF_WIDTH
+    from agents import composites
+    from soccer_env.params import HALF_WIDTH
     from agents.primitives import MapConfig
 
     # a player 1 m inside the touch line, the ball beyond it (a chase out of the pitch)
@@ -443,6 +443,6 @@ def test_boundary_avoid_maps_push_away_from_the_touch_line():
     assert (b.weights[out, 1:] < 0).any()
     back = int(np.argmin(np.abs(np.abs(g.dirs) - math.pi)))
     assert (b.weights[back] == 0).all()
-    m = CM.catch_ball(ctx)
+    m = composites.catch_ball(ctx)
     assert (m.weights[out] < 0).any()
-    assert not (CM.catch_ball(MapContext(w, 0)).weights[out] < 0).any()
+    assert not (composites.catch_ball(MapContext(w, 0)).weights[out] < 0).any()

@@ -133,7 +133,7 @@ def test_worker_errors_are_reported():
 
 def test_compiled_obstacle_paths_are_the_numpy_reference():
     from agents import kernels as KN
-    from agents.physics import coast_steps, make_model, obstacle_path
+    from agents.motion import coast_steps, make_model, obstacle_path
 
     m = make_model()
     rng = np.random.default_rng(0)

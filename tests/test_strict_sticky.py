@@ -7,7 +7,7 @@ from __future__ import annotations
 from agents.action_map import designated_kicker
 from agents.arbiter import Arbiter, ArbiterConfig, TeamShared
 from agents.formation import Formation
-from agents.physics import make_model
+from agents.motion import make_model
 from agents.primitives import MapContext
 from agents.world import make_world
 

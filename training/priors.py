@@ -45,8 +45,8 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from agents import arbiter as AR
-from agents import control as CT
+from agents import arbiter
+from agents import control
 from agents.action_map import ActionMapPolicy, perceive_many
 from agents.base import unwrap
 from agents.maps import ActionMap, Cell, best_action, filter_mask, filter_time, mav
@@ -126,8 +126,8 @@ class _MapPrior(Prior):
         self.map_cfg = maps or MapConfig.fast()
         self.team = ActionMapPolicy(self.env, side, maps=self.map_cfg)
         self.index = {a: k for k, a in enumerate(self.agents)}
-        self._shared: AR.TeamShared | None = None
-        self._situations: dict[str, AR.Situation] = {}
+        self._shared: arbiter.TeamShared | None = None
+        self._situations: dict[str, arbiter.Situation] = {}
         self.prev_option: dict[str, str | None] = dict.fromkeys(self.agents)
         self.params = self.env.params
 
@@ -148,7 +148,7 @@ class _MapPrior(Prior):
         self.team.perceive_observations(observations)
         self._shared = self.team.team
 
-    def situation(self, agent: str) -> AR.Situation:
+    def situation(self, agent: str) -> arbiter.Situation:
         """The arbiter's view of ``agent`` this cycle (map context and conditions)."""
         if self._shared is None:
             raise RuntimeError(
@@ -160,7 +160,7 @@ class _MapPrior(Prior):
             ctx = MapContext(
                 self._shared.world, k, self.map_cfg, float(self.team.effort[k])
             )
-            s = AR.Situation(
+            s = arbiter.Situation(
                 ctx, self._shared, k, self.prev_option[agent], self.team.arbiter.cfg
             )
             self._situations[agent] = s
@@ -183,11 +183,11 @@ def kick_mask(ctx: MapContext) -> np.ndarray:
     return mask * own_goal() if own_goal is not None else mask
 
 
-def _kick_decision(s: AR.Situation, m: ActionMap) -> Any:
+def _kick_decision(s: arbiter.Situation, m: ActionMap) -> Any:
     cell = best_action(m)
     if cell is None:
         return None
-    return CT.impulse_command(cell, s.ctx.kick_factor(), s.ctx.model)
+    return control.impulse_command(cell, s.ctx.kick_factor(), s.ctx.model)
 
 
 class OptionsPrior(_MapPrior):
@@ -202,7 +202,7 @@ class OptionsPrior(_MapPrior):
         self.action_space = gymnasium.spaces.Discrete(len(self.options))
         self._turn = len(self.options) - 1
 
-    def _pass_map(self, s: AR.Situation, j: int) -> ActionMap:
+    def _pass_map(self, s: arbiter.Situation, j: int) -> ActionMap:
         ctx = s.ctx
         key = ("PassTo", j)
         if key not in s._memo:  # the situation's cache
@@ -214,10 +214,10 @@ class OptionsPrior(_MapPrior):
         s = self.situation(agent)
         out = np.zeros(len(self.options), dtype=bool)
         out[self._turn] = True
-        if AR.enter_special(s):
+        if arbiter.enter_special(s):
             return out
         kickable = s.kickable and not s.locked
-        out[0] = kickable and AR.enter_make_goal(s)
+        out[0] = kickable and arbiter.enter_make_goal(s)
         if kickable:
             thr = float(np.exp(-s.cfg.t_pass / s.ctx.cfg.tau))
             for j in range(len(self.agents)):
@@ -227,8 +227,8 @@ class OptionsPrior(_MapPrior):
                 out[1 + j] = cell is not None and cell.weight >= thr
         n = len(self.agents)
         out[1 + n] = kickable  # Dribble
-        out[2 + n] = AR.enter_catch_ball(s)
-        out[3 + n] = AR.enter_defloc(s)
+        out[2 + n] = arbiter.enter_catch_ball(s)
+        out[3 + n] = arbiter.enter_defloc(s)
         return out
 
     def to_env(self, agent: str, action: Any) -> Any:
@@ -238,7 +238,7 @@ class OptionsPrior(_MapPrior):
             raise ValueError(f"option {a} out of range 0..{len(self.options) - 1}")
         name = self.options[a]
         self.prev_option[agent] = name if not name.startswith("Pass") else "Pass"
-        if AR.enter_special(s):
+        if arbiter.enter_special(s):
             d = self.team.last.get(agent)
             return self.send(agent, d.command if d is not None else None)
         if name == "MakeGoal":
@@ -251,13 +251,13 @@ class OptionsPrior(_MapPrior):
                 else None
             )
         elif name == "Dribble":
-            cmd = AR.run_dribble(s).command if s.kickable else None
+            cmd = arbiter.run_dribble(s).command if s.kickable else None
         elif name == "CatchBall":
-            cmd = AR.run_catch_ball(s).command
+            cmd = arbiter.run_catch_ball(s).command
         elif name == "MovetoDefloc":
-            cmd = AR.run_defloc(s).command
+            cmd = arbiter.run_defloc(s).command
         else:
-            cmd = AR.run_turn_to_ball(s).command
+            cmd = arbiter.run_turn_to_ball(s).command
         return self.send(agent, cmd)
 
 
@@ -320,7 +320,7 @@ class GridPrior(_MapPrior):
                 if i == 0:
                     return self.encode(None)
                 return self.encode(
-                    CT.turn_to(
+                    control.turn_to(
                         ctx.body + direction,
                         ctx.body,
                         float(math.hypot(*ctx.u)),
@@ -329,13 +329,13 @@ class GridPrior(_MapPrior):
                 )
             cell = Cell(i, j, direction, float(ctx.vgrid.speeds[j]), 1.0)
             return self.encode(
-                CT.velocity_command(cell, ctx.u, ctx.body, ctx.effort, ctx.model)
+                control.velocity_command(cell, ctx.u, ctx.body, ctx.effort, ctx.model)
             )
         if not s.kickable:
             return self.encode(None)
         i, j = divmod(a - self.n_vel, ctx.igrid.n_mag)
         cell = Cell(i, j, float(ctx.igrid.dirs[i]), float(ctx.igrid.mags[j]), 1.0)
-        return self.send(agent, CT.impulse_command(cell, ctx.kick_factor(), ctx.model))
+        return self.send(agent, control.impulse_command(cell, ctx.kick_factor(), ctx.model))
 
 
 class MapsObsPrior(_MapPrior):

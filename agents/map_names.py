@@ -17,7 +17,7 @@ import re
 
 import numpy as np
 
-from agents import composites as CM
+from agents import composites
 from agents.arbiter import specloc
 from agents.maps import ActionMap, avoid_map, dont_map, filter_mask, filter_time, mav
 from agents.primitives import MapContext
@@ -102,11 +102,11 @@ class MapNames:
             "ForbiddenSector": lambda: ActionMap(c.forbidden_sector(), c.igrid, "ForbiddenSector"),
             "Feasible": lambda: ActionMap(c.feasible(), c.igrid, "Feasible"),
             "Stamina": lambda: ActionMap(c.stamina_mask(), c.vgrid, "Stamina"),
-            "MovetoSpecloc": lambda: CM.moveto_specloc(c, self.specloc),
-            "MovetoDefloc": lambda: CM.moveto_defloc(c, self.defloc),
-            "CatchBall": lambda: CM.catch_ball(c), "MakeGoal": lambda: CM.make_goal(c),
-            "Pass": lambda: CM.pass_map(c), "Dribble": lambda: CM.dribble(c),
-            "Clear": lambda: CM.clear(c),
+            "MovetoSpecloc": lambda: composites.moveto_specloc(c, self.specloc),
+            "MovetoDefloc": lambda: composites.moveto_defloc(c, self.defloc),
+            "CatchBall": lambda: composites.catch_ball(c), "MakeGoal": lambda: composites.make_goal(c),
+            "Pass": lambda: composites.pass_map(c), "Dribble": lambda: composites.dribble(c),
+            "Clear": lambda: composites.clear(c),
         }  # fmt: skip
         if name in simple:
             return simple[name]()

@@ -31,16 +31,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from soccer_env.params import (
-    GOAL_POST_RADIUS,
+    HALF_LENGTH,
     PENALTY_AREA_LENGTH,
     PENALTY_AREA_WIDTH,
-    PITCH_LENGTH,
-    PITCH_WIDTH,
     ServerParams,
 )
 
-HALF_LENGTH = PITCH_LENGTH / 2.0
-HALF_WIDTH = PITCH_WIDTH / 2.0
 DASH_TABLE_LENGTH = 160  # cycles of the dash distance table (> every horizon used)
 
 
@@ -276,8 +272,16 @@ def intercept_radius(model: Model, goalie_in_area: np.ndarray | bool) -> np.ndar
 
 
 __all__ = [
-    "GOAL_POST_RADIUS", "HALF_LENGTH", "HALF_WIDTH", "Model", "ball_path", "coast_steps",
+    "Model",
+    "ball_path",
+    "coast_steps",
     "in_penalty_area",
-    "inertia_path", "intercept_radius", "make_model", "obstacle_path", "trajectory_table",
-    "turn_cycles", "unit", "wrap",
-]  # fmt: skip
+    "inertia_path",
+    "intercept_radius",
+    "make_model",
+    "obstacle_path",
+    "trajectory_table",
+    "turn_cycles",
+    "unit",
+    "wrap",
+]
