@@ -88,13 +88,22 @@ class ActionKind(Protocol):
 
 
 def _unknown_agent(agent: Any, roster: Roster) -> ValueError:
-    return ValueError(f"unknown agent {agent!r} in the actions (agents: {list(roster.agents)})")
+    return ValueError(
+        f"unknown agent {agent!r} in the actions (agents: {list(roster.agents)})"
+    )
 
 
 # --- "commands" ---------------------------------------------------------------------------
 SELECT = ("noop", "dash", "turn", "kick", "tackle", "catch")
-ARGS = ("dash_power", "dash_direction", "turn_moment", "kick_power", "kick_direction",
-        "tackle_direction", "catch_direction")  # fmt: skip
+ARGS = (
+    "dash_power",
+    "dash_direction",
+    "turn_moment",
+    "kick_power",
+    "kick_direction",
+    "tackle_direction",
+    "catch_direction",
+)
 COMMANDS_LAYOUT = SELECT + ARGS
 _SELECT_KIND = np.array([NOOP, DASH, TURN, KICK, TACKLE, CATCH], dtype=np.int64)
 
@@ -117,7 +126,9 @@ class CommandsAction:
 
     def __init__(self, roster: Roster, params: ServerParams) -> None:
         self.roster = roster
-        self.space = gymnasium.spaces.Box(-1.0, 1.0, (len(COMMANDS_LAYOUT),), np.float32)
+        self.space = gymnasium.spaces.Box(
+            -1.0, 1.0, (len(COMMANDS_LAYOUT),), np.float32
+        )
         self.lo, self.hi = argument_ranges(params)
         self._shape = (len(COMMANDS_LAYOUT),)
         self._noop = self.encode(None).astype(np.float64)
@@ -178,14 +189,17 @@ class CommandsAction:
             )
         return arr
 
-    def to_sim(self, buf: np.ndarray, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray) -> None:
+    def to_sim(
+        self, buf: np.ndarray, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray
+    ) -> None:
         """Fill the ``Simulator.act`` arrays from a filled buffer.
 
         Raises:
             ValueError: a NaN or infinity in an agent's action (the message names it).
         """
-        bad = obs_kernels.commands_to_sim(buf, self._goalie, self.lo, self.hi, len(SELECT),
-                                 _SELECT_KIND, kind, a0, a1)  # fmt: skip
+        bad = obs_kernels.commands_to_sim(
+            buf, self._goalie, self.lo, self.hi, len(SELECT), _SELECT_KIND, kind, a0, a1
+        )
         if bad >= 0:
             raise ValueError(
                 f"action for agent {self.roster.agents[bad]!r} is not finite: "
@@ -216,7 +230,9 @@ class CommandsAction:
             sel, args = 3, ((3, cmd.power), (4, cmd.direction))
         elif isinstance(cmd, commands.Tackle):
             if cmd.foul:
-                raise ValueError(f"the 'commands' action kind has no foul tackle: {cmd}")
+                raise ValueError(
+                    f"the 'commands' action kind has no foul tackle: {cmd}"
+                )
             sel, args = 4, ((5, cmd.direction),)
         elif isinstance(cmd, commands.Catch):
             sel, args = 5, ((6, cmd.direction),)
@@ -237,8 +253,17 @@ class CommandsAction:
         """
         a = self._coerce("(decode)", action)
         kind, a0, a1 = np.zeros(1, np.int64), np.zeros(1), np.zeros(1)
-        bad = obs_kernels.commands_to_sim(a[None, :], np.ones(1, dtype=bool), self.lo, self.hi,
-                                 len(SELECT), _SELECT_KIND, kind, a0, a1)  # fmt: skip
+        bad = obs_kernels.commands_to_sim(
+            a[None, :],
+            np.ones(1, dtype=bool),
+            self.lo,
+            self.hi,
+            len(SELECT),
+            _SELECT_KIND,
+            kind,
+            a0,
+            a1,
+        )
         if bad >= 0:
             raise ValueError(f"action is not finite: {action!r}")
         return _typed(int(kind[0]), float(a0[0]), float(a1[0]))
@@ -319,13 +344,27 @@ class DiscreteAction:
                 f"action for agent {agent!r} must be an integer id in 0..{n - 1}, got {a!r}"
             )
         if not 0 <= a < n:
-            raise ValueError(f"action for agent {agent!r} must be an id in 0..{n - 1}, got {a!r}")
+            raise ValueError(
+                f"action for agent {agent!r} must be an id in 0..{n - 1}, got {a!r}"
+            )
         return int(a)
 
-    def to_sim(self, buf: np.ndarray, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray) -> None:
+    def to_sim(
+        self, buf: np.ndarray, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray
+    ) -> None:
         """Fill the ``Simulator.act`` arrays from a validated buffer."""
-        obs_kernels.table_to_sim(buf, self._goalie, self.t_kind, self.t_a0, self.t_a1, CATCH, NOOP,
-                        kind, a0, a1)  # fmt: skip
+        obs_kernels.table_to_sim(
+            buf,
+            self._goalie,
+            self.t_kind,
+            self.t_a0,
+            self.t_a1,
+            CATCH,
+            NOOP,
+            kind,
+            a0,
+            a1,
+        )
 
     def encode(self, cmd: commands.PlayerCommand | None) -> int:
         """The id of ``cmd`` in the table (``None``: 0, the no-op).
@@ -346,6 +385,14 @@ class DiscreteAction:
 
 
 __all__ = [
-    "ACTION_KINDS", "ARGS", "COMMANDS_LAYOUT", "DISCRETE_TABLE", "SELECT", "ActionKind",
-    "CommandsAction", "DiscreteAction", "argument_ranges", "register",
-]  # fmt: skip
+    "ACTION_KINDS",
+    "ARGS",
+    "COMMANDS_LAYOUT",
+    "DISCRETE_TABLE",
+    "SELECT",
+    "ActionKind",
+    "CommandsAction",
+    "DiscreteAction",
+    "argument_ranges",
+    "register",
+]

@@ -43,12 +43,16 @@ class RArea:
 
     def nearest_edge(self, x: float, y: float) -> tuple[float, float]:
         """``RArea::nearestEdge``: the nearest point of the nearer pair of edges."""
-        if min(abs(x - self.left), abs(x - self.right)) < min(abs(y - self.top), abs(y - self.bottom)):
+        if min(abs(x - self.left), abs(x - self.right)) < min(
+            abs(y - self.top), abs(y - self.bottom)
+        ):
             return self.nearest_v_edge(x, y)
         return self.nearest_h_edge(x, y)
 
 
-def circle_edge(cx: float, cy: float, r: float, x: float, y: float) -> tuple[float, float]:
+def circle_edge(
+    cx: float, cy: float, r: float, x: float, y: float
+) -> tuple[float, float]:
     """``CArea::nearestEdge``: the point of the circle (cx, cy, r) nearest to (x, y)."""
     dx, dy = x - cx, y - cy
     if dx == 0.0 and dy == 0.0:

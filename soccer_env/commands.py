@@ -141,10 +141,13 @@ class LegDash(_Command):
             if (leg := getattr(self, side)) is None:
                 continue
             if isinstance(leg, (str, bytes)) or len(leg) != 2:
-                raise ValueError(f"LegDash.{side} must be a (power, direction) pair, "
-                                 f"got {leg!r}")
-            pair = (_real(self, f"{side}.power", leg[0]),
-                    _real(self, f"{side}.direction", leg[1]))
+                raise ValueError(
+                    f"LegDash.{side} must be a (power, direction) pair, got {leg!r}"
+                )
+            pair = (
+                _real(self, f"{side}.power", leg[0]),
+                _real(self, f"{side}.direction", leg[1]),
+            )
             object.__setattr__(self, side, pair)
 
     def _words(self) -> tuple[Any, ...]:
@@ -218,8 +221,10 @@ def _check_velocity(cmd: Any) -> None:
     """Check the optional ``DIR [VX VY]`` tail of the trainer moves."""
     cls = type(cmd).__name__
     if (cmd.vx is None) != (cmd.vy is None):
-        raise ValueError(f"{cls}.vx and {cls}.vy must be given together, "
-                         f"got vx={cmd.vx!r}, vy={cmd.vy!r}")
+        raise ValueError(
+            f"{cls}.vx and {cls}.vy must be given together, "
+            f"got vx={cmd.vx!r}, vy={cmd.vy!r}"
+        )
     if cmd.vx is not None and cmd.direction is None:
         raise ValueError(f"{cls}.direction is required when vx and vy are given")
 
@@ -257,8 +262,10 @@ class MovePlayer(_Command):
 
     def _check(self) -> None:
         if not isinstance(self.team, str) or not self.team or '"' in self.team:
-            raise ValueError("MovePlayer.team must be a non-empty string without '\"', "
-                             f"got {self.team!r}")
+            raise ValueError(
+                "MovePlayer.team must be a non-empty string without '\"', "
+                f"got {self.team!r}"
+            )
         if isinstance(self.unum, bool) or not isinstance(self.unum, numbers.Integral):
             raise TypeError(f"MovePlayer.unum must be an int, got {self.unum!r}")
         if not 1 <= self.unum <= 11:
@@ -311,17 +318,23 @@ class ChangePlayerType(_Command):
 
     def _check(self) -> None:
         if not isinstance(self.team, str) or not self.team or '"' in self.team:
-            raise ValueError("ChangePlayerType.team must be a non-empty string without '\"', "
-                             f"got {self.team!r}")
+            raise ValueError(
+                "ChangePlayerType.team must be a non-empty string without '\"', "
+                f"got {self.team!r}"
+            )
         for name in ("unum", "type_id"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Integral):
                 raise TypeError(f"ChangePlayerType.{name} must be an int, got {v!r}")
             object.__setattr__(self, name, int(v))
         if not 1 <= self.unum <= 11:
-            raise ValueError(f"ChangePlayerType.unum must be in 1..11, got {self.unum!r}")
+            raise ValueError(
+                f"ChangePlayerType.unum must be in 1..11, got {self.unum!r}"
+            )
         if self.type_id < 0:
-            raise ValueError(f"ChangePlayerType.type_id must be >= 0, got {self.type_id!r}")
+            raise ValueError(
+                f"ChangePlayerType.type_id must be >= 0, got {self.type_id!r}"
+            )
 
     def _words(self) -> tuple[Any, ...]:
         team = self.team if _BARE.fullmatch(self.team) else f'"{self.team}"'
@@ -459,7 +472,9 @@ def _p_change_player_type(args: list[Any]) -> TrainerCommand:
     team, unum, type_id = args
     for name, v in (("unum", unum), ("type", type_id)):
         if not _INTEGER.fullmatch(v):
-            raise ValueError(f"change_player_type: {name} must be an integer, got {_show(v)}")
+            raise ValueError(
+                f"change_player_type: {name} must be an integer, got {_show(v)}"
+            )
     return ChangePlayerType(str(team), int(unum), int(type_id))
 
 
@@ -469,13 +484,19 @@ def _simple(cls: type, name: str, n: int) -> _Parser:
 
 
 _PLAYER: dict[str, _Parser] = {
-    "dash": _p_dash, "tackle": _p_tackle, "turn": _simple(Turn, "turn", 1),
-    "turn_neck": _simple(TurnNeck, "turn_neck", 1), "kick": _simple(Kick, "kick", 2),
-    "catch": _simple(Catch, "catch", 1), "move": _simple(Move, "move", 2),
+    "dash": _p_dash,
+    "tackle": _p_tackle,
+    "turn": _simple(Turn, "turn", 1),
+    "turn_neck": _simple(TurnNeck, "turn_neck", 1),
+    "kick": _simple(Kick, "kick", 2),
+    "catch": _simple(Catch, "catch", 1),
+    "move": _simple(Move, "move", 2),
 }
 _TRAINER: dict[str, _Parser] = {
-    "move": _p_trainer_move, "change_mode": _p_change_mode,
-    "recover": _simple(Recover, "recover", 0), "start": _simple(Start, "start", 0),
+    "move": _p_trainer_move,
+    "change_mode": _p_change_mode,
+    "recover": _simple(Recover, "recover", 0),
+    "start": _simple(Start, "start", 0),
     "change_player_type": _p_change_player_type,
 }
 

@@ -99,13 +99,17 @@ class StartConfig:
 
     def __post_init__(self) -> None:
         if self.mode not in START_MODES:
-            raise ValueError(f"start.mode must be one of {START_MODES}, got {self.mode!r}")
+            raise ValueError(
+                f"start.mode must be one of {START_MODES}, got {self.mode!r}"
+            )
         for name in ("ball", "ball_vel"):
             object.__setattr__(self, name, _pair(f"start.{name}", getattr(self, name)))
         for name in ("jitter", "ball_jitter"):
             v = getattr(self, name)
             if not _finite(v) or v < 0:
-                raise ValueError(f"start.{name} must be a finite number >= 0, got {v!r}")
+                raise ValueError(
+                    f"start.{name} must be a finite number >= 0, got {v!r}"
+                )
             object.__setattr__(self, name, float(v))
         for name in ("left", "right"):
             v = getattr(self, name)
@@ -123,12 +127,20 @@ def _pair(name: str, v: Any) -> tuple[float, float]:
 
 def _spots(name: str, v: Any) -> tuple[tuple[float, float, float], ...]:
     if isinstance(v, (str, bytes)) or not hasattr(v, "__len__") or len(v) > MAX_TEAM:
-        raise ValueError(f"{name} must be a list of at most 11 [x, y, body] spots, got {v!r}")
+        raise ValueError(
+            f"{name} must be a list of at most 11 [x, y, body] spots, got {v!r}"
+        )
     out = []
     for k, s in enumerate(v):
-        ok = not isinstance(s, (str, bytes)) and hasattr(s, "__len__") and len(s) in (2, 3)
+        ok = (
+            not isinstance(s, (str, bytes))
+            and hasattr(s, "__len__")
+            and len(s) in (2, 3)
+        )
         if not ok or not all(_finite(c) for c in s):
-            raise ValueError(f"{name}[{k}] must be [x, y] or [x, y, body_deg] (finite), got {s!r}")
+            raise ValueError(
+                f"{name}[{k}] must be [x, y] or [x, y, body_deg] (finite), got {s!r}"
+            )
         out.append((float(s[0]), float(s[1]), float(s[2]) if len(s) == 3 else 0.0))
     return tuple(out)
 
@@ -188,19 +200,32 @@ class EnvConfig:
     def __post_init__(self) -> None:
         for name in ("scenario", "description", "obs_kind", "action_kind"):
             if not isinstance(getattr(self, name), str):
-                raise ValueError(f"{name} must be a string, got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"{name} must be a string, got {getattr(self, name)!r}"
+                )
         for name in ("team_size_left", "team_size_right"):
             v = getattr(self, name)
             if not _is_int(v) or not 0 <= v <= MAX_TEAM:
                 raise ValueError(f"{name} must be an integer in 0..11, got {v!r}")
         if self.team_size_left + self.team_size_right == 0:
             raise ValueError("team_size_left and team_size_right are both 0: no agents")
-        for name in ("goalie_left", "goalie_right", "noise", "referee", "end_on_goal",
-                     "end_on_out_of_play", "end_on_possession_change"):  # fmt: skip
+        for name in (
+            "goalie_left",
+            "goalie_right",
+            "noise",
+            "referee",
+            "end_on_goal",
+            "end_on_out_of_play",
+            "end_on_possession_change",
+        ):
             if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"{name} must be true or false, got {getattr(self, name)!r}"
+                )
         if not _is_int(self.max_cycles) or self.max_cycles < 1:
-            raise ValueError(f"max_cycles must be an integer >= 1, got {self.max_cycles!r}")
+            raise ValueError(
+                f"max_cycles must be an integer >= 1, got {self.max_cycles!r}"
+            )
         biggest = max(self.team_size_left, self.team_size_right)
         s = self.obs_team_slots
         if not _is_int(s) or not (s == 0 or biggest <= s <= MAX_TEAM):
@@ -221,7 +246,9 @@ class EnvConfig:
                 f"action_kind must be one of {sorted(ACTION_KINDS)}, got {self.action_kind!r}"
             )
         if not isinstance(self.rewards, Mapping):
-            raise ValueError(f"rewards must be a table of term = weight, got {self.rewards!r}")
+            raise ValueError(
+                f"rewards must be a table of term = weight, got {self.rewards!r}"
+            )
         weights = {}
         for term, w in self.rewards.items():
             if term not in REWARD_TERMS:
@@ -233,12 +260,18 @@ class EnvConfig:
             weights[term] = float(w)
         object.__setattr__(self, "rewards", weights)
         if not isinstance(self.server, Mapping):
-            raise ValueError(f"server must be a table of ServerParams values, got {self.server!r}")
+            raise ValueError(
+                f"server must be a table of ServerParams values, got {self.server!r}"
+            )
         object.__setattr__(self, "server", dict(self.server))
-        p = self.params()  # validates the server values (ValueError names the parameter)
+        p = (
+            self.params()
+        )  # validates the server values (ValueError names the parameter)
         # the simulator's kick and tackle noise divide by these (a request is filed)
-        for name, why in (("ball_decay", "ball_speed_max * ball_decay"),
-                          ("maxpower", "maxpower")):  # fmt: skip
+        for name, why in (
+            ("ball_decay", "ball_speed_max * ball_decay"),
+            ("maxpower", "maxpower"),
+        ):
             if getattr(p, name) <= 0.0:
                 raise ValueError(
                     f"{name} must be > 0 in the env (kick and tackle noise divide by "
@@ -278,11 +311,20 @@ class EnvConfig:
 
     def to_dict(self) -> dict[str, Any]:
         """The configuration as nested plain values (the layout of the TOML files)."""
-        env = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-               if f.name not in ("rewards", "server", "start")}  # fmt: skip
-        start = {k: v for k, v in dataclasses.asdict(self.start).items() if v is not None}
-        return {"env": env, "server": dict(self.server), "rewards": dict(self.rewards),
-                "start": start}  # fmt: skip
+        env = {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in ("rewards", "server", "start")
+        }
+        start = {
+            k: v for k, v in dataclasses.asdict(self.start).items() if v is not None
+        }
+        return {
+            "env": env,
+            "server": dict(self.server),
+            "rewards": dict(self.rewards),
+            "start": start,
+        }
 
 
 @dataclass(frozen=True, slots=True)
@@ -310,8 +352,10 @@ class Roster:
     @classmethod
     def from_config(cls, cfg: EnvConfig) -> Roster:
         nl, nr = cfg.team_size_left, cfg.team_size_right
-        agents = tuple([f"left_{u}" for u in range(1, nl + 1)]
-                       + [f"right_{u}" for u in range(1, nr + 1)])  # fmt: skip
+        agents = tuple(
+            [f"left_{u}" for u in range(1, nl + 1)]
+            + [f"right_{u}" for u in range(1, nr + 1)]
+        )
         side = np.array([1] * nl + [-1] * nr, dtype=np.int64)
         goalie = np.zeros(nl + nr, dtype=bool)
         gl, gr = cfg.goalies
@@ -344,7 +388,9 @@ def _apply(cfg: EnvConfig, values: Mapping[str, Any], *, source: str) -> EnvConf
     for key, value in values.items():
         if key == "team_size":
             if not _is_int(value) or not 1 <= value <= MAX_TEAM:
-                raise ValueError(f"team_size must be an integer in 1..11, got {value!r}")
+                raise ValueError(
+                    f"team_size must be an integer in 1..11, got {value!r}"
+                )
             env["team_size_left"] = env["team_size_right"] = value
         elif key == "goalies":
             if not isinstance(value, bool):
@@ -391,7 +437,9 @@ def load_toml(path: str | Path) -> dict[str, Any]:
         with open(path, "rb") as fh:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{path}: not valid TOML ({' '.join(str(e).split())})") from None
+        raise ValueError(
+            f"{path}: not valid TOML ({' '.join(str(e).split())})"
+        ) from None
     except UnicodeDecodeError as e:
         raise ValueError(f"{path}: not valid TOML (not UTF-8: {e.reason})") from None
     except OSError as e:
@@ -452,6 +500,12 @@ def make_config(scenario: str | Path | None = None, /, **overrides: Any) -> EnvC
 
 
 __all__ = [
-    "ENV_KEYS", "EnvConfig", "Roster", "StartConfig", "load_toml", "make_config", "match_cycles",
+    "ENV_KEYS",
+    "EnvConfig",
+    "Roster",
+    "StartConfig",
+    "load_toml",
+    "make_config",
+    "match_cycles",
     "read_toml",
-]  # fmt: skip
+]

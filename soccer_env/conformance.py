@@ -36,9 +36,17 @@ SCHEMA = "rcss-reference-trajectories/1"
 SCHEMA_2 = "rcss-reference-trajectories/2"
 SCHEMA_2_TRAJECTORIES = frozenset({"game", "hetero"})
 CONTACT_FLAGS = frozenset(
-    {"ball_collide", "player_collide", "post_collide", "ball_to_player", "player_to_ball"}
+    {
+        "ball_collide",
+        "player_collide",
+        "post_collide",
+        "ball_to_player",
+        "player_to_ball",
+    }
 )
-_CLOCK_STOPPED = frozenset({PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}) | STOPPAGE_MODES
+_CLOCK_STOPPED = (
+    frozenset({PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}) | STOPPAGE_MODES
+)
 ANGLE_TOL = 1.0e-3  # the monitor prints angles to 0.001 degree
 ABS_FLOOR = 1.0e-6  # values printed near zero carry no more than this
 
@@ -85,7 +93,9 @@ class _Worst:
     mismatch: Mismatch | None = None
     failed: bool = False
 
-    def check(self, cycle: int, name: str, expected: Any, got: Any, err: float, tol: float) -> None:
+    def check(
+        self, cycle: int, name: str, expected: Any, got: Any, err: float, tol: float
+    ) -> None:
         ratio = err / tol if tol > 0 else math.inf
         if not math.isfinite(err):
             ratio = math.inf
@@ -110,11 +120,18 @@ def load_recording(path: str | Path) -> dict[str, Any]:
     try:
         with opener(path, "rt", encoding="utf-8") as fh:
             data = json.load(fh)
-    except (OSError, EOFError, zlib.error, ValueError) as exc:  # missing, not gzip, cut, not JSON
+    except (
+        OSError,
+        EOFError,
+        zlib.error,
+        ValueError,
+    ) as exc:  # missing, not gzip, cut, not JSON
         raise ValueError(f"{path}: not a readable recording ({exc})") from None
     data = data if isinstance(data, dict) else {}
     schema, family = data.get("schema"), data.get("family")
-    if schema != SCHEMA and not (schema == SCHEMA_2 and family in SCHEMA_2_TRAJECTORIES):
+    if schema != SCHEMA and not (
+        schema == SCHEMA_2 and family in SCHEMA_2_TRAJECTORIES
+    ):
         raise ValueError(
             f"{path}: schema is {schema!r} (family {family!r}), expected {SCHEMA!r} or "
             f"{SCHEMA_2!r} with a family of {sorted(SCHEMA_2_TRAJECTORIES)}"
@@ -156,17 +173,26 @@ def _has_contact(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> b
         p0, p1, v0 = (np.asarray(x, dtype=float) for x in (p0, p1, v0))
         size = np.array([params.ball_size] + [params.player_size] * len(keys))
         iu, ju = np.triu_indices(len(size), 1)
-        for move in (p1 - p0, v0):  # the path taken, and the path a free object would take
-            obj = touch_interval(p0[iu] - p0[ju], move[iu] - move[ju], size[iu] + size[ju])
+        for move in (
+            p1 - p0,
+            v0,
+        ):  # the path taken, and the path a free object would take
+            obj = touch_interval(
+                p0[iu] - p0[ju], move[iu] - move[ju], size[iu] + size[ju]
+            )
             dp = (p0[:, None, :] - posts[None]).reshape(-1, 2)
             dv = np.repeat(move, len(posts), axis=0)
-            post = touch_interval(dp, dv, np.repeat(size, len(posts)) + GOAL_POST_RADIUS)
+            post = touch_interval(
+                dp, dv, np.repeat(size, len(posts)) + GOAL_POST_RADIUS
+            )
             if len(obj) or len(post):
                 return True
     return False
 
 
-def initial_play_mode(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> PlayMode:
+def initial_play_mode(
+    recording: Mapping[str, Any], scenario: Mapping[str, Any]
+) -> PlayMode:
     """The play mode the recorded server was in before the scenario's set-up.
 
     A freshly started server with its referees on is in ``before_kick_off`` (a set-up
@@ -215,7 +241,11 @@ def parse_orders(players: Mapping[str, Any]) -> list[list[str]]:
     draws from the recording.
     """
     keys = list(players)
-    acting = [k for k in keys if any(t.lstrip("( ").startswith(_PARSE_TIME) for t in players[k])]
+    acting = [
+        k
+        for k in keys
+        if any(t.lstrip("( ").startswith(_PARSE_TIME) for t in players[k])
+    ]
     if len(keys) < 2 or not acting:
         return [keys]
     rest = [k for k in keys if k not in acting]
@@ -231,7 +261,9 @@ def _generated_types(recording: Mapping[str, Any]) -> list[dict[str, float]]:
     the recording's parameters (``soccer_env.hetero``)."""
     from soccer_env import hetero
 
-    return hetero.generate_player_types(recording["server_param"], recording.get("player_param"))
+    return hetero.generate_player_types(
+        recording["server_param"], recording.get("player_param")
+    )
 
 
 def check_player_types(recording: Mapping[str, Any], file: str = "") -> ScenarioResult:
@@ -239,7 +271,9 @@ def check_player_types(recording: Mapping[str, Any], file: str = "") -> Scenario
     from soccer_env import hetero
 
     problems = hetero.check_player_types(
-        recording["player_types"], recording["server_param"], recording.get("player_param") or {}
+        recording["player_types"],
+        recording["server_param"],
+        recording.get("player_param") or {},
     )
     res = ScenarioResult(file, "player_types", not problems, 0, False)
     if problems:
@@ -248,7 +282,10 @@ def check_player_types(recording: Mapping[str, Any], file: str = "") -> Scenario
 
 
 def _think_and_step(
-    sim: Simulator, players: Mapping[str, Any], order: list[str], state: Mapping[str, Any] | None
+    sim: Simulator,
+    players: Mapping[str, Any],
+    order: list[str],
+    state: Mapping[str, Any] | None,
 ) -> None:
     sim.recorded_tackles.update(recorded_tackles(sim, players, state))
     for key in order:
@@ -258,7 +295,9 @@ def _think_and_step(
     sim.step()
 
 
-def _state_matches(sim: Simulator, state: Mapping[str, Any] | None, referee: bool) -> bool:
+def _state_matches(
+    sim: Simulator, state: Mapping[str, Any] | None, referee: bool
+) -> bool:
     if state is None:
         return True
     probe = _Worst()
@@ -295,12 +334,16 @@ def make_simulator(
     )
 
 
-def _compare_state(sim: Simulator, state: Mapping[str, Any], worst: _Worst, referee: bool) -> None:
+def _compare_state(
+    sim: Simulator, state: Mapping[str, Any], worst: _Worst, referee: bool
+) -> None:
     k = state["k"]
     ball = state["ball"]
     for j, name in enumerate(("ball.x", "ball.y", "ball.vx", "ball.vy")):
         got = float((sim.pos[0, 0], sim.pos[0, 1], sim.vel[0, 0], sim.vel[0, 1])[j])
-        worst.check(k, name, ball[j], got, abs(got - ball[j]), printed_tolerance(ball[j]))
+        worst.check(
+            k, name, ball[j], got, abs(got - ball[j]), printed_tolerance(ball[j])
+        )
     for key, rec in state.get("players", {}).items():
         side, unum = _player_key(key)
         i = sim.index(side, unum)
@@ -318,7 +361,9 @@ def _compare_state(sim: Simulator, state: Mapping[str, Any], worst: _Worst, refe
             if exp is None:
                 continue
             got = float(got)
-            worst.check(k, f"{key}.{name}", exp, got, abs(got - exp), printed_tolerance(exp))
+            worst.check(
+                k, f"{key}.{name}", exp, got, abs(got - exp), printed_tolerance(exp)
+            )
         for name, exp, got in (
             ("body", rec.get("body"), float(sim.body_deg[i])),
             ("neck", rec.get("neck"), float(sim.neck_deg[i])),
@@ -329,7 +374,9 @@ def _compare_state(sim: Simulator, state: Mapping[str, Any], worst: _Worst, refe
             worst.check(k, f"{key}.{name}", exp, round(got, 4), err, ANGLE_TOL * 1.0001)
     if referee and "pm" in state:
         ok = state["pm"] == sim.play_mode
-        worst.check(k, "play_mode", state["pm"], sim.play_mode, 0.0 if ok else math.inf, 1.0)
+        worst.check(
+            k, "play_mode", state["pm"], sim.play_mode, 0.0 if ok else math.inf, 1.0
+        )
 
 
 def replay_scenario(
@@ -349,8 +396,12 @@ def replay_scenario(
         from soccer_env.referee import Referee
 
         referee_factory = Referee
-    sim = make_simulator(recording, collision_model, initial_play_mode(recording, scenario))
-    if "player_types" in recording:  # the server's type table, for (change_player_type ...)
+    sim = make_simulator(
+        recording, collision_model, initial_play_mode(recording, scenario)
+    )
+    if (
+        "player_types" in recording
+    ):  # the server's type table, for (change_player_type ...)
         sim.set_type_table(_generated_types(recording))
     if referee_on:
         sim.attach_referee(referee_factory(sim))
@@ -361,8 +412,12 @@ def replay_scenario(
         for text in scenario.get("setup_trainer_commands", ()):
             sim.trainer(text)
         t0 = states[0]["time"] if 0 in states else None
-        if t0 is not None:  # the server's clock at the set-up step (half time depends on it)
-            sim.set_time(max(0, int(t0) - (0 if sim.play_mode in _CLOCK_STOPPED else 1)))
+        if (
+            t0 is not None
+        ):  # the server's clock at the set-up step (half time depends on it)
+            sim.set_time(
+                max(0, int(t0) - (0 if sim.play_mode in _CLOCK_STOPPED else 1))
+            )
         sim.step()
         if 0 in states:
             _compare_state(sim, states[0], worst, referee_on)
@@ -467,7 +522,9 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``soccer conformance``."""
     import argparse
 
-    ap = argparse.ArgumentParser(prog="soccer conformance", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="soccer conformance", description=__doc__.splitlines()[0]
+    )
     ap.add_argument("files", nargs="+", help="recordings (.json or .json.gz)")
     ap.add_argument("--collision-model", default="rcss", choices=("rcss", "pymunk"))
     args = ap.parse_args(argv)

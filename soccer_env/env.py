@@ -165,14 +165,18 @@ def raw_env(
     scenario: str | None = None, *, render_mode: str | None = None, **overrides: Any
 ) -> parallel_to_aec_wrapper:
     """The AEC form without the order-enforcing wrapper."""
-    return parallel_to_aec_wrapper(parallel_env(scenario, render_mode=render_mode, **overrides))
+    return parallel_to_aec_wrapper(
+        parallel_env(scenario, render_mode=render_mode, **overrides)
+    )
 
 
 def env(
     scenario: str | None = None, *, render_mode: str | None = None, **overrides: Any
 ) -> OrderEnforcingWrapper:
     """The AEC form (``parallel_to_aec`` of :func:`parallel_env`, order enforced)."""
-    return OrderEnforcingWrapper(raw_env(scenario, render_mode=render_mode, **overrides))
+    return OrderEnforcingWrapper(
+        raw_env(scenario, render_mode=render_mode, **overrides)
+    )
 
 
 class SoccerParallelEnv(ParallelEnv, EzPickle):
@@ -204,13 +208,24 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         config: EnvConfig | None = None,
         **overrides: Any,
     ) -> None:
-        EzPickle.__init__(self, scenario, render_mode=render_mode, config=config, **overrides)
-        rcg_path, rcl = overrides.pop("record_rcg", None), overrides.pop("record_rcl", False)
-        self._rcg = rcg.EpisodeRecorder(rcg_path, rcl=rcl) if rcg_path is not None else None
-        self._player_types = overrides.pop("player_types", "default")  # soccer_env.hetero
+        EzPickle.__init__(
+            self, scenario, render_mode=render_mode, config=config, **overrides
+        )
+        rcg_path, rcl = (
+            overrides.pop("record_rcg", None),
+            overrides.pop("record_rcl", False),
+        )
+        self._rcg = (
+            rcg.EpisodeRecorder(rcg_path, rcl=rcl) if rcg_path is not None else None
+        )
+        self._player_types = overrides.pop(
+            "player_types", "default"
+        )  # soccer_env.hetero
         if config is not None:
             if scenario is not None:
-                raise ValueError(f"give a scenario ({scenario!r}) or a config, not both")
+                raise ValueError(
+                    f"give a scenario ({scenario!r}) or a config, not both"
+                )
             if not isinstance(config, EnvConfig):
                 raise ValueError(f"config must be an EnvConfig, got {config!r}")
             cfg = config.replace(**overrides) if overrides else config
@@ -224,17 +239,23 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self.config = cfg
         self.render_mode = render_mode
         self.params = cfg.params()
-        self._type_table, self._type_ids = hetero.env_types(self._player_types, self.params, cfg)
+        self._type_table, self._type_ids = hetero.env_types(
+            self._player_types, self.params, cfg
+        )
         self.roster = roster = Roster.from_config(cfg)
         self.possible_agents = list(roster.agents)
         self.agents: list[str] = []
         self.max_cycles = cfg.max_cycles
         obs_kind = cfg.obs_kind
-        if obs_kind == "full" and self._type_ids is not None:  # heterogeneous types: shown
+        if (
+            obs_kind == "full" and self._type_ids is not None
+        ):  # heterogeneous types: shown
             obs_kind = "full_types"
         self.observation_kind = OBSERVATION_KINDS[obs_kind](roster, self.params)
         kinds = ACTION_KINDS
-        if cfg.obs_kind == "see":  # the senses add turn_neck and change_view to the actions
+        if (
+            cfg.obs_kind == "see"
+        ):  # the senses add turn_neck and change_view to the actions
             from soccer_env.actions_see import SENSOR_ACTION_KINDS
 
             kinds = {**ACTION_KINDS, **SENSOR_ACTION_KINDS}
@@ -271,14 +292,18 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         try:
             return self.observation_spaces[agent]
         except KeyError:
-            raise ValueError(f"unknown agent {agent!r} (agents: {self.possible_agents})") from None
+            raise ValueError(
+                f"unknown agent {agent!r} (agents: {self.possible_agents})"
+            ) from None
 
     def action_space(self, agent: str) -> gymnasium.spaces.Space:
         """The (shared) action space; ``ValueError`` for an unknown agent."""
         try:
             return self.action_spaces[agent]
         except KeyError:
-            raise ValueError(f"unknown agent {agent!r} (agents: {self.possible_agents})") from None
+            raise ValueError(
+                f"unknown agent {agent!r} (agents: {self.possible_agents})"
+            ) from None
 
     # ------------------------------------------------------------------------------------
     # episode
@@ -307,14 +332,20 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         rng = np.random.default_rng(int(self.np_random.integers(0, 2**63 - 1)))
         referee = cfg.referee
         sim = Simulator(
-            self.params, n_left=cfg.team_size_left, n_right=cfg.team_size_right,
-            goalies=cfg.goalies, team_names=("left", "right"), rng=rng,
+            self.params,
+            n_left=cfg.team_size_left,
+            n_right=cfg.team_size_right,
+            goalies=cfg.goalies,
+            team_names=("left", "right"),
+            rng=rng,
             play_mode=PlayMode.BEFORE_KICK_OFF if referee else PlayMode.PLAY_ON,
-        )  # fmt: skip
+        )
         if referee:
             Referee(sim)  # attaches itself to sim
         kick_off = cfg.start.mode == "kick_off"
-        if self._type_ids is not None:  # player_types: each player's type (soccer_env.hetero)
+        if (
+            self._type_ids is not None
+        ):  # player_types: each player's type (soccer_env.hetero)
             sim.set_type_table(self._type_table)
             for i, t in enumerate(self._type_ids):
                 sim.change_player_type(i, t)
@@ -335,7 +366,9 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         m = self._match
         m.score, m.cycle, m.max_cycles = self._current_score(), 0, self.max_cycles
         # the player with the ball at his feet at the start owns it
-        m.possessor = obs_kernels.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
+        m.possessor = obs_kernels.kickable(
+            sim.pos, self._area2, sim.ball_holder, m.kickable
+        )
         self._possession = int(self._side[m.possessor]) if m.possessor >= 0 else 0
         self._rewards.reset(sim)
         self.observation_kind.reset(sim, self.np_random)
@@ -370,9 +403,12 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         agents = self.agents
         infos = self._infos(agents, score, terms, truncated)
         out = (
-            dict(zip(agents, obs)), dict(zip(agents, total)),
-            dict.fromkeys(agents, terminated), dict.fromkeys(agents, truncated), infos,
-        )  # fmt: skip
+            dict(zip(agents, obs)),
+            dict(zip(agents, total)),
+            dict.fromkeys(agents, terminated),
+            dict.fromkeys(agents, truncated),
+            infos,
+        )
         if terminated or truncated:
             self._end_episode()
         if self._human:
@@ -390,7 +426,9 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         if not self.agents:
             raise RuntimeError("step() called after the episode ended; call reset()")
         if type(actions) is not dict and not isinstance(actions, Mapping):
-            raise ValueError(f"actions must be a dict of agent -> action, got {actions!r}")
+            raise ValueError(
+                f"actions must be a dict of agent -> action, got {actions!r}"
+            )
         return sim
 
     def _act(self) -> tuple[PlayMode, float, float, frozenset[int]]:
@@ -414,9 +452,12 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self._cycle += 1
         bx, by = sim.pos[0].tolist()
         verdict = self._judge.judge(
-            sim, prev_mode, (pbx, pby), (bx, by),
+            sim,
+            prev_mode,
+            (pbx, pby),
+            (bx, by),
             restart_after_goal=not cfg.end_on_goal and not cfg.end_on_out_of_play,
-        )  # fmt: skip
+        )
         if verdict.goal and sim.referee is None:
             self._score[0 if verdict.goal > 0 else 1] += 1
         m = self._match
@@ -425,16 +466,24 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         prev_possession = self._possession
         toucher = self._update_possession(kicked)
         ev = self._events
-        ev.goal, ev.prev_ball, ev.ball, ev.restarted = verdict.goal, (pbx, pby), (bx, by), verdict.restarted
+        ev.goal, ev.prev_ball, ev.ball, ev.restarted = (
+            verdict.goal,
+            (pbx, pby),
+            (bx, by),
+            verdict.restarted,
+        )
         ev.toucher, ev.possessor, ev.kicked = toucher, m.possessor, kicked
         ev.possession, ev.prev_possession = self._possession, prev_possession
         terminated = (
             (verdict.goal != 0 and cfg.end_on_goal)
             or sim.play_mode == PlayMode.TIME_OVER
             or (verdict.out_of_play and cfg.end_on_out_of_play)
-            or (cfg.end_on_possession_change and prev_possession != 0
-                and self._possession != prev_possession)
-        )  # fmt: skip
+            or (
+                cfg.end_on_possession_change
+                and prev_possession != 0
+                and self._possession != prev_possession
+            )
+        )
         truncated = not terminated and self._cycle >= self.max_cycles
         return score, terminated, truncated
 
@@ -451,20 +500,29 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         return toucher
 
     def _infos(
-        self, agents: list[str], score: tuple[int, int], terms: Mapping[str, Any],
+        self,
+        agents: list[str],
+        score: tuple[int, int],
+        terms: Mapping[str, Any],
         truncated: bool,
-    ) -> dict[str, dict[str, Any]]:  # fmt: skip
+    ) -> dict[str, dict[str, Any]]:
         """Every agent's info: its reward terms (unweighted), the score, the truncation."""
         names = tuple(terms)
-        if not names:  # every weight zero: no terms, but every agent still gets its info
+        if (
+            not names
+        ):  # every weight zero: no terms, but every agent still gets its info
             infos = {a: {"reward_terms": {}, "score": score} for a in agents}
         elif len(names) == 1:
             t0 = names[0]
-            infos = {a: {"reward_terms": {t0: v}, "score": score}
-                     for a, v in zip(agents, terms[t0])}  # fmt: skip
+            infos = {
+                a: {"reward_terms": {t0: v}, "score": score}
+                for a, v in zip(agents, terms[t0])
+            }
         else:
-            infos = {a: {"reward_terms": dict(zip(names, row)), "score": score}
-                     for a, row in zip(agents, zip(*terms.values()))}  # fmt: skip
+            infos = {
+                a: {"reward_terms": dict(zip(names, row)), "score": score}
+                for a, row in zip(agents, zip(*terms.values()))
+            }
         if truncated:
             for info in infos.values():
                 info["TimeLimit.truncated"] = True
@@ -494,7 +552,6 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         p = self.params
         return goal_scored((pbx, pby), (bx, by), p.ball_size, p.goal_width)
 
-
     # ------------------------------------------------------------------------------------
     def state(self) -> np.ndarray:
         """The global state (server frame; layout: ``soccer_env.observations.global_state``)."""
@@ -522,14 +579,27 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             raise RuntimeError("get_state() called before reset()")
         m = self._match
         obs_state = getattr(self.observation_kind, "get_state", lambda: None)()
-        return copy.deepcopy({
-            "sim": self.sim, "np_random": self.np_random, "cycle": self._cycle,
-            "score": list(self._score), "possession": self._possession,
-            "agents": list(self.agents), "rewards": self._rewards,
-            "episode_config": self._episode_config, "max_cycles": self.max_cycles,
-            "match": (m.score, m.cycle, m.max_cycles, m.kickable.copy(), m.possessor),
-            "obs_kind": obs_state,
-        })  # fmt: skip
+        return copy.deepcopy(
+            {
+                "sim": self.sim,
+                "np_random": self.np_random,
+                "cycle": self._cycle,
+                "score": list(self._score),
+                "possession": self._possession,
+                "agents": list(self.agents),
+                "rewards": self._rewards,
+                "episode_config": self._episode_config,
+                "max_cycles": self.max_cycles,
+                "match": (
+                    m.score,
+                    m.cycle,
+                    m.max_cycles,
+                    m.kickable.copy(),
+                    m.possessor,
+                ),
+                "obs_kind": obs_state,
+            }
+        )
 
     def set_state(self, state: Mapping[str, Any]) -> None:
         """Restore a :meth:`get_state` snapshot (it stays reusable); ``env.sim`` becomes a

@@ -49,9 +49,27 @@ def normalize_angle(a):
 # --- step 1: dashes ---------------------------------------------------------------------
 @njit(cache=True)
 def dash_effects(
-    leg_on, leg_power, leg_dir, leg_rate, stamina, extra_stamina, effort, dash_power_rate,
-    pos, vel, acc, body, body_c, psize, slowness, rand, u, min_power, max_power, dash_count,
-):  # fmt: skip
+    leg_on,
+    leg_power,
+    leg_dir,
+    leg_rate,
+    stamina,
+    extra_stamina,
+    effort,
+    dash_power_rate,
+    pos,
+    vel,
+    acc,
+    body,
+    body_c,
+    psize,
+    slowness,
+    rand,
+    u,
+    min_power,
+    max_power,
+    dash_count,
+):
     """``Player::applyDashEffect`` for every player with a stored dash (spec §4.1).
 
     ``u[i]`` is a uniform in [0, 1) for player i's rotation noise.
@@ -170,7 +188,10 @@ def intersect(bx, by, ex, ey, cx, cy, r):
     """The server's segment/circle ``intersect()``: (hit, x, y) of the first crossing."""
     if bx == ex and by == ey:
         return False, 0.0, 0.0
-    if math.sqrt((bx - ex) ** 2 + (by - ey) ** 2) < math.sqrt((bx - cx) ** 2 + (by - cy) ** 2) - r:
+    if (
+        math.sqrt((bx - ex) ** 2 + (by - ey) ** 2)
+        < math.sqrt((bx - cx) ** 2 + (by - cy) ** 2) - r
+    ):
         return False, 0.0, 0.0
     bx, by, ex, ey = bx - cx, by - cy, ex - cx, ey - cy
     dx, dy = ex - bx, ey - by
@@ -196,7 +217,9 @@ def intersect(bx, by, ex, ey, cx, cy, r):
         ix, iy, sx, sy = sx, sy, fx, fy
     elif not s_in:
         ix, iy = fx, fy
-    elif math.sqrt((bx - fx) ** 2 + (by - fy) ** 2) < math.sqrt((bx - sx) ** 2 + (by - sy) ** 2):
+    elif math.sqrt((bx - fx) ** 2 + (by - fy) ** 2) < math.sqrt(
+        (bx - sx) ** 2 + (by - sy) ** 2
+    ):
         ix, iy = fx, fy
     else:
         ix, iy, sx, sy = sx, sy, fx, fy
@@ -422,10 +445,23 @@ def any_outside(pos, max_x, max_y):
 # --- step 3: stamina --------------------------------------------------------------------
 @njit(cache=True)
 def update_stamina(
-    stamina, effort, recovery, capacity, effort_min, effort_max, stamina_inc_max,
-    stamina_max, recover_dec_thr, recover_dec, recover_min, effort_dec_thr, effort_dec,
-    effort_inc_thr, effort_inc, stamina_capacity,
-):  # fmt: skip
+    stamina,
+    effort,
+    recovery,
+    capacity,
+    effort_min,
+    effort_max,
+    stamina_inc_max,
+    stamina_max,
+    recover_dec_thr,
+    recover_dec,
+    recover_min,
+    effort_dec_thr,
+    effort_dec,
+    effort_inc_thr,
+    effort_inc,
+    stamina_capacity,
+):
     """``Player::updateStamina`` for every player (spec §6)."""
     for i in range(stamina.shape[0]):
         st = stamina[i]
@@ -445,8 +481,14 @@ def update_stamina(
 
 @njit(cache=True)
 def reset_command_flags(
-    leg_on, leg_busy, turn_neck_done, dash_cycles, tackle_cycles, foul_cycles, command_done
-):  # fmt: skip
+    leg_on,
+    leg_busy,
+    turn_neck_done,
+    dash_cycles,
+    tackle_cycles,
+    foul_cycles,
+    command_done,
+):
     """``Player::resetCommandFlags``: legs and flags reset; tackle/foul freezes count down."""
     for i in range(command_done.shape[0]):
         leg_on[i, 0] = leg_on[i, 1] = False
@@ -464,12 +506,42 @@ def reset_command_flags(
 # --- commands (parse time) ----------------------------------------------------------------
 @njit(cache=True)
 def main_commands(
-    kind, arg0, arg1, command_done, leg_on, leg_busy, leg_power, leg_dir, leg_rate,
-    dash_cycles, pos, vel, acc, body, body_c, inertia, rand, kickable_area, psize,
-    kick_power_rate, kickable_margin, kick_rand, kicks_allowed, u_turn, u_kick, kick_accel,
-    kick_state, dash_limits, turn_limits, kick_limits, ball_size, ball_speed_max, ball_decay,
-    side_rate, back_rate,
-):  # fmt: skip
+    kind,
+    arg0,
+    arg1,
+    command_done,
+    leg_on,
+    leg_busy,
+    leg_power,
+    leg_dir,
+    leg_rate,
+    dash_cycles,
+    pos,
+    vel,
+    acc,
+    body,
+    body_c,
+    inertia,
+    rand,
+    kickable_area,
+    psize,
+    kick_power_rate,
+    kickable_margin,
+    kick_rand,
+    kicks_allowed,
+    u_turn,
+    u_kick,
+    kick_accel,
+    kick_state,
+    dash_limits,
+    turn_limits,
+    kick_limits,
+    ball_size,
+    ball_speed_max,
+    ball_decay,
+    side_rate,
+    back_rate,
+):
     """Dashes, turns and kicks of one cycle, one per player (``Player::dash/turn/kick``).
 
     ``kind`` codes: 1 dash, 2 turn, 3 kick (others are left to the caller). ``kick_state[i]``
@@ -477,7 +549,11 @@ def main_commands(
     ``kick_accel[i]`` to the acceleration given to the ball.
     """
     min_p, max_p, min_d, max_d, step = (
-        dash_limits[0], dash_limits[1], dash_limits[2], dash_limits[3], dash_limits[4]
+        dash_limits[0],
+        dash_limits[1],
+        dash_limits[2],
+        dash_limits[3],
+        dash_limits[4],
     )
     for i in range(kind.shape[0]):
         k = kind[i]
@@ -527,14 +603,20 @@ def main_commands(
             dir_diff = abs(normalize_angle(math.atan2(ry, rx) - bc))
             dist_ball = math.sqrt(d2) - psize[i] - ball_size
             km = kickable_margin[i]
-            eff = power * kick_power_rate[i] * (1.0 - 0.25 * dir_diff / PI - 0.25 * dist_ball / km)
+            eff = (
+                power
+                * kick_power_rate[i]
+                * (1.0 - 0.25 * dir_diff / PI - 0.25 * dist_ball / km)
+            )
             ax = eff * math.cos(direction + bc)
             ay = eff * math.sin(direction + bc)
             if kick_rand[i] > 0.0:
                 pos_rate = 0.5 + 0.25 * (dir_diff / PI + dist_ball / km)
                 bv = math.sqrt(vel[0, 0] * vel[0, 0] + vel[0, 1] * vel[0, 1])
                 speed_rate = 0.5 + 0.5 * bv / (ball_speed_max * ball_decay)
-                max_rand = abs(kick_rand[i] * (power / kick_limits[1]) * (pos_rate + speed_rate))
+                max_rand = abs(
+                    kick_rand[i] * (power / kick_limits[1]) * (pos_rate + speed_rate)
+                )
                 nr = max_rand * u_kick[i, 0]
                 nt = -PI + 2.0 * PI * u_kick[i, 1]
                 ax += nr * math.cos(nt)
@@ -585,16 +667,22 @@ def first_contact(pos, vel, size, posts, post_radius, exempt):
             if a == 0 and exempt[b - 1]:
                 continue
             e, le = _touch(
-                pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1],
-                vel[a, 0] - vel[b, 0], vel[a, 1] - vel[b, 1], size[a] + size[b],
-            )  # fmt: skip
+                pos[a, 0] - pos[b, 0],
+                pos[a, 1] - pos[b, 1],
+                vel[a, 0] - vel[b, 0],
+                vel[a, 1] - vel[b, 1],
+                size[a] + size[b],
+            )
             if e < best_e:
                 best_e, best_l = e, le
         for q in range(posts.shape[0]):
             e, le = _touch(
-                pos[a, 0] - posts[q, 0], pos[a, 1] - posts[q, 1], vel[a, 0], vel[a, 1],
+                pos[a, 0] - posts[q, 0],
+                pos[a, 1] - posts[q, 1],
+                vel[a, 0],
+                vel[a, 1],
                 size[a] + post_radius,
-            )  # fmt: skip
+            )
             if e < best_e:
                 best_e, best_l = e, le
     return best_e, best_l

@@ -40,9 +40,28 @@ def kickable(pos, area2, holder, out):
 
 @njit(cache=True)
 def full_obs(
-    out, pos, vel, body, stamina, goalie, tackle_cycles, foul_cycles, kick, side, mate_idx,
-    opp_idx, holder, mode_l, mode_r, mode_off, score_l, score_r, t_episode, t_match, consts,
-):  # fmt: skip
+    out,
+    pos,
+    vel,
+    body,
+    stamina,
+    goalie,
+    tackle_cycles,
+    foul_cycles,
+    kick,
+    side,
+    mate_idx,
+    opp_idx,
+    holder,
+    mode_l,
+    mode_r,
+    mode_off,
+    score_l,
+    score_r,
+    t_episode,
+    t_match,
+    consts,
+):
     """The "full" observation of every agent (layout: ``soccer_env.observations``).
 
     ``mate_idx[i]`` / ``opp_idx[i]`` list the player indices shown in agent i's teammate
@@ -51,8 +70,14 @@ def full_obs(
     the scales sx, sy (positions), pv, bv (player and ball velocities), rel (relative
     position), stamina_max and the limits pos, vel, rel, score, match.
     """
-    sx, sy, pv, bv, rel, stamina_max = (consts[0], consts[1], consts[2], consts[3],
-                                        consts[4], consts[5])  # fmt: skip
+    sx, sy, pv, bv, rel, stamina_max = (
+        consts[0],
+        consts[1],
+        consts[2],
+        consts[3],
+        consts[4],
+        consts[5],
+    )
     lim_pos, lim_vel, lim_rel = consts[6], consts[7], consts[8]
     lim_score, lim_match = consts[9], consts[10]
     n = out.shape[0]

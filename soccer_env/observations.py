@@ -87,11 +87,30 @@ LIM_REL = 25.0
 LIM_SCORE = 100.0
 LIM_MATCH = 4.0
 
-SELF_FEATURES = ("x", "y", "vx", "vy", "body_cos", "body_sin", "stamina", "goalie",
-                 "kickable", "frozen")  # fmt: skip
+SELF_FEATURES = (
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "body_cos",
+    "body_sin",
+    "stamina",
+    "goalie",
+    "kickable",
+    "frozen",
+)
 BALL_FEATURES = ("x", "y", "vx", "vy", "rel_x", "rel_y", "held_us", "held_them")
-PLAYER_FEATURES = ("present", "x", "y", "vx", "vy", "body_cos", "body_sin", "stamina",
-                   "goalie")  # fmt: skip
+PLAYER_FEATURES = (
+    "present",
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "body_cos",
+    "body_sin",
+    "stamina",
+    "goalie",
+)
 MATCH_FEATURES = ("score_us", "score_them", "episode_time", "match_time")
 
 _SELF_HI = (LIM_POS, LIM_POS, LIM_VEL, LIM_VEL, 1, 1, 1, 1, 1, 1)
@@ -151,7 +170,9 @@ def register(name: str):
     """Class decorator: make an observation kind available as ``obs_kind=name``."""
 
     def deco(cls: type) -> type:
-        setattr(cls, "name", name)  # the class attribute every kind has (setattr: for mypy)
+        setattr(
+            cls, "name", name
+        )  # the class attribute every kind has (setattr: for mypy)
         OBSERVATION_KINDS[name] = cls
         return cls
 
@@ -213,12 +234,27 @@ class FullObservation:
         self.mode_offset = len(SELF_FEATURES) + len(BALL_FEATURES) + 9 * (2 * s - 1)
         self.dim = self.mode_offset + len(REL_MODES) + len(MATCH_FEATURES)
         self.full_dim = self.dim  # the "full" part (a kind built on this one appends)
-        lo = np.concatenate([_SELF_LO, _BALL_LO, _PLAYER_LO * (2 * s - 1),
-                             np.zeros(len(REL_MODES)), np.zeros(4)])  # fmt: skip
-        hi = np.concatenate([_SELF_HI, _BALL_HI, _PLAYER_HI * (2 * s - 1),
-                             np.ones(len(REL_MODES)), _MATCH_HI])  # fmt: skip
-        self.space = gymnasium.spaces.Box(lo.astype(np.float32), hi.astype(np.float32),
-                                          dtype=np.float32)  # fmt: skip
+        lo = np.concatenate(
+            [
+                _SELF_LO,
+                _BALL_LO,
+                _PLAYER_LO * (2 * s - 1),
+                np.zeros(len(REL_MODES)),
+                np.zeros(4),
+            ]
+        )
+        hi = np.concatenate(
+            [
+                _SELF_HI,
+                _BALL_HI,
+                _PLAYER_HI * (2 * s - 1),
+                np.ones(len(REL_MODES)),
+                _MATCH_HI,
+            ]
+        )
+        self.space = gymnasium.spaces.Box(
+            lo.astype(np.float32), hi.astype(np.float32), dtype=np.float32
+        )
         # slot tables: which player each agent sees in each teammate/opponent slot
         self.mate_idx = np.full((n, max(s - 1, 0)), -1, dtype=np.int64)
         self.opp_idx = np.full((n, s), -1, dtype=np.int64)
@@ -233,10 +269,17 @@ class FullObservation:
         self._regulation = params.half_time_cycles * max(params.nr_normal_halfs, 1)
         self._mode_l = MODE_REL[0].tolist()
         self._mode_r = MODE_REL[1].tolist()
-        self._scales = (HALF_LENGTH, HALF_WIDTH, params.player_speed_max,
-                        params.ball_speed_max, REL_SCALE, params.stamina_max)  # fmt: skip
+        self._scales = (
+            HALF_LENGTH,
+            HALF_WIDTH,
+            params.player_speed_max,
+            params.ball_speed_max,
+            REL_SCALE,
+            params.stamina_max,
+        )
         self._consts = np.array(
-            self._scales + (LIM_POS, LIM_VEL, LIM_REL, LIM_SCORE, LIM_MATCH), dtype=np.float64
+            self._scales + (LIM_POS, LIM_VEL, LIM_REL, LIM_SCORE, LIM_MATCH),
+            dtype=np.float64,
         )
 
     def reset(self, sim: Any, rng: np.random.Generator) -> None:
@@ -249,12 +292,28 @@ class FullObservation:
         score_l, score_r = match.score
         reg = self._regulation
         obs_kernels.full_obs(
-            out, sim.pos, sim.vel, sim.body, sim.stamina, sim.goalie, sim.tackle_cycles,
-            sim.foul_cycles, match.kickable, sim.side, self.mate_idx, self.opp_idx,
-            sim.ball_holder, self._mode_l[code], self._mode_r[code], self.mode_offset,
-            score_l, score_r, match.cycle / match.max_cycles,
-            sim.time / reg if reg > 0 else 0.0, self._consts,
-        )  # fmt: skip
+            out,
+            sim.pos,
+            sim.vel,
+            sim.body,
+            sim.stamina,
+            sim.goalie,
+            sim.tackle_cycles,
+            sim.foul_cycles,
+            match.kickable,
+            sim.side,
+            self.mate_idx,
+            self.opp_idx,
+            sim.ball_holder,
+            self._mode_l[code],
+            self._mode_r[code],
+            self.mode_offset,
+            score_l,
+            score_r,
+            match.cycle / match.max_cycles,
+            sim.time / reg if reg > 0 else 0.0,
+            self._consts,
+        )
         return out
 
     def decode(self, obs: np.ndarray) -> FullView:
@@ -275,9 +334,14 @@ class FullObservation:
         def players(start: int, count: int) -> tuple[np.ndarray, ...]:
             b = o[..., start : start + 9 * count].reshape(o.shape[:-1] + (count, 9))
             present = b[..., 0] > 0.5
-            return (present, b[..., 1:3] * xy, b[..., 3:5] * pv,
-                    np.arctan2(b[..., 6], b[..., 5]) * present, b[..., 7] * smax,
-                    b[..., 8] > 0.5)  # fmt: skip
+            return (
+                present,
+                b[..., 1:3] * xy,
+                b[..., 3:5] * pv,
+                np.arctan2(b[..., 6], b[..., 5]) * present,
+                b[..., 7] * smax,
+                b[..., 8] > 0.5,
+            )
 
         mates = players(18, s - 1)
         opps = players(18 + 9 * (s - 1), s)
@@ -285,19 +349,36 @@ class FullObservation:
         modes = np.array(REL_MODES)[np.argmax(o[..., m : m + len(REL_MODES)], axis=-1)]
         k = self.full_dim - 4
         return FullView(
-            pos=o[..., 0:2] * xy, vel=o[..., 2:4] * pv,
-            body=np.arctan2(o[..., 5], o[..., 4]), stamina=o[..., 6] * smax,
-            goalie=o[..., 7] > 0.5, kickable=o[..., 8] > 0.5, frozen=o[..., 9] > 0.5,
-            ball_pos=o[..., 10:12] * xy, ball_vel=o[..., 12:14] * bv,
-            ball_rel=o[..., 14:16] * rel, ball_held_us=o[..., 16] > 0.5,
+            pos=o[..., 0:2] * xy,
+            vel=o[..., 2:4] * pv,
+            body=np.arctan2(o[..., 5], o[..., 4]),
+            stamina=o[..., 6] * smax,
+            goalie=o[..., 7] > 0.5,
+            kickable=o[..., 8] > 0.5,
+            frozen=o[..., 9] > 0.5,
+            ball_pos=o[..., 10:12] * xy,
+            ball_vel=o[..., 12:14] * bv,
+            ball_rel=o[..., 14:16] * rel,
+            ball_held_us=o[..., 16] > 0.5,
             ball_held_them=o[..., 17] > 0.5,
-            mates_present=mates[0], mates_pos=mates[1], mates_vel=mates[2],
-            mates_body=mates[3], mates_stamina=mates[4], mates_goalie=mates[5],
-            opps_present=opps[0], opps_pos=opps[1], opps_vel=opps[2], opps_body=opps[3],
-            opps_stamina=opps[4], opps_goalie=opps[5], play_mode=modes,
-            score_us=np.rint(o[..., k] * 10.0), score_them=np.rint(o[..., k + 1] * 10.0),
-            episode_time=o[..., k + 2], match_time=o[..., k + 3],
-        )  # fmt: skip
+            mates_present=mates[0],
+            mates_pos=mates[1],
+            mates_vel=mates[2],
+            mates_body=mates[3],
+            mates_stamina=mates[4],
+            mates_goalie=mates[5],
+            opps_present=opps[0],
+            opps_pos=opps[1],
+            opps_vel=opps[2],
+            opps_body=opps[3],
+            opps_stamina=opps[4],
+            opps_goalie=opps[5],
+            play_mode=modes,
+            score_us=np.rint(o[..., k] * 10.0),
+            score_them=np.rint(o[..., k + 1] * 10.0),
+            episode_time=o[..., k + 2],
+            match_time=o[..., k + 3],
+        )
 
     def index(self, block: str, feature: str, slot: int = 0) -> int:
         """Position of one feature in the vector (``block``: self, ball, mate, opp, mode,
@@ -309,7 +390,9 @@ class FullObservation:
         if block in ("mate", "opp"):
             count = self.slots - 1 if block == "mate" else self.slots
             if not 0 <= slot < count:
-                raise ValueError(f"{block} slot must be in 0..{count - 1}, got {slot!r}")
+                raise ValueError(
+                    f"{block} slot must be in 0..{count - 1}, got {slot!r}"
+                )
             base = 18 + (9 * (self.slots - 1) if block == "opp" else 0)
             return base + 9 * slot + PLAYER_FEATURES.index(feature)
         if block == "mode":
@@ -320,20 +403,41 @@ class FullObservation:
 
 
 # --- the global state ---------------------------------------------------------------------
-STATE_PLAYER_FEATURES = ("x", "y", "vx", "vy", "body_cos", "body_sin", "stamina", "goalie",
-                         "kickable")  # fmt: skip
+STATE_PLAYER_FEATURES = (
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "body_cos",
+    "body_sin",
+    "stamina",
+    "goalie",
+    "kickable",
+)
 
 
 def state_space(roster: Roster) -> gymnasium.spaces.Box:
     """The space of :func:`global_state` (layout there)."""
     n = roster.n
-    lo = np.concatenate([[-LIM_POS, -LIM_POS, -LIM_VEL, -LIM_VEL],
-                         np.tile([-LIM_POS, -LIM_POS, -LIM_VEL, -LIM_VEL, -1, -1, 0, 0, 0], n),
-                         np.zeros(len(PLAY_MODES)), np.zeros(4)])  # fmt: skip
-    hi = np.concatenate([[LIM_POS, LIM_POS, LIM_VEL, LIM_VEL],
-                         np.tile([LIM_POS, LIM_POS, LIM_VEL, LIM_VEL, 1, 1, 1, 1, 1], n),
-                         np.ones(len(PLAY_MODES)), _MATCH_HI])  # fmt: skip
-    return gymnasium.spaces.Box(lo.astype(np.float32), hi.astype(np.float32), dtype=np.float32)
+    lo = np.concatenate(
+        [
+            [-LIM_POS, -LIM_POS, -LIM_VEL, -LIM_VEL],
+            np.tile([-LIM_POS, -LIM_POS, -LIM_VEL, -LIM_VEL, -1, -1, 0, 0, 0], n),
+            np.zeros(len(PLAY_MODES)),
+            np.zeros(4),
+        ]
+    )
+    hi = np.concatenate(
+        [
+            [LIM_POS, LIM_POS, LIM_VEL, LIM_VEL],
+            np.tile([LIM_POS, LIM_POS, LIM_VEL, LIM_VEL, 1, 1, 1, 1, 1], n),
+            np.ones(len(PLAY_MODES)),
+            _MATCH_HI,
+        ]
+    )
+    return gymnasium.spaces.Box(
+        lo.astype(np.float32), hi.astype(np.float32), dtype=np.float32
+    )
 
 
 def global_state(sim: Any, match: MatchView) -> np.ndarray:
@@ -358,19 +462,35 @@ def global_state(sim: Any, match: MatchView) -> np.ndarray:
     players[:, 8] = match.kickable
     mode = np.zeros(len(PLAY_MODES))
     mode[MODE_CODE[sim.play_mode]] = 1.0
-    ball = np.concatenate([np.clip(sim.pos[0] / xy, -LIM_POS, LIM_POS),
-                           np.clip(sim.vel[0] / p.ball_speed_max, -LIM_VEL, LIM_VEL)])
-    tail = [min(match.score[0] / 10.0, LIM_SCORE), min(match.score[1] / 10.0, LIM_SCORE),
-            min(max(match.cycle / match.max_cycles, 0.0), 1.0),
-            min(max(match_time(sim), 0.0), LIM_MATCH)]  # fmt: skip
+    ball = np.concatenate(
+        [
+            np.clip(sim.pos[0] / xy, -LIM_POS, LIM_POS),
+            np.clip(sim.vel[0] / p.ball_speed_max, -LIM_VEL, LIM_VEL),
+        ]
+    )
+    tail = [
+        min(match.score[0] / 10.0, LIM_SCORE),
+        min(match.score[1] / 10.0, LIM_SCORE),
+        min(max(match.cycle / match.max_cycles, 0.0), 1.0),
+        min(max(match_time(sim), 0.0), LIM_MATCH),
+    ]
     return np.concatenate([ball, players.ravel(), mode, tail]).astype(np.float32)
 
 
 __all__ = [
-    "MODE_REL", "OBSERVATION_KINDS", "REL_MODES", "FullObservation", "FullView",
-    "MatchView", "ObservationKind", "global_state", "match_time", "register",
-    "relative_mode", "state_space",
-]  # fmt: skip
+    "MODE_REL",
+    "OBSERVATION_KINDS",
+    "REL_MODES",
+    "FullObservation",
+    "FullView",
+    "MatchView",
+    "ObservationKind",
+    "global_state",
+    "match_time",
+    "register",
+    "relative_mode",
+    "state_space",
+]
 
 
 from soccer_env import obs_see as _obs_see  # noqa: F401  (registers obs_kind "see")

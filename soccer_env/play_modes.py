@@ -104,7 +104,8 @@ class PlayMode(StrEnum):
 
 
 _SIDE: dict[str, int] = {
-    m: LEFT if m.endswith("_l") else RIGHT if m.endswith("_r") else NEUTRAL for m in PlayMode
+    m: LEFT if m.endswith("_l") else RIGHT if m.endswith("_r") else NEUTRAL
+    for m in PlayMode
 }
 
 
@@ -129,12 +130,16 @@ OFFSIDE = SidedMode(PlayMode.OFFSIDE_L, PlayMode.OFFSIDE_R)
 PENALTY_KICK = SidedMode(PlayMode.PENALTY_KICK_L, PlayMode.PENALTY_KICK_R)
 FOUL_CHARGE = SidedMode(PlayMode.FOUL_CHARGE_L, PlayMode.FOUL_CHARGE_R)
 FOUL_PUSH = SidedMode(PlayMode.FOUL_PUSH_L, PlayMode.FOUL_PUSH_R)
-FOUL_MULTIPLE_ATTACK = SidedMode(PlayMode.FOUL_MULTIPLE_ATTACK_L, PlayMode.FOUL_MULTIPLE_ATTACK_R)
+FOUL_MULTIPLE_ATTACK = SidedMode(
+    PlayMode.FOUL_MULTIPLE_ATTACK_L, PlayMode.FOUL_MULTIPLE_ATTACK_R
+)
 FOUL_BALLOUT = SidedMode(PlayMode.FOUL_BALLOUT_L, PlayMode.FOUL_BALLOUT_R)
 BACK_PASS = SidedMode(PlayMode.BACK_PASS_L, PlayMode.BACK_PASS_R)
 FREE_KICK_FAULT = SidedMode(PlayMode.FREE_KICK_FAULT_L, PlayMode.FREE_KICK_FAULT_R)
 CATCH_FAULT = SidedMode(PlayMode.CATCH_FAULT_L, PlayMode.CATCH_FAULT_R)
-INDIRECT_FREE_KICK = SidedMode(PlayMode.INDIRECT_FREE_KICK_L, PlayMode.INDIRECT_FREE_KICK_R)
+INDIRECT_FREE_KICK = SidedMode(
+    PlayMode.INDIRECT_FREE_KICK_L, PlayMode.INDIRECT_FREE_KICK_R
+)
 PENALTY_SETUP = SidedMode(PlayMode.PENALTY_SETUP_L, PlayMode.PENALTY_SETUP_R)
 PENALTY_READY = SidedMode(PlayMode.PENALTY_READY_L, PlayMode.PENALTY_READY_R)
 PENALTY_TAKEN = SidedMode(PlayMode.PENALTY_TAKEN_L, PlayMode.PENALTY_TAKEN_R)
@@ -143,12 +148,45 @@ PENALTY_SCORE = SidedMode(PlayMode.PENALTY_SCORE_L, PlayMode.PENALTY_SCORE_R)
 ILLEGAL_DEFENSE = SidedMode(PlayMode.ILLEGAL_DEFENSE_L, PlayMode.ILLEGAL_DEFENSE_R)
 PENALTY_ONFIELD = SidedMode(PlayMode.PENALTY_ONFIELD_L, PlayMode.PENALTY_ONFIELD_R)
 PENALTY_FOUL = SidedMode(PlayMode.PENALTY_FOUL_L, PlayMode.PENALTY_FOUL_R)
-GOALIE_CATCH_BALL = SidedMode(PlayMode.GOALIE_CATCH_BALL_L, PlayMode.GOALIE_CATCH_BALL_R)
+GOALIE_CATCH_BALL = SidedMode(
+    PlayMode.GOALIE_CATCH_BALL_L, PlayMode.GOALIE_CATCH_BALL_R
+)
 
 #: every penalty shoot-out mode (``penalty_*``: the goalie may catch in them)
-PENALTY_MODES: frozenset[PlayMode] = frozenset(m for m in PlayMode if m.startswith("penalty_"))
+PENALTY_MODES: frozenset[PlayMode] = frozenset(
+    m for m in PlayMode if m.startswith("penalty_")
+)
 
 __all__ = [
-    "LEFT", "NEUTRAL", "PENALTY_MODES", "RIGHT", "PlayMode", "SidedMode",
-    "KICK_OFF", "KICK_IN", "FREE_KICK", "CORNER_KICK", "GOAL_KICK", "GOAL", "OFFSIDE", "PENALTY_KICK", "FOUL_CHARGE", "FOUL_PUSH", "FOUL_MULTIPLE_ATTACK", "FOUL_BALLOUT", "BACK_PASS", "FREE_KICK_FAULT", "CATCH_FAULT", "INDIRECT_FREE_KICK", "PENALTY_SETUP", "PENALTY_READY", "PENALTY_TAKEN", "PENALTY_MISS", "PENALTY_SCORE", "ILLEGAL_DEFENSE", "PENALTY_ONFIELD", "PENALTY_FOUL", "GOALIE_CATCH_BALL",
-]  # fmt: skip
+    "LEFT",
+    "NEUTRAL",
+    "PENALTY_MODES",
+    "RIGHT",
+    "PlayMode",
+    "SidedMode",
+    "KICK_OFF",
+    "KICK_IN",
+    "FREE_KICK",
+    "CORNER_KICK",
+    "GOAL_KICK",
+    "GOAL",
+    "OFFSIDE",
+    "PENALTY_KICK",
+    "FOUL_CHARGE",
+    "FOUL_PUSH",
+    "FOUL_MULTIPLE_ATTACK",
+    "FOUL_BALLOUT",
+    "BACK_PASS",
+    "FREE_KICK_FAULT",
+    "CATCH_FAULT",
+    "INDIRECT_FREE_KICK",
+    "PENALTY_SETUP",
+    "PENALTY_READY",
+    "PENALTY_TAKEN",
+    "PENALTY_MISS",
+    "PENALTY_SCORE",
+    "ILLEGAL_DEFENSE",
+    "PENALTY_ONFIELD",
+    "PENALTY_FOUL",
+    "GOALIE_CATCH_BALL",
+]

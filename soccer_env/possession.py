@@ -39,7 +39,9 @@ def toucher(sim: Simulator, kicked: frozenset[int]) -> int:
     if holder >= 0:
         return int(holder)
     collided = sim.collided
-    if collided[0]:  # the ball collided: with players (a pair marks both of its objects)
+    if collided[
+        0
+    ]:  # the ball collided: with players (a pair marks both of its objects)
         candidates = np.flatnonzero(collided[1:])
     elif kicked:
         candidates = np.fromiter(kicked, dtype=np.int64)

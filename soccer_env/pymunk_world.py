@@ -89,7 +89,9 @@ class PymunkWorld:
             self.shapes.append(shape)
         self.post_shapes = []
         for x, y in self._posts:
-            post = pymunk.Circle(space.static_body, GOAL_POST_RADIUS, offset=(float(x), float(y)))
+            post = pymunk.Circle(
+                space.static_body, GOAL_POST_RADIUS, offset=(float(x), float(y))
+            )
             post.elasticity = ELASTICITY[POST]
             post.friction = 0.0
             post.collision_type = POST
@@ -100,7 +102,9 @@ class PymunkWorld:
         space.on_collision(None, None, begin=self._on_any)
 
     # --- callbacks (they only record) ---------------------------------------------------
-    def _on_ball_player(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
+    def _on_ball_player(
+        self, arbiter: pymunk.Arbiter, space: pymunk.Space, data
+    ) -> None:
         a, b = arbiter.shapes
         i = self._index[b] - 1
         if i in self._exempt:
@@ -126,7 +130,11 @@ class PymunkWorld:
             body.position = (float(sim.pos[o, 0]), float(sim.pos[o, 1]))
             body.velocity = (float(vel[o, 0]), float(vel[o, 1]))
         ball = self.bodies[0]
-        ball_type = pymunk.Body.DYNAMIC if sim.play_mode == PlayMode.PLAY_ON else pymunk.Body.KINEMATIC
+        ball_type = (
+            pymunk.Body.DYNAMIC
+            if sim.play_mode == PlayMode.PLAY_ON
+            else pymunk.Body.KINEMATIC
+        )
         if ball.body_type != ball_type:
             ball.body_type = ball_type
             if ball_type == pymunk.Body.DYNAMIC:
@@ -143,9 +151,13 @@ class PymunkWorld:
         if sim.ball_holder >= 0:  # the held ball goes where the goalie goes
             vel[0] = vel[1 + sim.ball_holder]
         exempt = np.zeros(sim.n_players, dtype=bool)
-        for i in sim.kicked_by:  # a kicker and the ball it kicks do not collide that cycle
+        for (
+            i
+        ) in sim.kicked_by:  # a kicker and the ball it kicks do not collide that cycle
             exempt[i] = True
-        enter, leave = kernels.first_contact(pos, vel, sim.size, self._posts, GOAL_POST_RADIUS, exempt)
+        enter, leave = kernels.first_contact(
+            pos, vel, sim.size, self._posts, GOAL_POST_RADIUS, exempt
+        )
         if enter > 1.0:
             pos += vel
             return
@@ -203,14 +215,18 @@ class PymunkWorld:
             gap = self._radius_pairs - d
             hit = np.flatnonzero(gap > SLOP)
             if sim.ball_holder >= 0:
-                hit = hit[~((self._pi[hit] == 0) & (self._pj[hit] == 1 + sim.ball_holder))]
+                hit = hit[
+                    ~((self._pi[hit] == 0) & (self._pj[hit] == 1 + sim.ball_holder))
+                ]
             if hit.size == 0:
                 return
             a, b = self._pi[hit], self._pj[hit]
             normal = dp[hit] / np.maximum(d[hit], 1e-12)[:, None]
             normal[d[hit] < 1e-12] = (1.0, 0.0)
             w = inv[a] + inv[b]
-            push = (gap[hit] + SLOP)[:, None] * normal / np.where(w > 0, w, 1.0)[:, None]
+            push = (
+                (gap[hit] + SLOP)[:, None] * normal / np.where(w > 0, w, 1.0)[:, None]
+            )
             delta = np.zeros((n, 2))
             np.add.at(delta, a, push * inv[a][:, None])
             np.add.at(delta, b, -push * inv[b][:, None])
@@ -237,4 +253,6 @@ def touch_interval(dp: np.ndarray, dv: np.ndarray, radius: np.ndarray) -> np.nda
     leave = np.where(a > 0.0, (-b + root) / safe, 1.0)
     enter = np.where(c <= 0.0, 0.0, enter)
     keep = (leave >= 0.0) & (enter <= 1.0) & ((c <= 0.0) | (leave > enter))
-    return np.stack((np.clip(enter[keep], 0.0, 1.0), np.clip(leave[keep], 0.0, 1.0)), axis=1)
+    return np.stack(
+        (np.clip(enter[keep], 0.0, 1.0), np.clip(leave[keep], 0.0, 1.0)), axis=1
+    )

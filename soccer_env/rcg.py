@@ -69,22 +69,59 @@ PLAYERS_PER_SIDE = 11
 VIEW_WIDTH_CONNECTED = 120.0  # a v19 client's normal view in synch_see mode (game.rcg)
 
 # Player::state() bits (src/types.h)
-DISABLE, STAND, KICK_BIT, KICK_FAULT, GOALIE, CATCH_BIT, CATCH_FAULT = 0x0, 0x1, 0x2, 0x4, 0x8, 0x10, 0x20
+DISABLE, STAND, KICK_BIT, KICK_FAULT, GOALIE, CATCH_BIT, CATCH_FAULT = (
+    0x0,
+    0x1,
+    0x2,
+    0x4,
+    0x8,
+    0x10,
+    0x20,
+)
 BALL_TO_PLAYER, PLAYER_TO_BALL, DISCARD, LOST = 0x40, 0x80, 0x100, 0x200
 BALL_COLLIDE, PLAYER_COLLIDE, TACKLE_BIT, TACKLE_FAULT = 0x400, 0x800, 0x1000, 0x2000
-BACK_PASS_L, BACK_PASS_R, FREE_KICK_FAULT_L, FREE_KICK_FAULT_R = 0x4000, 0x8000, 0x10000, 0x20000
+BACK_PASS_L, BACK_PASS_R, FREE_KICK_FAULT_L, FREE_KICK_FAULT_R = (
+    0x4000,
+    0x8000,
+    0x10000,
+    0x20000,
+)
 POST_COLLIDE, FOUL_CHARGED, YELLOW_CARD, RED_CARD = 0x40000, 0x80000, 0x100000, 0x200000
 
 #: order of the ``(c …)`` counters (SerializerMonitorStdv5::serializePlayerCounts)
 COUNTERS = (
-    "kick", "dash", "turn", "catch", "move", "turn_neck", "change_view", "say", "tackle",
-    "pointto", "attentionto", "change_focus",
-)  # fmt: skip
+    "kick",
+    "dash",
+    "turn",
+    "catch",
+    "move",
+    "turn_neck",
+    "change_view",
+    "say",
+    "tackle",
+    "pointto",
+    "attentionto",
+    "change_focus",
+)
 _COUNTER = {name: i for i, name in enumerate(COUNTERS)}
-_KIND_COUNTER = {DASH: "dash", TURN: "turn", KICK: "kick", TACKLE: "tackle", CATCH: "catch",
-                 MOVE: "move"}  # fmt: skip
-_TYPED_COUNTER = {commands.Dash: "dash", commands.LegDash: "dash", commands.Turn: "turn", commands.Kick: "kick",
-                  commands.Tackle: "tackle", commands.Catch: "catch", commands.Move: "move", commands.TurnNeck: "turn_neck"}  # fmt: skip
+_KIND_COUNTER = {
+    DASH: "dash",
+    TURN: "turn",
+    KICK: "kick",
+    TACKLE: "tackle",
+    CATCH: "catch",
+    MOVE: "move",
+}
+_TYPED_COUNTER = {
+    commands.Dash: "dash",
+    commands.LegDash: "dash",
+    commands.Turn: "turn",
+    commands.Kick: "kick",
+    commands.Tackle: "tackle",
+    commands.Catch: "catch",
+    commands.Move: "move",
+    commands.TurnNeck: "turn_neck",
+}
 _PARAM_RE = re.compile(r'\((\S+) ("[^"]*"|[^()]*)\)')
 
 
@@ -100,7 +137,10 @@ def quantize(value: float, q: float) -> float:
 
 
 def _q(values: np.ndarray, q: float) -> list[str]:
-    return ["%g" % v for v in (np.rint(np.asarray(values, dtype=np.float64) / q) * q).tolist()]
+    return [
+        "%g" % v
+        for v in (np.rint(np.asarray(values, dtype=np.float64) / q) * q).tolist()
+    ]
 
 
 def _rad2deg(a: np.ndarray) -> np.ndarray:
@@ -111,12 +151,18 @@ def _rad2deg(a: np.ndarray) -> np.ndarray:
 def _template() -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
     """The (name, printed value) pairs of the server_param and player_param lines that an
     rcssserver 19.0.0 wrote into a game log (synch mode, referee on, logging on)."""
-    text = resources.files("soccer_env").joinpath("data/rcss19_game_log_params.txt").read_text()
+    text = (
+        resources.files("soccer_env")
+        .joinpath("data/rcss19_game_log_params.txt")
+        .read_text()
+    )
     lines = [ln for ln in text.splitlines() if ln.strip()]
     out = []
     for head, line in zip(("(server_param ", "(player_param "), lines, strict=True):
         if not line.startswith(head):
-            raise ValueError(f"soccer_env/data/rcss19_game_log_params.txt: expected {head!r}")
+            raise ValueError(
+                f"soccer_env/data/rcss19_game_log_params.txt: expected {head!r}"
+            )
         out.append(_PARAM_RE.findall(line[len(head) : -1]))
     return out[0], out[1]
 
@@ -236,7 +282,9 @@ class GameLog:
                 if name.endswith(suffix):
                     name = name[: -len(suffix)]
                     break
-            rcl = self.path.with_name(name + (".rcl.gz" if self.path.suffix == ".gz" else ".rcl"))
+            rcl = self.path.with_name(
+                name + (".rcl.gz" if self.path.suffix == ".gz" else ".rcl")
+            )
         self.rcl_path = Path(rcl) if rcl else None
         for p in (self.path, self.rcl_path):
             if p is not None and p.exists() and not overwrite:
@@ -244,12 +292,16 @@ class GameLog:
         names = tuple(team_names) if team_names is not None else tuple(sim.team_names)
         for nm in names:
             if not nm or any(ch.isspace() or ch in '()"' for ch in nm):
-                raise ValueError(f"team name {nm!r}: a server team name has no spaces, quotes or parentheses")
+                raise ValueError(
+                    f"team name {nm!r}: a server team name has no spaces, quotes or parentheses"
+                )
         self.team_names = names
         self.sim = sim
         self._score = score
         n = sim.n_players
-        if player_type_ids is None:  # the simulator's own, read at every show, else type 0
+        if (
+            player_type_ids is None
+        ):  # the simulator's own, read at every show, else type 0
             player_type_ids = getattr(sim, "player_type", None)
             self._live_ids = player_type_ids is not None
         else:
@@ -265,7 +317,9 @@ class GameLog:
         self._last_mode: str | None = None
         self._last_team: tuple | None = None
         self._time_over_written = False
-        self._in_text = False  # inside command(str): typed sub-commands are not logged again
+        self._in_text = (
+            False  # inside command(str): typed sub-commands are not logged again
+        )
         self._in_typed = False  # inside a typed command: act() does not count again
         self._ref_seen = 0
         self.closed = False
@@ -273,9 +327,11 @@ class GameLog:
         self._fh = _open_text(self.path)
         self._rcl = _open_text(self.rcl_path) if self.rcl_path else None
         for line in header_lines(
-            sim.params, server_param=server_param, player_param=player_param,
+            sim.params,
+            server_param=server_param,
+            player_param=player_param,
             player_types=player_types,
-        ):  # fmt: skip
+        ):
             self._fh.write(line + "\n")
         self._unconnected = self._unconnected_players()
         self._template: tuple[str, list[int]] | None = None
@@ -284,7 +340,9 @@ class GameLog:
     # -- hooks ---------------------------------------------------------------------------
     def _wrap(self) -> None:
         sim = self.sim
-        self._orig = {name: getattr(sim, name) for name in ("command", "act", "trainer", "step")}
+        self._orig = {
+            name: getattr(sim, name) for name in ("command", "act", "trainer", "step")
+        }
         sim.command = self._command
         sim.act = self._act
         sim.trainer = self._trainer
@@ -306,7 +364,9 @@ class GameLog:
                 self._in_text = False
             return
         if not self._in_text:
-            self._rcl_line(f"Recv {self._client(player)}: {commands.format_command(cmd)}")
+            self._rcl_line(
+                f"Recv {self._client(player)}: {commands.format_command(cmd)}"
+            )
         done, neck = bool(sim.command_done[player]), bool(sim.turn_neck_done[player])
         legs = sim.leg_on[player].copy()
         self._in_typed = True
@@ -338,7 +398,9 @@ class GameLog:
             if name is None:
                 continue
             if self._rcl is not None:
-                self._rcl_line(f"Recv {self._client(int(i))}: {_act_text(int(kind[i]), float(arg0[i]), float(arg1[i]))}")
+                self._rcl_line(
+                    f"Recv {self._client(int(i))}: {_act_text(int(kind[i]), float(arg0[i]), float(arg1[i]))}"
+                )
             self._count(int(i), name)
         self._referee_lines()
 
@@ -452,7 +514,10 @@ class GameLog:
         simulator index of each fielded player in the template's order."""
         sim = self.sim
         vw = fmt(quantize(VIEW_WIDTH_CONNECTED, DPREC))
-        index = {(int(s), int(u)): i for i, (s, u) in enumerate(zip(sim.side, sim.unum, strict=True))}
+        index = {
+            (int(s), int(u)): i
+            for i, (s, u) in enumerate(zip(sim.side, sim.unum, strict=True))
+        }
         parts, order = [], []
         for side, letter in ((LEFT, "l"), (-LEFT, "r")):
             for unum in range(1, PLAYERS_PER_SIDE + 1):
@@ -480,7 +545,12 @@ class GameLog:
         q[:, 0:4] = np.rint(q[:, 0:4] / PREC) * PREC
         q[:, 4] = np.rint(_rad2deg(sim.body_c) / DPREC) * DPREC
         q[:, 5] = np.rint(_rad2deg(sim.neck_c) / DPREC) * DPREC
-        q[:, 6], q[:, 7], q[:, 8], q[:, 9] = sim.stamina, sim.effort, sim.recovery, sim.capacity
+        q[:, 6], q[:, 7], q[:, 8], q[:, 9] = (
+            sim.stamina,
+            sim.effort,
+            sim.recovery,
+            sim.capacity,
+        )
         rows = q.tolist()
         bits = self.state_bits().tolist()
         types = (sim.player_type if self._live_ids else self.type_ids).tolist()
@@ -491,7 +561,11 @@ class GameLog:
             values.append(f"{b:#x}" if b else "0")
             values.extend(rows[i])
             values.append(" ".join(map(str, self.counts[i].tolist())))
-        return f"(show {int(sim.time)} ((b) {' '.join(ball)})" + template % tuple(values) + ")"
+        return (
+            f"(show {int(sim.time)} ((b) {' '.join(ball)})"
+            + template % tuple(values)
+            + ")"
+        )
 
     def _unconnected_players(self) -> dict[tuple[str, int], str]:
         """The show entries of players the match does not field (the server's disabled
@@ -574,15 +648,21 @@ def log_recording(
         if isinstance(scenario, int)
         else next(s for s in recording["scenarios"] if s["name"] == scenario)
     )
-    sim = conformance.make_simulator(recording, "rcss", conformance.initial_play_mode(recording, scen))
+    sim = conformance.make_simulator(
+        recording, "rcss", conformance.initial_play_mode(recording, scen)
+    )
     if recording.get("referee_active"):
         from soccer_env.referee import Referee
 
         sim.referee = Referee(sim)
     log = GameLog(
-        path, sim, rcl=rcl, server_param=recording.get("server_param"),
-        player_param=recording.get("player_param"), overwrite=overwrite,
-    )  # fmt: skip
+        path,
+        sim,
+        rcl=rcl,
+        server_param=recording.get("server_param"),
+        player_param=recording.get("player_param"),
+        overwrite=overwrite,
+    )
     recorded = {c["k"]: c for c in scen.get("commands", ())}
     try:
         for text in scen.get("setup_trainer_commands", ()):
@@ -611,7 +691,13 @@ class EpisodeRecorder:
     overwritten (ValueError).
     """
 
-    def __init__(self, path: str | Path, *, rcl: bool = False, team_names: tuple[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        rcl: bool = False,
+        team_names: tuple[str, str] | None = None,
+    ) -> None:
         self.template = str(path)
         self.rcl = rcl
         self.team_names = team_names
@@ -632,12 +718,16 @@ class EpisodeRecorder:
                 return p.with_name(f"{name[: -len(suffix)]}-{episode}{suffix}")
         return p.with_name(f"{name}-{episode}")
 
-    def start(self, sim: Simulator, score: Callable[[], tuple[int, int]] | None = None) -> GameLog:
+    def start(
+        self, sim: Simulator, score: Callable[[], tuple[int, int]] | None = None
+    ) -> GameLog:
         """Close the running log (if any) and start the next episode's on ``sim``."""
         self.finish()
         path = self.path_for(self.episode)
         self.episode += 1
-        self.log = GameLog(path, sim, rcl=self.rcl or None, team_names=self.team_names, score=score)
+        self.log = GameLog(
+            path, sim, rcl=self.rcl or None, team_names=self.team_names, score=score
+        )
         self.paths.append(path)
         return self.log
 
@@ -649,6 +739,12 @@ class EpisodeRecorder:
 
 
 __all__ = [
-    "COUNTERS", "EpisodeRecorder", "GameLog", "HEADER", "fmt", "header_lines",
-    "log_recording", "quantize",
-]  # fmt: skip
+    "COUNTERS",
+    "EpisodeRecorder",
+    "GameLog",
+    "HEADER",
+    "fmt",
+    "header_lines",
+    "log_recording",
+    "quantize",
+]

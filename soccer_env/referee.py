@@ -91,14 +91,18 @@ AFTER_FOUL_WAIT = 30
 CLEAR_PLAYER_TIME = 5  # players are cleared in the last 5 cycles of a wait
 OFFSIDE_CIRCLE_R = 2.5  # checkPlayerAfterOffside's circle (a literal in the server)
 AFTER_ILLEGAL_DEFENSE_WAIT = 30
-ILLEGAL_DEFENSE_FREE_KICK_X = 41.5  # calculateFreeKickPositon: (∓41.5, 0) before the goal
+ILLEGAL_DEFENSE_FREE_KICK_X = (
+    41.5  # calculateFreeKickPositon: (∓41.5, 0) before the goal
+)
 
 #: modes that stop play (TimeRef does not count them; ``Stadium::step``'s stoppages)
 STOPPED_MODES = STOPPAGE_MODES
 #: the stoppages after a fault (all but a goal)
 FAULT_MODES = STOPPED_MODES - set(GOAL)
 #: set plays taken with a kick, and who takes them (``Stadium``'s kick-off side)
-FREE_KICKS = frozenset({*KICK_OFF, *KICK_IN, *FREE_KICK, *CORNER_KICK, *INDIRECT_FREE_KICK})
+FREE_KICKS = frozenset(
+    {*KICK_OFF, *KICK_IN, *FREE_KICK, *CORNER_KICK, *INDIRECT_FREE_KICK}
+)
 _KICK_OFF_SIDE: dict[str, int] = {
     **{m: m.side for m in (*FREE_KICKS, *GOAL_KICK)},
     PlayMode.ILLEGAL_DEFENSE_R: LEFT,
@@ -108,7 +112,9 @@ _KICK_OFF_SIDE: dict[str, int] = {
 #: where the referee has nothing to do after a kick (no play_on, no timer)
 _STOPPED = frozenset({PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}) | STOPPED_MODES
 _BEFORE_KICK_OFF = frozenset({PlayMode.BEFORE_KICK_OFF, *KICK_OFF})
-_NO_OFFSIDE_MARKS = frozenset({*GOAL_KICK, *KICK_IN, *CORNER_KICK})  # OffsideRef::kickTaken
+_NO_OFFSIDE_MARKS = frozenset(
+    {*GOAL_KICK, *KICK_IN, *CORNER_KICK}
+)  # OffsideRef::kickTaken
 _NEAR_CLEAR = frozenset({*ILLEGAL_DEFENSE, *BACK_PASS})  # clearPlayersFromBall: 5.5 m
 _INDIRECT = frozenset({*BACK_PASS, *FOUL_CHARGE, *FOUL_PUSH, *INDIRECT_FREE_KICK})
 _FOULS = frozenset({*FOUL_CHARGE, *FOUL_PUSH})
@@ -181,8 +187,12 @@ def cross_goal_line(
     return abs(gradient * (line * -side) + offset) <= post_y
 
 
-def goal_scored(prev: tuple[float, float], ball: tuple[float, float], ball_size: float,
-                goal_width: float) -> int:  # fmt: skip
+def goal_scored(
+    prev: tuple[float, float],
+    ball: tuple[float, float],
+    ball_size: float,
+    goal_width: float,
+) -> int:
     """The side that scored in this cycle (the ball entered the other side's goal:
     :func:`cross_goal_line`), ``NEUTRAL`` for none."""
     for goal_side in (LEFT, RIGHT):
@@ -211,7 +221,9 @@ class _Part:
     def play_mode_change(self, mode: PlayMode) -> None: ...
     def analyse(self) -> None: ...
 
-    def wait(self, counter: str, side: int, wait: int, next_mode: PlayMode, every_cycle=None) -> None:
+    def wait(
+        self, counter: str, side: int, wait: int, next_mode: PlayMode, every_cycle=None
+    ) -> None:
         """One cycle of a stoppage: count; clear ``side`` from the ball in its last
         ``CLEAR_PLAYER_TIME`` cycles; call ``every_cycle(side)`` (every cycle of the
         stoppage); after ``wait`` cycles go to ``next_mode``."""
@@ -225,7 +237,9 @@ class _Part:
             self.ref.change_mode(next_mode)
 
     def state(self) -> dict[str, Any]:
-        return {k: copy.copy(v) for k, v in vars(self).items() if k not in ("ref", "sim")}
+        return {
+            k: copy.copy(v) for k, v in vars(self).items() if k not in ("ref", "sim")
+        }
 
     def restore(self, state: dict[str, Any]) -> None:
         for k, v in state.items():
@@ -319,7 +333,9 @@ class OffsideRef(_Part):
         self.last_kick_stoppage = -1
         self.last_kick_accel = 0.0
         self.last_kicker_side = NEUTRAL
-        self.candidates: list[tuple[int, float, float]] = []  # (player, line x, player y)
+        self.candidates: list[
+            tuple[int, float, float]
+        ] = []  # (player, line x, player y)
         self.offside_pos = (0.0, 0.0)
         self.after_time = 0
 
@@ -424,9 +440,12 @@ class OffsideRef(_Part):
         if mode in OFFSIDE:
             side = mode.side
             self.wait(
-                "after_time", side, AFTER_OFFSIDE_WAIT, FREE_KICK.of(-side),
+                "after_time",
+                side,
+                AFTER_OFFSIDE_WAIT,
+                FREE_KICK.of(-side),
                 every_cycle=self._check_players_after_offside,
-            )  # fmt: skip
+            )
             return
         if mode != PlayMode.PLAY_ON:
             self.candidates = []
@@ -438,9 +457,13 @@ class OffsideRef(_Part):
         sim = self.sim
         ox, oy = self.offside_pos
         if side == LEFT:
-            fld = RArea.centred(-PITCH_LENGTH / 4 + ox / 2, 0.0, PITCH_LENGTH / 2 + ox, PITCH_WIDTH)
+            fld = RArea.centred(
+                -PITCH_LENGTH / 4 + ox / 2, 0.0, PITCH_LENGTH / 2 + ox, PITCH_WIDTH
+            )
         else:
-            fld = RArea.centred(PITCH_LENGTH / 4 + ox / 2, 0.0, PITCH_LENGTH / 2 - ox, PITCH_WIDTH)
+            fld = RArea.centred(
+                PITCH_LENGTH / 4 + ox / 2, 0.0, PITCH_LENGTH / 2 - ox, PITCH_WIDTH
+            )
         clear = sim.params.offside_kick_margin
         for j in np.flatnonzero(sim.side == side):
             x, y = float(sim.pos[1 + j, 0]), float(sim.pos[1 + j, 1])
@@ -496,7 +519,9 @@ class IllegalDefenseRef(_Part):
         mode = sim.play_mode
         if mode in ILLEGAL_DEFENSE:
             side = mode.side
-            self.wait("after_time", side, AFTER_ILLEGAL_DEFENSE_WAIT, FREE_KICK.of(-side))
+            self.wait(
+                "after_time", side, AFTER_ILLEGAL_DEFENSE_WAIT, FREE_KICK.of(-side)
+            )
             return
         if mode != PlayMode.PLAY_ON:
             return
@@ -508,8 +533,12 @@ class IllegalDefenseRef(_Part):
             defending = RIGHT
         counts = [0, 0]
         if defending != NEUTRAL:
-            xs = sim.pos[1:, 0] * defending  # the defenders' own goal line at x = -HALF_LENGTH
-            near = (sim.side == defending) & (xs < -HALF_LENGTH + p.illegal_defense_dist_x)
+            xs = (
+                sim.pos[1:, 0] * defending
+            )  # the defenders' own goal line at x = -HALF_LENGTH
+            near = (sim.side == defending) & (
+                xs < -HALF_LENGTH + p.illegal_defense_dist_x
+            )
             counts[0 if defending == LEFT else 1] = int(np.count_nonzero(near))
         for k in (0, 1):
             if counts[k] >= p.illegal_defense_number:
@@ -622,14 +651,21 @@ class FreeKickRef(_Part):
         if self.timer > -1:
             self.timer -= 1
         if self.timer == 0:
-            self.ref.award_drop_ball(float(self.sim.pos[0, 0]), float(self.sim.pos[0, 1]))
+            self.ref.award_drop_ball(
+                float(self.sim.pos[0, 0]), float(self.sim.pos[0, 1])
+            )
 
     def analyse(self) -> None:
         sim, ref, p = self.sim, self.ref, self.sim.params
         mode = sim.play_mode
         if mode in FREE_KICK_FAULT:
             side = mode.side
-            self.wait("after_fault_time", side, AFTER_FREE_KICK_FAULT_WAIT, FREE_KICK.of(-side))
+            self.wait(
+                "after_fault_time",
+                side,
+                AFTER_FREE_KICK_FAULT_WAIT,
+                FREE_KICK.of(-side),
+            )
             return
         if mode in _NO_FREE_KICK_CHECK:
             return
@@ -656,7 +692,10 @@ class FreeKickRef(_Part):
         ):
             ref.change_mode(PlayMode.PLAY_ON)
         ref.place_players_in_field()
-        if mode not in (PlayMode.PLAY_ON, PlayMode.TIME_OVER) and mode not in FAULT_MODES:
+        if (
+            mode not in (PlayMode.PLAY_ON, PlayMode.TIME_OVER)
+            and mode not in FAULT_MODES
+        ):
             ref.clear_players_from_ball(-ref.kick_off_side)
         if mode in FREE_KICKS:
             self._countdown()
@@ -696,7 +735,10 @@ class TouchRef(_Part):
         sim = self.sim
         if abs(sim.pos[0, 0]) > HALF_LENGTH + sim.params.ball_size:
             return
-        if sim.play_mode == PlayMode.PLAY_ON and self.last_indirect_kicker not in (-1, i):
+        if sim.play_mode == PlayMode.PLAY_ON and self.last_indirect_kicker not in (
+            -1,
+            i,
+        ):
             self.last_indirect_kicker = -1
             self.indirect_mode = False
         if self.indirect_mode:
@@ -704,7 +746,11 @@ class TouchRef(_Part):
         if self.last_touched_time == sim.time and self.last_touched_accel <= accel:
             self.last_touched, self.last_touched_accel = i, accel
         elif self.last_touched_time < sim.time:
-            self.last_touched, self.last_touched_time, self.last_touched_accel = i, sim.time, accel
+            self.last_touched, self.last_touched_time, self.last_touched_accel = (
+                i,
+                sim.time,
+                accel,
+            )
 
     def ball_touched(self, i: int) -> None:
         self.kick_taken(i, 0.0)
@@ -738,7 +784,9 @@ class TouchRef(_Part):
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
         bs = sim.params.ball_size
         if abs(bx) > HALF_LENGTH + bs:
-            side = int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
+            side = (
+                int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
+            )
             if bx > HALF_LENGTH + bs:
                 if side == RIGHT:
                     ref.award_corner_kick(LEFT, bx, by)
@@ -750,7 +798,9 @@ class TouchRef(_Part):
                 elif sim.ball_holder < 0:
                     ref.award_goal_kick(LEFT, bx, by)
         elif abs(by) > HALF_WIDTH + bs:
-            side = int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
+            side = (
+                int(sim.side[self.last_touched]) if self.last_touched >= 0 else NEUTRAL
+            )
             if side == NEUTRAL:
                 ref.award_drop_ball(bx, by)
             else:
@@ -760,15 +810,23 @@ class TouchRef(_Part):
         """``Referee::crossGoalLine``: the ball entered ``side``'s goal in this cycle."""
         sim = self.sim
         ball = (float(sim.pos[0, 0]), float(sim.pos[0, 1]))
-        return cross_goal_line(side, self.prev_ball, ball, sim.params.ball_size, sim.params.goal_width)
+        return cross_goal_line(
+            side, self.prev_ball, ball, sim.params.ball_size, sim.params.goal_width
+        )
 
     def _check_goal(self) -> bool:
         sim, ref = self.sim, self.ref
-        if sim.play_mode in GOAL or sim.play_mode == PlayMode.TIME_OVER or self.indirect_mode:
+        if (
+            sim.play_mode in GOAL
+            or sim.play_mode == PlayMode.TIME_OVER
+            or self.indirect_mode
+        ):
             return False
         if abs(sim.pos[0, 0]) <= HALF_LENGTH + sim.params.ball_size:
             return False
-        holder_side = int(sim.side[sim.ball_holder]) if sim.ball_holder >= 0 else NEUTRAL
+        holder_side = (
+            int(sim.side[sim.ball_holder]) if sim.ball_holder >= 0 else NEUTRAL
+        )
         for goal_side in (LEFT, RIGHT):
             if holder_side in (NEUTRAL, goal_side) and self._cross_goal_line(goal_side):
                 scorer = -goal_side
@@ -777,9 +835,15 @@ class TouchRef(_Part):
                 ref.audio(f"{GOAL.of(scorer)}_{ref.score[0 if scorer == LEFT else 1]}")
                 ref.goals.append((sim.cycle, scorer, self.last_touched))
                 self.after_goal_time = 0
-                ref.place_ball_only(goal_side, float(sim.pos[0, 0]), float(sim.pos[0, 1]))
+                ref.place_ball_only(
+                    goal_side, float(sim.pos[0, 0]), float(sim.pos[0, 1])
+                )
                 p = sim.params
-                if p.half_time > 0 and p.golden_goal and sim.time >= p.half_time_cycles * p.nr_normal_halfs:
+                if (
+                    p.half_time > 0
+                    and p.golden_goal
+                    and sim.time >= p.half_time_cycles * p.nr_normal_halfs
+                ):
                     ref.change_mode(PlayMode.TIME_OVER)
                 else:
                     ref.change_mode(GOAL.of(scorer))
@@ -837,7 +901,9 @@ class CatchRef(_Part):
         if sim.params.back_passes and not stopped and self._same_team(last, c):
             if last == c and before >= 0 and not self._same_team(before, c):
                 pass  # the goalie's own kick after an opponent's
-            elif sim.time == self.last_passer_time and (before < 0 or not self._same_team(before, c)):
+            elif sim.time == self.last_passer_time and (
+                before < 0 or not self._same_team(before, c)
+            ):
                 pass  # kick and catch in the same cycle
             else:
                 self._back_pass(side)
@@ -886,12 +952,20 @@ class CatchRef(_Part):
         if mode in BACK_PASS:
             side = mode.side
             self.wait(
-                "after_back_pass_time", side, AFTER_BACKPASS_WAIT, INDIRECT_FREE_KICK.of(-side)
+                "after_back_pass_time",
+                side,
+                AFTER_BACKPASS_WAIT,
+                INDIRECT_FREE_KICK.of(-side),
             )
             return
         if mode in CATCH_FAULT:
             side = mode.side
-            self.wait("after_catch_fault_time", side, AFTER_CATCH_FAULT_WAIT, FREE_KICK.of(-side))
+            self.wait(
+                "after_catch_fault_time",
+                side,
+                AFTER_CATCH_FAULT_WAIT,
+                FREE_KICK.of(-side),
+            )
             return
         c = sim.ball_holder
         if c >= 0 and mode not in GOAL and mode != PlayMode.TIME_OVER:
@@ -984,21 +1058,36 @@ class FoulRef(_Part):
             return
         side = mode.side
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        kick = INDIRECT_FREE_KICK if in_penalty_area(side, bx, by, sim.params.ball_size) else FREE_KICK
+        kick = (
+            INDIRECT_FREE_KICK
+            if in_penalty_area(side, bx, by, sim.params.ball_size)
+            else FREE_KICK
+        )
         self.wait("after_foul_time", side, AFTER_FOUL_WAIT, kick.of(-side))
 
 
 # --- the façade -----------------------------------------------------------------------------------
-_HOOKS = ("kick_taken", "failed_kick_taken", "tackle_taken", "failed_tackle_taken",
-          "ball_touched", "ball_caught", "ball_punched", "play_mode_change")  # fmt: skip
+_HOOKS = (
+    "kick_taken",
+    "failed_kick_taken",
+    "tackle_taken",
+    "failed_tackle_taken",
+    "ball_touched",
+    "ball_caught",
+    "ball_punched",
+    "play_mode_change",
+)
 
 
 def _overriding(parts: tuple[_Part, ...], hook: str) -> tuple[_Part, ...]:
     """The parts, in order, whose ``hook`` is not ``_Part``'s no-op (``tackle_taken``
     defaults to ``kick_taken``, so a part overriding either one counts for it)."""
     names = (hook, "kick_taken") if hook == "tackle_taken" else (hook,)
-    return tuple(p for p in parts
-                 if any(getattr(type(p), h) is not getattr(_Part, h) for h in names))  # fmt: skip
+    return tuple(
+        p
+        for p in parts
+        if any(getattr(type(p), h) is not getattr(_Part, h) for h in names)
+    )
 
 
 class Referee:
@@ -1026,9 +1115,15 @@ class Referee:
         self.foul_ref = FoulRef(self)
         self.illegal_defense_ref = IllegalDefenseRef(self)
         self.parts: tuple[_Part, ...] = (
-            self.time_ref, self.ball_stuck_ref, self.offside_ref, self.free_kick_ref,
-            self.touch_ref, self.catch_ref, self.foul_ref, self.illegal_defense_ref,
-        )  # fmt: skip
+            self.time_ref,
+            self.ball_stuck_ref,
+            self.offside_ref,
+            self.free_kick_ref,
+            self.touch_ref,
+            self.catch_ref,
+            self.foul_ref,
+            self.illegal_defense_ref,
+        )
         # per hook, only the parts that override it (the others' hooks are no-ops)
         self._on = {h: _overriding(self.parts, h) for h in _HOOKS}
         sim.attach_referee(self)
@@ -1126,7 +1221,10 @@ class Referee:
         if count < p.nr_normal_halfs:
             sim.set_time(ht * count)
         else:
-            sim.set_time(ht * p.nr_normal_halfs + p.extra_half_time_cycles * (count - p.nr_normal_halfs))
+            sim.set_time(
+                ht * p.nr_normal_halfs
+                + p.extra_half_time_cycles * (count - p.nr_normal_halfs)
+            )
         if count == p.nr_normal_halfs:
             sim.recover_capacity()
 
@@ -1175,7 +1273,9 @@ class Referee:
         of the centre circle."""
         sim = self.sim
         rng = sim.rng
-        kick_off_offside = sim.params.forbid_kick_off_offside and sim.play_mode in KICK_OFF
+        kick_off_offside = (
+            sim.params.forbid_kick_off_offside and sim.play_mode in KICK_OFF
+        )
         for j in range(sim.n_players):
             side = int(sim.side[j])
             size = float(sim.psize[j])
@@ -1184,8 +1284,14 @@ class Referee:
                 if kick_off_offside:
                     x = -size * side
                 else:
-                    x = rng.uniform(-HALF_LENGTH, 0.0) if side == LEFT else rng.uniform(0.0, HALF_LENGTH)
-                    y = rng.uniform(-HALF_WIDTH, HALF_WIDTH)  # RArea::randomize: x, then y
+                    x = (
+                        rng.uniform(-HALF_LENGTH, 0.0)
+                        if side == LEFT
+                        else rng.uniform(0.0, HALF_LENGTH)
+                    )
+                    y = rng.uniform(
+                        -HALF_WIDTH, HALF_WIDTH
+                    )  # RArea::randomize: x, then y
             if side != self.kick_off_side:
                 r = CENTER_CIRCLE_R + size
                 if math.sqrt(x * x + y * y) <= r:
@@ -1198,7 +1304,9 @@ class Referee:
         mode = sim.play_mode
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
         bs = sim.params.ball_size
-        near = mode in _NEAR_CLEAR or (mode in _FOULS and in_penalty_area(mode.side, bx, by, bs))
+        near = mode in _NEAR_CLEAR or (
+            mode in _FOULS and in_penalty_area(mode.side, bx, by, bs)
+        )
         clear = GOAL_AREA_LENGTH if near else CENTER_CIRCLE_R
         indirect = mode in _INDIRECT
         max_x, max_y = HALF_LENGTH + PITCH_MARGIN, HALF_WIDTH + PITCH_MARGIN
@@ -1265,7 +1373,9 @@ class Verdict(NamedTuple):
 
     goal: int  #: the side that scored (LEFT, RIGHT), NEUTRAL for no goal
     restarted: bool  #: play restarts: a set play began, or the ball was put back
-    out_of_play: bool  #: play stopped in this cycle (the ball out, a foul, an offside, ...)
+    out_of_play: (
+        bool  #: play stopped in this cycle (the ball out, a foul, an offside, ...)
+    )
 
 
 class Judge:
@@ -1292,7 +1402,9 @@ class Judge:
             placement, :func:`soccer_env.scenarios.put_players`).
     """
 
-    def __init__(self, params: ServerParams, place_players: Callable[[Simulator, int], None]) -> None:
+    def __init__(
+        self, params: ServerParams, place_players: Callable[[Simulator, int], None]
+    ) -> None:
         self.params = params
         self.place_players = place_players
         self._goal_x = HALF_LENGTH + params.ball_size
@@ -1321,13 +1433,19 @@ class Judge:
         if sim.referee is not None:
             goal, restarted, out_of_play = self._read_referee(sim, prev_mode)
         else:
-            goal, restarted, out_of_play = self._referee_off(sim, prev_ball, ball, restart_after_goal)
-        if not restarted:  # a ball moved further than physics can: the referee placed it
+            goal, restarted, out_of_play = self._referee_off(
+                sim, prev_ball, ball, restart_after_goal
+            )
+        if (
+            not restarted
+        ):  # a ball moved further than physics can: the referee placed it
             dx, dy = ball[0] - prev_ball[0], ball[1] - prev_ball[1]
             restarted = dx * dx + dy * dy > self.max_ball_step2
         return Verdict(goal, restarted, out_of_play)
 
-    def _read_referee(self, sim: Simulator, prev_mode: PlayMode) -> tuple[int, bool, bool]:
+    def _read_referee(
+        self, sim: Simulator, prev_mode: PlayMode
+    ) -> tuple[int, bool, bool]:
         mode = sim.play_mode
         goal, restarted, out_of_play = NEUTRAL, False, False
         if mode != prev_mode:
@@ -1350,7 +1468,9 @@ class Judge:
         bx, by = ball
         goal = NEUTRAL
         if abs(bx) > self._goal_x:
-            goal = goal_scored(prev_ball, ball, self.params.ball_size, self.params.goal_width)
+            goal = goal_scored(
+                prev_ball, ball, self.params.ball_size, self.params.goal_width
+            )
         out_of_play = abs(bx) > self._goal_x or abs(by) > self._out_y
         restarted = False
         if goal and restart_after_goal:

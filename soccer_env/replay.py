@@ -52,9 +52,20 @@ _SKIPPED = frozenset({"team_graphic_l", "team_graphic_r", "team_graphic", "draw"
 _NUM = r"([^ ()]+)"  # float() checks it
 _FAST_BALL = re.compile(r"\(show (\d+) \(\(b\) " + " ".join([_NUM] * 4) + r"\)")
 _FAST_PLAYER = re.compile(
-    r" \(\((l|r) (\d+)\) (\d+) (0x[0-9a-fA-F]+|\d+) " + " ".join([_NUM] * 6)
-    + r"(?: " + _NUM + " " + _NUM + r")? \(v ([hl]) " + _NUM + r"\)"
-    + r"(?: \(fp " + _NUM + " " + _NUM + r"\))? \(s ([^()]*)\)(?: \(f ([lr]) (\d+)\))?"
+    r" \(\((l|r) (\d+)\) (\d+) (0x[0-9a-fA-F]+|\d+) "
+    + " ".join([_NUM] * 6)
+    + r"(?: "
+    + _NUM
+    + " "
+    + _NUM
+    + r")? \(v ([hl]) "
+    + _NUM
+    + r"\)"
+    + r"(?: \(fp "
+    + _NUM
+    + " "
+    + _NUM
+    + r"\))? \(s ([^()]*)\)(?: \(f ([lr]) (\d+)\))?"
     + r" \(c ([\d ]*)\)\)"
 )
 
@@ -156,7 +167,9 @@ def _params(items: list[Any], where: str) -> dict[str, Any]:
 
 def _player(entry: Any, where: str) -> PlayerShow:
     if not isinstance(entry, list) or len(entry) < 9 or not isinstance(entry[0], list):
-        raise ValueError(f"{where}: a player entry must be ((side unum) type state x y vx vy body neck ...), got {str(entry)[:80]}")
+        raise ValueError(
+            f"{where}: a player entry must be ((side unum) type state x y vx vy body neck ...), got {str(entry)[:80]}"
+        )
     head = entry[0]
     if len(head) != 2 or head[0] not in ("l", "r"):
         raise ValueError(f"{where}: bad player id {head!r}")
@@ -172,8 +185,13 @@ def _player(entry: Any, where: str) -> PlayerShow:
     atoms = [t for t in rest if not isinstance(t, list)]
     if atoms:
         if len(atoms) != 2:
-            raise ValueError(f"{where}: {tag}: expected the two pointing values, got {atoms!r}")
-        p.point = (_num(atoms[0], where, f"{tag} point"), _num(atoms[1], where, f"{tag} point"))
+            raise ValueError(
+                f"{where}: {tag}: expected the two pointing values, got {atoms!r}"
+            )
+        p.point = (
+            _num(atoms[0], where, f"{tag} point"),
+            _num(atoms[1], where, f"{tag} point"),
+        )
     for grp in (t for t in rest if isinstance(t, list)):
         if not grp:
             raise ValueError(f"{where}: {tag}: empty group ()")
@@ -183,7 +201,10 @@ def _player(entry: Any, where: str) -> PlayerShow:
                 raise ValueError(f"{where}: {tag}: bad view {grp!r}")
             p.view = (grp[1], _num(grp[2], where, f"{tag} view width"))
         elif key == "fp":
-            p.focus_point = (_num(grp[1], where, f"{tag} fp"), _num(grp[2], where, f"{tag} fp"))
+            p.focus_point = (
+                _num(grp[1], where, f"{tag} fp"),
+                _num(grp[2], where, f"{tag} fp"),
+            )
         elif key == "s":
             p.stamina = tuple(_num(v, where, f"{tag} stamina") for v in grp[1:])
             if len(p.stamina) not in (3, 4):
@@ -206,21 +227,34 @@ def _fast_show(text: str, mode: str, score: tuple[int, int], n: int) -> Frame | 
         return None
 
 
-def _fast_show_unchecked(text: str, mode: str, score: tuple[int, int], n: int) -> Frame | None:
+def _fast_show_unchecked(
+    text: str, mode: str, score: tuple[int, int], n: int
+) -> Frame | None:
     low = text.lower()
     if "nan" in low or "inf" in low:  # float() takes them; the full parser refuses them
         return None
     m = _FAST_BALL.match(text)
     if m is None:
         return None
-    frame = Frame(int(m.group(1)), mode, score, tuple(float(v) for v in m.groups()[1:]), line=n)  # type: ignore[arg-type]
+    frame = Frame(
+        int(m.group(1)), mode, score, tuple(float(v) for v in m.groups()[1:]), line=n
+    )  # type: ignore[arg-type]
     pos = m.end()
     for pm in _FAST_PLAYER.finditer(text, pos):
         if pm.start() != pos:
             return None
         g = pm.groups()
-        p = PlayerShow(g[0], int(g[1]), int(g[2]), int(g[3], 0), (float(g[4]), float(g[5])),
-                       (float(g[6]), float(g[7])), float(g[8]), float(g[9]), (g[12], float(g[13])))  # fmt: skip
+        p = PlayerShow(
+            g[0],
+            int(g[1]),
+            int(g[2]),
+            int(g[3], 0),
+            (float(g[4]), float(g[5])),
+            (float(g[6]), float(g[7])),
+            float(g[8]),
+            float(g[9]),
+            (g[12], float(g[13])),
+        )
         if g[10] is not None:
             p.point = (float(g[10]), float(g[11]))
         if g[14] is not None:
@@ -284,11 +318,17 @@ class ReplayLog:
             if first[:3] == "ULG" and head[3:].isdigit():
                 self.version = int(head[3:])
             elif head.startswith("{") or head.startswith("["):
-                raise ValueError(f"{self.path}:1: a JSON game log (game_log_version -1) is not read; write ULG6")
+                raise ValueError(
+                    f"{self.path}:1: a JSON game log (game_log_version -1) is not read; write ULG6"
+                )
             else:
-                raise ValueError(f"{self.path}:1: not a text game log (expected ULG4/5/6, got {head[:20]!r})")
+                raise ValueError(
+                    f"{self.path}:1: not a text game log (expected ULG4/5/6, got {head[:20]!r})"
+                )
             if self.version not in (4, 5, 6):
-                raise ValueError(f"{self.path}:1: ULG{self.version} is not read (only the text formats ULG4, ULG5, ULG6)")
+                raise ValueError(
+                    f"{self.path}:1: ULG{self.version} is not read (only the text formats ULG4, ULG5, ULG6)"
+                )
             for n, line in enumerate(fh, start=2):
                 text = line.strip()
                 if not text:
@@ -303,11 +343,20 @@ class ReplayLog:
                 kind = rec[0]
                 if kind == "show":
                     if len(rec) < 3:
-                        raise ValueError(f"{where}: (show T (ball) players...) is too short")
+                        raise ValueError(
+                            f"{where}: (show T (ball) players...) is too short"
+                        )
                     t = _int(rec[1], where, "time")
                     ball = rec[2]
-                    if not (isinstance(ball, list) and ball and ball[0] == ["b"] and len(ball) == 5):
-                        raise ValueError(f"{where}: expected ((b) x y vx vy), got {str(ball)[:60]}")
+                    if not (
+                        isinstance(ball, list)
+                        and ball
+                        and ball[0] == ["b"]
+                        and len(ball) == 5
+                    ):
+                        raise ValueError(
+                            f"{where}: expected ((b) x y vx vy), got {str(ball)[:60]}"
+                        )
                     bv = tuple(_num(v, where, "ball value") for v in ball[1:])
                     frame = Frame(t, mode, score, bv, line=n)  # type: ignore[arg-type]
                     for entry in rec[3:]:
@@ -316,12 +365,16 @@ class ReplayLog:
                     self.frames.append(frame)
                 elif kind == "playmode":
                     if len(rec) != 3 or rec[2] not in PLAY_MODES:
-                        raise ValueError(f"{where}: bad (playmode T mode): {text[:60]!r}")
+                        raise ValueError(
+                            f"{where}: bad (playmode T mode): {text[:60]!r}"
+                        )
                     _int(rec[1], where, "time")
                     mode = rec[2]
                 elif kind == "team":
                     if len(rec) not in (6, 10):
-                        raise ValueError(f"{where}: bad (team T left right sl sr [pen ...]): {text[:60]!r}")
+                        raise ValueError(
+                            f"{where}: bad (team T left right sl sr [pen ...]): {text[:60]!r}"
+                        )
                     _int(rec[1], where, "time")
                     self.team_names = (str(rec[2]), str(rec[3]))
                     score = (_int(rec[4], where, "score"), _int(rec[5], where, "score"))
@@ -336,8 +389,14 @@ class ReplayLog:
                     self.player_types[int(pt["id"])] = pt
                 elif kind == "msg":
                     if len(rec) < 4:
-                        raise ValueError(f"{where}: bad (msg T board \"text\")")
-                    self.messages.append((_int(rec[1], where, "time"), _int(rec[2], where, "board"), str(rec[3]).strip('"')))
+                        raise ValueError(f'{where}: bad (msg T board "text")')
+                    self.messages.append(
+                        (
+                            _int(rec[1], where, "time"),
+                            _int(rec[2], where, "board"),
+                            str(rec[3]).strip('"'),
+                        )
+                    )
                 elif kind in _SKIPPED:
                     continue
                 else:
@@ -361,16 +420,30 @@ class ReplayLog:
     def params(self) -> ServerParams:
         """The log's server parameters (names the simulator does not model are ignored)."""
         pt0 = self.player_types.get(0)
-        return ServerParams.from_server_messages(self.server_param, pt0) if self.server_param else ServerParams()
+        return (
+            ServerParams.from_server_messages(self.server_param, pt0)
+            if self.server_param
+            else ServerParams()
+        )
 
     def simulator(self) -> Simulator:
         """A simulator with the log's parameters, roster and team names (not yet set to a
         frame: see :meth:`apply`)."""
         if self._sim is None:
             n_left, n_right, goalies = self.roster()
-            names = tuple(n if n != "null" else d for n, d in zip(self.team_names, ("left", "right"), strict=True))
-            self._sim = Simulator(self.params(), n_left=n_left, n_right=n_right, goalies=goalies,
-                                  team_names=names, rng=0, play_mode=PlayMode.PLAY_ON)  # fmt: skip
+            names = tuple(
+                n if n != "null" else d
+                for n, d in zip(self.team_names, ("left", "right"), strict=True)
+            )
+            self._sim = Simulator(
+                self.params(),
+                n_left=n_left,
+                n_right=n_right,
+                goalies=goalies,
+                team_names=names,
+                rng=0,
+                play_mode=PlayMode.PLAY_ON,
+            )
         return self._sim
 
     def apply(self, frame: Frame, sim: Simulator | None = None) -> Simulator:
@@ -411,7 +484,9 @@ class ReplayLog:
 
 
 # ----------------------------------------------------------------------------- rendering
-def write_video(log: ReplayLog, path: str | Path, *, fps: int = 10, width: int = 840) -> int:
+def write_video(
+    log: ReplayLog, path: str | Path, *, fps: int = 10, width: int = 840
+) -> int:
     """Render every show with :class:`soccer_env.render.Renderer` into a video; returns the
     number of frames."""
     from soccer_env.render import Renderer, VideoWriter
@@ -420,17 +495,23 @@ def write_video(log: ReplayLog, path: str | Path, *, fps: int = 10, width: int =
     n = 0
     with VideoWriter(path, fps=fps) as video:
         for sim in log:
-            video.append(renderer.frame(sim, score=log.frame.score, team_names=log.team_names))
+            video.append(
+                renderer.frame(sim, score=log.frame.score, team_names=log.team_names)
+            )
             n += 1
     return n
 
 
 def main(argv: list[str] | None = None) -> int:
     """``soccer replay``: read a game log; write a video and/or the browser viewer."""
-    ap = argparse.ArgumentParser(prog="soccer replay", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="soccer replay", description=__doc__.splitlines()[0]
+    )
     ap.add_argument("file", help="an rcssserver game log (.rcg or .rcg.gz, ULG4/5/6)")
     ap.add_argument("--video", default=None, help="write a video (.mp4 or .gif)")
-    ap.add_argument("--html", default=None, help="write the self-contained browser viewer")
+    ap.add_argument(
+        "--html", default=None, help="write the self-contained browser viewer"
+    )
     ap.add_argument("--fps", type=int, default=10)
     ap.add_argument("--width", type=int, default=840, help="video width in pixels")
     args = ap.parse_args(argv)
@@ -441,8 +522,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     first, last = log.frames[0], log.frames[-1]
     l, r = log.team_names
-    print(f"{args.file}: ULG{log.version}, {l} {last.score[0]} - {last.score[1]} {r}, "
-          f"{len(log)} shows, time {first.time}..{last.time}")  # fmt: skip
+    print(
+        f"{args.file}: ULG{log.version}, {l} {last.score[0]} - {last.score[1]} {r}, "
+        f"{len(log)} shows, time {first.time}..{last.time}"
+    )
     try:
         if args.html:
             from soccer_env.viewer import write_html

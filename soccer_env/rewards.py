@@ -51,7 +51,9 @@ def register(name: str):
     """Class decorator: make a reward term available under ``name`` in ``[rewards]``."""
 
     def deco(cls: type) -> type:
-        setattr(cls, "name", name)  # the class attribute every kind has (setattr: for mypy)
+        setattr(
+            cls, "name", name
+        )  # the class attribute every kind has (setattr: for mypy)
         REWARD_TERMS[name] = cls
         return cls
 
@@ -76,8 +78,17 @@ class StepEvents:
         prev_possession: the same before the cycle.
     """
 
-    __slots__ = ("ball", "goal", "kicked", "possession", "possessor", "prev_ball",
-                 "prev_possession", "restarted", "toucher")  # fmt: skip
+    __slots__ = (
+        "ball",
+        "goal",
+        "kicked",
+        "possession",
+        "possessor",
+        "prev_ball",
+        "prev_possession",
+        "restarted",
+        "toucher",
+    )
 
     def __init__(self) -> None:
         self.goal = 0
@@ -190,7 +201,9 @@ class Checkpoints(_Term):
 class Rewards:
     """The weighted sum of the selected terms (weights from config; 0 = not selected)."""
 
-    def __init__(self, roster: Roster, params: ServerParams, weights: Mapping[str, float]) -> None:
+    def __init__(
+        self, roster: Roster, params: ServerParams, weights: Mapping[str, float]
+    ) -> None:
         self.roster = roster
         self.weights = {t: float(w) for t, w in weights.items() if w != 0.0}
         self.terms = {t: REWARD_TERMS[t](roster, params) for t in self.weights}
@@ -201,7 +214,9 @@ class Rewards:
         for term in self.terms.values():
             term.reset(sim)
 
-    def compute(self, sim: Any, ev: StepEvents) -> tuple[list[float], dict[str, list[float]]]:
+    def compute(
+        self, sim: Any, ev: StepEvents
+    ) -> tuple[list[float], dict[str, list[float]]]:
         """Total reward per agent and each term's unweighted values, as lists of floats
         in agent order (the lists may be shared: read them, do not change them)."""
         total = None

@@ -27,9 +27,16 @@ if TYPE_CHECKING:  # pragma: no cover
 
 # an installed wheel holds configs/ as soccer_env/configs; a checkout has it at its root
 _PACKAGED = Path(__file__).resolve().parent / "configs"
-CONFIG_DIR = _PACKAGED if _PACKAGED.is_dir() else Path(__file__).resolve().parent.parent / "configs"
+CONFIG_DIR = (
+    _PACKAGED
+    if _PACKAGED.is_dir()
+    else Path(__file__).resolve().parent.parent / "configs"
+)
 SCENARIO_DIR = CONFIG_DIR / "scenarios"
-KICK_OFF_SPOT = (-0.6, 0.0)  # the kick-off taker, own frame: the ball is kickable from here
+KICK_OFF_SPOT = (
+    -0.6,
+    0.0,
+)  # the kick-off taker, own frame: the ball is kickable from here
 GOALIE_SPOT = (-HALF_LENGTH + 2.5, 0.0)
 
 # Field players' spots, own frame (attacking +x), own half, outside the centre circle;
@@ -111,8 +118,9 @@ def team_spots(cfg: EnvConfig, side: int, kick_off_side: int) -> np.ndarray:
     return formation(n, goalie, kick_off=side == kick_off_side)
 
 
-def put_players(sim: Simulator, cfg: EnvConfig, rng: np.random.Generator,
-                kick_off_side: int) -> None:  # fmt: skip
+def put_players(
+    sim: Simulator, cfg: EnvConfig, rng: np.random.Generator, kick_off_side: int
+) -> None:
     """Players to their start spots (with the configured jitter), at rest, facing +x in
     their team's frame; then the simulator separates any overlaps."""
     jitter = cfg.start.jitter
@@ -144,6 +152,13 @@ def put_ball(sim: Simulator, cfg: EnvConfig, rng: np.random.Generator) -> None:
 
 
 __all__ = [
-    "CONFIG_DIR", "FIELD_SPOTS", "SCENARIO_DIR", "formation", "list_scenarios", "put_ball",
-    "put_players", "scenario_path", "team_spots",
-]  # fmt: skip
+    "CONFIG_DIR",
+    "FIELD_SPOTS",
+    "SCENARIO_DIR",
+    "formation",
+    "list_scenarios",
+    "put_ball",
+    "put_players",
+    "scenario_path",
+    "team_spots",
+]

@@ -77,9 +77,17 @@ from soccer_env.play_modes import (
 
 #: play modes that stop the objects and the clock (``Stadium::step``'s stoppages)
 STOPPAGE_MODES: frozenset[PlayMode] = frozenset(
-    {*GOAL, *OFFSIDE, *ILLEGAL_DEFENSE, *FOUL_CHARGE, *FOUL_PUSH, *BACK_PASS,
-     *FREE_KICK_FAULT, *CATCH_FAULT}
-)  # fmt: skip
+    {
+        *GOAL,
+        *OFFSIDE,
+        *ILLEGAL_DEFENSE,
+        *FOUL_CHARGE,
+        *FOUL_PUSH,
+        *BACK_PASS,
+        *FREE_KICK_FAULT,
+        *CATCH_FAULT,
+    }
+)
 #: play modes in which a kick is refused (``Player::kick``)
 KICK_REFUSED_MODES = STOPPAGE_MODES | {PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}
 #: ... and a tackle's effect (``Player::tackle``: a catch fault does not stop it)
@@ -142,14 +150,19 @@ class Simulator:
                 raise ValueError(f"{name} must be an integer in 0..11, got {n!r}")
         play_mode = PlayMode.parse(play_mode)
         self.params = p = params if params is not None else ServerParams()
-        self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        self.rng = (
+            rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        )
         self.team_names = tuple(team_names)
         self.referee: Referee | None = None
         self.n_left, self.n_right = int(n_left), int(n_right)
         n = self.n_players = self.n_left + self.n_right
-        self.side = np.array([LEFT] * self.n_left + [RIGHT] * self.n_right, dtype=np.int64)
+        self.side = np.array(
+            [LEFT] * self.n_left + [RIGHT] * self.n_right, dtype=np.int64
+        )
         self.unum = np.array(
-            list(range(1, self.n_left + 1)) + list(range(1, self.n_right + 1)), dtype=np.int64
+            list(range(1, self.n_left + 1)) + list(range(1, self.n_right + 1)),
+            dtype=np.int64,
         )
         self.goalie = np.zeros(n, dtype=bool)
         if goalies is None:
@@ -172,7 +185,9 @@ class Simulator:
         )
         self.rand = np.concatenate(([p.ball_rand], p.player_rand * prand))
         self.slowness = np.where(
-            self.side == LEFT, p.slowness_on_top_for_left_team, p.slowness_on_top_for_right_team
+            self.side == LEFT,
+            p.slowness_on_top_for_left_team,
+            p.slowness_on_top_for_right_team,
         )
         # --- per-player type constants (all of type 0) ------------------------------------
         self.psize = self.size[1:]
@@ -189,8 +204,12 @@ class Simulator:
         self.effort_min = p.effort_min * ones
         self.catch_stretch = p.catchable_area_l_stretch * ones
         self.player_type = np.zeros(n, dtype=np.int64)  # type ids (set_player_type)
-        self.player_types: list | None = None  # the type table (soccer_env.hetero), if any
-        self._default_types = {name: getattr(self, name).copy() for name in self._TYPE_ARRAYS}
+        self.player_types: list | None = (
+            None  # the type table (soccer_env.hetero), if any
+        )
+        self._default_types = {
+            name: getattr(self, name).copy() for name in self._TYPE_ARRAYS
+        }
         self.posts = np.array(p.goal_post_positions)
         self._post_x, self._post_y = (float(v) for v in self.posts[1])
         self._zeros_n = np.zeros(n)
@@ -199,9 +218,14 @@ class Simulator:
         self._kick_state = np.zeros(n, dtype=np.int64)
         self._kick_rand = bool(np.count_nonzero(self.kick_rand > 0))
         self._dash_limits = np.array(
-            [p.min_dash_power, p.max_dash_power, p.min_dash_angle, p.max_dash_angle,
-             p.dash_angle_step]
-        )  # fmt: skip
+            [
+                p.min_dash_power,
+                p.max_dash_power,
+                p.min_dash_angle,
+                p.max_dash_angle,
+                p.dash_angle_step,
+            ]
+        )
         self._turn_limits = np.array([p.minmoment, p.maxmoment])
         self._kick_limits = np.array([p.minpower, p.maxpower, p.minmoment, p.maxmoment])
         self._slow_on_top = bool(np.count_nonzero(self.slowness != 1.0))
@@ -214,7 +238,9 @@ class Simulator:
         self.pos = np.zeros((n + 1, 2))
         self.vel = np.zeros((n + 1, 2))
         self.acc = np.zeros((n + 1, 2))
-        self.body = np.zeros(n)  # radians; every player connects facing +x (Player::Player)
+        self.body = np.zeros(
+            n
+        )  # radians; every player connects facing +x (Player::Player)
         self.body_c = self.body.copy()  # committed body angle
         self.neck = np.zeros(n)
         self.neck_c = np.zeros(n)
@@ -246,9 +272,13 @@ class Simulator:
         self.recorded_tackles: dict[int, bool] = {}
         self.play_mode = play_mode
         self.time = 0  # the server clock
-        self.stoppage = 0  # cycles since the clock last advanced (Stadium's stoppage time)
+        self.stoppage = (
+            0  # cycles since the clock last advanced (Stadium's stoppage time)
+        )
         self.cycle = 0  # steps simulated
-        self.pos[1:, 0] = -3.0 * self.unum * self.side  # off-pitch start spots (spec §7.2)
+        self.pos[1:, 0] = (
+            -3.0 * self.unum * self.side
+        )  # off-pitch start spots (spec §7.2)
         self.pos[1:, 1] = -37.0
         self._pymunk = None  # the "pymunk" collision model's world
         self._mirror = None  # the Space mirrored on demand in the "rcss" model
@@ -271,9 +301,13 @@ class Simulator:
         return int(unum - 1 if s == LEFT else self.n_left + unum - 1)
 
     def _side_of(self, side: int | str) -> int:
-        if side in (LEFT, "l", "left") or (isinstance(side, str) and side == self.team_names[0]):
+        if side in (LEFT, "l", "left") or (
+            isinstance(side, str) and side == self.team_names[0]
+        ):
             return LEFT
-        if side in (RIGHT, "r", "right") or (isinstance(side, str) and side == self.team_names[1]):
+        if side in (RIGHT, "r", "right") or (
+            isinstance(side, str) and side == self.team_names[1]
+        ):
             return RIGHT
         raise ValueError(f"unknown side or team {side!r} (teams are {self.team_names})")
 
@@ -320,7 +354,10 @@ class Simulator:
             for c in commands.parse_player_command(cmd):
                 self.command(player, c)
             return
-        if not isinstance(player, (int, np.integer)) or not 0 <= player < self.n_players:
+        if (
+            not isinstance(player, (int, np.integer))
+            or not 0 <= player < self.n_players
+        ):
             raise ValueError(f"no player index {player!r} (there are {self.n_players})")
         player = int(player)
         i = np.array([player])
@@ -328,7 +365,9 @@ class Simulator:
             if not self.turn_neck_done[player]:
                 self._turn_neck(i, np.array([cmd.moment]))
             return
-        if isinstance(cmd, commands.LegDash):  # Player::dashLeftLeg/RightLeg test only the legs
+        if isinstance(
+            cmd, commands.LegDash
+        ):  # Player::dashLeftLeg/RightLeg test only the legs
             for leg, spec in enumerate((cmd.left, cmd.right)):
                 if spec is not None and not self.leg_busy[player, leg]:
                     self._dash_leg(i, leg, np.array([spec[0]]), np.array([spec[1]]))
@@ -385,19 +424,48 @@ class Simulator:
             turns = self._player_rand and np.count_nonzero(kind == TURN)
             rand_t = self.rng.random(n) if turns else self._zeros_n
             kicks = np.count_nonzero(kind == KICK)
-            u_kick = self.rng.random((n, 2)) if kicks and self._kick_rand else self._zeros_n2
+            u_kick = (
+                self.rng.random((n, 2)) if kicks and self._kick_rand else self._zeros_n2
+            )
             self._kick_accel[:] = 0.0
             self._kick_state[:] = 0
             kernels.main_commands(
-                kind, arg0, arg1, self.command_done, self.leg_on, self.leg_busy,
-                self.leg_power, self.leg_dir, self.leg_rate, self.dash_cycles, self.pos,
-                self.vel, self.acc, self.body, self.body_c, self.inertia, self.rand,
-                self.kickable_area, self.psize, self.kick_power_rate, self.kickable_margin,
-                self.kick_rand, self.play_mode not in KICK_REFUSED_MODES, rand_t, u_kick,
-                self._kick_accel, self._kick_state, self._dash_limits, self._turn_limits,
-                self._kick_limits, p.ball_size, p.ball_speed_max, p.ball_decay,
-                p.side_dash_rate, p.back_dash_rate,
-            )  # fmt: skip
+                kind,
+                arg0,
+                arg1,
+                self.command_done,
+                self.leg_on,
+                self.leg_busy,
+                self.leg_power,
+                self.leg_dir,
+                self.leg_rate,
+                self.dash_cycles,
+                self.pos,
+                self.vel,
+                self.acc,
+                self.body,
+                self.body_c,
+                self.inertia,
+                self.rand,
+                self.kickable_area,
+                self.psize,
+                self.kick_power_rate,
+                self.kickable_margin,
+                self.kick_rand,
+                self.play_mode not in KICK_REFUSED_MODES,
+                rand_t,
+                u_kick,
+                self._kick_accel,
+                self._kick_state,
+                self._dash_limits,
+                self._turn_limits,
+                self._kick_limits,
+                p.ball_size,
+                p.ball_speed_max,
+                p.ball_decay,
+                p.side_dash_rate,
+                p.back_dash_rate,
+            )
             if kicks:
                 self._after_kicks()
         if np.count_nonzero(kind >= TACKLE):
@@ -425,7 +493,9 @@ class Simulator:
                     self.referee.failed_kick_taken(int(i))
 
     # -- dash -------------------------------------------------------------------------------
-    def _dash_leg(self, i: np.ndarray, leg: int | slice, power: np.ndarray, direction: np.ndarray) -> None:
+    def _dash_leg(
+        self, i: np.ndarray, leg: int | slice, power: np.ndarray, direction: np.ndarray
+    ) -> None:
         """``Leg::dash``: store a leg's dash for the next step (clipped, direction rounded).
 
         ``leg`` is 0 (left), 1 (right) or ``slice(None)`` for both legs.
@@ -459,11 +529,27 @@ class Simulator:
         p = self.params
         u = self.rng.random(self.n_players) if self._player_rand else self._zeros_n
         kernels.dash_effects(
-            self.leg_on, self.leg_power, self.leg_dir, self.leg_rate, self.stamina,
-            self.extra_stamina, self.effort, self.dash_power_rate, self.pos, self.vel,
-            self.acc, self.body, self.body_c, self.psize, self.slowness, self.rand, u,
-            p.min_dash_power, p.max_dash_power, self.dash_count,
-        )  # fmt: skip
+            self.leg_on,
+            self.leg_power,
+            self.leg_dir,
+            self.leg_rate,
+            self.stamina,
+            self.extra_stamina,
+            self.effort,
+            self.dash_power_rate,
+            self.pos,
+            self.vel,
+            self.acc,
+            self.body,
+            self.body_c,
+            self.psize,
+            self.slowness,
+            self.rand,
+            u,
+            p.min_dash_power,
+            p.max_dash_power,
+            self.dash_count,
+        )
 
     # -- turn ---------------------------------------------------------------------------------
     def _turn_neck(self, i: np.ndarray, moment: np.ndarray) -> None:
@@ -508,8 +594,14 @@ class Simulator:
         eff *= 1.0 - 0.5 * abs(math.atan2(ry, rx)) / PI
         acc = np.array([eff * math.cos(ang + body), eff * math.sin(ang + body)])
         if self.kick_rand[i] > 0:
-            speed_rate = 0.5 + 0.5 * _speed(self.vel[0]) / (p.ball_speed_max * p.ball_decay)
-            max_rand = self.kick_rand[i] * p.tackle_rand_factor * (0.5 + 0.5 * (1.0 - prob) + speed_rate)
+            speed_rate = 0.5 + 0.5 * _speed(self.vel[0]) / (
+                p.ball_speed_max * p.ball_decay
+            )
+            max_rand = (
+                self.kick_rand[i]
+                * p.tackle_rand_factor
+                * (0.5 + 0.5 * (1.0 - prob) + speed_rate)
+            )
             acc += _polar_noise(self.rng, np.array([max_rand]))[0]
         self.ball_holder = -1
         self.acc[0] += acc
@@ -564,8 +656,12 @@ class Simulator:
             v = self.vel[0]
             vr, vt = _speed(v), math.atan2(v[1], v[0]) - ang
             vx, vy = -vr * math.cos(vt), vr * math.sin(vt)
-            back = np.array([_speed((vx, vy)) * math.cos(math.atan2(vy, vx) + ang),
-                             _speed((vx, vy)) * math.sin(math.atan2(vy, vx) + ang)])
+            back = np.array(
+                [
+                    _speed((vx, vy)) * math.cos(math.atan2(vy, vx) + ang),
+                    _speed((vx, vy)) * math.sin(math.atan2(vy, vx) + ang),
+                ]
+            )
             self.acc[0] += back - v
             if self.referee is not None:
                 self.referee.ball_touched(i)
@@ -613,13 +709,19 @@ class Simulator:
                 self.move_ball(cmd.x, cmd.y, cmd.vx, cmd.vy)
             else:
                 self.move_ball(cmd.x, cmd.y)
-        elif isinstance(cmd, commands.MovePlayer):  # Stadium::movePlayer: omitted values are kept
+        elif isinstance(
+            cmd, commands.MovePlayer
+        ):  # Stadium::movePlayer: omitted values are kept
             p = self.params
             body: float | None = None
             if cmd.direction is not None:
                 body = float(deg2rad(min(max(cmd.direction, p.minmoment), p.maxmoment)))
-            vel = (cmd.vx, cmd.vy) if cmd.vx is not None and cmd.vy is not None else None
-            self.move_player(self.index(cmd.team, cmd.unum), cmd.x, cmd.y, body=body, vel=vel)
+            vel = (
+                (cmd.vx, cmd.vy) if cmd.vx is not None and cmd.vy is not None else None
+            )
+            self.move_player(
+                self.index(cmd.team, cmd.unum), cmd.x, cmd.y, body=body, vel=vel
+            )
         elif isinstance(cmd, commands.ChangeMode):
             self.change_mode(cmd.mode)
         elif isinstance(cmd, commands.Recover):
@@ -637,7 +739,9 @@ class Simulator:
             self.referee.kick_off()
             return
         ht = self.params.half_time_cycles
-        if self.play_mode != PlayMode.BEFORE_KICK_OFF or (ht > 0 and self.time % ht != 0):
+        if self.play_mode != PlayMode.BEFORE_KICK_OFF or (
+            ht > 0 and self.time % ht != 0
+        ):
             return
         self.recover_all()
         self.place_ball(0.0, 0.0)
@@ -695,7 +799,9 @@ class Simulator:
         (``MPObject::moveTo(pos)``, as the referee moves players out of areas)."""
         self.pos[1 + i] = (x, y)
 
-    def place_player(self, i: int, x: float, y: float, body: float | None = None) -> None:
+    def place_player(
+        self, i: int, x: float, y: float, body: float | None = None
+    ) -> None:
         """Player ``i`` at rest at (x, y) (``Player::place``); with ``body`` (radians,
         global frame) facing that way, committed. No collisions are resolved."""
         self.pos[1 + i] = (x, y)
@@ -727,7 +833,9 @@ class Simulator:
         """``Stadium::placePlayersInField``: players beyond the pitch + ``PITCH_MARGIN``
         onto the nearest edge of that area (``moveTo``: velocities kept)."""
         max_x, max_y = HALF_LENGTH + PITCH_MARGIN, HALF_WIDTH + PITCH_MARGIN
-        if not kernels.any_outside(self.pos, max_x, max_y):  # the common case, checked in one call
+        if not kernels.any_outside(
+            self.pos, max_x, max_y
+        ):  # the common case, checked in one call
             return
         fld = RArea(-max_x, max_x, -max_y, max_y)
         pos = self.pos
@@ -792,7 +900,9 @@ class Simulator:
             )
         self.set_player_type(i, self.player_types[type_id], type_id)
 
-    def set_player_type(self, i: int, ptype: Mapping[str, float], type_id: int = 0) -> None:
+    def set_player_type(
+        self, i: int, ptype: Mapping[str, float], type_id: int = 0
+    ) -> None:
         """Give player ``i`` the dynamics of a player type (``Player::substitute``).
 
         Args:
@@ -819,7 +929,9 @@ class Simulator:
         self.kickable_margin[i] = ptype["kickable_margin"]
         self.kickable_area[i] = self.size[o] + p.ball_size + self.kickable_margin[i]
         factor = p.kick_rand_factor_l if self.side[i] == LEFT else p.kick_rand_factor_r
-        self.kick_rand[i] = ptype["kick_rand"] * (factor if p.team_actuator_noise else 1.0)
+        self.kick_rand[i] = ptype["kick_rand"] * (
+            factor if p.team_actuator_noise else 1.0
+        )
         self._kick_rand = bool(np.count_nonzero(self.kick_rand > 0))
         self.extra_stamina[i] = ptype["extra_stamina"]
         self.stamina_inc_max[i] = ptype["stamina_inc_max"]
@@ -866,9 +978,14 @@ class Simulator:
     def _reset_command_flags(self) -> None:
         """``Player::resetCommandFlags``: the legs and flags reset; freezes count down."""
         kernels.reset_command_flags(
-            self.leg_on, self.leg_busy, self.turn_neck_done, self.dash_cycles,
-            self.tackle_cycles, self.foul_cycles, self.command_done,
-        )  # fmt: skip
+            self.leg_on,
+            self.leg_busy,
+            self.turn_neck_done,
+            self.dash_cycles,
+            self.tackle_cycles,
+            self.foul_cycles,
+            self.command_done,
+        )
 
     def _turn_objects(self) -> None:
         """before_kick_off: players commit their angles and stop; the ball stays."""
@@ -891,9 +1008,15 @@ class Simulator:
         self.post_collided[:] = False
         if self._pymunk is None:
             kernels.move_objects(
-                pos, vel, self.size, GOAL_POST_RADIUS, self._post_x, self._post_y,
-                self.post_collided, self.rng.random(),
-            )  # fmt: skip
+                pos,
+                vel,
+                self.size,
+                GOAL_POST_RADIUS,
+                self._post_x,
+                self._post_y,
+                self.post_collided,
+                self.rng.random(),
+            )
             kernels.decay(vel, acc, self.decay)
             self.collisions()
         else:
@@ -905,7 +1028,11 @@ class Simulator:
     def _add_wind(self) -> None:
         speed = norms(self.vel)
         rnd = self.rng.uniform(-self._wind_rand, self._wind_rand, size=(len(speed), 2))
-        self.vel += speed[:, None] * (self._wind_vec + rnd) / (self.weight[:, None] * WIND_WEIGHT)
+        self.vel += (
+            speed[:, None]
+            * (self._wind_vec + rnd)
+            / (self.weight[:, None] * WIND_WEIGHT)
+        )
 
     def _init_wind(self) -> tuple[np.ndarray, float]:
         p = self.params
@@ -930,9 +1057,15 @@ class Simulator:
         touched = np.zeros(self.n_players, dtype=np.int64)
         self.collided[:] = False
         kernels.collisions_rcss(
-            self.pos, self.vel, self.size, self.ball_holder, self.play_mode == PlayMode.PLAY_ON,
-            self.collided, touched, self.rng.random(8),
-        )  # fmt: skip
+            self.pos,
+            self.vel,
+            self.size,
+            self.ball_holder,
+            self.play_mode == PlayMode.PLAY_ON,
+            self.collided,
+            touched,
+            self.rng.random(8),
+        )
         if self.referee is not None:
             for i in np.flatnonzero(touched):
                 self.referee.ball_touched(int(i))
@@ -941,42 +1074,102 @@ class Simulator:
         i = self.ball_holder
         r = self.psize[i] + self.params.ball_size
         b = self.body_c[i]
-        self.pos[0] = (self.pos[1 + i, 0] + r * math.cos(b), self.pos[1 + i, 1] + r * math.sin(b))
+        self.pos[0] = (
+            self.pos[1 + i, 0] + r * math.cos(b),
+            self.pos[1 + i, 1] + r * math.sin(b),
+        )
 
     # -- stamina ------------------------------------------------------------------------------
     def _update_stamina(self) -> None:
         """``Player::updateStamina`` for every player (spec §6)."""
         p = self.params
         kernels.update_stamina(
-            self.stamina, self.effort, self.recovery, self.capacity, self.effort_min,
-            self.effort_max, self.stamina_inc_max, p.stamina_max, p.recover_dec_thr,
-            p.recover_dec, p.recover_min, p.effort_dec_thr, p.effort_dec, p.effort_inc_thr,
-            p.effort_inc, p.stamina_capacity,
-        )  # fmt: skip
+            self.stamina,
+            self.effort,
+            self.recovery,
+            self.capacity,
+            self.effort_min,
+            self.effort_max,
+            self.stamina_inc_max,
+            p.stamina_max,
+            p.recover_dec_thr,
+            p.recover_dec,
+            p.recover_min,
+            p.effort_dec_thr,
+            p.effort_dec,
+            p.effort_inc_thr,
+            p.effort_inc,
+            p.stamina_capacity,
+        )
 
     # ------------------------------------------------------------------------------------
     # snapshots
     _STATE_ARRAYS = (
-        "pos", "vel", "acc", "body", "body_c", "neck", "neck_c", "stamina", "effort",
-        "recovery", "capacity", "leg_power", "leg_dir", "leg_rate", "leg_on", "leg_busy",
-        "command_done", "turn_neck_done", "dash_cycles", "tackle_cycles", "foul_cycles",
-        "catch_ban", "goalie_moves", "collided", "post_collided", "dash_count",
-    )  # fmt: skip
-    _STATE_SCALARS = ("ball_holder", "kicked_by", "play_mode", "time", "stoppage", "cycle")
+        "pos",
+        "vel",
+        "acc",
+        "body",
+        "body_c",
+        "neck",
+        "neck_c",
+        "stamina",
+        "effort",
+        "recovery",
+        "capacity",
+        "leg_power",
+        "leg_dir",
+        "leg_rate",
+        "leg_on",
+        "leg_busy",
+        "command_done",
+        "turn_neck_done",
+        "dash_cycles",
+        "tackle_cycles",
+        "foul_cycles",
+        "catch_ban",
+        "goalie_moves",
+        "collided",
+        "post_collided",
+        "dash_count",
+    )
+    _STATE_SCALARS = (
+        "ball_holder",
+        "kicked_by",
+        "play_mode",
+        "time",
+        "stoppage",
+        "cycle",
+    )
     #: the per-player type constants (:meth:`set_player_type` changes them)
     _TYPE_ARRAYS = (
-        "size", "decay", "speed_max", "inertia", "dash_power_rate", "kick_power_rate",
-        "kickable_margin", "kickable_area", "kick_rand", "extra_stamina", "stamina_inc_max",
-        "effort_max", "effort_min", "catch_stretch", "player_type",
-    )  # fmt: skip
+        "size",
+        "decay",
+        "speed_max",
+        "inertia",
+        "dash_power_rate",
+        "kick_power_rate",
+        "kickable_margin",
+        "kickable_area",
+        "kick_rand",
+        "extra_stamina",
+        "stamina_inc_max",
+        "effort_max",
+        "effort_min",
+        "catch_stretch",
+        "player_type",
+    )
 
     def get_state(self) -> dict:
         """A snapshot of the whole dynamic state (arrays copied, RNG state included)."""
         state = {name: getattr(self, name).copy() for name in self._STATE_ARRAYS}
         state.update({name: getattr(self, name) for name in self._STATE_SCALARS})
         state["rng"] = self.rng.bit_generator.state
-        if np.count_nonzero(self.player_type):  # heterogeneous types: their constants too
-            state["types"] = {name: getattr(self, name).copy() for name in self._TYPE_ARRAYS}
+        if np.count_nonzero(
+            self.player_type
+        ):  # heterogeneous types: their constants too
+            state["types"] = {
+                name: getattr(self, name).copy() for name in self._TYPE_ARRAYS
+            }
         if self.referee is not None and hasattr(self.referee, "get_state"):
             state["referee"] = self.referee.get_state()
         return state
@@ -994,12 +1187,16 @@ class Simulator:
             target[...] = value
         for name in self._STATE_SCALARS:
             setattr(self, name, state[name])
-        self.play_mode = PlayMode.parse(self.play_mode)  # a member, also from older snapshots
+        self.play_mode = PlayMode.parse(
+            self.play_mode
+        )  # a member, also from older snapshots
         self.rng.bit_generator.state = state["rng"]
         if "types" in state or np.count_nonzero(self.player_type):
             types = state.get("types") or self._default_types
             for name in self._TYPE_ARRAYS:
-                getattr(self, name)[...] = types[name]  # in place: psize is a view of size
+                getattr(self, name)[...] = types[
+                    name
+                ]  # in place: psize is a view of size
             self._kick_rand = bool(np.count_nonzero(self.kick_rand > 0))
         if "referee" in state and self.referee is not None:
             self.referee.set_state(state["referee"])
@@ -1047,6 +1244,15 @@ def _speed(v) -> float:
 
 
 __all__ = [
-    "CATCH", "DASH", "KICK", "LEFT", "MOVE", "NOOP", "RIGHT", "TACKLE", "TURN",
-    "Referee", "Simulator",
-]  # fmt: skip
+    "CATCH",
+    "DASH",
+    "KICK",
+    "LEFT",
+    "MOVE",
+    "NOOP",
+    "RIGHT",
+    "TACKLE",
+    "TURN",
+    "Referee",
+    "Simulator",
+]

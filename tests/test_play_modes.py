@@ -11,9 +11,22 @@ from pathlib import Path
 import pytest
 
 from soccer_env import play_modes
-from soccer_env.commands import PLAY_MODES, ChangeMode, format_command, parse_trainer_command
+from soccer_env.commands import (
+    PLAY_MODES,
+    ChangeMode,
+    format_command,
+    parse_trainer_command,
+)
 from soccer_env.params import ServerParams
-from soccer_env.play_modes import FREE_KICK, GOAL, LEFT, NEUTRAL, RIGHT, PlayMode, SidedMode
+from soccer_env.play_modes import (
+    FREE_KICK,
+    GOAL,
+    LEFT,
+    NEUTRAL,
+    RIGHT,
+    PlayMode,
+    SidedMode,
+)
 from soccer_env.referee import Referee
 from soccer_env.simulator import Simulator
 
@@ -57,7 +70,9 @@ def test_each_mode_round_trips_the_command_language(mode):
 
 def test_the_text_of_a_member_is_its_server_name():
     m = PlayMode.FREE_KICK_L
-    assert m == "free_kick_l" and str(m) == f"{m}" == "free_kick_l" and type(str(m)) is str
+    assert (
+        m == "free_kick_l" and str(m) == f"{m}" == "free_kick_l" and type(str(m)) is str
+    )
     assert json.dumps({"pm": m}) == '{"pm": "free_kick_l"}'
     assert {"free_kick_l": 1}[m] == 1 and hash(m) == hash("free_kick_l")
 
@@ -84,7 +99,10 @@ def test_a_misspelt_mode_is_an_error():
 
 def test_sided_modes_and_the_side_of_a_mode():
     assert FREE_KICK == SidedMode(PlayMode.FREE_KICK_L, PlayMode.FREE_KICK_R)
-    assert FREE_KICK.of(LEFT) is PlayMode.FREE_KICK_L and FREE_KICK.of(RIGHT) is PlayMode.FREE_KICK_R
+    assert (
+        FREE_KICK.of(LEFT) is PlayMode.FREE_KICK_L
+        and FREE_KICK.of(RIGHT) is PlayMode.FREE_KICK_R
+    )
     assert "free_kick_r" in FREE_KICK and PlayMode.FREE_KICK_FAULT_L not in FREE_KICK
     assert PlayMode.GOAL_L.side == LEFT and PlayMode.OFFSIDE_R.side == RIGHT
     assert PlayMode.PLAY_ON.side == PlayMode.DROP_BALL.side == NEUTRAL
@@ -118,7 +136,9 @@ def _mode_literals(path: Path) -> list[str]:
     docstrings = {
         id(node.body[0].value)
         for node in ast.walk(tree)
-        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+        if isinstance(
+            node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)
+        )
         and node.body
         and isinstance(node.body[0], ast.Expr)
         and isinstance(node.body[0].value, ast.Constant)
@@ -126,7 +146,11 @@ def _mode_literals(path: Path) -> list[str]:
     prefixes = {m.value[:-1] for m in PlayMode if m.side != NEUTRAL}
     found = []
     for node in ast.walk(tree):
-        if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in docstrings:
+        if (
+            isinstance(node, ast.Constant)
+            and isinstance(node.value, str)
+            and id(node) not in docstrings
+        ):
             if node.value in PLAY_MODES or node.value in prefixes:
                 found.append(f"line {node.lineno}: {node.value!r}")
     return found
@@ -141,5 +165,7 @@ def test_modules_name_modes_through_the_enum(name):
 
 def test_the_literal_finder_finds_literals(tmp_path):
     src = tmp_path / "m.py"
-    src.write_text('"""free_kick_l in a docstring is fine."""\nA = "offside_l"\nB = f"free_kick_{x}"\n')
+    src.write_text(
+        '"""free_kick_l in a docstring is fine."""\nA = "offside_l"\nB = f"free_kick_{x}"\n'
+    )
     assert _mode_literals(src) == ["line 2: 'offside_l'", "line 3: 'free_kick_'"]

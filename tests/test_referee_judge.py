@@ -11,7 +11,16 @@ import soccer_env
 from soccer_env import possession
 from soccer_env import referee as referee_module
 from soccer_env.params import ServerParams
-from soccer_env.referee import LEFT, NEUTRAL, RIGHT, Judge, Referee, Verdict, cross_goal_line, goal_scored
+from soccer_env.referee import (
+    LEFT,
+    NEUTRAL,
+    RIGHT,
+    Judge,
+    Referee,
+    Verdict,
+    cross_goal_line,
+    goal_scored,
+)
 from soccer_env.simulator import Simulator
 
 BALL, GOAL_WIDTH = 0.085, 14.02
@@ -20,7 +29,12 @@ BALL, GOAL_WIDTH = 0.085, 14.02
 def server_cross_goal_line(side, prev, ball) -> bool:
     """``Referee::crossGoalLine`` transcribed from the server (src/referee.cpp)."""
     line = 105.0 * 0.5 + BALL
-    if prev[0] == ball[0] or abs(ball[0]) <= line or abs(prev[0]) > line or side * ball[0] >= 0:
+    if (
+        prev[0] == ball[0]
+        or abs(ball[0]) <= line
+        or abs(prev[0]) > line
+        or side * ball[0] >= 0
+    ):
         return False
     if abs(prev[1]) > GOAL_WIDTH * 0.5 + 0.06 and abs(prev[0]) > 105.0 * 0.5:
         return False
@@ -35,7 +49,10 @@ def test_the_goal_test_is_the_servers_on_random_crossings():
     for _ in range(20000):
         px = rng.uniform(49.0, 52.6) * rng.choice((-1, 1))
         prev = (px, rng.uniform(-9.0, 9.0))
-        ball = (px + np.sign(px) * rng.uniform(0.0, 3.0), prev[1] + rng.uniform(-2.0, 2.0))
+        ball = (
+            px + np.sign(px) * rng.uniform(0.0, 3.0),
+            prev[1] + rng.uniform(-2.0, 2.0),
+        )
         for side in (LEFT, RIGHT):
             want = server_cross_goal_line(side, prev, ball)
             assert cross_goal_line(side, prev, ball, BALL, GOAL_WIDTH) is want
@@ -86,7 +103,9 @@ def test_referee_off_a_goal_restarts_from_the_kick_off_spots():
     assert sim.pos[0].tolist() == [0.0, 0.0] and sim.vel[0].tolist() == [0.0, 0.0]
     # the episode ends at the goal: nothing is moved
     sim.move_ball(-53.0, 1.0)
-    v = judge.judge(sim, "play_on", (-52.0, 1.0), (-53.0, 1.0), restart_after_goal=False)
+    v = judge.judge(
+        sim, "play_on", (-52.0, 1.0), (-53.0, 1.0), restart_after_goal=False
+    )
     assert v == Verdict(goal=RIGHT, restarted=False, out_of_play=True)
     assert placed == [RIGHT] and sim.pos[0].tolist() == [-53.0, 1.0]
 
@@ -94,10 +113,16 @@ def test_referee_off_a_goal_restarts_from_the_kick_off_spots():
 def test_referee_off_out_of_play_and_a_placed_ball():
     judge = Judge(ServerParams(), lambda sim, side: None)
     sim = _sim(referee=False)
-    assert judge.judge(sim, "play_on", (0.0, 33.9), (0.0, 34.2), True) == Verdict(0, False, True)
-    assert judge.judge(sim, "play_on", (0.0, 0.0), (1.0, 0.0), True) == Verdict(0, False, False)
+    assert judge.judge(sim, "play_on", (0.0, 33.9), (0.0, 34.2), True) == Verdict(
+        0, False, True
+    )
+    assert judge.judge(sim, "play_on", (0.0, 0.0), (1.0, 0.0), True) == Verdict(
+        0, False, False
+    )
     jump = 2.0 * ServerParams().ball_speed_max + 0.01
-    assert judge.judge(sim, "play_on", (0.0, 0.0), (jump, 0.0), True) == Verdict(0, True, False)
+    assert judge.judge(sim, "play_on", (0.0, 0.0), (jump, 0.0), True) == Verdict(
+        0, True, False
+    )
 
 
 @pytest.mark.parametrize(
@@ -160,5 +185,12 @@ def test_env_step_reads_in_phases():
     src = inspect.getsource(SoccerParallelEnv.step)
     body = src.split('"""')[-1]
     assert len(body.strip().splitlines()) <= 25, body
-    for phase in ("_act()", "sim.step()", "_settle(", "observe(", "compute(", "_infos("):
+    for phase in (
+        "_act()",
+        "sim.step()",
+        "_settle(",
+        "observe(",
+        "compute(",
+        "_infos(",
+    ):
         assert phase in body, phase

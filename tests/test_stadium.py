@@ -80,7 +80,9 @@ def test_move_player_is_the_trainer_command_and_resolves_collisions():
     b.trainer("(move (player right 2) 1 2 45 0.3 0.1)")
     for name in ("pos", "vel", "acc", "body", "body_c"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
-    assert np.array_equal(a.acc[4], acc[4])  # Stadium::movePlayer keeps the acceleration
+    assert np.array_equal(
+        a.acc[4], acc[4]
+    )  # Stadium::movePlayer keeps the acceleration
     # omitted: the committed body angle and the velocity stay
     c = moving_sim()
     vel, body_c = c.vel[1].copy(), c.body_c[0]
@@ -155,7 +157,9 @@ def test_release_ball_and_the_type_table():
     assert sim.ball_holder == -1
     from soccer_env import hetero
 
-    table = hetero.generate_player_types(hetero.server_values(sim.params), {"random_seed": 3})
+    table = hetero.generate_player_types(
+        hetero.server_values(sim.params), {"random_seed": 3}
+    )
     sim.set_type_table(table)
     sim.change_player_type(0, 5)
     assert sim.player_type[0] == 5 and sim.decay[1] == table[5]["player_decay"]
@@ -195,7 +199,9 @@ def _pairs(targets: list[ast.AST], value: ast.AST) -> list[tuple[ast.AST, ast.AS
     """(target, value) pairs of an assignment, unpacking ``a, b = x, y``."""
     out = []
     for t in targets:
-        if isinstance(t, (ast.Tuple, ast.List)) and isinstance(value, (ast.Tuple, ast.List)):
+        if isinstance(t, (ast.Tuple, ast.List)) and isinstance(
+            value, (ast.Tuple, ast.List)
+        ):
             out.extend(zip(t.elts, value.elts))
         else:
             out.append((t, value))
@@ -215,7 +221,11 @@ def simulator_writes(source: str) -> list[str]:
         for node in ast.walk(func):  # local names bound to a simulator's attribute
             if isinstance(node, ast.Assign):
                 for t, v in _pairs(node.targets, node.value):
-                    if isinstance(t, ast.Name) and isinstance(v, ast.Attribute) and _is_sim(v.value):
+                    if (
+                        isinstance(t, ast.Name)
+                        and isinstance(v, ast.Attribute)
+                        and _is_sim(v.value)
+                    ):
                         aliases.add(t.id)
         for node in ast.walk(func):
             targets: list[ast.AST] = []
@@ -225,9 +235,17 @@ def simulator_writes(source: str) -> list[str]:
                 targets = [node.target]
             elif isinstance(node, ast.Call):
                 for kw in node.keywords:
-                    if kw.arg == "out" and (_is_sim(_base(kw.value)) or _is_sim(kw.value)):
-                        found.append(f"line {node.lineno}: out= into {ast.unparse(kw.value)}")
-                if isinstance(node.func, ast.Name) and node.func.id == "setattr" and node.args:
+                    if kw.arg == "out" and (
+                        _is_sim(_base(kw.value)) or _is_sim(kw.value)
+                    ):
+                        found.append(
+                            f"line {node.lineno}: out= into {ast.unparse(kw.value)}"
+                        )
+                if (
+                    isinstance(node.func, ast.Name)
+                    and node.func.id == "setattr"
+                    and node.args
+                ):
                     if _is_sim(node.args[0]):
                         found.append(f"line {node.lineno}: {ast.unparse(node)}")
             for t in _flat(targets):
@@ -235,7 +253,10 @@ def simulator_writes(source: str) -> list[str]:
                     base = _base(t)
                     hit = (isinstance(t, ast.Attribute) and _is_sim(t.value)) or (
                         isinstance(t, ast.Subscript)
-                        and (_is_sim(base) or (isinstance(base, ast.Name) and base.id in aliases))
+                        and (
+                            _is_sim(base)
+                            or (isinstance(base, ast.Name) and base.id in aliases)
+                        )
                     )
                     if hit:
                         found.append(f"line {node.lineno}: {ast.unparse(t)} = ...")
@@ -245,11 +266,13 @@ def simulator_writes(source: str) -> list[str]:
 @pytest.mark.parametrize("path", CLIENTS)
 def test_no_module_but_the_simulator_writes_its_state(path):
     writes = simulator_writes((ROOT / path).read_text())
-    assert not writes, f"{path} writes the simulator directly (use its stadium methods): {writes}"
+    assert not writes, (
+        f"{path} writes the simulator directly (use its stadium methods): {writes}"
+    )
 
 
 def test_the_write_detector_finds_every_kind_of_write():
-    source = '''
+    source = """
 def f(self, sim):
     sim.pos[1 + j] = (x, y)
     self.sim.ball_holder = -1
@@ -266,6 +289,6 @@ def f(self, sim):
     sim.place_ball(0.0, 0.0)   # a method
     self.counter = 1           # the referee's own state
     self.touched[0 if self.sim.side[i] == 1 else 1] = True
-'''
+"""
     writes = simulator_writes(source)
     assert len(writes) == 9, writes
