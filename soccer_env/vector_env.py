@@ -12,25 +12,43 @@ What is batched:
 * the simulator state: every array of :class:`~soccer_env.simulator.Simulator`
   (positions, velocities, angles, stamina, legs, flags, counters) lives in one array
   with the match as its first axis (``venv.state["pos"]`` is (N, n + 1, 2)); each
-  match's ``Simulator`` works on views of it;
+  match's ``Simulator`` works on views of it. The scalars the compiled cycle reads and
+  writes — play mode, clock, ball holder, the env's step count and possession, the
+  score, the referee's per-cycle counters — live in batch tables too
+  (:mod:`soccer_env.vector_match`: the objects' attributes are properties over them);
 * the cycle's physics, in compiled kernels over all matches
-  (:mod:`soccer_env.vector_kernels`): action decoding, dash effects, command flags,
-  acceleration, noise, moving (goal posts), decay, the "rcss" collisions, stamina, the
-  observations. Each match's random draws come from its own seeded generator, in the
-  single simulator's order.
+  (:mod:`soccer_env.vector_kernels`): action decoding, dashes, turns, kicks, dash
+  effects, command flags, acceleration, noise, moving (goal posts), decay, the "rcss"
+  collisions, stamina, the observations. Each match's random draws come from its own
+  seeded generator, in the single simulator's order;
+* the quiet cycle, compiled: tackles, catches and moves the referee does not hear
+  (``act_extra``: a tackle without a chance, a catch out of reach, a refused move; a
+  kick out of reach with no offside to call), and the referee's analysis, the env's
+  bookkeeping (step count, kickable flags, restarts, truncation) and the reward terms
+  ``scoring``, ``ball_progress``, ``possession``, ``first_touch`` (``settle_fast``) of a
+  cycle in which the referee only counts — play_on, a set play waiting for its kick
+  (kick-off, kick-in, free kick, corner kick, indirect free kick), the wait after a goal.
 
-What runs per match, in Python: the commands with a referee callback (``Simulator.act``:
-kicks, tackles, catches, moves), the referee (``Referee.analyse`` and its hooks, every
-play mode), the env's bookkeeping (goals, possession, episode end) and the reward terms.
-They are the single env's own code, called on each match.
+What runs the single env's own code (per match, in Python): a match-step with an event —
+a kick taken, a tackle with a chance, a catch within reach, an allowed move, the ball
+touching a player or leaving the field, half time or time over, a stuck ball's drop, a
+set play's clearing, kick or timeout, a player beyond the field's margin, and every other
+play mode (goal kicks, offside, faults, fouls, back passes, before the kick-off) — from
+the first point where it differs from the quiet cycle, so the result is the single env's.
+Also every cycle of a configuration the compiled referee does not know (``referee=False``,
+``illegal_defense_number > 0``), and the reward terms other than those four
+(``checkpoints``). ``venv.fallbacks`` counts the match-steps by the path they took
+(``vector_kernels.FAST``, ``SLOW_KICK``, ``SLOW_COMMAND``, ``SLOW_REFEREE``); under random
+actions 1–5 % of match-steps leave the compiled cycle.
 
 A match's ``get_state``/``set_state`` are not supported inside a vector env (a restored
-simulator would leave the batched arrays). The kernels that draw random numbers are
+simulator would leave the batched arrays and tables). The kernels that draw random numbers are
 compiled once per process (a few seconds at
 the first step: the generator's C function is a constant of the compiled code).
 
 Refused clearly: ``collision_model="pymunk"`` (not batched: use ``parallel_env``), wind,
-``obs_kind`` other than ``"full"``, rendering and ``record_rcg``.
+``obs_kind`` other than ``"full"``, heterogeneous ``player_types``, rendering and
+``record_rcg``.
 
 Gymnasium's vector conventions, mapped onto many agents (``A`` agents per match in
 ``venv.agents`` order, left team then right, ``D`` the observation length)::

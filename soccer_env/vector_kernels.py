@@ -321,6 +321,23 @@ def act_extra(
 
 
 @njit(cache=True)
+def _place_in_field(pos, max_x, max_y):
+    """``Simulator.place_players_in_field``: players beyond [−max_x, max_x] ×
+    [−max_y, max_y] onto its nearest edge (``RArea::nearestEdge``; velocities kept)."""
+    left, right, top, bottom = -max_x, max_x, -max_y, max_y
+    for o in range(1, pos.shape[0]):
+        x, y = pos[o, 0], pos[o, 1]
+        if left <= x <= right and top <= y <= bottom:
+            continue
+        if min(abs(x - left), abs(x - right)) < min(abs(y - top), abs(y - bottom)):
+            pos[o, 0] = left if abs(x - left) < abs(x - right) else right
+            pos[o, 1] = min(max(y, top), bottom)
+        else:
+            pos[o, 0] = min(max(x, left), right)
+            pos[o, 1] = top if abs(y - top) < abs(y - bottom) else bottom
+
+
+@njit(cache=True)
 def _set_play_quiet(
     q, pos, vel, cand, kick_off_side, timer, use_offside, kick_off_offside, psize, pside
 ):  # fmt: skip
@@ -374,10 +391,10 @@ def settle_fast(
     play_on, or a set play waiting for its kick — kick-off, kick-in, free kick, corner
     kick, indirect free kick) and unchanged by the commands, nobody holds the ball, the
     ball touched nobody, it is inside the field lines, no half or time is due
-    (``TimeRef``), no player is beyond the field's margin (``placePlayersInField``),
-    and the referee is one this kernel knows (``referee_fast``: on, no illegal
-    defence). In play_on, the ball is not stuck for the last cycle (``BallStuckRef``).
-    In a set play, the ball is at rest (``FreeKickRef``: else play_on), nobody of the
+    (``TimeRef``), and the referee is one this kernel knows (``referee_fast``: on, no illegal
+    defence). In play_on, the ball is not stuck for the last cycle (``BallStuckRef``);
+    players beyond the field's margin are put back on its edge here
+    (``placePlayersInField``). In a set play, nobody is beyond that margin, the ball is at rest (``FreeKickRef``: else play_on), nobody of the
     other side is within the centre-circle radius of it (``clearPlayersFromBall`` has
     nobody to move), its drop-ball timer does not run out, and offside has nothing to
     do: at a kick-off (``kick_off_offside``) every player in his half and the other side
@@ -433,10 +450,13 @@ def settle_fast(
                 q, pos[m], vel[m], cand[m], ints[m, VM.KICK_OFF_SIDE], ints[m, VM.KICK_TIMER],
                 use_offside, kick_off_offside, psize, pside,
             )  # fmt: skip
-        if not quiet or K.any_outside(pos[m], field_x, field_y):
+        outside = K.any_outside(pos[m], field_x, field_y)
+        if not quiet or (outside and q != QUIET_PLAY_ON):
             slow[m] = SLOW_REFEREE
             continue
-        # Simulator.step: the clock; Referee.analyse: the parts that act in play_on
+        # Simulator.step: the clock; Referee.analyse: the parts that act in the cycle
+        if outside:  # FreeKickRef: placePlayersInField
+            _place_in_field(pos[m], field_x, field_y)
         ints[m, VM.TIME] = t
         ints[m, VM.STOPPAGE] = 0
         if q != QUIET_PLAY_ON and ints[m, VM.KICK_TIMER] > -1:

@@ -267,6 +267,23 @@ def test_set_play_timeout_bitwise():
     assert {"goal_l", "kick_off_r"} <= events, events
 
 
+def test_players_beyond_the_field_bitwise():
+    """Players running out of the field, put back on the margin's edge every cycle
+    (``placePlayersInField``), sideways and over the goal line; a few random actions."""
+    start = {"mode": "play_on", "ball": [0.0, 0.0], "jitter": 1.0,
+             "left": [[-56.0, 10.0, 180.0], [-20.0, 37.0, 95.0], [0.0, -36.0, -60.0]],
+             "right": [[-56.0, -3.0, 200.0], [30.0, 38.0, 80.0], [10.0, 0.0, 0.0]]}  # fmt: skip
+
+    def run_out(venv, rng):
+        act = np.zeros(venv.action_space.shape, np.float32)
+        act[..., 1], act[..., 6] = 1.0, 1.0  # dash ahead at full power
+        wild = rng.random(act.shape[:2]) < 0.1
+        act[wild] = rng.uniform(-1, 1, size=(int(wild.sum()), 13))
+        return act
+
+    compare("3v3", 2, 150, policy=run_out, max_cycles=120, start=start)
+
+
 def test_reward_terms_bitwise():
     """The terms the compiled cycle computes (ball_progress, possession, first_touch,
     scoring), and checkpoints, which it leaves to the terms' own code."""
