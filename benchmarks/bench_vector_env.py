@@ -74,8 +74,10 @@ def fallback_share(venv) -> str:
     """The share of match-steps that ran the single env's Python code, by reason."""
     f = venv.fallbacks
     total = max(int(f.sum()), 1)
-    return (f"{100 * (total - f[0]) / total:.1f} % (kick {100 * f[1] / total:.1f}, "
-            f"command {100 * f[2] / total:.1f}, referee/mode {100 * f[3] / total:.1f})")
+    return (
+        f"{100 * (total - f[0]) / total:.1f} % (kick {100 * f[1] / total:.1f}, "
+        f"command {100 * f[2] / total:.1f}, referee/mode {100 * f[3] / total:.1f})"
+    )
 
 
 def memory_per_match(scenario: str, n_envs: int) -> tuple[float, float]:
@@ -102,8 +104,15 @@ def ppo_rates(scenario: str, n_envs: int, clock) -> tuple[float, float]:
     models = []
     for cls in (SoccerVecEnv, BatchedSoccerVecEnv):
         venv = cls(scenario, n_envs, opponents=["action_map"], max_cycles=400)
-        model = PPO("MlpPolicy", venv, n_steps=32, batch_size=1024, n_epochs=1, seed=0,
-                    device="cpu")  # fmt: skip
+        model = PPO(
+            "MlpPolicy",
+            venv,
+            n_steps=32,
+            batch_size=1024,
+            n_epochs=1,
+            seed=0,
+            device="cpu",
+        )
         model.learn(venv.num_envs * 32)  # warm-up
         models.append(model)
     best = [0.0, 0.0]
@@ -123,28 +132,46 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scenarios", nargs="+", default=["1v1", "11v11"])
-    ap.add_argument("--spread", type=int, default=1000,
-                    help="the batched matches' episode phases spread over this many cycles")
-    ap.add_argument("--memory-n", type=int, default=256, help="matches for the memory figure")
-    ap.add_argument("--wall", action="store_true", help="time by the wall clock, not CPU time")
-    ap.add_argument("--ppo", type=int, default=0, help="matches for the PPO figure (0: none)")
-    ap.add_argument("--memory-only", action="store_true", help="only the memory figures")
+    ap.add_argument(
+        "--spread",
+        type=int,
+        default=1000,
+        help="the batched matches' episode phases spread over this many cycles",
+    )
+    ap.add_argument(
+        "--memory-n", type=int, default=256, help="matches for the memory figure"
+    )
+    ap.add_argument(
+        "--wall", action="store_true", help="time by the wall clock, not CPU time"
+    )
+    ap.add_argument(
+        "--ppo", type=int, default=0, help="matches for the PPO figure (0: none)"
+    )
+    ap.add_argument(
+        "--memory-only", action="store_true", help="only the memory figures"
+    )
     args = ap.parse_args()
     clock = time.perf_counter if args.wall else time.thread_time
     bench_env.CLOCK = clock
-    print(f"python {sys.version.split()[0]}, numpy {np.__version__}, N = {args.n}, "
-          f"{args.steps} env-steps per round, best of {args.repeats}, "
-          f"{'wall' if args.wall else 'CPU'} time, load average "
-          f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")  # fmt: skip
-    print(f"{'scenario':<10}{'single steps/s':>16}{'batched env-steps/s':>21}{'ratio':>8}"
-          f"{'state B/match':>15}{'all kB/match':>14}   Python path")  # fmt: skip
+    print(
+        f"python {sys.version.split()[0]}, numpy {np.__version__}, N = {args.n}, "
+        f"{args.steps} env-steps per round, best of {args.repeats}, "
+        f"{'wall' if args.wall else 'CPU'} time, load average "
+        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}"
+    )
+    print(
+        f"{'scenario':<10}{'single steps/s':>16}{'batched env-steps/s':>21}{'ratio':>8}"
+        f"{'state B/match':>15}{'all kB/match':>14}   Python path"
+    )
     for sc in args.scenarios:
         if args.memory_only:
             t0 = time.perf_counter()
             state_b, all_b = memory_per_match(sc, args.memory_n)
-            print(f"{sc:<10}{'-':>16}{'-':>21}{'-':>8}{state_b:>15,.0f}{all_b / 1024:>14,.1f}"
-                  f"   ({args.memory_n} matches: {args.memory_n * all_b / 2**30:.2f} GiB, "
-                  f"built in {time.perf_counter() - t0:.0f} s)")  # fmt: skip
+            print(
+                f"{sc:<10}{'-':>16}{'-':>21}{'-':>8}{state_b:>15,.0f}{all_b / 1024:>14,.1f}"
+                f"   ({args.memory_n} matches: {args.memory_n * all_b / 2**30:.2f} GiB, "
+                f"built in {time.perf_counter() - t0:.0f} s)"
+            )
             continue
         single = bench_env.env_runner(sc, args.seed)
         batched = vector_runner(sc, args.n, args.seed, clock, args.spread)
@@ -154,15 +181,21 @@ def main() -> None:
             best_s = max(best_s, chunk / single(chunk))
             best_b = max(best_b, chunk / batched(chunk))
         state_b, all_b = memory_per_match(sc, args.memory_n)
-        print(f"{sc:<10}{best_s:>16,.0f}{best_b:>21,.0f}{best_b / best_s:>7.1f}x"
-              f"{state_b:>15,.0f}{all_b / 1024:>14,.1f}   {fallback_share(batched.venv)}")  # fmt: skip
-    print(f"(single: SoccerParallelEnv.step with dict actions; batched: vector_env(N={args.n})"
-          f".step with (N, agents, 13) arrays; memory: {args.memory_n} matches built and "
-          "reset, tracemalloc; Python path: the match-steps of the timed rounds that left "
-          "the compiled cycle, vector_env.fallbacks)")  # fmt: skip
+        print(
+            f"{sc:<10}{best_s:>16,.0f}{best_b:>21,.0f}{best_b / best_s:>7.1f}x"
+            f"{state_b:>15,.0f}{all_b / 1024:>14,.1f}   {fallback_share(batched.venv)}"
+        )
+    print(
+        f"(single: SoccerParallelEnv.step with dict actions; batched: vector_env(N={args.n})"
+        f".step with (N, agents, 13) arrays; memory: {args.memory_n} matches built and "
+        "reset, tracemalloc; Python path: the match-steps of the timed rounds that left "
+        "the compiled cycle, vector_env.fallbacks)"
+    )
     if args.ppo:
-        print(f"{'scenario':<10}{'PPO steps/s SoccerVecEnv':>26}{'BatchedSoccerVecEnv':>21}"
-              f"{'ratio':>8}   ({args.ppo} matches, action-map opponents)")  # fmt: skip
+        print(
+            f"{'scenario':<10}{'PPO steps/s SoccerVecEnv':>26}{'BatchedSoccerVecEnv':>21}"
+            f"{'ratio':>8}   ({args.ppo} matches, action-map opponents)"
+        )
         for sc in args.scenarios:
             ref, new = ppo_rates(sc, args.ppo, clock)
             print(f"{sc:<10}{ref:>26,.0f}{new:>21,.0f}{new / ref:>7.1f}x")

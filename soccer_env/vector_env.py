@@ -94,11 +94,26 @@ from soccer_env import vector_match as VM
 from soccer_env.actions import _SELECT_KIND, SELECT
 from soccer_env.env import SoccerParallelEnv
 from soccer_env.observations import MODE_CODE
-from soccer_env.params import EPS, GOAL_POST_RADIUS, HALF_LENGTH, HALF_WIDTH, PITCH_MARGIN
+from soccer_env.params import (
+    EPS,
+    GOAL_POST_RADIUS,
+    HALF_LENGTH,
+    HALF_WIDTH,
+    PITCH_MARGIN,
+)
 from soccer_env.simulator import (
-    CATCH, DASH, KICK, KICK_REFUSED_MODES, MOVE, MOVE_ALLOWED_MODES, NOOP, STOPPAGE_MODES,
-    TACKLE, TURN, Simulator,
-)  # fmt: skip
+    CATCH,
+    DASH,
+    KICK,
+    KICK_REFUSED_MODES,
+    MOVE,
+    MOVE_ALLOWED_MODES,
+    NOOP,
+    STOPPAGE_MODES,
+    TACKLE,
+    TURN,
+    Simulator,
+)
 from soccer_env.vector_match import MODE_NAMES
 
 __all__ = ["SoccerVectorEnv", "vector_env"]
@@ -113,7 +128,9 @@ _MODE_CLASS: dict[str, int] = {
 }
 
 
-def _act_rest(sim: Simulator, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray, start: int) -> None:
+def _act_rest(
+    sim: Simulator, kind: np.ndarray, a0: np.ndarray, a1: np.ndarray, start: int
+) -> None:
     """``Simulator.act``'s tackles, catches and moves (after its dashes, turns, kicks),
     from player ``start`` on."""
     for i in np.flatnonzero(kind >= TACKLE):
@@ -137,8 +154,12 @@ class _Tables:
         n_modes = len(MODE_NAMES)
         names = MODE_NAMES
         self.kick_refused = np.array([m in KICK_REFUSED_MODES for m in names])
-        self.mode_class = np.array([_MODE_CLASS.get(m, VK.PLAYING) for m in names], dtype=np.int64)
-        self.catch_mode_ok = np.array([m == "play_on" or m.startswith("penalty_") for m in names])
+        self.mode_class = np.array(
+            [_MODE_CLASS.get(m, VK.PLAYING) for m in names], dtype=np.int64
+        )
+        self.catch_mode_ok = np.array(
+            [m == "play_on" or m.startswith("penalty_") for m in names]
+        )
         self.move_allowed = np.array([m in MOVE_ALLOWED_MODES for m in names])
         self.free_kick = np.array([m in ("free_kick_l", "free_kick_r") for m in names])
         assert len(self.mode_class) == n_modes
@@ -150,7 +171,9 @@ class _Tables:
                 quiet[f"{mode}_{sfx}"] = VK.QUIET_SET_PLAY
             quiet[f"indirect_free_kick_{sfx}"] = VK.QUIET_INDIRECT
             quiet[f"goal_{sfx}"] = VK.QUIET_AFTER_GOAL
-        self.quiet_kind = np.array([quiet.get(m, VK.NOT_QUIET) for m in names], dtype=np.int64)
+        self.quiet_kind = np.array(
+            [quiet.get(m, VK.NOT_QUIET) for m in names], dtype=np.int64
+        )
         self.half_time = int(p.half_time_cycles)
         self.normal_time = int(p.half_time_cycles * p.nr_normal_halfs)
         self.out_x = HALF_LENGTH + p.ball_size  # TouchRef: the ball over a line
@@ -160,15 +183,21 @@ class _Tables:
         self.field_x = HALF_LENGTH + PITCH_MARGIN  # Stadium::placePlayersInField
         self.field_y = HALF_WIDTH + PITCH_MARGIN
         self.side = env.roster.side.astype(np.float64)
-        codes = {"scoring": VK.TERM_SCORING, "ball_progress": VK.TERM_BALL_PROGRESS,
-                 "possession": VK.TERM_POSSESSION, "first_touch": VK.TERM_FIRST_TOUCH}  # fmt: skip
+        codes = {
+            "scoring": VK.TERM_SCORING,
+            "ball_progress": VK.TERM_BALL_PROGRESS,
+            "possession": VK.TERM_POSSESSION,
+            "first_touch": VK.TERM_FIRST_TOUCH,
+        }
         weights = env._rewards.weights
         self.term_codes = np.array([codes.get(t, -1) for t in weights], dtype=np.int64)
         self.weights = np.array(list(weights.values()), dtype=np.float64)
         self.kernel_rewards = bool((self.term_codes >= 0).all())
 
 
-def vector_env(scenario: str | None = None, *, num_envs: int = 8, **overrides: Any) -> SoccerVectorEnv:
+def vector_env(
+    scenario: str | None = None, *, num_envs: int = 8, **overrides: Any
+) -> SoccerVectorEnv:
     """N matches of ``scenario`` stepped in lockstep (spec: the module docstring)."""
     return SoccerVectorEnv(scenario, num_envs=num_envs, **overrides)
 
@@ -192,14 +221,24 @@ class SoccerVectorEnv:
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(
-        self, scenario: str | None = None, *, num_envs: int = 8, autoreset: bool = True,
+        self,
+        scenario: str | None = None,
+        *,
+        num_envs: int = 8,
+        autoreset: bool = True,
         **overrides: Any,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        if (
+            isinstance(num_envs, bool)
+            or not isinstance(num_envs, (int, np.integer))
+            or num_envs < 1
+        ):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         for key in ("render_mode", "record_rcg", "record_rcl"):
             if overrides.get(key):
-                raise ValueError(f"vector_env does not support {key}; use parallel_env for it")
+                raise ValueError(
+                    f"vector_env does not support {key}; use parallel_env for it"
+                )
         if overrides.get("player_types", "default") != "default":
             raise ValueError(
                 "vector_env runs the default player type only (its kernels share the "
@@ -219,11 +258,16 @@ class SoccerVectorEnv:
                 "(the pymunk solver is not batched); use parallel_env for it"
             )
         probe = Simulator(
-            p, n_left=cfg.team_size_left, n_right=cfg.team_size_right, goalies=cfg.goalies,
+            p,
+            n_left=cfg.team_size_left,
+            n_right=cfg.team_size_right,
+            goalies=cfg.goalies,
             rng=0,
-        )  # fmt: skip
+        )
         if probe._wind_rand >= EPS:
-            raise ValueError("vector_env does not run wind; set wind_none=True or use parallel_env")
+            raise ValueError(
+                "vector_env does not run wind; set wind_none=True or use parallel_env"
+            )
         self.config = cfg
         self.num_envs = n_envs
         self.agents = list(e0.possible_agents)
@@ -231,12 +275,18 @@ class SoccerVectorEnv:
         n = len(self.agents)
         self.single_observation_space = e0.observation_kind.space
         self.single_action_space = e0.action_kind.space
-        self.observation_space = batch_space(batch_space(self.single_observation_space, n), n_envs)
-        self.action_space = batch_space(batch_space(self.single_action_space, n), n_envs)
+        self.observation_space = batch_space(
+            batch_space(self.single_observation_space, n), n_envs
+        )
+        self.action_space = batch_space(
+            batch_space(self.single_action_space, n), n_envs
+        )
         self._discrete = cfg.action_kind == "discrete"
         # --- batched state: every Simulator array with a match axis -----------------------
         self.state: dict[str, np.ndarray] = {
-            name: np.zeros((n_envs,) + getattr(probe, name).shape, getattr(probe, name).dtype)
+            name: np.zeros(
+                (n_envs,) + getattr(probe, name).shape, getattr(probe, name).dtype
+            )
             for name in STATE_ARRAYS
         }
         self._probe = probe
@@ -250,7 +300,9 @@ class SoccerVectorEnv:
         self._score = np.zeros((n_envs, 2), dtype=np.int64)
         self._catch_touched = np.zeros((n_envs, 2), dtype=bool)
         self._cand = np.zeros((n_envs, n), dtype=bool)  # offside candidates
-        for m, e in enumerate(self.envs):  # the envs' command arrays and flags are views
+        for m, e in enumerate(
+            self.envs
+        ):  # the envs' command arrays and flags are views
             e._kind, e._a0, e._a1 = self._kind[m], self._a0[m], self._a1[m]
             VM.attach_env(e, self._ints[m], self._kickable[m])
         self._slow = np.zeros(n_envs, dtype=np.int64)
@@ -295,7 +347,9 @@ class SoccerVectorEnv:
             return [int(seed) + m for m in range(self.num_envs)]
         seeds = list(seed)
         if len(seeds) != self.num_envs:
-            raise ValueError(f"reset(seed=...) needs {self.num_envs} seeds, got {len(seeds)}")
+            raise ValueError(
+                f"reset(seed=...) needs {self.num_envs} seeds, got {len(seeds)}"
+            )
         return seeds
 
     def _bind(self, m: int) -> None:
@@ -312,8 +366,13 @@ class SoccerVectorEnv:
         VM.attach_sim(sim, self._ints[m])
         ref = sim.referee
         if ref is not None:
-            VM.attach_referee(ref, self._ints[m], self._flts[m], self._score[m],
-                              self._catch_touched[m])  # fmt: skip
+            VM.attach_referee(
+                ref,
+                self._ints[m],
+                self._flts[m],
+                self._score[m],
+                self._catch_touched[m],
+            )
         self._pull(m)
 
     def _pull(self, m: int) -> None:
@@ -327,7 +386,9 @@ class SoccerVectorEnv:
                 cand[c] = True
 
     def reset(
-        self, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+        self,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset every match (seeds: module docs; ``options`` as for ``parallel_env``)."""
         seeds = self._seeds(seed)
@@ -374,8 +435,18 @@ class SoccerVectorEnv:
                     f"action for match {m}, agent {self.agents[i]!r} must be in "
                     f"0..{act._n - 1}, got {int(a[m, i])}"
                 )
-            VK.decode_table(a.astype(np.int64), act._goalie, act.t_kind, act.t_a0, act.t_a1,
-                            CATCH, NOOP, self._kind, self._a0, self._a1)  # fmt: skip
+            VK.decode_table(
+                a.astype(np.int64),
+                act._goalie,
+                act.t_kind,
+                act.t_a0,
+                act.t_a1,
+                CATCH,
+                NOOP,
+                self._kind,
+                self._a0,
+                self._a1,
+            )
             return
         a = np.asarray(actions)
         shape = self._kind.shape + act.space.shape
@@ -384,8 +455,18 @@ class SoccerVectorEnv:
                 f"actions must be numbers of shape {shape} (matches, agents, values), "
                 f"got {a.dtype} {a.shape}"
             )
-        VK.decode_commands(a.astype(np.float64), act._goalie, act.lo, act.hi, len(SELECT),
-                           _SELECT_KIND, self._kind, self._a0, self._a1, self._bad)  # fmt: skip
+        VK.decode_commands(
+            a.astype(np.float64),
+            act._goalie,
+            act.lo,
+            act.hi,
+            len(SELECT),
+            _SELECT_KIND,
+            self._kind,
+            self._a0,
+            self._a1,
+            self._bad,
+        )
         if (self._bad >= 0).any():
             m = int(np.flatnonzero(self._bad >= 0)[0])
             i = int(self._bad[m])
@@ -394,7 +475,9 @@ class SoccerVectorEnv:
                 f"{a[m, i].tolist()} (NaN and infinity are refused)"
             )
 
-    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+    def step(
+        self, actions: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         """One server cycle of every match (arrays: module docs).
 
         Raises:
@@ -406,7 +489,9 @@ class SoccerVectorEnv:
             raise RuntimeError("step() called before reset(); call reset() first")
         if self._ended.any():
             m = int(np.flatnonzero(self._ended)[0])
-            raise RuntimeError(f"match {m} has ended; call reset_match({m}) (autoreset=False)")
+            raise RuntimeError(
+                f"match {m} has ended; call reset_match({m}) (autoreset=False)"
+            )
         self._decode(actions)
         envs = self.envs
         n_envs = self.num_envs
@@ -418,26 +503,89 @@ class SoccerVectorEnv:
         prev_ball = st["pos"][:, 0].copy()
         kinds, a0, a1 = self._kind, self._a0, self._a1
         VK.act_basic(
-            kinds, a0, a1, self._kick_allowed, self._addr, st["command_done"], st["leg_on"],
-            st["leg_busy"], st["leg_power"], st["leg_dir"], st["leg_rate"], st["dash_cycles"],
-            st["pos"], st["vel"], st["acc"], st["body"], st["body_c"], self._kick_accel,
-            self._kick_state, self._kicks, self._extra, pr.inertia, pr.rand, pr.kickable_area,
-            pr.psize, pr.kick_power_rate, pr.kickable_margin, pr.kick_rand, pr._dash_limits,
-            pr._turn_limits, pr._kick_limits, p.ball_size, p.ball_speed_max, p.ball_decay,
-            p.side_dash_rate, p.back_dash_rate, pr._player_rand, pr._kick_rand, TURN, KICK,
-            DASH, TACKLE,
-        )  # fmt: skip
+            kinds,
+            a0,
+            a1,
+            self._kick_allowed,
+            self._addr,
+            st["command_done"],
+            st["leg_on"],
+            st["leg_busy"],
+            st["leg_power"],
+            st["leg_dir"],
+            st["leg_rate"],
+            st["dash_cycles"],
+            st["pos"],
+            st["vel"],
+            st["acc"],
+            st["body"],
+            st["body_c"],
+            self._kick_accel,
+            self._kick_state,
+            self._kicks,
+            self._extra,
+            pr.inertia,
+            pr.rand,
+            pr.kickable_area,
+            pr.psize,
+            pr.kick_power_rate,
+            pr.kickable_margin,
+            pr.kick_rand,
+            pr._dash_limits,
+            pr._turn_limits,
+            pr._kick_limits,
+            p.ball_size,
+            p.ball_speed_max,
+            p.ball_decay,
+            p.side_dash_rate,
+            p.back_dash_rate,
+            pr._player_rand,
+            pr._kick_rand,
+            TURN,
+            KICK,
+            DASH,
+            TACKLE,
+        )
         slow, resume = self._slow, self._resume
         VK.act_extra(
-            kinds, a0, self._kicks, self._kick_state, self._cand, ints, tb.catch_mode_ok,
-            tb.move_allowed, tb.free_kick, st["command_done"], st["leg_busy"],
-            st["tackle_cycles"], st["catch_ban"], st["pos"], st["body_c"], pr.goalie,
-            pr.catch_stretch, p.use_offside, p.offside_active_area_size, p.tackle_dist,
-            p.tackle_back_dist, p.tackle_width, p.tackle_exponent, p.tackle_cycles,
-            p.catch_ban_cycle, p.min_catch_angle, p.max_catch_angle, p.catchable_area_l,
-            p.catchable_area_w, TACKLE, CATCH, MOVE, slow, resume,
-        )  # fmt: skip
-        for m in np.flatnonzero(slow).tolist():  # the rest of Simulator.act, its own code
+            kinds,
+            a0,
+            self._kicks,
+            self._kick_state,
+            self._cand,
+            ints,
+            tb.catch_mode_ok,
+            tb.move_allowed,
+            tb.free_kick,
+            st["command_done"],
+            st["leg_busy"],
+            st["tackle_cycles"],
+            st["catch_ban"],
+            st["pos"],
+            st["body_c"],
+            pr.goalie,
+            pr.catch_stretch,
+            p.use_offside,
+            p.offside_active_area_size,
+            p.tackle_dist,
+            p.tackle_back_dist,
+            p.tackle_width,
+            p.tackle_exponent,
+            p.tackle_cycles,
+            p.catch_ban_cycle,
+            p.min_catch_angle,
+            p.max_catch_angle,
+            p.catchable_area_l,
+            p.catchable_area_w,
+            TACKLE,
+            CATCH,
+            MOVE,
+            slow,
+            resume,
+        )
+        for m in np.flatnonzero(
+            slow
+        ).tolist():  # the rest of Simulator.act, its own code
             sim = envs[m].sim
             if slow[m] == VK.SLOW_KICK:
                 sim._after_kicks()
@@ -451,16 +599,51 @@ class SoccerVectorEnv:
         np.equal(code, tb.play_on, out=play_on)
         holder[:] = ints[:, VM.HOLDER]
         VK.cycle_motion(
-            cls, play_on, holder, self._addr, st["pos"], st["vel"], st["acc"], st["body"],
-            st["body_c"], st["neck"], st["neck_c"], st["stamina"], st["effort"], st["leg_on"],
-            st["leg_power"], st["leg_dir"], st["leg_rate"], st["leg_busy"],
-            st["turn_neck_done"], st["dash_cycles"], st["tackle_cycles"], st["foul_cycles"],
-            st["command_done"], st["dash_count"], st["collided"], st["post_collided"],
-            self._touched, self._overlap, pr.extra_stamina, pr.dash_power_rate, pr.psize,
-            pr.slowness, pr.rand, pr.accel_max, pr.speed_max, pr.size, pr.decay,
-            GOAL_POST_RADIUS, pr._post_x, pr._post_y, p.min_dash_power, p.max_dash_power,
-            pr._player_rand, pr._any_rand,
-        )  # fmt: skip
+            cls,
+            play_on,
+            holder,
+            self._addr,
+            st["pos"],
+            st["vel"],
+            st["acc"],
+            st["body"],
+            st["body_c"],
+            st["neck"],
+            st["neck_c"],
+            st["stamina"],
+            st["effort"],
+            st["leg_on"],
+            st["leg_power"],
+            st["leg_dir"],
+            st["leg_rate"],
+            st["leg_busy"],
+            st["turn_neck_done"],
+            st["dash_cycles"],
+            st["tackle_cycles"],
+            st["foul_cycles"],
+            st["command_done"],
+            st["dash_count"],
+            st["collided"],
+            st["post_collided"],
+            self._touched,
+            self._overlap,
+            pr.extra_stamina,
+            pr.dash_power_rate,
+            pr.psize,
+            pr.slowness,
+            pr.rand,
+            pr.accel_max,
+            pr.speed_max,
+            pr.size,
+            pr.decay,
+            GOAL_POST_RADIUS,
+            pr._post_x,
+            pr._post_y,
+            p.min_dash_power,
+            p.max_dash_power,
+            pr._player_rand,
+            pr._any_rand,
+        )
         n = len(self.agents)
         rewards = np.zeros((n_envs, n))
         terms = np.zeros((len(self._reward_names), n_envs, n))
@@ -468,14 +651,45 @@ class SoccerVectorEnv:
         truncated = np.zeros(n_envs, dtype=bool)
         touched, overlap = self._touched, self._overlap
         VK.settle_fast(
-            slow, cls, ints, self._flts, self._catch_touched, overlap, touched, st["collided"],
-            st["pos"], st["vel"], prev_ball, self._kickable, self._cand, envs[0]._area2,
-            tb.quiet_kind, self._referee_fast, tb.half_time, tb.normal_time, tb.out_x, tb.out_y,
-            tb.stuck_on, tb.stuck_area2, p.drop_ball_time, tb.field_x, tb.field_y,
-            p.use_offside, p.forbid_kick_off_offside, pr.psize, pr.side,
-            envs[0]._max_ball_step2, self._max_cycles, tb.side, tb.term_codes, tb.weights,
-            tb.kernel_rewards, rewards, terms, truncated,
-        )  # fmt: skip
+            slow,
+            cls,
+            ints,
+            self._flts,
+            self._catch_touched,
+            overlap,
+            touched,
+            st["collided"],
+            st["pos"],
+            st["vel"],
+            prev_ball,
+            self._kickable,
+            self._cand,
+            envs[0]._area2,
+            tb.quiet_kind,
+            self._referee_fast,
+            tb.half_time,
+            tb.normal_time,
+            tb.out_x,
+            tb.out_y,
+            tb.stuck_on,
+            tb.stuck_area2,
+            p.drop_ball_time,
+            tb.field_x,
+            tb.field_y,
+            p.use_offside,
+            p.forbid_kick_off_offside,
+            pr.psize,
+            pr.side,
+            envs[0]._max_ball_step2,
+            self._max_cycles,
+            tb.side,
+            tb.term_codes,
+            tb.weights,
+            tb.kernel_rewards,
+            rewards,
+            terms,
+            truncated,
+        )
         self.fallbacks += np.bincount(slow, minlength=4)
         slow_matches = np.flatnonzero(slow).tolist()
         for m in slow_matches:  # the held ball, the referee and the clock, its own code
@@ -504,11 +718,25 @@ class SoccerVectorEnv:
                 if c == VK.BEFORE_KICK_OFF and ref is not None:
                     ref.analyse()
         VK.cycle_stamina(
-            self._active, st["stamina"], st["effort"], st["recovery"], st["capacity"],
-            st["catch_ban"], pr.effort_min, pr.effort_max, pr.stamina_inc_max, p.stamina_max,
-            p.recover_dec_thr, p.recover_dec, p.recover_min, p.effort_dec_thr, p.effort_dec,
-            p.effort_inc_thr, p.effort_inc, p.stamina_capacity,
-        )  # fmt: skip
+            self._active,
+            st["stamina"],
+            st["effort"],
+            st["recovery"],
+            st["capacity"],
+            st["catch_ban"],
+            pr.effort_min,
+            pr.effort_max,
+            pr.stamina_inc_max,
+            p.stamina_max,
+            p.recover_dec_thr,
+            p.recover_dec,
+            p.recover_min,
+            p.effort_dec_thr,
+            p.effort_dec,
+            p.effort_inc_thr,
+            p.effort_inc,
+            p.stamina_capacity,
+        )
         if not tb.kernel_rewards:  # terms the kernel does not know: their own code
             fast = np.flatnonzero(slow == VK.FAST).tolist()
             self._fast_rewards(fast, prev_ball, rewards, terms)
@@ -546,7 +774,9 @@ class SoccerVectorEnv:
             for m in np.flatnonzero(done):
                 envs[m].agents = []
         elif done.any():
-            infos["final_obs"] = np.where(done[:, None, None], obs, 0.0).astype(np.float32)
+            infos["final_obs"] = np.where(done[:, None, None], obs, 0.0).astype(
+                np.float32
+            )
             infos["_final_obs"] = done.copy()
             agents = self.agents
             for m in np.flatnonzero(done):
@@ -557,8 +787,13 @@ class SoccerVectorEnv:
                 obs[m] = np.stack([o[a] for a in agents])
         return obs, rewards, terminated, truncated, infos
 
-    def _fast_rewards(self, fast: list[int], prev_ball: np.ndarray, rewards: np.ndarray,
-                      terms: np.ndarray) -> None:  # fmt: skip
+    def _fast_rewards(
+        self,
+        fast: list[int],
+        prev_ball: np.ndarray,
+        rewards: np.ndarray,
+        terms: np.ndarray,
+    ) -> None:
         """The reward terms of quiet cycles by the terms' own code (a term the kernel
         does not compute is selected): the step events of such a cycle, then
         ``Rewards.compute``."""
@@ -584,11 +819,27 @@ class SoccerVectorEnv:
         ok, st, pr = self._obs_kind, self.state, self._probe
         out = np.empty(self._obs_shape, dtype=np.float32)
         VK.full_obs_batch(
-            out, st["pos"], st["vel"], st["body"], st["stamina"], pr.goalie,
-            st["tackle_cycles"], st["foul_cycles"], self._kickable, pr.side, ok.mate_idx,
-            ok.opp_idx, self._holder, self._mode_l, self._mode_r, ok.mode_offset, self._score,
-            self._t_episode, self._t_match, ok._consts,
-        )  # fmt: skip
+            out,
+            st["pos"],
+            st["vel"],
+            st["body"],
+            st["stamina"],
+            pr.goalie,
+            st["tackle_cycles"],
+            st["foul_cycles"],
+            self._kickable,
+            pr.side,
+            ok.mate_idx,
+            ok.opp_idx,
+            self._holder,
+            self._mode_l,
+            self._mode_r,
+            ok.mode_offset,
+            self._score,
+            self._t_episode,
+            self._t_match,
+            ok._consts,
+        )
         return out
 
     def close(self) -> None:

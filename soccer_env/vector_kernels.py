@@ -42,7 +42,14 @@ FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
 # the cycles settle_fast can run, per play mode: none, play_on, a kick-off, a direct set
 # play (kick-in, free kick, corner kick), an indirect free kick, waiting for the kick
 # ... and the stoppage after a goal (the referee waits AFTER_GOAL_WAIT cycles)
-NOT_QUIET, QUIET_PLAY_ON, QUIET_KICK_OFF, QUIET_SET_PLAY, QUIET_INDIRECT, QUIET_AFTER_GOAL = range(6)
+(
+    NOT_QUIET,
+    QUIET_PLAY_ON,
+    QUIET_KICK_OFF,
+    QUIET_SET_PLAY,
+    QUIET_INDIRECT,
+    QUIET_AFTER_GOAL,
+) = range(6)
 AFTER_GOAL_WAIT = 50  # referee.AFTER_GOAL_WAIT
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
@@ -66,26 +73,76 @@ def decode_commands(buf, goalie, lo, hi, n_select, kind_map, kind, a0, a1, bad):
     """The "commands" actions of every match → ``Simulator.act`` arrays (per match:
     ``obs_kernels.commands_to_sim``); ``bad[m]`` is the first non-finite row (−1: none)."""
     for m in range(buf.shape[0]):
-        bad[m] = OK.commands_to_sim(buf[m], goalie, lo, hi, n_select, kind_map, kind[m],
-                                    a0[m], a1[m])  # fmt: skip
+        bad[m] = OK.commands_to_sim(
+            buf[m], goalie, lo, hi, n_select, kind_map, kind[m], a0[m], a1[m]
+        )
 
 
 @njit(cache=True)
 def decode_table(buf, goalie, t_kind, t_a0, t_a1, catch_kind, noop_kind, kind, a0, a1):
     """The "discrete" actions of every match → ``Simulator.act`` arrays."""
     for m in range(buf.shape[0]):
-        OK.table_to_sim(buf[m], goalie, t_kind, t_a0, t_a1, catch_kind, noop_kind, kind[m],
-                        a0[m], a1[m])  # fmt: skip
+        OK.table_to_sim(
+            buf[m],
+            goalie,
+            t_kind,
+            t_a0,
+            t_a1,
+            catch_kind,
+            noop_kind,
+            kind[m],
+            a0[m],
+            a1[m],
+        )
 
 
 @njit
 def cycle_motion(
-    cls, play_on, holder, addr, pos, vel, acc, body, body_c, neck, neck_c, stamina, effort,
-    leg_on, leg_power, leg_dir, leg_rate, leg_busy, turn_neck_done, dash_cycles,
-    tackle_cycles, foul_cycles, command_done, dash_count, collided, post_collided, touched,
-    overlap, extra_stamina, dash_power_rate, psize, slowness, rand, accel_max, speed_max,
-    size, decays, post_radius, post_x, post_y, min_power, max_power, player_rand, any_rand,
-):  # fmt: skip
+    cls,
+    play_on,
+    holder,
+    addr,
+    pos,
+    vel,
+    acc,
+    body,
+    body_c,
+    neck,
+    neck_c,
+    stamina,
+    effort,
+    leg_on,
+    leg_power,
+    leg_dir,
+    leg_rate,
+    leg_busy,
+    turn_neck_done,
+    dash_cycles,
+    tackle_cycles,
+    foul_cycles,
+    command_done,
+    dash_count,
+    collided,
+    post_collided,
+    touched,
+    overlap,
+    extra_stamina,
+    dash_power_rate,
+    psize,
+    slowness,
+    rand,
+    accel_max,
+    speed_max,
+    size,
+    decays,
+    post_radius,
+    post_x,
+    post_y,
+    min_power,
+    max_power,
+    player_rand,
+    any_rand,
+):
     """Steps 1 and 2 of ``Simulator.step`` for every match with ``cls[m] >= 0``: dash
     effects, command flags, then by mode class (``cls``: BEFORE_KICK_OFF, STOPPAGE,
     PLAYING, TIME_OVER) the angles commit and players stop, or objects accelerate, get
@@ -118,14 +175,36 @@ def cycle_motion(
             else:
                 u = zeros_n
             K.dash_effects(
-                leg_on[m], leg_power[m], leg_dir[m], leg_rate[m], stamina[m], extra_stamina,
-                effort[m], dash_power_rate, pos[m], vel[m], acc[m], body[m], body_c[m], psize,
-                slowness, rand, u, min_power, max_power, dash_count[m],
-            )  # fmt: skip
+                leg_on[m],
+                leg_power[m],
+                leg_dir[m],
+                leg_rate[m],
+                stamina[m],
+                extra_stamina,
+                effort[m],
+                dash_power_rate,
+                pos[m],
+                vel[m],
+                acc[m],
+                body[m],
+                body_c[m],
+                psize,
+                slowness,
+                rand,
+                u,
+                min_power,
+                max_power,
+                dash_count[m],
+            )
         K.reset_command_flags(
-            leg_on[m], leg_busy[m], turn_neck_done[m], dash_cycles[m], tackle_cycles[m],
-            foul_cycles[m], command_done[m],
-        )  # fmt: skip
+            leg_on[m],
+            leg_busy[m],
+            turn_neck_done[m],
+            dash_cycles[m],
+            tackle_cycles[m],
+            foul_cycles[m],
+            command_done[m],
+        )
         overlap[m] = False
         if c == BEFORE_KICK_OFF:  # Simulator._turn_objects
             for i in range(n):
@@ -135,7 +214,9 @@ def cycle_motion(
                 vel[m, 1 + i, 1] = 0.0
                 acc[m, 1 + i, 0] = 0.0
                 acc[m, 1 + i, 1] = 0.0
-        elif c == STOPPAGE or c == PLAYING:  # Simulator._move_objects, "rcss" collisions
+        elif (
+            c == STOPPAGE or c == PLAYING
+        ):  # Simulator._move_objects, "rcss" collisions
             K.accelerate(acc[m], vel[m], pos[m], accel_max, speed_max, slowness)
             for i in range(n):
                 body_c[m, i] = body[m, i]
@@ -148,8 +229,16 @@ def cycle_motion(
             for o in range(n + 1):
                 collided[m, o] = False
                 post_collided[m, o] = False
-            K.move_objects(pos[m], vel[m], size, post_radius, post_x, post_y,
-                           post_collided[m], _next(a))  # fmt: skip
+            K.move_objects(
+                pos[m],
+                vel[m],
+                size,
+                post_radius,
+                post_x,
+                post_y,
+                post_collided[m],
+                _next(a),
+            )
             K.decay(vel[m], acc[m], decays)
             if K.any_overlap(pos[m], size, holder[m]):
                 overlap[m] = True
@@ -157,19 +246,63 @@ def cycle_motion(
                     touched[m, i] = 0
                 for k in range(8):
                     u8[k] = _next(a)
-                K.collisions_rcss(pos[m], vel[m], size, holder[m], play_on[m], collided[m],
-                                  touched[m], u8)  # fmt: skip
+                K.collisions_rcss(
+                    pos[m],
+                    vel[m],
+                    size,
+                    holder[m],
+                    play_on[m],
+                    collided[m],
+                    touched[m],
+                    u8,
+                )
 
 
 @njit
 def act_basic(
-    kind, a0, a1, kick_allowed, addr, command_done, leg_on, leg_busy, leg_power, leg_dir,
-    leg_rate, dash_cycles, pos, vel, acc, body, body_c, kick_accel, kick_state, kicks, extra,
-    inertia, rand, kickable_area, psize, kick_power_rate, kickable_margin, kick_rand,
-    dash_limits, turn_limits, kick_limits, ball_size, ball_speed_max, ball_decay,
-    side_dash_rate, back_dash_rate, player_rand, any_kick_rand, turn_kind, kick_kind,
-    dash_kind, tackle_kind,
-):  # fmt: skip
+    kind,
+    a0,
+    a1,
+    kick_allowed,
+    addr,
+    command_done,
+    leg_on,
+    leg_busy,
+    leg_power,
+    leg_dir,
+    leg_rate,
+    dash_cycles,
+    pos,
+    vel,
+    acc,
+    body,
+    body_c,
+    kick_accel,
+    kick_state,
+    kicks,
+    extra,
+    inertia,
+    rand,
+    kickable_area,
+    psize,
+    kick_power_rate,
+    kickable_margin,
+    kick_rand,
+    dash_limits,
+    turn_limits,
+    kick_limits,
+    ball_size,
+    ball_speed_max,
+    ball_decay,
+    side_dash_rate,
+    back_dash_rate,
+    player_rand,
+    any_kick_rand,
+    turn_kind,
+    kick_kind,
+    dash_kind,
+    tackle_kind,
+):
     """``Simulator.act``'s dashes, turns and kicks for every match (its draws, then
     ``kernels.main_commands``); ``kicks[m]``: match m kicked (the caller tells the
     referee, ``Simulator._after_kicks``), ``extra[m]``: it has tackles, catches or moves
@@ -217,13 +350,42 @@ def act_basic(
             kick_accel[m, i, 1] = 0.0
             kick_state[m, i] = 0
         K.main_commands(
-            kind[m], a0[m], a1[m], command_done[m], leg_on[m], leg_busy[m], leg_power[m],
-            leg_dir[m], leg_rate[m], dash_cycles[m], pos[m], vel[m], acc[m], body[m],
-            body_c[m], inertia, rand, kickable_area, psize, kick_power_rate, kickable_margin,
-            kick_rand, kick_allowed[m], rt, uk, kick_accel[m], kick_state[m], dash_limits,
-            turn_limits, kick_limits, ball_size, ball_speed_max, ball_decay, side_dash_rate,
+            kind[m],
+            a0[m],
+            a1[m],
+            command_done[m],
+            leg_on[m],
+            leg_busy[m],
+            leg_power[m],
+            leg_dir[m],
+            leg_rate[m],
+            dash_cycles[m],
+            pos[m],
+            vel[m],
+            acc[m],
+            body[m],
+            body_c[m],
+            inertia,
+            rand,
+            kickable_area,
+            psize,
+            kick_power_rate,
+            kickable_margin,
+            kick_rand,
+            kick_allowed[m],
+            rt,
+            uk,
+            kick_accel[m],
+            kick_state[m],
+            dash_limits,
+            turn_limits,
+            kick_limits,
+            ball_size,
+            ball_speed_max,
+            ball_decay,
+            side_dash_rate,
             back_dash_rate,
-        )  # fmt: skip
+        )
         kicks[m] = has_kick
 
 
@@ -237,12 +399,41 @@ def _in_offside_reach(pos, i, area):
 
 @njit(cache=True)
 def act_extra(
-    kind, a0, kicks, kick_state, cand, ints, catch_mode_ok, move_mode, free_kick_mode,
-    command_done, leg_busy, tackle_cycles, catch_ban, pos, body_c, goalie, catch_stretch,
-    use_offside, offside_area, tackle_dist, tackle_back_dist, tackle_width, tackle_exponent,
-    tackle_cycles_p, catch_ban_cycle, min_catch_angle, max_catch_angle, catchable_l,
-    catchable_w, tackle_kind, catch_kind, move_kind, slow, resume,
-):  # fmt: skip
+    kind,
+    a0,
+    kicks,
+    kick_state,
+    cand,
+    ints,
+    catch_mode_ok,
+    move_mode,
+    free_kick_mode,
+    command_done,
+    leg_busy,
+    tackle_cycles,
+    catch_ban,
+    pos,
+    body_c,
+    goalie,
+    catch_stretch,
+    use_offside,
+    offside_area,
+    tackle_dist,
+    tackle_back_dist,
+    tackle_width,
+    tackle_exponent,
+    tackle_cycles_p,
+    catch_ban_cycle,
+    min_catch_angle,
+    max_catch_angle,
+    catchable_l,
+    catchable_w,
+    tackle_kind,
+    catch_kind,
+    move_kind,
+    slow,
+    resume,
+):
     """The rest of ``Simulator.act`` (after :func:`act_basic`) where the referee hears
     nothing, for every match; ``slow[m]`` says where the simulator's code must take over.
 
@@ -263,8 +454,12 @@ def act_extra(
         if kicks[m]:
             for i in range(n):
                 s = kick_state[m, i]
-                if s == 1 or (s == -1 and use_offside and cand[m, i]
-                              and _in_offside_reach(pos[m], i, offside_area)):  # fmt: skip
+                if s == 1 or (
+                    s == -1
+                    and use_offside
+                    and cand[m, i]
+                    and _in_offside_reach(pos[m], i, offside_area)
+                ):
                     slow[m] = SLOW_KICK
                     break
             if slow[m] != FAST:
@@ -283,10 +478,16 @@ def act_extra(
                 rx, ry = r * math.cos(t), r * math.sin(t)
                 td = tackle_dist if rx > 0.0 else tackle_back_dist
                 if abs(td) > 1.0e-5:
-                    prob = (abs(rx) / td) ** tackle_exponent + (abs(ry) / tackle_width) ** tackle_exponent
+                    prob = (abs(rx) / td) ** tackle_exponent + (
+                        abs(ry) / tackle_width
+                    ) ** tackle_exponent
                     if prob < 1.0:
                         quiet = False  # the success draw
-                    elif use_offside and cand[m, i] and _in_offside_reach(pos[m], i, offside_area):
+                    elif (
+                        use_offside
+                        and cand[m, i]
+                        and _in_offside_reach(pos[m], i, offside_area)
+                    ):
                         quiet = False  # failed_tackle_taken may call offside
                 if quiet:
                     command_done[m, i] = True
@@ -312,7 +513,9 @@ def act_extra(
                 if quiet:
                     command_done[m, i] = True
             elif k == move_kind:  # Simulator._move: refused unless allowed
-                if move_mode[code] or (ints[m, VM.HOLDER] == i and free_kick_mode[code]):
+                if move_mode[code] or (
+                    ints[m, VM.HOLDER] == i and free_kick_mode[code]
+                ):
                     quiet = False
             if not quiet:
                 slow[m] = SLOW_COMMAND
@@ -340,7 +543,7 @@ def _place_in_field(pos, max_x, max_y):
 @njit(cache=True)
 def _set_play_quiet(
     q, pos, vel, cand, kick_off_side, timer, use_offside, kick_off_offside, psize, pside
-):  # fmt: skip
+):
     """Whether the referee does nothing but count in this cycle of a set play waiting
     for its kick (:func:`settle_fast`)."""
     if vel[0, 0] != 0.0 or vel[0, 1] != 0.0:  # FreeKickRef: the ball moves, play on
@@ -378,12 +581,45 @@ def _set_play_quiet(
 
 @njit(cache=True)
 def settle_fast(
-    slow, cls, ints, flts, catch_touched, overlap, touched, collided, pos, vel, prev_ball,
-    kickable, cand, area2, quiet_kind, referee_fast, ht, normal, out_x, out_y, stuck_on,
-    stuck_area2, drop_time, field_x, field_y, use_offside, kick_off_offside, psize, pside,
-    max_ball_step2, max_cycles, side, term_codes, weights, kernel_rewards, rewards, terms,
+    slow,
+    cls,
+    ints,
+    flts,
+    catch_touched,
+    overlap,
+    touched,
+    collided,
+    pos,
+    vel,
+    prev_ball,
+    kickable,
+    cand,
+    area2,
+    quiet_kind,
+    referee_fast,
+    ht,
+    normal,
+    out_x,
+    out_y,
+    stuck_on,
+    stuck_area2,
+    drop_time,
+    field_x,
+    field_y,
+    use_offside,
+    kick_off_offside,
+    psize,
+    pside,
+    max_ball_step2,
+    max_cycles,
+    side,
+    term_codes,
+    weights,
+    kernel_rewards,
+    rewards,
+    terms,
     truncated,
-):  # fmt: skip
+):
     """The referee's analysis and the env's bookkeeping of a quiet cycle, for every
     match still ``FAST`` after the moving (:func:`cycle_motion`).
 
@@ -414,17 +650,46 @@ def settle_fast(
         q = quiet_kind[ints[m, VM.MODE]]
         if q == QUIET_AFTER_GOAL:
             if referee_fast and cls[m] == STOPPAGE:
-                _after_goal_cycle(m, slow, ints, flts, catch_touched, overlap, touched,
-                                  collided, pos, prev_ball, kickable, cand, area2, stuck_on,
-                                  field_x, field_y, use_offside, psize, pside, max_ball_step2,
-                                  max_cycles, truncated)  # fmt: skip
+                _after_goal_cycle(
+                    m,
+                    slow,
+                    ints,
+                    flts,
+                    catch_touched,
+                    overlap,
+                    touched,
+                    collided,
+                    pos,
+                    prev_ball,
+                    kickable,
+                    cand,
+                    area2,
+                    stuck_on,
+                    field_x,
+                    field_y,
+                    use_offside,
+                    psize,
+                    pside,
+                    max_ball_step2,
+                    max_cycles,
+                    truncated,
+                )
             else:
                 slow[m] = SLOW_REFEREE
             if slow[m] == FAST and kernel_rewards:
                 pbx, pby = prev_ball[m, 0], prev_ball[m, 1]
                 dx, dy = pos[m, 0, 0] - pbx, pos[m, 0, 1] - pby
-                _rewards(m, pos[m, 0, 0] - pbx, dx * dx + dy * dy > max_ball_step2,
-                         ints[m, VM.POSSESSION], side, term_codes, weights, rewards, terms)  # fmt: skip
+                _rewards(
+                    m,
+                    pos[m, 0, 0] - pbx,
+                    dx * dx + dy * dy > max_ball_step2,
+                    ints[m, VM.POSSESSION],
+                    side,
+                    term_codes,
+                    weights,
+                    rewards,
+                    terms,
+                )
             continue
         quiet = referee_fast and cls[m] == PLAYING and q != NOT_QUIET
         quiet = quiet and ints[m, VM.HOLDER] < 0 and not collided[m, 0]
@@ -447,9 +712,17 @@ def settle_fast(
                 quiet = False
         if quiet and q != QUIET_PLAY_ON:
             quiet = _set_play_quiet(
-                q, pos[m], vel[m], cand[m], ints[m, VM.KICK_OFF_SIDE], ints[m, VM.KICK_TIMER],
-                use_offside, kick_off_offside, psize, pside,
-            )  # fmt: skip
+                q,
+                pos[m],
+                vel[m],
+                cand[m],
+                ints[m, VM.KICK_OFF_SIDE],
+                ints[m, VM.KICK_TIMER],
+                use_offside,
+                kick_off_offside,
+                psize,
+                pside,
+            )
         outside = K.any_outside(pos[m], field_x, field_y)
         if not quiet or (outside and q != QUIET_PLAY_ON):
             slow[m] = SLOW_REFEREE
@@ -483,16 +756,44 @@ def settle_fast(
         restarted = dx * dx + dy * dy > max_ball_step2
         truncated[m] = c >= max_cycles
         if kernel_rewards:
-            _rewards(m, bx - pbx, restarted, ints[m, VM.POSSESSION], side, term_codes, weights,
-                     rewards, terms)  # fmt: skip
+            _rewards(
+                m,
+                bx - pbx,
+                restarted,
+                ints[m, VM.POSSESSION],
+                side,
+                term_codes,
+                weights,
+                rewards,
+                terms,
+            )
 
 
 @njit(cache=True)
 def _after_goal_cycle(
-    m, slow, ints, flts, catch_touched, overlap, touched, collided, pos, prev_ball, kickable,
-    cand, area2, stuck_on, field_x, field_y, use_offside, psize, pside, max_ball_step2,
-    max_cycles, truncated,
-):  # fmt: skip
+    m,
+    slow,
+    ints,
+    flts,
+    catch_touched,
+    overlap,
+    touched,
+    collided,
+    pos,
+    prev_ball,
+    kickable,
+    cand,
+    area2,
+    stuck_on,
+    field_x,
+    field_y,
+    use_offside,
+    psize,
+    pside,
+    max_ball_step2,
+    max_cycles,
+    truncated,
+):
     """A cycle of the wait after a goal (:func:`settle_fast`), if the referee only counts:
     the ball touched nobody, nobody to clear from it or to put back in the field, no
     offside candidates to forget, the wait not over. Else ``slow[m] = SLOW_REFEREE``."""
@@ -571,20 +872,48 @@ def _rewards(m, ball_dx, restarted, poss, side, term_codes, weights, rewards, te
 
 @njit(cache=True)
 def cycle_stamina(
-    active, stamina, effort, recovery, capacity, catch_ban, effort_min, effort_max,
-    stamina_inc_max, stamina_max, recover_dec_thr, recover_dec, recover_min, effort_dec_thr,
-    effort_dec, effort_inc_thr, effort_inc, stamina_capacity,
-):  # fmt: skip
+    active,
+    stamina,
+    effort,
+    recovery,
+    capacity,
+    catch_ban,
+    effort_min,
+    effort_max,
+    stamina_inc_max,
+    stamina_max,
+    recover_dec_thr,
+    recover_dec,
+    recover_min,
+    effort_dec_thr,
+    effort_dec,
+    effort_inc_thr,
+    effort_inc,
+    stamina_capacity,
+):
     """Step 3 of ``Simulator.step`` for every active match: stamina, effort, recovery,
     capacity (``kernels.update_stamina``), then the goalie catch bans count down."""
     for m in range(stamina.shape[0]):
         if not active[m]:
             continue
         K.update_stamina(
-            stamina[m], effort[m], recovery[m], capacity[m], effort_min, effort_max,
-            stamina_inc_max, stamina_max, recover_dec_thr, recover_dec, recover_min,
-            effort_dec_thr, effort_dec, effort_inc_thr, effort_inc, stamina_capacity,
-        )  # fmt: skip
+            stamina[m],
+            effort[m],
+            recovery[m],
+            capacity[m],
+            effort_min,
+            effort_max,
+            stamina_inc_max,
+            stamina_max,
+            recover_dec_thr,
+            recover_dec,
+            recover_min,
+            effort_dec_thr,
+            effort_dec,
+            effort_inc_thr,
+            effort_inc,
+            stamina_capacity,
+        )
         for i in range(catch_ban.shape[1]):
             if catch_ban[m, i] > 0:
                 catch_ban[m, i] -= 1
@@ -592,22 +921,80 @@ def cycle_stamina(
 
 @njit(cache=True)
 def full_obs_batch(
-    out, pos, vel, body, stamina, goalie, tackle_cycles, foul_cycles, kick, side, mate_idx,
-    opp_idx, holder, mode_l, mode_r, mode_off, score, t_episode, t_match, consts,
-):  # fmt: skip
+    out,
+    pos,
+    vel,
+    body,
+    stamina,
+    goalie,
+    tackle_cycles,
+    foul_cycles,
+    kick,
+    side,
+    mate_idx,
+    opp_idx,
+    holder,
+    mode_l,
+    mode_r,
+    mode_off,
+    score,
+    t_episode,
+    t_match,
+    consts,
+):
     """The "full" observations of every match (per match: ``obs_kernels.full_obs``)."""
     for m in range(out.shape[0]):
         OK.full_obs(
-            out[m], pos[m], vel[m], body[m], stamina[m], goalie, tackle_cycles[m],
-            foul_cycles[m], kick[m], side, mate_idx, opp_idx, holder[m], mode_l[m], mode_r[m],
-            mode_off, score[m, 0], score[m, 1], t_episode[m], t_match[m], consts,
-        )  # fmt: skip
+            out[m],
+            pos[m],
+            vel[m],
+            body[m],
+            stamina[m],
+            goalie,
+            tackle_cycles[m],
+            foul_cycles[m],
+            kick[m],
+            side,
+            mate_idx,
+            opp_idx,
+            holder[m],
+            mode_l[m],
+            mode_r[m],
+            mode_off,
+            score[m, 0],
+            score[m, 1],
+            t_episode[m],
+            t_match[m],
+            consts,
+        )
 
 
 __all__ = [
-    "BEFORE_KICK_OFF", "FAST", "NOT_QUIET", "PLAYING", "QUIET_INDIRECT", "QUIET_KICK_OFF",
-    "QUIET_PLAY_ON", "QUIET_SET_PLAY", "SLOW_COMMAND", "SLOW_KICK", "SLOW_REFEREE",
-    "STOPPAGE", "TERM_BALL_PROGRESS", "TERM_FIRST_TOUCH", "TERM_POSSESSION", "TERM_SCORING",
-    "TIME_OVER", "act_basic", "act_extra", "cycle_motion", "cycle_stamina", "decode_commands",
-    "decode_table", "full_obs_batch", "next_double_address", "settle_fast", "state_address",
-]  # fmt: skip
+    "BEFORE_KICK_OFF",
+    "FAST",
+    "NOT_QUIET",
+    "PLAYING",
+    "QUIET_INDIRECT",
+    "QUIET_KICK_OFF",
+    "QUIET_PLAY_ON",
+    "QUIET_SET_PLAY",
+    "SLOW_COMMAND",
+    "SLOW_KICK",
+    "SLOW_REFEREE",
+    "STOPPAGE",
+    "TERM_BALL_PROGRESS",
+    "TERM_FIRST_TOUCH",
+    "TERM_POSSESSION",
+    "TERM_SCORING",
+    "TIME_OVER",
+    "act_basic",
+    "act_extra",
+    "cycle_motion",
+    "cycle_stamina",
+    "decode_commands",
+    "decode_table",
+    "full_obs_batch",
+    "next_double_address",
+    "settle_fast",
+    "state_address",
+]

@@ -31,13 +31,44 @@ import numpy as np
 from soccer_env.observations import MODE_CODE, MatchView
 
 __all__ = [
-    "AFTER_GOAL_TIME", "CYCLE", "ENV_CYCLE", "HALF_COUNT", "HOLDER", "KICK_OFF_SIDE", "KICK_TIMER", "MODE", "MODE_NAMES", "N_FLOATS", "N_INTS",
-    "POSSESSION", "PREV_X", "PREV_Y", "STOPPAGE", "STUCK_COUNT", "STUCK_X", "STUCK_Y", "TIME",
-    "attach_env", "attach_referee", "attach_sim",
-]  # fmt: skip
+    "AFTER_GOAL_TIME",
+    "CYCLE",
+    "ENV_CYCLE",
+    "HALF_COUNT",
+    "HOLDER",
+    "KICK_OFF_SIDE",
+    "KICK_TIMER",
+    "MODE",
+    "MODE_NAMES",
+    "N_FLOATS",
+    "N_INTS",
+    "POSSESSION",
+    "PREV_X",
+    "PREV_Y",
+    "STOPPAGE",
+    "STUCK_COUNT",
+    "STUCK_X",
+    "STUCK_Y",
+    "TIME",
+    "attach_env",
+    "attach_referee",
+    "attach_sim",
+]
 
-(MODE, HOLDER, TIME, STOPPAGE, CYCLE, ENV_CYCLE, POSSESSION, HALF_COUNT, STUCK_COUNT,
- KICK_OFF_SIDE, KICK_TIMER, AFTER_GOAL_TIME) = range(12)  # fmt: skip
+(
+    MODE,
+    HOLDER,
+    TIME,
+    STOPPAGE,
+    CYCLE,
+    ENV_CYCLE,
+    POSSESSION,
+    HALF_COUNT,
+    STUCK_COUNT,
+    KICK_OFF_SIDE,
+    KICK_TIMER,
+    AFTER_GOAL_TIME,
+) = range(12)
 N_INTS = 12
 STUCK_X, STUCK_Y, PREV_X, PREV_Y = range(4)
 N_FLOATS = 4
@@ -90,7 +121,9 @@ def _mode_put(self: Any, value: str) -> None:
 
 
 _SIM_PROPS: dict[str, property] = {
-    "play_mode": property(_mode_get, _mode_put, doc="the play mode (its code in the table)"),
+    "play_mode": property(
+        _mode_get, _mode_put, doc="the play mode (its code in the table)"
+    ),
     "ball_holder": _int_column(HOLDER),
     "time": _int_column(TIME),
     "stoppage": _int_column(STOPPAGE),
@@ -99,7 +132,10 @@ _SIM_PROPS: dict[str, property] = {
 #: the referee's parts (attribute of ``Referee``) and their backed attributes
 _PART_PROPS: dict[str, dict[str, property]] = {
     "time_ref": {"half_time_count": _int_column(HALF_COUNT)},
-    "ball_stuck_ref": {"counter": _int_column(STUCK_COUNT), "last": _pair_columns(STUCK_X, STUCK_Y)},
+    "ball_stuck_ref": {
+        "counter": _int_column(STUCK_COUNT),
+        "last": _pair_columns(STUCK_X, STUCK_Y),
+    },
     "touch_ref": {
         "prev_ball": _pair_columns(PREV_X, PREV_Y),
         "after_goal_time": _int_column(AFTER_GOAL_TIME),
@@ -144,8 +180,9 @@ def attach_sim(sim: Any, ints: np.ndarray) -> None:
     _attach(sim, _SIM_PROPS, _vi=ints)
 
 
-def attach_referee(ref: Any, ints: np.ndarray, flts: np.ndarray, score: np.ndarray,
-                   touched: np.ndarray) -> None:  # fmt: skip
+def attach_referee(
+    ref: Any, ints: np.ndarray, flts: np.ndarray, score: np.ndarray, touched: np.ndarray
+) -> None:
     """Back the referee's score and its parts' per-cycle counters by the match's rows."""
     _attach(ref, _REF_PROPS, _vscore=score, _vi=ints)
     for name, props in _PART_PROPS.items():

@@ -15,9 +15,14 @@ from soccer_env.vector_env import STATE_ARRAYS, vector_env
 
 
 def compare(
-    scenario: str, n_envs: int, cycles: int, seed: int = 100, policy=None,
-    events: set[str] | None = None, **overrides,
-) -> set[str]:  # fmt: skip
+    scenario: str,
+    n_envs: int,
+    cycles: int,
+    seed: int = 100,
+    policy=None,
+    events: set[str] | None = None,
+    **overrides,
+) -> set[str]:
     """Step a vector env and ``n_envs`` single envs with the same actions (uniform random,
     or ``policy(venv, rng)``); assert every output and the whole simulator state agree
     bitwise at every cycle. Returns the play modes seen; ``events`` gets the kinds of
@@ -37,7 +42,9 @@ def compare(
         if policy is not None:
             act = policy(venv, rng)
         elif discrete:
-            act = rng.integers(0, venv.single_action_space.n, size=(n_envs, len(agents)))
+            act = rng.integers(
+                0, venv.single_action_space.n, size=(n_envs, len(agents))
+            )
         else:
             act = rng.uniform(-1, 1, size=(n_envs, len(agents), 13)).astype(np.float32)
         obs, rew, term, trunc, info = venv.step(act)
@@ -51,7 +58,9 @@ def compare(
             assert (term[m], trunc[m]) == (te[agents[0]], tr[agents[0]]), where
             assert tuple(info["score"][m]) == inf[agents[0]]["score"], where
             for k, v in info["reward_terms"].items():
-                assert np.array_equal(v[m], [inf[a]["reward_terms"][k] for a in agents]), where
+                assert np.array_equal(
+                    v[m], [inf[a]["reward_terms"][k] for a in agents]
+                ), where
             if done:
                 ends += 1
                 assert info["_final_obs"][m]
@@ -60,11 +69,19 @@ def compare(
                 assert np.array_equal(obs[m], np.stack([o[a] for a in agents])), where
             vs, ss = venv.envs[m].sim, e.sim
             for name in STATE_ARRAYS:
-                assert np.array_equal(getattr(vs, name), getattr(ss, name)), f"{where}: {name}"
+                assert np.array_equal(getattr(vs, name), getattr(ss, name)), (
+                    f"{where}: {name}"
+                )
             assert (vs.play_mode, vs.time, vs.stoppage, vs.ball_holder) == (
-                ss.play_mode, ss.time, ss.stoppage, ss.ball_holder), where  # fmt: skip
+                ss.play_mode,
+                ss.time,
+                ss.stoppage,
+                ss.ball_holder,
+            ), where
             assert vs.rng.bit_generator.state == ss.rng.bit_generator.state, where
-            assert np.shares_memory(vs.pos, venv.state["pos"])  # the state is the batch's
+            assert np.shares_memory(
+                vs.pos, venv.state["pos"]
+            )  # the state is the batch's
             modes.add(vs.play_mode)
     assert ends > 0 or "max_cycles" not in overrides
     for e in singles:
@@ -75,7 +92,9 @@ def compare(
 def _messages(env, events: set[str] | None) -> None:
     """The kinds of the referee's messages of ``env``'s episode (numbers dropped)."""
     if events is not None and env.sim.referee is not None:
-        events.update(msg.rstrip("0123456789").rstrip("_") for _, msg in env.sim.referee.messages)
+        events.update(
+            msg.rstrip("0123456789").rstrip("_") for _, msg in env.sim.referee.messages
+        )
 
 
 def test_1v1_bitwise_through_resets():
@@ -156,8 +175,13 @@ def test_clear_errors():
         venv.reset(seed=[1, 2, 3])
 
 
-GOAL_START = {"mode": "play_on", "ball": [50.0, 1.0], "ball_vel": [2.4, 0.0],
-              "left": [[45.0, 5.0, 0.0]], "right": [[-30.0, 0.0, 180.0]]}  # fmt: skip
+GOAL_START = {
+    "mode": "play_on",
+    "ball": [50.0, 1.0],
+    "ball_vel": [2.4, 0.0],
+    "left": [[45.0, 5.0, 0.0]],
+    "right": [[-30.0, 0.0, 180.0]],
+}
 
 
 def test_stoppages_bitwise():
@@ -170,7 +194,12 @@ def test_stoppages_bitwise():
 def test_11v11_set_pieces_bitwise():
     """The ball runs over the goal line beside the goal: goal kicks (the players are
     cleared from the penalty area), then play."""
-    start = {"mode": "play_on", "ball": [44.0, 25.0], "ball_vel": [2.0, 2.2], "ball_jitter": 3.0}
+    start = {
+        "mode": "play_on",
+        "ball": [44.0, 25.0],
+        "ball_vel": [2.0, 2.2],
+        "ball_jitter": 3.0,
+    }
     modes = compare("11v11", 2, 250, max_cycles=100, start=start)
     assert "goal_kick_r" in modes, modes
 
@@ -178,7 +207,7 @@ def test_11v11_set_pieces_bitwise():
 def busy_actions(
     venv, rng: np.random.Generator, explore: float = 0.2, back: float = 0.0
 ) -> np.ndarray:
-    """"commands" actions that make things happen: the three players of each team nearest
+    """ "commands" actions that make things happen: the three players of each team nearest
     the ball dash to it and kick it from up to 1.6 m (beyond the kickable area the kick
     fails) towards the other goal, give or take 30° or 180° (a share ``back`` to their
     own goal), or, within 2 m, tackle it now and then; goalies try to catch it within
@@ -204,7 +233,9 @@ def busy_actions(
     to_goal = np.degrees(np.arctan2(goal[..., 1], goal[..., 0]) - body)
     spread = np.where(rng.random(dist.shape) < 0.5, 30.0, 180.0)
     aim = to_goal + spread * rng.uniform(-1, 1, dist.shape)
-    home = rng.random(dist.shape) < back  # a share ``back`` of the kicks to the own goal
+    home = (
+        rng.random(dist.shape) < back
+    )  # a share ``back`` of the kicks to the own goal
     aim = np.where(home, to_goal + 180.0 + rng.uniform(-20, 20, dist.shape), aim)
     kick_dir = (aim + 180.0) % 360.0 - 180.0
     chase = rank < 3
@@ -228,20 +259,39 @@ def busy_actions(
 
 
 #: what the referee says in every kind of event (message kinds, ``compare(events=)``)
-SET_PIECES = {"kick_in_l", "kick_in_r", "corner_kick_l", "corner_kick_r", "goal_kick_l",
-              "goal_kick_r", "free_kick_l", "free_kick_r"}  # fmt: skip
+SET_PIECES = {
+    "kick_in_l",
+    "kick_in_r",
+    "corner_kick_l",
+    "corner_kick_r",
+    "goal_kick_l",
+    "goal_kick_r",
+    "free_kick_l",
+    "free_kick_r",
+}
 BACK_PASS_START = {
-    "mode": "play_on", "ball": [-40.0, 0.0], "ball_jitter": 4.0, "jitter": 2.0,
+    "mode": "play_on",
+    "ball": [-40.0, 0.0],
+    "ball_jitter": 4.0,
+    "jitter": 2.0,
     "left": [[-50.0, 0.0, 0.0], [-39.0, 0.0, 180.0], [-20.0, 10.0, 0.0]],
     "right": [[-50.0, 0.0, 0.0], [10.0, 0.0, 180.0], [20.0, 5.0, 180.0]],
-}  # fmt: skip
+}
 
 
 def test_busy_11v11_bitwise():
     """Players that chase, kick, tackle and catch: set pieces, stoppages and goalies'
     catches leave the compiled cycle and come back, bitwise."""
     events: set[str] = set()
-    compare("11v11", 2, 400, policy=busy_actions, events=events, max_cycles=350, half_time=15)
+    compare(
+        "11v11",
+        2,
+        400,
+        policy=busy_actions,
+        events=events,
+        max_cycles=350,
+        half_time=15,
+    )
     assert len(events & SET_PIECES) >= 2 and "half_time" in events, events
 
 
@@ -250,9 +300,19 @@ def test_back_passes_and_catches_bitwise():
     passes (indirect free kicks), own goals, catch faults."""
     events: set[str] = set()
     home = functools.partial(busy_actions, back=0.5)
-    compare("3v3", 6, 360, seed=101, policy=home, events=events, max_cycles=120,
-            start=BACK_PASS_START)  # fmt: skip
-    assert {"goalie_catch_ball_l", "back_pass_l", "indirect_free_kick_r"} <= events, events
+    compare(
+        "3v3",
+        6,
+        360,
+        seed=101,
+        policy=home,
+        events=events,
+        max_cycles=120,
+        start=BACK_PASS_START,
+    )
+    assert {"goalie_catch_ball_l", "back_pass_l", "indirect_free_kick_r"} <= events, (
+        events
+    )
     assert "goal_r" in events, events
 
 
@@ -270,9 +330,13 @@ def test_set_play_timeout_bitwise():
 def test_players_beyond_the_field_bitwise():
     """Players running out of the field, put back on the margin's edge every cycle
     (``placePlayersInField``), sideways and over the goal line; a few random actions."""
-    start = {"mode": "play_on", "ball": [0.0, 0.0], "jitter": 1.0,
-             "left": [[-56.0, 10.0, 180.0], [-20.0, 37.0, 95.0], [0.0, -36.0, -60.0]],
-             "right": [[-56.0, -3.0, 200.0], [30.0, 38.0, 80.0], [10.0, 0.0, 0.0]]}  # fmt: skip
+    start = {
+        "mode": "play_on",
+        "ball": [0.0, 0.0],
+        "jitter": 1.0,
+        "left": [[-56.0, 10.0, 180.0], [-20.0, 37.0, 95.0], [0.0, -36.0, -60.0]],
+        "right": [[-56.0, -3.0, 200.0], [30.0, 38.0, 80.0], [10.0, 0.0, 0.0]],
+    }
 
     def run_out(venv, rng):
         act = np.zeros(venv.action_space.shape, np.float32)
@@ -287,17 +351,35 @@ def test_players_beyond_the_field_bitwise():
 def test_reward_terms_bitwise():
     """The terms the compiled cycle computes (ball_progress, possession, first_touch,
     scoring), and checkpoints, which it leaves to the terms' own code."""
-    terms = {"scoring": 1.0, "ball_progress": 0.5, "possession": 0.01, "first_touch": 0.2}
+    terms = {
+        "scoring": 1.0,
+        "ball_progress": 0.5,
+        "possession": 0.01,
+        "first_touch": 0.2,
+    }
     compare("1v1", 2, 300, policy=busy_actions, rewards=terms, max_cycles=200)
-    compare("1v1", 2, 200, policy=busy_actions, rewards={**terms, "checkpoints": 1.0},
-            max_cycles=150)  # fmt: skip
+    compare(
+        "1v1",
+        2,
+        200,
+        policy=busy_actions,
+        rewards={**terms, "checkpoints": 1.0},
+        max_cycles=150,
+    )
 
 
 def test_referee_off_and_illegal_defence_bitwise():
     """Configurations the compiled referee does not know run the single env's code."""
     compare("1v1", 2, 250, policy=busy_actions, referee=False, max_cycles=200)
-    compare("3v3", 2, 250, policy=busy_actions, illegal_defense_number=2,
-            illegal_defense_duration=3, max_cycles=200)  # fmt: skip
+    compare(
+        "3v3",
+        2,
+        250,
+        policy=busy_actions,
+        illegal_defense_number=2,
+        illegal_defense_duration=3,
+        max_cycles=200,
+    )
 
 
 def test_fallback_counts():
@@ -313,11 +395,26 @@ def test_fallback_counts():
 @pytest.mark.slow
 def test_busy_11v11_bitwise_over_thousands_of_cycles():
     events: set[str] = set()
-    modes = compare("11v11", 2, 3000, policy=busy_actions, events=events, max_cycles=1300,
-                    half_time=60)  # fmt: skip
+    modes = compare(
+        "11v11",
+        2,
+        3000,
+        policy=busy_actions,
+        events=events,
+        max_cycles=1300,
+        half_time=60,
+    )
     assert "play_on" in modes
-    need = {"goal", "kick_in", "corner_kick", "goal_kick", "offside", "free_kick", "half_time",
-            "goalie_catch_ball"}  # fmt: skip
+    need = {
+        "goal",
+        "kick_in",
+        "corner_kick",
+        "goal_kick",
+        "offside",
+        "free_kick",
+        "half_time",
+        "goalie_catch_ball",
+    }
     seen = {e.removesuffix("_l").removesuffix("_r") for e in events}
     assert need <= seen, need - seen
 

@@ -20,8 +20,11 @@ def _same_steps(kw: dict, steps: int, seed: int = 3) -> int:
     rng = np.random.default_rng(seed)
     ends = 0
     for t in range(steps):
-        act = np.stack([ref.action_space.sample() for _ in range(ref.num_envs)]) \
-            if t % 2 else rng.uniform(-1, 1, size=(ref.num_envs,) + ref.action_space.shape)
+        act = (
+            np.stack([ref.action_space.sample() for _ in range(ref.num_envs)])
+            if t % 2
+            else rng.uniform(-1, 1, size=(ref.num_envs,) + ref.action_space.shape)
+        )
         act = act.astype(ref.action_space.dtype)
         o1, r1, d1, i1 = ref.step(act)
         o2, r2, d2, i2 = new.step(act)
@@ -40,20 +43,28 @@ def _same_steps(kw: dict, steps: int, seed: int = 3) -> int:
 
 
 def test_same_as_soccer_vec_env_with_action_map_opponents():
-    ends = _same_steps(dict(scenario="1v1", n_envs=3, opponents=["action_map", "random"],
-                            max_cycles=60), steps=200)  # fmt: skip
+    ends = _same_steps(
+        dict(
+            scenario="1v1", n_envs=3, opponents=["action_map", "random"], max_cycles=60
+        ),
+        steps=200,
+    )
     assert ends > 0
 
 
 def test_same_as_soccer_vec_env_3v3_both_learn():
-    _same_steps(dict(scenario="3v3", n_envs=2, learners="both", max_cycles=50), steps=120)
+    _same_steps(
+        dict(scenario="3v3", n_envs=2, learners="both", max_cycles=50), steps=120
+    )
 
 
 def test_ppo_runs_on_it():
     from stable_baselines3 import PPO
 
     venv = BatchedSoccerVecEnv("1v1", 8, opponents=["action_map"], max_cycles=40)
-    model = PPO("MlpPolicy", venv, n_steps=16, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model = PPO(
+        "MlpPolicy", venv, n_steps=16, batch_size=64, n_epochs=1, seed=0, device="cpu"
+    )
     model.learn(256)
     assert model.num_timesteps >= 256
 
@@ -67,14 +78,24 @@ def test_soccer_train_picks_it_for_many_matches():
     from training.batched_vec_env import BATCHED_MIN_ENVS
     from training.train import TrainConfig, make_vec_env
 
-    many = make_vec_env(TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="raw"))
+    many = make_vec_env(
+        TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="raw")
+    )
     assert isinstance(many.venv, BatchedSoccerVecEnv)
     few = make_vec_env(TrainConfig(scenario="1v1", n_envs=2, prior="raw"))
     assert isinstance(few.venv, SoccerVecEnv)
-    mapped = make_vec_env(TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="options"))
+    mapped = make_vec_env(
+        TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="options")
+    )
     assert isinstance(mapped.venv, SoccerVecEnv)  # the map priors stay on SoccerVecEnv
-    pym = make_vec_env(TrainConfig(scenario="1v1", n_envs=BATCHED_MIN_ENVS, prior="raw",
-                                   env={"collision_model": "pymunk"}))  # fmt: skip
+    pym = make_vec_env(
+        TrainConfig(
+            scenario="1v1",
+            n_envs=BATCHED_MIN_ENVS,
+            prior="raw",
+            env={"collision_model": "pymunk"},
+        )
+    )
     assert isinstance(pym.venv, SoccerVecEnv)
     for v in (many, few, mapped, pym):
         v.close()

@@ -77,7 +77,9 @@ class BatchedSoccerVecEnv(VecEnv):
                 "training.vec_env.SoccerVecEnv for the map priors"
             )
         if learners not in ("left", "right", "both"):
-            raise ValueError(f"learners must be 'left', 'right' or 'both', got {learners!r}")
+            raise ValueError(
+                f"learners must be 'left', 'right' or 'both', got {learners!r}"
+            )
         if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
             raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
         self.scenario = scenario
@@ -91,7 +93,9 @@ class BatchedSoccerVecEnv(VecEnv):
         )
         self.learners = [a for a in agents if a.split("_")[0] in sides]
         if not self.learners:
-            raise ValueError(f"scenario {scenario!r} has no {learners} players to learn")
+            raise ValueError(
+                f"scenario {scenario!r} has no {learners} players to learn"
+            )
         self.n_learners = len(self.learners)
         self.prior_name = prior
         self.maskable = False
@@ -110,18 +114,25 @@ class BatchedSoccerVecEnv(VecEnv):
         self._rngs = [np.random.default_rng() for _ in range(n_envs)]
         self._obs = np.zeros(self.venv.observation_space.shape, dtype=np.float32)
         self._actions: np.ndarray | None = None
-        self._act_buf = np.zeros(self.venv.action_space.shape, self.venv.action_space.dtype)
+        self._act_buf = np.zeros(
+            self.venv.action_space.shape, self.venv.action_space.dtype
+        )
         super().__init__(
-            n_envs * self.n_learners, self.venv.single_observation_space,
+            n_envs * self.n_learners,
+            self.venv.single_observation_space,
             self.venv.single_action_space,
-        )  # fmt: skip
+        )
 
     # ------------------------------------------------------------------ opponent pool
-    def set_opponent_pool(self, specs: Sequence[str], weights: Sequence[float] | None = None) -> None:
+    def set_opponent_pool(
+        self, specs: Sequence[str], weights: Sequence[float] | None = None
+    ) -> None:
         """Replace the opponent pool (takes effect at each match's next reset)."""
         specs = list(specs)
         if not specs:
-            raise ValueError("the opponent pool is empty; give at least one policy spec")
+            raise ValueError(
+                "the opponent pool is empty; give at least one policy spec"
+            )
         w = list(weights) if weights is not None else [1.0] * len(specs)
         if len(w) != len(specs) or min(w) < 0 or sum(w) <= 0:
             raise ValueError(f"opponent_weights {w} do not fit the pool {specs}")
@@ -140,7 +151,9 @@ class BatchedSoccerVecEnv(VecEnv):
         spec = self.pool[int(rng.choice(len(self.pool), p=self._pool_p))]
         cache = self._policies[i]
         if spec not in cache:
-            cache[spec] = make_team_policy(spec, env=self.venv.envs[i], side=self.opponent_side)
+            cache[spec] = make_team_policy(
+                spec, env=self.venv.envs[i], side=self.opponent_side
+            )
         self.opponent[i] = cache[spec]
         self.opponent_spec[i] = spec
         self.opponent[i].reset(int(rng.integers(0, 2**31 - 1)))
@@ -182,7 +195,9 @@ class BatchedSoccerVecEnv(VecEnv):
             raise RuntimeError("step_wait() without step_async(); call step(actions)")
         n, L = self.n_matches, self.n_learners
         acts = self._act_buf
-        acts[...] = 0  # agents nobody commands: the no-op (score 0 ties go to no-op, id 0)
+        acts[...] = (
+            0  # agents nobody commands: the no-op (score 0 ties go to no-op, id 0)
+        )
         agents, index = self._agents, self._index
         if self.opponent_side is not None:
             views = [dict(zip(agents, self._obs[i])) for i in range(n)]
@@ -216,8 +231,11 @@ class BatchedSoccerVecEnv(VecEnv):
     # ------------------------------------------------------------------ attributes
     def action_masks(self) -> np.ndarray:
         """(num_envs, n) all true: the raw prior masks nothing."""
-        n = (int(self.action_space.n)
-             if isinstance(self.action_space, gymnasium.spaces.Discrete) else 0)  # fmt: skip
+        n = (
+            int(self.action_space.n)
+            if isinstance(self.action_space, gymnasium.spaces.Discrete)
+            else 0
+        )
         return np.ones((self.num_envs, n), dtype=bool)
 
     def _matches(self, indices: VecEnvIndices) -> list[int]:
@@ -226,23 +244,33 @@ class BatchedSoccerVecEnv(VecEnv):
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         return [getattr(self.venv.envs[i], attr_name) for i in self._matches(indices)]
 
-    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+    def set_attr(
+        self, attr_name: str, value: Any, indices: VecEnvIndices = None
+    ) -> None:
         for i in sorted(set(self._matches(indices))):
             setattr(self.venv.envs[i], attr_name, value)
 
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
-                   **method_kwargs: Any) -> list[Any]:  # fmt: skip
+    def env_method(
+        self,
+        method_name: str,
+        *method_args: Any,
+        indices: VecEnvIndices = None,
+        **method_kwargs: Any,
+    ) -> list[Any]:
         if method_name == "action_masks":
             masks = self.action_masks()
             return [masks[k] for k in self._get_indices(indices)]
-        return [getattr(self.venv.envs[i], method_name)(*method_args, **method_kwargs)
-                for i in self._matches(indices)]  # fmt: skip
+        return [
+            getattr(self.venv.envs[i], method_name)(*method_args, **method_kwargs)
+            for i in self._matches(indices)
+        ]
 
     def has_attr(self, attr_name: str) -> bool:
         return hasattr(self.venv.envs[0], attr_name)
 
-    def env_is_wrapped(self, wrapper_class: type[gymnasium.Wrapper],
-                       indices: VecEnvIndices = None) -> list[bool]:  # fmt: skip
+    def env_is_wrapped(
+        self, wrapper_class: type[gymnasium.Wrapper], indices: VecEnvIndices = None
+    ) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
 
     def get_images(self) -> Sequence[np.ndarray | None]:
