@@ -27,7 +27,12 @@ import numpy as np
 
 from soccer_env.params import GOAL_POST_RADIUS, ServerParams
 from soccer_env.pymunk_world import touch_interval
-from soccer_env.play_modes import PlayMode
+from soccer_env.play_modes import (
+    BEFORE_KICK_OFF,
+    PLAY_ON,
+    TIME_OVER,
+    PlayMode,
+)
 from soccer_env.simulator import LEFT, RIGHT, STOPPAGE_MODES, Simulator
 
 SCHEMA = "rcss-reference-trajectories/1"
@@ -44,9 +49,7 @@ CONTACT_FLAGS = frozenset(
         "player_to_ball",
     }
 )
-_CLOCK_STOPPED = (
-    frozenset({PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}) | STOPPAGE_MODES
-)
+_CLOCK_STOPPED = frozenset({BEFORE_KICK_OFF, TIME_OVER}) | STOPPAGE_MODES
 ANGLE_TOL = 1.0e-3  # the monitor prints angles to 0.001 degree
 ABS_FLOOR = 1.0e-6  # values printed near zero carry no more than this
 
@@ -200,10 +203,10 @@ def initial_play_mode(
     the recording's first state tells the mode, which nothing changes afterwards.
     """
     if recording.get("referee_active"):
-        return PlayMode.BEFORE_KICK_OFF
+        return BEFORE_KICK_OFF
     states = scenario.get("states") or ()
     first = min(states, key=lambda st: st["k"], default={})
-    return PlayMode.parse(first.get("pm", PlayMode.PLAY_ON))
+    return PlayMode.parse(first.get("pm", PLAY_ON))
 
 
 def recorded_tackles(
@@ -308,7 +311,7 @@ def _state_matches(
 def make_simulator(
     recording: Mapping[str, Any],
     collision_model: str = "rcss",
-    play_mode: PlayMode | str = PlayMode.PLAY_ON,
+    play_mode: PlayMode | str = PLAY_ON,
 ) -> Simulator:
     """A simulator set up as the recorded server: its parameters, teams and goalies."""
     params = ServerParams.from_server_messages(

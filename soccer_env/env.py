@@ -142,7 +142,12 @@ from soccer_env.observations import (
     global_state,
     state_space,
 )
-from soccer_env.play_modes import PlayMode
+from soccer_env.play_modes import (
+    BEFORE_KICK_OFF,
+    PLAY_ON,
+    TIME_OVER,
+    PlayMode,
+)
 from soccer_env.referee import Judge, Referee, goal_scored
 from soccer_env.rewards import Rewards, StepEvents
 from soccer_env.scenarios import put_ball, put_players
@@ -338,7 +343,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             goalies=cfg.goalies,
             team_names=("left", "right"),
             rng=rng,
-            play_mode=PlayMode.BEFORE_KICK_OFF if referee else PlayMode.PLAY_ON,
+            play_mode=BEFORE_KICK_OFF if referee else PLAY_ON,
         )
         if referee:
             Referee(sim)  # attaches itself to sim
@@ -356,7 +361,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             if kick_off:
                 sim.kick_off()
             else:
-                sim.change_mode(PlayMode.PLAY_ON)
+                sim.change_mode(PLAY_ON)
         self.sim = sim
         if self._rcg is not None:  # record_rcg: this episode's game log
             self._rcg.start(sim, self._current_score)
@@ -476,7 +481,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         ev.possession, ev.prev_possession = self._possession, prev_possession
         terminated = (
             (verdict.goal != 0 and cfg.end_on_goal)
-            or sim.play_mode == PlayMode.TIME_OVER
+            or sim.play_mode == TIME_OVER
             or (verdict.out_of_play and cfg.end_on_out_of_play)
             or (
                 cfg.end_on_possession_change

@@ -22,7 +22,14 @@ LEFT, NEUTRAL, RIGHT = 1, 0, -1
 
 
 class PlayMode(StrEnum):
-    """The play modes of rcssserver 19 (``PlayModeString``), in the server's order."""
+    """The play modes of rcssserver 19 (``PlayModeString``), in the server's order.
+
+    Attributes:
+        side: the side the mode names: ``LEFT`` for ``*_l``, ``RIGHT`` for ``*_r``, else
+            ``NEUTRAL``.
+    """
+
+    side: int
 
     BEFORE_KICK_OFF = "before_kick_off"
     TIME_OVER = "time_over"
@@ -96,17 +103,27 @@ class PlayMode(StrEnum):
                 f"unknown play mode {name!r}; the server's are: {', '.join(cls)}"
             ) from None
 
-    @property
-    def side(self) -> int:
-        """The side the mode names: ``LEFT`` for ``*_l``, ``RIGHT`` for ``*_r``, else
-        ``NEUTRAL``."""
-        return _SIDE[self]
 
+for (
+    _mode
+) in PlayMode:  # an attribute, not a property: read every cycle, it must be cheap
+    object.__setattr__(
+        _mode,
+        "side",
+        LEFT if _mode.endswith("_l") else RIGHT if _mode.endswith("_r") else NEUTRAL,
+    )
+del _mode
 
-_SIDE: dict[str, int] = {
-    m: LEFT if m.endswith("_l") else RIGHT if m.endswith("_r") else NEUTRAL
-    for m in PlayMode
-}
+#: the modes of no side as module constants, which code read every cycle compares with
+#: (an enum attribute lookup such as ``PlayMode.PLAY_ON`` costs about 0.3 µs in Python
+#: 3.11, a module constant a tenth of that)
+BEFORE_KICK_OFF = PlayMode.BEFORE_KICK_OFF
+TIME_OVER = PlayMode.TIME_OVER
+PLAY_ON = PlayMode.PLAY_ON
+DROP_BALL = PlayMode.DROP_BALL
+FIRST_HALF_OVER = PlayMode.FIRST_HALF_OVER
+PAUSE = PlayMode.PAUSE
+HUMAN_JUDGE = PlayMode.HUMAN_JUDGE
 
 
 class SidedMode(NamedTuple):
@@ -158,6 +175,13 @@ PENALTY_MODES: frozenset[PlayMode] = frozenset(
 )
 
 __all__ = [
+    "BEFORE_KICK_OFF",
+    "DROP_BALL",
+    "FIRST_HALF_OVER",
+    "HUMAN_JUDGE",
+    "PAUSE",
+    "PLAY_ON",
+    "TIME_OVER",
     "LEFT",
     "NEUTRAL",
     "PENALTY_MODES",

@@ -34,7 +34,9 @@ import pymunk
 
 from soccer_env import kernels
 from soccer_env.params import CYCLE_SECONDS, GOAL_POST_RADIUS
-from soccer_env.play_modes import PlayMode
+from soccer_env.play_modes import (
+    PLAY_ON,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from soccer_env.simulator import Simulator
@@ -131,9 +133,7 @@ class PymunkWorld:
             body.velocity = (float(vel[o, 0]), float(vel[o, 1]))
         ball = self.bodies[0]
         ball_type = (
-            pymunk.Body.DYNAMIC
-            if sim.play_mode == PlayMode.PLAY_ON
-            else pymunk.Body.KINEMATIC
+            pymunk.Body.DYNAMIC if sim.play_mode == PLAY_ON else pymunk.Body.KINEMATIC
         )
         if ball.body_type != ball_type:
             ball.body_type = ball_type
@@ -206,7 +206,7 @@ class PymunkWorld:
         pos = sim.pos
         n = len(pos)
         inv = 1.0 / sim.weight
-        if sim.play_mode != PlayMode.PLAY_ON or sim.ball_holder >= 0:
+        if sim.play_mode != PLAY_ON or sim.ball_holder >= 0:
             inv = inv.copy()
             inv[0] = 0.0  # the ball is not pushed outside play_on, nor when held
         for _ in range(10):

@@ -59,7 +59,10 @@ import numpy as np
 from soccer_env import commands
 from soccer_env import hetero
 from soccer_env.params import ServerParams
-from soccer_env.play_modes import PlayMode
+from soccer_env.play_modes import (
+    BEFORE_KICK_OFF,
+    TIME_OVER,
+)
 from soccer_env.simulator import CATCH, DASH, KICK, LEFT, MOVE, TACKLE, TURN, Simulator
 
 HEADER = "ULG6"
@@ -476,9 +479,9 @@ class GameLog:
         """Write the records of the step just simulated (``Logger::writeGameLog``)."""
         sim = self.sim
         mode = sim.play_mode
-        if mode == PlayMode.BEFORE_KICK_OFF:
+        if mode == BEFORE_KICK_OFF:
             return
-        if mode == PlayMode.TIME_OVER:
+        if mode == TIME_OVER:
             if self._time_over_written:
                 return
             self._time_over_written = True

@@ -52,15 +52,17 @@ from soccer_env.params import (
 
 from soccer_env.play_modes import (
     BACK_PASS,
+    BEFORE_KICK_OFF,
     CATCH_FAULT,
     CORNER_KICK,
+    DROP_BALL,
     FOUL_CHARGE,
     FOUL_PUSH,
     FREE_KICK,
     FREE_KICK_FAULT,
     GOAL,
-    GOAL_KICK,
     GOALIE_CATCH_BALL,
+    GOAL_KICK,
     ILLEGAL_DEFENSE,
     INDIRECT_FREE_KICK,
     KICK_IN,
@@ -68,7 +70,9 @@ from soccer_env.play_modes import (
     LEFT,
     NEUTRAL,
     OFFSIDE,
+    PLAY_ON,
     RIGHT,
+    TIME_OVER,
     PlayMode,
     SidedMode,
 )
@@ -107,11 +111,11 @@ _KICK_OFF_SIDE: dict[str, int] = {
     **{m: m.side for m in (*FREE_KICKS, *GOAL_KICK)},
     PlayMode.ILLEGAL_DEFENSE_R: LEFT,
     PlayMode.ILLEGAL_DEFENSE_L: RIGHT,
-    PlayMode.DROP_BALL: NEUTRAL,
+    DROP_BALL: NEUTRAL,
 }
 #: where the referee has nothing to do after a kick (no play_on, no timer)
-_STOPPED = frozenset({PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}) | STOPPED_MODES
-_BEFORE_KICK_OFF = frozenset({PlayMode.BEFORE_KICK_OFF, *KICK_OFF})
+_STOPPED = frozenset({BEFORE_KICK_OFF, TIME_OVER}) | STOPPED_MODES
+_BEFORE_KICK_OFF = frozenset({BEFORE_KICK_OFF, *KICK_OFF})
 _NO_OFFSIDE_MARKS = frozenset(
     {*GOAL_KICK, *KICK_IN, *CORNER_KICK}
 )  # OffsideRef::kickTaken
@@ -269,19 +273,19 @@ class TimeRef(_Part):
         if t >= maximum:
             # a tied match would go to the penalty shoot-out, which is not modelled
             ref.audio("time_up")
-            ref.change_mode(PlayMode.TIME_OVER)
+            ref.change_mode(TIME_OVER)
         elif t >= normal:
             extra_count = self.half_time_count + 1 - p.nr_normal_halfs
             if sim.n_left == 0 or sim.n_right == 0:
                 ref.audio("time_up_without_a_team")
-                ref.change_mode(PlayMode.TIME_OVER)
+                ref.change_mode(TIME_OVER)
             elif p.golden_goal and not tied:
                 ref.audio("time_up")
-                ref.change_mode(PlayMode.TIME_OVER)
+                ref.change_mode(TIME_OVER)
             elif t >= normal + extra * extra_count:
                 if extra_count == 0 and not tied:
                     ref.audio("time_up")
-                    ref.change_mode(PlayMode.TIME_OVER)
+                    ref.change_mode(TIME_OVER)
                 else:
                     self.half_time_count += 1
                     ref.audio("time_extended")
@@ -310,7 +314,7 @@ class BallStuckRef(_Part):
         if p.ball_stuck_area <= 0 or p.drop_ball_time <= 0:
             return
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        if sim.play_mode != PlayMode.PLAY_ON:
+        if sim.play_mode != PLAY_ON:
             self.last, self.counter = (bx, by), 0
             return
         dx, dy = bx - self.last[0], by - self.last[1]
@@ -352,7 +356,7 @@ class OffsideRef(_Part):
         self._intentional(i)
 
     def play_mode_change(self, mode: PlayMode) -> None:
-        if mode != PlayMode.PLAY_ON:
+        if mode != PLAY_ON:
             self.candidates = []
 
     def _intentional(self, i: int) -> None:
@@ -447,7 +451,7 @@ class OffsideRef(_Part):
                 every_cycle=self._check_players_after_offside,
             )
             return
-        if mode != PlayMode.PLAY_ON:
+        if mode != PLAY_ON:
             self.candidates = []
 
     def _check_players_after_offside(self, side: int) -> None:
@@ -523,7 +527,7 @@ class IllegalDefenseRef(_Part):
                 "after_time", side, AFTER_ILLEGAL_DEFENSE_WAIT, FREE_KICK.of(-side)
             )
             return
-        if mode != PlayMode.PLAY_ON:
+        if mode != PLAY_ON:
             return
         bx = float(sim.pos[0, 0])
         defending = NEUTRAL
@@ -592,10 +596,10 @@ class FreeKickRef(_Part):
             self.taker_dashes = int(sim.dash_count[i])
         elif mode in OFFSIDE:
             pass
-        elif mode != PlayMode.PLAY_ON:
+        elif mode != PLAY_ON:
             self.kick_taken_flag, self.taker = True, i
             self.taker_dashes = int(sim.dash_count[i])
-            ref.change_mode(PlayMode.PLAY_ON)
+            ref.change_mode(PLAY_ON)
         elif self.kick_taken_flag:
             if self.taker == i and p.free_kick_faults:
                 if sim.dash_count[i] > self.taker_dashes:
@@ -627,11 +631,11 @@ class FreeKickRef(_Part):
 
     def play_mode_change(self, mode: PlayMode) -> None:
         ref = self.ref
-        if mode != PlayMode.PLAY_ON:
+        if mode != PLAY_ON:
             self.kick_taken_flag = False
         if mode in FREE_KICKS or mode in GOAL_KICK:
             ref.clear_players_from_ball(-mode.side)  # the other side
-        elif mode == PlayMode.DROP_BALL:
+        elif mode == DROP_BALL:
             ref.clear_players_from_ball(NEUTRAL)
         drop = self.sim.params.drop_ball_time
         if mode in GOAL_KICK:
@@ -674,7 +678,7 @@ class FreeKickRef(_Part):
             self._place_players_for_goal_kick(mode)
             ref.place_players_in_field()
             if not in_penalty_area(NEUTRAL, bx, by, p.ball_size):
-                ref.change_mode(PlayMode.PLAY_ON)
+                ref.change_mode(PLAY_ON)
             elif self.kick_taken_flag and p.proper_goal_kicks:
                 if math.hypot(*sim.vel[0]) < p.stopped_ball_vel:
                     taker_side = int(sim.side[self.taker])
@@ -686,23 +690,20 @@ class FreeKickRef(_Part):
                 self._countdown()
             return
         if (
-            mode != PlayMode.PLAY_ON
+            mode != PLAY_ON
             and mode not in _STOPPED
             and (sim.vel[0, 0] != 0.0 or sim.vel[0, 1] != 0.0)
         ):
-            ref.change_mode(PlayMode.PLAY_ON)
+            ref.change_mode(PLAY_ON)
         ref.place_players_in_field()
-        if (
-            mode not in (PlayMode.PLAY_ON, PlayMode.TIME_OVER)
-            and mode not in FAULT_MODES
-        ):
+        if mode not in (PLAY_ON, TIME_OVER) and mode not in FAULT_MODES:
             ref.clear_players_from_ball(-ref.kick_off_side)
         if mode in FREE_KICKS:
             self._countdown()
 
     def _place_players_for_goal_kick(self, mode: PlayMode) -> None:
         sim = self.sim
-        if mode == PlayMode.GOAL_KICK_L:
+        if mode == GOAL_KICK.left:
             opp, area = RIGHT, RArea(-HALF_LENGTH, -PEN_X, -PEN_Y, PEN_Y)
         else:
             opp, area = LEFT, RArea(PEN_X, HALF_LENGTH, -PEN_Y, PEN_Y)
@@ -735,7 +736,7 @@ class TouchRef(_Part):
         sim = self.sim
         if abs(sim.pos[0, 0]) > HALF_LENGTH + sim.params.ball_size:
             return
-        if sim.play_mode == PlayMode.PLAY_ON and self.last_indirect_kicker not in (
+        if sim.play_mode == PLAY_ON and self.last_indirect_kicker not in (
             -1,
             i,
         ):
@@ -756,12 +757,12 @@ class TouchRef(_Part):
         self.kick_taken(i, 0.0)
 
     def play_mode_change(self, mode: PlayMode) -> None:
-        if mode != PlayMode.PLAY_ON:
+        if mode != PLAY_ON:
             self.last_touched = -1
         if mode in INDIRECT_FREE_KICK:
             self.last_indirect_kicker = -1
             self.indirect_mode = True
-        elif mode not in (PlayMode.PLAY_ON, PlayMode.DROP_BALL):
+        elif mode not in (PLAY_ON, DROP_BALL):
             self.last_indirect_kicker = -1
             self.indirect_mode = False
 
@@ -779,7 +780,7 @@ class TouchRef(_Part):
                 ref.place_ball(KICK_OFF.of(kicker), kicker, 0.0, 0.0)
                 ref.place_players_in_their_field()
             return
-        if self._check_goal() or mode == PlayMode.TIME_OVER:
+        if self._check_goal() or mode == TIME_OVER:
             return
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
         bs = sim.params.ball_size
@@ -816,11 +817,7 @@ class TouchRef(_Part):
 
     def _check_goal(self) -> bool:
         sim, ref = self.sim, self.ref
-        if (
-            sim.play_mode in GOAL
-            or sim.play_mode == PlayMode.TIME_OVER
-            or self.indirect_mode
-        ):
+        if sim.play_mode in GOAL or sim.play_mode == TIME_OVER or self.indirect_mode:
             return False
         if abs(sim.pos[0, 0]) <= HALF_LENGTH + sim.params.ball_size:
             return False
@@ -844,7 +841,7 @@ class TouchRef(_Part):
                     and p.golden_goal
                     and sim.time >= p.half_time_cycles * p.nr_normal_halfs
                 ):
-                    ref.change_mode(PlayMode.TIME_OVER)
+                    ref.change_mode(TIME_OVER)
                 else:
                     ref.change_mode(GOAL.of(scorer))
                 return True
@@ -883,7 +880,7 @@ class CatchRef(_Part):
         self._touch(i)
 
     def play_mode_change(self, mode: PlayMode) -> None:
-        if mode != PlayMode.PLAY_ON:
+        if mode != PLAY_ON:
             self.last_passer = self.before_last_passer = -1
 
     def _same_team(self, a: int, b: int) -> bool:
@@ -893,7 +890,7 @@ class CatchRef(_Part):
         sim, ref = self.sim, self.ref
         side = int(sim.side[c])
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        stopped = sim.play_mode in GOAL or sim.play_mode == PlayMode.TIME_OVER
+        stopped = sim.play_mode in GOAL or sim.play_mode == TIME_OVER
         if not stopped and not in_penalty_area(side, bx, by, sim.params.ball_size):
             self._catch_fault(side, bx, by)
             return
@@ -915,7 +912,7 @@ class CatchRef(_Part):
         sim = self.sim
         side = int(sim.side[c])
         bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
-        stopped = sim.play_mode in GOAL or sim.play_mode == PlayMode.TIME_OVER
+        stopped = sim.play_mode in GOAL or sim.play_mode == TIME_OVER
         if not stopped and not in_penalty_area(side, bx, by, sim.params.ball_size):
             self._catch_fault(side, bx, by)
             return
@@ -968,7 +965,7 @@ class CatchRef(_Part):
             )
             return
         c = sim.ball_holder
-        if c >= 0 and mode not in GOAL and mode != PlayMode.TIME_OVER:
+        if c >= 0 and mode not in GOAL and mode != TIME_OVER:
             side = int(sim.side[c])
             bx, by = float(sim.pos[0, 0]), float(sim.pos[0, 1])
             if not in_penalty_area(side, bx, by, sim.params.ball_size):
@@ -1216,7 +1213,7 @@ class Referee:
         """``Stadium::callHalfTime``."""
         sim, p = self.sim, self.sim.params
         sim.release_ball()
-        self.place_ball(PlayMode.BEFORE_KICK_OFF, side, 0.0, 0.0)
+        self.place_ball(BEFORE_KICK_OFF, side, 0.0, 0.0)
         ht = p.half_time_cycles
         if count < p.nr_normal_halfs:
             sim.set_time(ht * count)
@@ -1260,9 +1257,9 @@ class Referee:
     def award_drop_ball(self, x: float, y: float) -> None:
         self.sim.release_ball()
         x, y = move_out_of_penalty(NEUTRAL, *truncate_to_pitch(x, y))
-        self.place_ball(PlayMode.DROP_BALL, NEUTRAL, x, y)
+        self.place_ball(DROP_BALL, NEUTRAL, x, y)
         self.place_players_in_field()
-        self.change_mode(PlayMode.PLAY_ON)
+        self.change_mode(PLAY_ON)
 
     def place_players_in_field(self) -> None:
         """``Stadium::placePlayersInField`` (:meth:`Simulator.place_players_in_field`)."""
@@ -1451,9 +1448,9 @@ class Judge:
         if mode != prev_mode:
             if mode in GOAL:
                 goal = mode.side
-            restarted = mode != PlayMode.PLAY_ON
-            out_of_play = prev_mode == PlayMode.PLAY_ON and mode != PlayMode.PLAY_ON
-        if mode == PlayMode.BEFORE_KICK_OFF:
+            restarted = mode != PLAY_ON
+            out_of_play = prev_mode == PLAY_ON and mode != PLAY_ON
+        if mode == BEFORE_KICK_OFF:
             self.start_half(sim)
             restarted = True
         return goal, restarted, out_of_play

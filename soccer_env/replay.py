@@ -43,7 +43,10 @@ from typing import Any
 
 from soccer_env.commands import PLAY_MODES
 from soccer_env.params import ServerParams
-from soccer_env.play_modes import PlayMode
+from soccer_env.play_modes import (
+    BEFORE_KICK_OFF,
+    PLAY_ON,
+)
 from soccer_env.simulator import LEFT, Simulator
 
 GOALIE_BIT = 0x8
@@ -311,7 +314,7 @@ class ReplayLog:
         self._sim: Simulator | None = None
 
     def _parse(self) -> None:
-        mode, score = PlayMode.BEFORE_KICK_OFF, (0, 0)
+        mode, score = BEFORE_KICK_OFF, (0, 0)
         with _open(self.path) as fh:
             first = fh.readline()
             head = first.strip()
@@ -442,7 +445,7 @@ class ReplayLog:
                 goalies=goalies,
                 team_names=names,
                 rng=0,
-                play_mode=PlayMode.PLAY_ON,
+                play_mode=PLAY_ON,
             )
         return self._sim
 

@@ -59,6 +59,7 @@ from soccer_env.params import (
 )
 from soccer_env.play_modes import (
     BACK_PASS,
+    BEFORE_KICK_OFF,
     CATCH_FAULT,
     FOUL_CHARGE,
     FOUL_PUSH,
@@ -70,7 +71,9 @@ from soccer_env.play_modes import (
     LEFT,
     OFFSIDE,
     PENALTY_MODES,
+    PLAY_ON,
     RIGHT,
+    TIME_OVER,
     PlayMode,
 )
 
@@ -89,13 +92,13 @@ STOPPAGE_MODES: frozenset[PlayMode] = frozenset(
     }
 )
 #: play modes in which a kick is refused (``Player::kick``)
-KICK_REFUSED_MODES = STOPPAGE_MODES | {PlayMode.BEFORE_KICK_OFF, PlayMode.TIME_OVER}
+KICK_REFUSED_MODES = STOPPAGE_MODES | {BEFORE_KICK_OFF, TIME_OVER}
 #: ... and a tackle's effect (``Player::tackle``: a catch fault does not stop it)
 TACKLE_REFUSED_MODES = KICK_REFUSED_MODES - set(CATCH_FAULT)
 #: play modes in which a player's ``move`` is allowed (else only the goalie's, see _move)
-MOVE_ALLOWED_MODES = frozenset({PlayMode.BEFORE_KICK_OFF, *GOAL})
+MOVE_ALLOWED_MODES = frozenset({BEFORE_KICK_OFF, *GOAL})
 #: play modes in which a goalie may catch (``Player::catchBall``)
-CATCH_ALLOWED_MODES = PENALTY_MODES | {PlayMode.PLAY_ON}
+CATCH_ALLOWED_MODES = PENALTY_MODES | {PLAY_ON}
 
 # action kinds of the vectorised command interface (Simulator.act)
 NOOP, DASH, TURN, KICK, TACKLE, CATCH, MOVE = range(7)
@@ -143,7 +146,7 @@ class Simulator:
         goalies: tuple[int | None, int | None] | None = None,
         team_names: tuple[str, str] = ("left", "right"),
         rng: np.random.Generator | int | None = None,
-        play_mode: PlayMode | str = PlayMode.BEFORE_KICK_OFF,
+        play_mode: PlayMode | str = BEFORE_KICK_OFF,
     ) -> None:
         for name, n in (("n_left", n_left), ("n_right", n_right)):
             if not isinstance(n, (int, np.integer)) or not 0 <= n <= 11:
@@ -739,9 +742,7 @@ class Simulator:
             self.referee.kick_off()
             return
         ht = self.params.half_time_cycles
-        if self.play_mode != PlayMode.BEFORE_KICK_OFF or (
-            ht > 0 and self.time % ht != 0
-        ):
+        if self.play_mode != BEFORE_KICK_OFF or (ht > 0 and self.time % ht != 0):
             return
         self.recover_all()
         self.place_ball(0.0, 0.0)
@@ -951,7 +952,7 @@ class Simulator:
         self._apply_dash_effects()
         self._reset_command_flags()
         mode = self.play_mode
-        if mode == PlayMode.BEFORE_KICK_OFF:
+        if mode == BEFORE_KICK_OFF:
             self._turn_objects()
             self.hold_clock()
             if self.referee is not None:
@@ -962,7 +963,7 @@ class Simulator:
             self.hold_clock()
             if self.referee is not None and self.referee.analyse():
                 self.advance_clock()
-        elif mode != PlayMode.TIME_OVER:
+        elif mode != TIME_OVER:
             self._move_objects()
             self.advance_clock()
             if self.referee is not None:
@@ -1061,7 +1062,7 @@ class Simulator:
             self.vel,
             self.size,
             self.ball_holder,
-            self.play_mode == PlayMode.PLAY_ON,
+            self.play_mode == PLAY_ON,
             self.collided,
             touched,
             self.rng.random(8),
