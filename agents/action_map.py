@@ -230,7 +230,9 @@ class ActionMapPolicy(TeamPolicy):
         # dropped (play goes on at once, so the mode never shows it): that resets the
         # referee's memory of the set-piece taker and of the last passer
         p = self.params
-        if w.mode != "play_on" or math.hypot(*(w.ball - self.stuck_ref)) > p.ball_stuck_area:
+        bx, by = w.ball.tolist()
+        sx, sy = self.stuck_ref.tolist()
+        if w.mode != "play_on" or math.hypot(bx - sx, by - sy) > p.ball_stuck_area:
             self.stuck_ref, self.stuck_count = w.ball.copy(), 0
         else:
             self.stuck_count += 1
@@ -275,7 +277,8 @@ class ActionMapPolicy(TeamPolicy):
         return near_us, near_them
 
     def _team(self, w: World) -> TeamShared:
-        if self.formation is None or not np.array_equal(self.formation.goalie, w.us_goalie):
+        goalie = w.us_goalie.tolist()
+        if self.formation is None or self.formation.goalie.tolist() != goalie:
             self.formation = Formation(w.us_goalie, self.model.goal_half_width)
         focus = w.focus_point() if w.mode == "play_on" else w.ball
         t = w.intercepts().tolist()

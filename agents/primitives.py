@@ -387,7 +387,8 @@ class MapContext:
             path = w.ball_path(c.ball_horizon)
         else:
             r = self.loc_radius()
-            path = np.broadcast_to(np.asarray(loc, dtype=np.float64), (c.loc_horizon + 1, 2))
+            path = np.empty((c.loc_horizon + 1, 2))
+            path[:] = np.asarray(loc, dtype=np.float64)
         h = c.avoid_horizon + MAX_TURN_CYCLES
         shared = w._cache.get(("vc_shared", h))
         if shared is None:

@@ -103,8 +103,13 @@ class World:
         key = ("ball", horizon)
         path = self._cache.get(key)
         if path is None:
-            vel = np.zeros(2) if (self.held_us or self.held_them) else self.ball_vel
-            path = self._cache[key] = ball_path(self.ball, vel, horizon, self.model.ball_decay)
+            longer = self._cache.get(("ball", BALL_HORIZON)) if horizon < BALL_HORIZON else None
+            if longer is not None:  # the same elementwise formula: its first rows
+                path = self._cache[key] = longer[: horizon + 1]
+            else:
+                vel = np.zeros(2) if (self.held_us or self.held_them) else self.ball_vel
+                path = self._cache[key] = ball_path(self.ball, vel, horizon,
+                                                    self.model.ball_decay)  # fmt: skip
         return path
 
     def intercepts(self) -> np.ndarray:

@@ -19,6 +19,7 @@ import pytest
 import agents
 import soccer_env
 from agents.action_map import ActionMapPolicy, decide_many, perceive_many
+from agents.motion import ball_path
 from agents.world import build_world, build_worlds
 
 CASES = [  # (scenario, seed, cycles, left, right, overrides)
@@ -65,6 +66,7 @@ WORLD_FIELDS = ("ball", "ball_vel", "us_pos", "us_vel", "us_body", "us_stamina",
 
 
 def _same_world(a, b) -> None:
+    held = a.held_us or a.held_them
     for f in WORLD_FIELDS:
         assert _bits(getattr(a, f)) == _bits(getattr(b, f)), f
     for f in ("mode", "held_us", "held_them", "agents", "score", "use_offside"):
@@ -72,6 +74,9 @@ def _same_world(a, b) -> None:
         assert type(getattr(a, f)) is type(getattr(b, f)), f
     # the predictions the batched call fills in are those computed on demand
     assert _bits(a.ball_path()) == _bits(b.ball_path())
+    for h in (13, 15, 18, 50, 120):  # shorter paths are the first rows of the long one
+        vel = np.zeros(2) if held else b.ball_vel
+        assert _bits(a.ball_path(h)) == _bits(ball_path(b.ball, vel, h, b.model.ball_decay))
     assert _bits(a.intercepts()) == _bits(b.intercepts())
     assert _bits(a.ball_dists()[0]) == _bits(b.ball_dists()[0])
     assert _bits(a.ball_dists()[1]) == _bits(b.ball_dists()[1])
