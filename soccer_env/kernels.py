@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from soccer_env.geometry import PI
+from soccer_env.geometry import DEG2RAD, PI  # Deg2Rad(a) = a * DEG2RAD, as the server
 from soccer_env.params import EPS
 
 try:  # pragma: no cover - exercised implicitly
@@ -575,13 +575,13 @@ def main_commands(
             for leg in range(2):
                 if not leg_busy[i, leg]:
                     leg_power[i, leg] = p
-                    leg_dir[i, leg] = d * PI / 180.0
+                    leg_dir[i, leg] = d * DEG2RAD
                     leg_rate[i, leg] = rate
                     leg_on[i, leg] = True
                     leg_busy[i, leg] = True
             dash_cycles[i] = 1
         elif k == 2:  # Player::turn
-            m = min(max(arg0[i], turn_limits[0]), turn_limits[1]) * PI / 180.0
+            m = min(max(arg0[i], turn_limits[0]), turn_limits[1]) * DEG2RAD
             r = rand[o]
             if r > 0.0:
                 m = (1.0 + (-r + 2.0 * r * u_turn[i])) * m
@@ -598,7 +598,7 @@ def main_commands(
                 kick_state[i] = -1
                 continue
             power = min(max(arg0[i], kick_limits[0]), kick_limits[1])
-            direction = min(max(arg1[i], kick_limits[2]), kick_limits[3]) * PI / 180.0
+            direction = min(max(arg1[i], kick_limits[2]), kick_limits[3]) * DEG2RAD
             bc = body_c[i]
             dir_diff = abs(normalize_angle(math.atan2(ry, rx) - bc))
             dist_ball = math.sqrt(d2) - psize[i] - ball_size

@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import gzip
 import io
-import math
 import re
 import time as _time
 from collections.abc import Callable, Mapping, Sequence
@@ -58,6 +57,7 @@ import numpy as np
 
 from soccer_env import commands
 from soccer_env import hetero
+from soccer_env.geometry import RAD2DEG
 from soccer_env.params import ServerParams
 from soccer_env.play_modes import (
     BEFORE_KICK_OFF,
@@ -147,7 +147,7 @@ def _q(values: np.ndarray, q: float) -> list[str]:
 
 
 def _rad2deg(a: np.ndarray) -> np.ndarray:
-    return np.asarray(a, dtype=np.float64) * 180.0 / math.pi  # Rad2Deg: a * 180 / M_PI
+    return np.asarray(a, dtype=np.float64) * RAD2DEG  # Rad2Deg: a * RAD2DEG (utility.h)
 
 
 # ----------------------------------------------------------------------------- header

@@ -690,10 +690,10 @@ def sensor_commands(
     whose view changed has a focus direction to re-clamp (the caller does that).
     """
     lo_m, hi_m = limits[0], limits[1]
-    lo_a, hi_a = limits[2] * PI / 180.0, limits[3] * PI / 180.0
+    lo_a, hi_a = limits[2] * DEG2RAD, limits[3] * DEG2RAD
     for i in range(moment.shape[0]):
         if moment[i] != 0.0 and not turn_neck_done[i]:
-            m = min(max(moment[i], lo_m), hi_m) * PI / 180.0
+            m = min(max(moment[i], lo_m), hi_m) * DEG2RAD
             neck[i] = min(max(neck_c[i] + m, lo_a), hi_a)
             turn_neck_done[i] = True
             counts[i, neck_col] += 1

@@ -26,6 +26,7 @@ import numpy as np
 
 from soccer_env import kernels as K
 from soccer_env import obs_kernels as OK
+from soccer_env.geometry import DEG2RAD
 from soccer_env.kernels import njit
 from soccer_env.params import CENTER_CIRCLE_R, HALF_LENGTH
 from soccer_env import vector_match as VM
@@ -497,7 +498,7 @@ def act_extra(
             elif k == catch_kind:  # Simulator._catch
                 if goalie[i] and catch_ban[m, i] <= 0 and catch_mode_ok[code]:
                     d = min(max(a0[m, i], min_catch_angle), max_catch_angle)
-                    ang = body_c[m, i] + d * math.pi / 180.0
+                    ang = body_c[m, i] + d * DEG2RAD  # deg2rad, as Simulator._catch
                     rx0 = pos[m, 0, 0] - pos[m, 1 + i, 0]
                     ry0 = pos[m, 0, 1] - pos[m, 1 + i, 1]
                     r = math.sqrt(rx0 * rx0 + ry0 * ry0)

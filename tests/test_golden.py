@@ -71,13 +71,13 @@ def test_action_map_vs_chaser_1v1():
 
 
 GOLDEN: dict = {
-    "env_11v11": "3e49f2b524e287ceb12a45caddf96ecf382f051a70b759808b5cc19ecc58de9b",
+    "env_11v11": "0592e88c0110861f3fde799f1c75e13d5ce10f80217abb3ee5ba179210429a08",
     "am_3v3": (
-        "52e64d283177e7aaef41fa747d16d28c8b95e1e7216700675bbe9cd7b0a2743b",
-        (2, 0),
+        "e8009d0a5d71bc5af7762f409e3e7e630251e38929bf2bd355f449dc362e2354",
+        (1, 0),
     ),
     "am_1v1": (
-        "31b80ae305a3925b3d36588ff9288c1f240d2a0e43026628e58f56db03ca2eb4",
+        "8b7502971bc530c8f540b41888bfdd0319df56d027990b1680f6c3c1d8789517",
         (2, 1),
     ),
 }

@@ -1,10 +1,8 @@
 """Whole scripted matches of the real server, replayed with the referee on.
 
 ``tests/data/rcss_reference/matches`` holds matches recorded from rcssserver 19.0.0 (3v3
-and 5v5, every player running a seeded scripted policy, referee on, noise off): one in
-full, three cut just before the cycle where the replay first leaves the recorded
-values (the cut is in the
-scenario's description). Each rule these replays pass through — a fresh server's
+and 5v5, every player running a seeded scripted policy, referee on, noise off), all four
+in full (300 to 1,500 cycles). Each rule these replays pass through — a fresh server's
 ``before_kick_off``, ``(start)``, kick-offs after goals, goal kicks, catches, the
 recorded tackle draws, players cleared from the kick-off circle — is checked here at
 every cycle against the server's own numbers.
