@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 PI = math.pi
+TWO_PI = 2.0 * PI
 DEG2RAD = PI / 180.0  # utility.h: const double DEG2RAD = (M_PI/180.0)
 RAD2DEG = 180.0 / PI  # utility.h: const double RAD2DEG = (180.0/M_PI)
 

@@ -13,12 +13,10 @@ import math
 
 import numpy as np
 
-from soccer_env.geometry import PI
+from soccer_env.geometry import DEG2RAD, PI, RAD2DEG
 from soccer_env.kernels import njit, normalize_angle
 from soccer_env.params import EPS, HALF_LENGTH, HALF_WIDTH
 
-RAD2DEG = 180.0 / PI
-DEG2RAD = PI / 180.0
 
 # indices of the parameter vector ``prm`` (built by Senses)
 (

@@ -46,12 +46,9 @@ import numpy as np
 
 from soccer_env import commands
 from soccer_env import see_kernels
-from soccer_env.geometry import PI
+from soccer_env.geometry import DEG2RAD, PI, RAD2DEG, TWO_PI
 from soccer_env.simulator import CATCH, DASH, KICK, LEFT, MOVE, TACKLE, TURN, Simulator
 
-TWO_PI = 2.0 * PI
-RAD2DEG = 180.0 / PI
-DEG2RAD = PI / 180.0
 
 #: The 55 landmarks (flags and goals) in the order of the server's ``Field::landmarks()``.
 LANDMARKS: tuple[tuple[str, float, float], ...] = (
