@@ -51,7 +51,9 @@ def test_critic_warmup_freezes_the_actor_and_trains_the_critic(tmp_path):
     # without the warm-up (or once it is over) the actor moves too
     free = _params(TR.train(_cfg(tmp_path, seed=1), progress_bar=False))
     assert _changed(src, free) & ACTOR
-    after = _params(TR.train(_cfg(tmp_path, seed=2, vf_warmup_steps=128), progress_bar=False))
+    after = _params(
+        TR.train(_cfg(tmp_path, seed=2, vf_warmup_steps=128), progress_bar=False)
+    )
     assert _changed(src, after) & ACTOR
 
 
@@ -89,7 +91,11 @@ def test_bad_warm_start_values_are_clear_errors(tmp_path):
         _cfg(tmp_path, init_policy=str(tmp_path / "missing.zip"))
     with pytest.raises(ValueError, match="start from one of them"):
         _cfg(tmp_path, bc_matches=2)
-    for key, value in (("bc_temperature", 0.0), ("vf_warmup_steps", -1), ("target_kl", -0.1)):
+    for key, value in (
+        ("bc_temperature", 0.0),
+        ("vf_warmup_steps", -1),
+        ("target_kl", -0.1),
+    ):
         with pytest.raises(ValueError, match=key):
             _cfg(tmp_path, **{key: value})
     # a raw-prior model does not fit an options run
@@ -100,4 +106,6 @@ def test_bad_warm_start_values_are_clear_errors(tmp_path):
     PPO("MlpPolicy", venv, device="cpu").save(tmp_path / "raw.zip")
     venv.close()
     with pytest.raises(ValueError, match="spaces"):
-        TR.train(_cfg(tmp_path, init_policy=str(tmp_path / "raw.zip")), progress_bar=False)
+        TR.train(
+            _cfg(tmp_path, init_policy=str(tmp_path / "raw.zip")), progress_bar=False
+        )

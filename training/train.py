@@ -270,7 +270,8 @@ def check_types(cfg: Any) -> None:
     """Every field has the type of its default (an int is a fine float); a
     ``ValueError`` names the first field that does not, and what it should be."""
     for f in dataclasses.fields(cfg):
-        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
+        factory: Any = f.default_factory
+        default = f.default if f.default is not dataclasses.MISSING else factory()
         value = getattr(cfg, f.name)
         if not _type_ok(value, default):
             want = {bool: "true or false", int: "an integer", float: "a number",
@@ -281,9 +282,15 @@ def check_types(cfg: Any) -> None:
     for key in ("opponents", "bc_opponents"):
         bad = [x for x in getattr(cfg, key) if not isinstance(x, str) or not x]
         if bad:
-            raise ValueError(f"{key} = {getattr(cfg, key)!r}: must be a list of policy specs")
-    if not all(isinstance(x, int) and not isinstance(x, bool) and x > 0 for x in cfg.net_arch):
-        raise ValueError(f"net_arch = {cfg.net_arch!r}: must be a list of layer widths > 0")
+            raise ValueError(
+                f"{key} = {getattr(cfg, key)!r}: must be a list of policy specs"
+            )
+    if not all(
+        isinstance(x, int) and not isinstance(x, bool) and x > 0 for x in cfg.net_arch
+    ):
+        raise ValueError(
+            f"net_arch = {cfg.net_arch!r}: must be a list of layer widths > 0"
+        )
 
 
 def algo_class(name: str) -> type:
@@ -301,10 +308,16 @@ def make_vec_env(cfg: TrainConfig) -> VecMonitor:
     batched env runs the configuration."""
     if cfg.n_envs >= BATCHED_MIN_ENVS and cfg.prior == "raw" and cfg.workers == 0:
         try:
-            return VecMonitor(BatchedSoccerVecEnv(
-                cfg.scenario, cfg.n_envs, learners=cfg.learners, opponents=cfg.opponents,
-                opponent_weights=cfg.opponent_weights or None, **cfg.env,
-            ))  # fmt: skip
+            return VecMonitor(
+                BatchedSoccerVecEnv(
+                    cfg.scenario,
+                    cfg.n_envs,
+                    learners=cfg.learners,
+                    opponents=cfg.opponents,
+                    opponent_weights=cfg.opponent_weights or None,
+                    **cfg.env,
+                )
+            )
         except ValueError:  # not batched (pymunk, see, wind) or a bad value: said below
             pass
     venv = SoccerVecEnv(
@@ -490,7 +503,10 @@ def policy_parameters(policy: Any) -> list[torch.nn.Parameter]:
     """The parameters of the actor (policy layers, action head, ``log_std``), not
     the critic's; the features extractor counts as the actor's only when it is not
     shared with the critic."""
-    params = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
+    params = [
+        *policy.mlp_extractor.policy_net.parameters(),
+        *policy.action_net.parameters(),
+    ]
     if isinstance(getattr(policy, "log_std", None), torch.nn.Parameter):
         params.append(policy.log_std)
     if not policy.share_features_extractor:
@@ -655,9 +671,11 @@ def train(
             t_bc = time.perf_counter()
             res = pretrain(model, cfg, run_dir, progress=progress_bar)
             path = save(model, run_dir / "imitation.zip", cfg)
-            fit = (f"held-out accuracy {res['holdout_accuracy']:.2f}"
-                   if "holdout_accuracy" in res else
-                   f"held-out NLL {res.get('holdout_nll', float('nan')):.3f}")  # fmt: skip
+            fit = (
+                f"held-out accuracy {res['holdout_accuracy']:.2f}"
+                if "holdout_accuracy" in res
+                else f"held-out NLL {res.get('holdout_nll', float('nan')):.3f}"
+            )
             print(
                 f"imitation: {res['states']:,} states ({res['label_fallbacks']:,} labels "
                 f"the prior's mask forbids, taken as TurntoBall), {fit}, "
@@ -719,8 +737,12 @@ def build_parser() -> argparse.ArgumentParser:
         prog="soccer train", description=__doc__.split("\n\n")[0]
     )
     p.add_argument("--config", required=True, help="a TOML file (configs/train/*.toml)")
-    p.add_argument("--engine", choices=("sb3", "rllib"), default="sb3",
-                   help="sb3 (default) or rllib: Ray RLlib with configs/train/rllib_*.toml")  # fmt: skip
+    p.add_argument(
+        "--engine",
+        choices=("sb3", "rllib"),
+        default="sb3",
+        help="sb3 (default) or rllib: Ray RLlib with configs/train/rllib_*.toml",
+    )
     p.add_argument("--total-timesteps", type=int, help="override total_timesteps")
     p.add_argument("--seed", type=int, help="override seed")
     p.add_argument("--out", help="override out (the parent of the run directory)")
