@@ -15,14 +15,17 @@ FREE_KICK`` tests for either, ``mode.side`` says whose it is. Sides are the serv
 
 from __future__ import annotations
 
-from enum import StrEnum
+from enum import Enum
 from typing import NamedTuple
 
 LEFT, NEUTRAL, RIGHT = 1, 0, -1
 
 
-class PlayMode(StrEnum):
+class PlayMode(str, Enum):
     """The play modes of rcssserver 19 (``PlayModeString``), in the server's order.
+
+    A ``str`` mix-in whose ``str()`` and ``format()`` give the server's text (what Python
+    3.11's ``StrEnum`` does, written out so that Python 3.10 has it too).
 
     Attributes:
         side: the side the mode names: ``LEFT`` for ``*_l``, ``RIGHT`` for ``*_r``, else
@@ -30,6 +33,9 @@ class PlayMode(StrEnum):
     """
 
     side: int
+
+    __str__ = str.__str__
+    __format__ = str.__format__
 
     BEFORE_KICK_OFF = "before_kick_off"
     TIME_OVER = "time_over"
@@ -104,9 +110,8 @@ class PlayMode(StrEnum):
             ) from None
 
 
-for (
-    _mode
-) in PlayMode:  # an attribute, not a property: read every cycle, it must be cheap
+# ``side`` is a plain attribute, not a property: it is read every cycle and must be cheap
+for _mode in PlayMode:
     object.__setattr__(
         _mode,
         "side",
