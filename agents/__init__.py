@@ -50,9 +50,17 @@ def _prefix_factory(prefix: str) -> Callable[..., Policy]:
             if ep.name == prefix:
                 _PREFIXES[prefix] = ep.load()
     if prefix not in _PREFIXES:
-        known = sorted({*_PREFIXES, *(ep.name for ep in entry_points(group=PREFIX_GROUP))})
-        hint = " (sb3: needs the train extra: pip install -e '.[train]')" if prefix == "sb3" else ""
-        raise ValueError(f"unknown policy prefix {prefix + ':'!r}; known: {known}{hint}")
+        known = sorted(
+            {*_PREFIXES, *(ep.name for ep in entry_points(group=PREFIX_GROUP))}
+        )
+        hint = (
+            " (sb3: needs the train extra: pip install -e '.[train]')"
+            if prefix == "sb3"
+            else ""
+        )
+        raise ValueError(
+            f"unknown policy prefix {prefix + ':'!r}; known: {known}{hint}"
+        )
     return _PREFIXES[prefix]
 
 
@@ -62,7 +70,9 @@ def list_policies() -> list[str]:
     return sorted(_REGISTRY)
 
 
-def make_policy(name: str, *, env: Any, side: str, seed: int | None = None, **kw: Any) -> Policy:
+def make_policy(
+    name: str, *, env: Any, side: str, seed: int | None = None, **kw: Any
+) -> Policy:
     """Build the team policy ``name`` for ``side`` ("left"/"right") of ``env``.
 
     Raises:
@@ -73,8 +83,10 @@ def make_policy(name: str, *, env: Any, side: str, seed: int | None = None, **kw
         prefix, arg = name.split(":", 1)
         return _prefix_factory(prefix)(arg, env=env, side=side, seed=seed, **kw)
     if name not in _REGISTRY:
-        raise ValueError(f"unknown policy {name!r}; known: {sorted(_REGISTRY)} "
-                         "(or PREFIX:ARG, e.g. sb3:PATH)")  # fmt: skip
+        raise ValueError(
+            f"unknown policy {name!r}; known: {sorted(_REGISTRY)} "
+            "(or PREFIX:ARG, e.g. sb3:PATH)"
+        )
     return _REGISTRY[name](env=env, side=side, seed=seed, **kw)
 
 
@@ -89,7 +101,9 @@ def _builtin() -> None:
     _REGISTRY.setdefault("random", RandomPolicy)
     from agents.world_see import see_policy
 
-    _PREFIXES.setdefault("action_map", see_policy)  # action_map:see, from its own senses
+    _PREFIXES.setdefault(
+        "action_map", see_policy
+    )  # action_map:see, from its own senses
 
 
 def play_match(*args: Any, **kwargs: Any) -> dict[str, Any]:
@@ -99,5 +113,12 @@ def play_match(*args: Any, **kwargs: Any) -> dict[str, Any]:
     return _play(*args, **kwargs)
 
 
-__all__ = ["Policy", "TeamPolicy", "list_policies", "make_policy", "play_match",
-           "register_policy", "register_prefix"]  # fmt: skip
+__all__ = [
+    "Policy",
+    "TeamPolicy",
+    "list_policies",
+    "make_policy",
+    "play_match",
+    "register_policy",
+    "register_prefix",
+]

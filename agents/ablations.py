@@ -74,8 +74,10 @@ class Variant:
         from agents.primitives import MapConfig
 
         out: dict[str, Any] = {}
-        for key, cls, values in (("maps", MapConfig, self.maps),
-                                 ("arbiter", ArbiterConfig, self.arbiter)):  # fmt: skip
+        for key, cls, values in (
+            ("maps", MapConfig, self.maps),
+            ("arbiter", ArbiterConfig, self.arbiter),
+        ):
             known = set(cls.__dataclass_fields__)
             bad = sorted(set(values) - known)
             if bad:
@@ -84,7 +86,9 @@ class Variant:
                     f"known: {sorted(known)}"
                 )
             if values:
-                conv = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+                conv = {
+                    k: tuple(v) if isinstance(v, list) else v for k, v in values.items()
+                }
                 out[key] = cls(**conv)
         return out
 
@@ -108,14 +112,21 @@ class AblationConfig:
         known = set(cls.__dataclass_fields__) - {"variants"}
         bad = sorted(set(flat) - known)
         if bad:
-            raise ValueError(f"{path}: [ablations] has unknown keys {bad}; known: {sorted(known)}")
+            raise ValueError(
+                f"{path}: [ablations] has unknown keys {bad}; known: {sorted(known)}"
+            )
         variants = []
         for name, table in data.get("variant", {}).items():
             extra = sorted(set(table) - {"claim", "description", "maps", "arbiter"})
             if extra:
                 raise ValueError(f"{path}: [variant.{name}] has unknown keys {extra}")
-            v = Variant(name, str(table.get("claim", "")), table.get("description", ""),
-                        dict(table.get("maps", {})), dict(table.get("arbiter", {})))  # fmt: skip
+            v = Variant(
+                name,
+                str(table.get("claim", "")),
+                table.get("description", ""),
+                dict(table.get("maps", {})),
+                dict(table.get("arbiter", {})),
+            )
             v.policy_kwargs()  # fail early on a bad field
             variants.append(v)
         if not variants:
@@ -124,7 +135,9 @@ class AblationConfig:
 
 
 # ---------------------------------------------------------------------------- a match
-def play_ablation(variant: Variant, scenario: str, seed: int, max_cycles: int) -> dict[str, Any]:
+def play_ablation(
+    variant: Variant, scenario: str, seed: int, max_cycles: int
+) -> dict[str, Any]:
     """One match of ``variant`` (left for even seeds) against the unchanged team."""
     from agents.match import play_match
 
@@ -148,19 +161,30 @@ def play_ablation(variant: Variant, scenario: str, seed: int, max_cycles: int) -
         state["mode"] = mode
 
     kw = {f"{v_side}_kwargs": variant.policy_kwargs()}
-    res = play_match("action_map", "action_map", scenario, seed, max_cycles, render=count, **kw)
+    res = play_match(
+        "action_map", "action_map", scenario, seed, max_cycles, render=count, **kw
+    )
     left, right = res["score"]
     gf, ga = (left, right) if v_side == "left" else (right, left)
-    return {"variant": variant.name, "seed": seed, "side": v_side, "for": int(gf),
-            "against": int(ga), **tally, "cycles": res["cycles"],
-            "seconds": res["seconds"]}  # fmt: skip
+    return {
+        "variant": variant.name,
+        "seed": seed,
+        "side": v_side,
+        "for": int(gf),
+        "against": int(ga),
+        **tally,
+        "cycles": res["cycles"],
+        "seconds": res["seconds"],
+    }
 
 
 def _job(args: tuple[Variant, str, int, int]) -> dict[str, Any]:
     return play_ablation(*args)
 
 
-def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def summarize(
+    cfg: AblationConfig, matches: list[dict[str, Any]]
+) -> list[dict[str, Any]]:
     """One row per variant (config order), with t intervals, p-values and the
     Holm-adjusted p-values of the variants other than the control."""
     rows = []
@@ -177,17 +201,25 @@ def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[s
             d_m, d_ci = mean_ci_t(diff)
             effect = {"delta": d_m, "delta_ci95": list(d_ci), "paired": int(len(diff))}
         p = one_sample_t(gd)
-        rows.append({
-            "variant": v.name, "claim": v.claim, "description": v.description,
-            "matches": len(ms), "gd": m, "gd_ci95": [lo, hi], "p": p, **effect,
-            "wdl": [int((gd > 0).sum()), int((gd == 0).sum()), int((gd < 0).sum())],
-            "goals_for": int(sum(x["for"] for x in ms)),
-            "goals_against": int(sum(x["against"] for x in ms)),
-            "out_us": float(np.mean([x["out_us"] for x in ms])),
-            "out_them": float(np.mean([x["out_them"] for x in ms])),
-            "coll_us": float(np.mean([x["coll_us"] for x in ms])),
-            "coll_them": float(np.mean([x["coll_them"] for x in ms])),
-        })  # fmt: skip
+        rows.append(
+            {
+                "variant": v.name,
+                "claim": v.claim,
+                "description": v.description,
+                "matches": len(ms),
+                "gd": m,
+                "gd_ci95": [lo, hi],
+                "p": p,
+                **effect,
+                "wdl": [int((gd > 0).sum()), int((gd == 0).sum()), int((gd < 0).sum())],
+                "goals_for": int(sum(x["for"] for x in ms)),
+                "goals_against": int(sum(x["against"] for x in ms)),
+                "out_us": float(np.mean([x["out_us"] for x in ms])),
+                "out_them": float(np.mean([x["out_them"] for x in ms])),
+                "coll_us": float(np.mean([x["coll_us"] for x in ms])),
+                "coll_them": float(np.mean([x["coll_them"] for x in ms])),
+            }
+        )
     tested = [r for r in rows if r["variant"] != CONTROL]
     for r, p in zip(tested, holm([r["p"] for r in tested])):
         r["p_holm"] = p
@@ -198,9 +230,15 @@ def summarize(cfg: AblationConfig, matches: list[dict[str, Any]]) -> list[dict[s
 
 def _paired(ms: list[dict[str, Any]], control: dict[int, dict[str, Any]]) -> np.ndarray:
     """Per-seed differences of goal difference, variant − control (common seeds)."""
-    return np.array([(m["for"] - m["against"]) - (control[m["seed"]]["for"]
-                     - control[m["seed"]]["against"]) for m in ms if m["seed"] in control],
-                    dtype=np.float64)  # fmt: skip
+    return np.array(
+        [
+            (m["for"] - m["against"])
+            - (control[m["seed"]]["for"] - control[m["seed"]]["against"])
+            for m in ms
+            if m["seed"] in control
+        ],
+        dtype=np.float64,
+    )
 
 
 def verdict(row: dict[str, Any]) -> str:
@@ -240,8 +278,11 @@ def report(cfg: AblationConfig, rows: list[dict[str, Any]], config_path: str) ->
     for r in rows:
         w, d, lo_ = r["wdl"]
         ph = "–" if r["p_holm"] is None else f"{r['p_holm']:.3f}"
-        delta = ("–" if r.get("delta") is None else
-                 f"{r['delta']:+.2f} {ci_text(r['delta_ci95'])}")  # fmt: skip
+        delta = (
+            "–"
+            if r.get("delta") is None
+            else f"{r['delta']:+.2f} {ci_text(r['delta_ci95'])}"
+        )
         v = verdict(r)
         v = f"**{v}**" if v in ("better", "worse") else v
         lines.append(
@@ -265,8 +306,9 @@ def _progress(total: int, enabled: bool, desc: str) -> Any:
     return tqdm(total=total, desc=desc, unit="match", dynamic_ncols=True)
 
 
-def run(cfg: AblationConfig, jobs: int, log: str | Path | None = None,
-        progress: bool = True) -> list[dict[str, Any]]:  # fmt: skip
+def run(
+    cfg: AblationConfig, jobs: int, log: str | Path | None = None, progress: bool = True
+) -> list[dict[str, Any]]:
     """Play every variant's matches (round-robin over the variants), ``jobs``
     processes at a time. With ``log``, matches already in that JSON-lines file are
     kept and not replayed, and every new match is appended as it ends."""
@@ -281,9 +323,12 @@ def run(cfg: AblationConfig, jobs: int, log: str | Path | None = None,
                     done.append(m)
     done = unique(done)
     have = {(m["variant"], m["seed"]) for m in done}
-    work = [(v, cfg.scenario, cfg.seed + k, cfg.max_cycles)
-            for k in range(cfg.matches) for v in cfg.variants
-            if (v.name, cfg.seed + k) not in have]  # fmt: skip
+    work = [
+        (v, cfg.scenario, cfg.seed + k, cfg.max_cycles)
+        for k in range(cfg.matches)
+        for v in cfg.variants
+        if (v.name, cfg.seed + k) not in have
+    ]
     bar = _progress(len(work), progress, "ablations")
     out = list(done)
 
@@ -351,17 +396,27 @@ def write_section(path: str | Path, key: str, text: str) -> None:
 
 # ---------------------------------------------------------------------------- the CLI
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="soccer ablations", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="soccer ablations", description=__doc__.split("\n\n")[0]
+    )
     p.add_argument("--config", required=True, help="configs/experiments/ablations.toml")
     p.add_argument("--matches", type=int, help="override matches per variant")
     p.add_argument("--jobs", type=int, help="override jobs (processes)")
     p.add_argument("--only", nargs="+", metavar="NAME", help="play only these variants")
     p.add_argument("--json", help="write the matches and the summary to this file")
-    p.add_argument("--doc", help="(re)write the 'ablations' section of this markdown file")
-    p.add_argument("--from-json", metavar="FILE",
-                   help="report the matches of an earlier --json file instead of playing")  # fmt: skip
-    p.add_argument("--log", metavar="FILE.jsonl",
-                   help="append each match here; matches already in it are not replayed")  # fmt: skip
+    p.add_argument(
+        "--doc", help="(re)write the 'ablations' section of this markdown file"
+    )
+    p.add_argument(
+        "--from-json",
+        metavar="FILE",
+        help="report the matches of an earlier --json file instead of playing",
+    )
+    p.add_argument(
+        "--log",
+        metavar="FILE.jsonl",
+        help="append each match here; matches already in it are not replayed",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -377,7 +432,9 @@ def main(argv: list[str] | None = None) -> int:
             names = {v.name for v in cfg.variants}
             bad = sorted(set(args.only) - names)
             if bad:
-                raise ValueError(f"--only: no variant {bad}; the config has {sorted(names)}")
+                raise ValueError(
+                    f"--only: no variant {bad}; the config has {sorted(names)}"
+                )
             cfg.variants = [v for v in cfg.variants if v.name in args.only]
     except (ValueError, FileNotFoundError) as exc:
         print(f"soccer ablations: {exc}", file=sys.stderr)
@@ -387,7 +444,9 @@ def main(argv: list[str] | None = None) -> int:
         matches = load_matches(args.from_json)
         names = {v.name for v in cfg.variants}
         matches = [m for m in matches if m["variant"] in names]
-        cfg.matches = max((sum(m["variant"] == n for m in matches) for n in names), default=0)
+        cfg.matches = max(
+            (sum(m["variant"] == n for m in matches) for n in names), default=0
+        )
     else:
         matches = run(cfg, args.jobs or cfg.jobs, args.log, not args.no_progress)
     rows = summarize(cfg, matches)
@@ -396,7 +455,9 @@ def main(argv: list[str] | None = None) -> int:
     if not args.from_json:
         print(f"\n{len(matches)} matches in {time.perf_counter() - t0:.0f} s")
     if args.json:
-        Path(args.json).write_text(json.dumps({"summary": rows, "matches": matches}, indent=1))
+        Path(args.json).write_text(
+            json.dumps({"summary": rows, "matches": matches}, indent=1)
+        )
     if args.doc:
         write_section(args.doc, cfg.name, text)
     return 0
@@ -406,5 +467,12 @@ if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
 
 
-__all__ = ["AblationConfig", "Variant", "main", "play_ablation", "summarize", "verdict",
-           "write_section"]
+__all__ = [
+    "AblationConfig",
+    "Variant",
+    "main",
+    "play_ablation",
+    "summarize",
+    "verdict",
+    "write_section",
+]

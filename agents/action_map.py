@@ -58,8 +58,14 @@ class ActionMapPolicy(TeamPolicy):
 
     name = "action_map"
 
-    def __init__(self, env: Any, side: str, seed: int | None = None,
-                 maps: MapConfig | None = None, arbiter: ArbiterConfig | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        env: Any,
+        side: str,
+        seed: int | None = None,
+        maps: MapConfig | None = None,
+        arbiter: ArbiterConfig | None = None,
+    ) -> None:
         super().__init__(env, side, seed)
         self.model = make_model(self.params)
         self.map_cfg = maps or MapConfig()
@@ -96,26 +102,35 @@ class ActionMapPolicy(TeamPolicy):
             return {}
         if layout_key(self.obs_kind) is None:
             return self.decide(self.decode(observations, agents), agents)
-        w = self._worlds(np.stack([observations[a] for a in agents]), [self], [agents])[0]
+        w = self._worlds(np.stack([observations[a] for a in agents]), [self], [agents])[
+            0
+        ]
         self._perceived(w, agents)
         return self._commands()
 
     def _commands(self) -> dict[str, Any]:
         """The perceived cycle's decisions, sent (recorded) and encoded."""
-        return {a: self.encode(d.command) for a, d in self._decisions(record=True).items()}
+        return {
+            a: self.encode(d.command) for a, d in self._decisions(record=True).items()
+        }
 
     @staticmethod
-    def _worlds(obs: np.ndarray, teams: Sequence[ActionMapPolicy],
-                agents: Sequence[list[str]]) -> list[World]:  # fmt: skip
+    def _worlds(
+        obs: np.ndarray, teams: Sequence[ActionMapPolicy], agents: Sequence[list[str]]
+    ) -> list[World]:
         """The worlds of ``teams`` (one observation layout) from their agents' stacked
         observations (:func:`~agents.world.build_worlds`)."""
         p = teams[0]
         if p._world_constants is None:
             p._world_constants = world_constants(p.obs_kind, p.model)
-        return build_worlds(obs, [([t.index[a] for a in ags], t.agents)
-                                  for t, ags in zip(teams, agents)],
-                            p.obs_kind, p.model, bool(p.params.use_offside),
-                            p._world_constants)  # fmt: skip
+        return build_worlds(
+            obs,
+            [([t.index[a] for a in ags], t.agents) for t, ags in zip(teams, agents)],
+            p.obs_kind,
+            p.model,
+            bool(p.params.use_offside),
+            p._world_constants,
+        )
 
     def decide(self, view: Any, agents: list[str], start: int = 0) -> dict[str, Any]:
         """The cycle's actions from the decoded observations of ``agents`` (rows
@@ -132,8 +147,9 @@ class ActionMapPolicy(TeamPolicy):
         (the team remembers its kicks and catches); :attr:`last` computes the
         arbiter's decisions of the cycle when it is first read."""
         rows = [self.index[a] for a in agents]
-        w = build_world(view, rows, self.agents, self.model, bool(self.params.use_offside),
-                        start)  # fmt: skip
+        w = build_world(
+            view, rows, self.agents, self.model, bool(self.params.use_offside), start
+        )
         self._perceived(w, agents)
 
     def _perceived(self, w: World, agents: list[str]) -> None:
@@ -284,14 +300,21 @@ class ActionMapPolicy(TeamPolicy):
         t = w.intercepts().tolist()
         we_own = bool(min(t[: w.n_us]) < (min(t[w.n_us :]) if w.n_them else math.inf))
         deflocs = self.formation.locations(focus, w.offside_line(), we_own)
-        return TeamShared(world=w, formation=self.formation, kicker=designated_kicker(w),
-                          deflocs=deflocs, mode_cycles=self.mode_cycles,
-                          taker_lock=self.taker_lock, last_touch_us=self.last_touch_us,
-                          catch_ban=self.catch_ban)  # fmt: skip
+        return TeamShared(
+            world=w,
+            formation=self.formation,
+            kicker=designated_kicker(w),
+            deflocs=deflocs,
+            mode_cycles=self.mode_cycles,
+            taker_lock=self.taker_lock,
+            last_touch_us=self.last_touch_us,
+            catch_ban=self.catch_ban,
+        )
 
 
-def decide_many(policies: Sequence[Any], observations: Sequence[Mapping[str, np.ndarray]]
-                ) -> list[dict[str, Any]]:  # fmt: skip
+def decide_many(
+    policies: Sequence[Any], observations: Sequence[Mapping[str, np.ndarray]]
+) -> list[dict[str, Any]]:
     """Actions of several team policies, each in its own match, in one call.
 
     ``policies[i]`` acts on ``observations[i]`` (``None``: no policy, ``{}``). The
@@ -316,17 +339,21 @@ def decide_many(policies: Sequence[Any], observations: Sequence[Mapping[str, np.
         else:
             out[i] = {}
     for batch in batches.values():
-        stacked = np.stack([observations[i][a] for i, _, agents in batch for a in agents])
-        worlds = ActionMapPolicy._worlds(stacked, [p for _, p, _ in batch],
-                                         [agents for _, _, agents in batch])  # fmt: skip
+        stacked = np.stack(
+            [observations[i][a] for i, _, agents in batch for a in agents]
+        )
+        worlds = ActionMapPolicy._worlds(
+            stacked, [p for _, p, _ in batch], [agents for _, _, agents in batch]
+        )
         for (i, pol, agents), w in zip(batch, worlds):
             pol._perceived(w, agents)
             out[i] = pol._commands()
     return out  # type: ignore[return-value]
 
 
-def perceive_many(teams: Sequence[ActionMapPolicy],
-                  observations: Sequence[Mapping[str, np.ndarray]]) -> None:  # fmt: skip
+def perceive_many(
+    teams: Sequence[ActionMapPolicy], observations: Sequence[Mapping[str, np.ndarray]]
+) -> None:
     """:meth:`ActionMapPolicy.perceive_observations` of several teams, each in its own
     match (``teams[i]`` perceives ``observations[i]``), their world models built in one
     compiled call per observation layout; the same state results as one by one."""
@@ -334,7 +361,10 @@ def perceive_many(teams: Sequence[ActionMapPolicy],
     for pol, obs in zip(teams, observations):
         agents = pol.own(obs)
         key = None
-        if agents and type(pol).perceive_observations is ActionMapPolicy.perceive_observations:
+        if (
+            agents
+            and type(pol).perceive_observations is ActionMapPolicy.perceive_observations
+        ):
             key = layout_key(pol.obs_kind)
         if key is None:
             pol.perceive_observations(obs)
@@ -342,8 +372,9 @@ def perceive_many(teams: Sequence[ActionMapPolicy],
             batches.setdefault(key, []).append((pol, agents, obs))
     for batch in batches.values():
         stacked = np.stack([obs[a] for _, agents, obs in batch for a in agents])
-        worlds = ActionMapPolicy._worlds(stacked, [p for p, _, _ in batch],
-                                         [agents for _, agents, _ in batch])  # fmt: skip
+        worlds = ActionMapPolicy._worlds(
+            stacked, [p for p, _, _ in batch], [agents for _, agents, _ in batch]
+        )
         for (pol, agents, _), w in zip(batch, worlds):
             pol._perceived(w, agents)
 

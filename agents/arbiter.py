@@ -34,28 +34,92 @@ from agents.world import World
 from soccer_env.commands import PlayerCommand
 from soccer_env.params import HALF_LENGTH, HALF_WIDTH, KICK_OFF_CLEAR_DISTANCE
 
-TASKS = ("SpecialSituation", "LookAround", "MakeGoal", "Pass", "Dribble", "CatchBall",
-         "MovetoDefloc", "TurntoBall")  # fmt: skip
-GOALIE_TASKS = ("SpecialSituation", "LookAround", "Catch", "Pass", "Clear", "CatchBall",
-                "MovetoDefloc", "TurntoBall")  # fmt: skip
+TASKS = (
+    "SpecialSituation",
+    "LookAround",
+    "MakeGoal",
+    "Pass",
+    "Dribble",
+    "CatchBall",
+    "MovetoDefloc",
+    "TurntoBall",
+)
+GOALIE_TASKS = (
+    "SpecialSituation",
+    "LookAround",
+    "Catch",
+    "Pass",
+    "Clear",
+    "CatchBall",
+    "MovetoDefloc",
+    "TurntoBall",
+)
 SPECIAL_TASKS = ("SetPieceKick", "MovetoSpecloc", "MovetoDefloc", "TurntoBall")
 
 # set plays we take (team frame); indirect ones cannot score directly
-OUR_SET_PLAYS = frozenset({"kick_off_us", "kick_in_us", "free_kick_us", "corner_kick_us",
-                           "goal_kick_us", "indirect_free_kick_us"})  # fmt: skip
+OUR_SET_PLAYS = frozenset(
+    {
+        "kick_off_us",
+        "kick_in_us",
+        "free_kick_us",
+        "corner_kick_us",
+        "goal_kick_us",
+        "indirect_free_kick_us",
+    }
+)
 NO_DIRECT_GOAL = frozenset({"indirect_free_kick_us", "kick_off_us"})
 # stoppages after which we take a free kick (the offender is "them")
-OUR_NEXT = frozenset({f"{m}_them" for m in (
-    "offside", "foul_charge", "foul_push", "back_pass", "free_kick_fault", "catch_fault",
-    "foul_multiple_attack", "foul_ballout", "illegal_defense")})  # fmt: skip
-THEIR_SET_PLAYS = frozenset({"kick_off_them", "kick_in_them", "free_kick_them",
-                             "corner_kick_them", "goal_kick_them",
-                             "indirect_free_kick_them"}) | frozenset(
-    {f"{m}_us" for m in ("offside", "foul_charge", "foul_push", "back_pass",
-                         "free_kick_fault", "catch_fault", "foul_multiple_attack",
-                         "foul_ballout", "illegal_defense")})  # fmt: skip
-KICK_OFF_MODES = frozenset({"before_kick_off", "goal_us", "goal_them", "kick_off_us",
-                            "kick_off_them", "first_half_over"})  # fmt: skip
+OUR_NEXT = frozenset(
+    {
+        f"{m}_them"
+        for m in (
+            "offside",
+            "foul_charge",
+            "foul_push",
+            "back_pass",
+            "free_kick_fault",
+            "catch_fault",
+            "foul_multiple_attack",
+            "foul_ballout",
+            "illegal_defense",
+        )
+    }
+)
+THEIR_SET_PLAYS = frozenset(
+    {
+        "kick_off_them",
+        "kick_in_them",
+        "free_kick_them",
+        "corner_kick_them",
+        "goal_kick_them",
+        "indirect_free_kick_them",
+    }
+) | frozenset(
+    {
+        f"{m}_us"
+        for m in (
+            "offside",
+            "foul_charge",
+            "foul_push",
+            "back_pass",
+            "free_kick_fault",
+            "catch_fault",
+            "foul_multiple_attack",
+            "foul_ballout",
+            "illegal_defense",
+        )
+    }
+)
+KICK_OFF_MODES = frozenset(
+    {
+        "before_kick_off",
+        "goal_us",
+        "goal_them",
+        "kick_off_us",
+        "kick_off_them",
+        "first_half_over",
+    }
+)
 CLEAR_DISTANCE = KICK_OFF_CLEAR_DISTANCE + 0.5  # a margin [design]
 SPECLOC_RADIUS = 0.3  # the set-piece kicker's GotoLoc radius: it must end at the ball
 
@@ -75,8 +139,12 @@ class ArbiterConfig:
     turn_tolerance: float = math.radians(10.0)
     chase_if_reachable_2s: bool = False  # [paper] provision, off by default
     strict_sticky: bool = False
-    pass_min_gain: float = 2.0  # m nearer the goal a pass must bring the ball, unless pressed
-    pressure_cycles: float = 3.0  # an opponent gets the ball this soon: the kicker is pressed
+    pass_min_gain: float = (
+        2.0  # m nearer the goal a pass must bring the ball, unless pressed
+    )
+    pressure_cycles: float = (
+        3.0  # an opponent gets the ball this soon: the kicker is pressed
+    )
     set_piece_wait: int = 5  # cycles the kicker waits before a set-piece kick
     set_piece_patience: int = 60  # then any kick rather than a drop ball
 
@@ -135,7 +203,9 @@ class Situation:
         """A teammate has the ball in its kickable area."""
         w = self.world
         if "mates_kick" not in w._cache:
-            w._cache["mates_kick"] = (w.ball_dists()[0] <= w.model.kickable_area) | w.us_kickable
+            w._cache["mates_kick"] = (
+                w.ball_dists()[0] <= w.model.kickable_area
+            ) | w.us_kickable
         kick = w._cache["mates_kick"]
         return bool(kick.sum() - kick[self.k] > 0)
 
@@ -165,8 +235,9 @@ class Situation:
         return float(math.hypot(*(self.defloc - self.ctx.p)))
 
     def composite(self, name: str, *args) -> ActionMap:
-        key = (name,) + tuple(tuple(np.round(a, 6)) if isinstance(a, np.ndarray) else a
-                              for a in args)  # fmt: skip
+        key = (name,) + tuple(
+            tuple(np.round(a, 6)) if isinstance(a, np.ndarray) else a for a in args
+        )
         if key not in self._memo:
             self._memo[key] = composites.COMPOSITES[name](self.ctx, *args)
         return self._memo[key]
@@ -189,13 +260,23 @@ def _move(s: Situation, m: ActionMap, task: str, sub: str | None = None) -> Deci
     return Decision(task, cmd, m, cell, sub)
 
 
-def _kick(s: Situation, m: ActionMap, task: str, cell: Cell | None = None,
-          sub: str | None = None) -> Decision:  # fmt: skip
+def _kick(
+    s: Situation,
+    m: ActionMap,
+    task: str,
+    cell: Cell | None = None,
+    sub: str | None = None,
+) -> Decision:
     cell = cell or best_action(m)
     if cell is None:
         return Decision(task, None, m, None, sub)
-    return Decision(task, control.impulse_command(cell, s.ctx.kick_factor(), s.ctx.model), m, cell,
-                    sub)  # fmt: skip
+    return Decision(
+        task,
+        control.impulse_command(cell, s.ctx.kick_factor(), s.ctx.model),
+        m,
+        cell,
+        sub,
+    )
 
 
 def _turn_to_ball(s: Situation) -> PlayerCommand | None:
@@ -203,8 +284,9 @@ def _turn_to_ball(s: Situation) -> PlayerCommand | None:
     if math.hypot(*rel) < 1e-6:
         return None
     ang = math.atan2(rel[1], rel[0])
-    return control.turn_to(ang, s.ctx.body, float(math.hypot(*s.ctx.u)), s.ctx.model,
-                      s.cfg.turn_tolerance)  # fmt: skip
+    return control.turn_to(
+        ang, s.ctx.body, float(math.hypot(*s.ctx.u)), s.ctx.model, s.cfg.turn_tolerance
+    )
 
 
 def _weight(t: float, tau: float) -> float:
@@ -232,7 +314,9 @@ def keep_lookaround(s: Situation) -> bool:
 
 def run_lookaround(s: Situation) -> Decision:
     view = math.radians(s.world.model.params.visible_angle)
-    return Decision("LookAround", control.turn_to(s.ctx.body + view, s.ctx.body, 0.0, s.ctx.model))
+    return Decision(
+        "LookAround", control.turn_to(s.ctx.body + view, s.ctx.body, 0.0, s.ctx.model)
+    )
 
 
 def enter_make_goal(s: Situation) -> bool:
@@ -265,8 +349,9 @@ def _pass_cell(s: Situation) -> Cell | None:
             t_recv = reach.min(axis=0)
             at = s.ctx.ball_at(t_recv)
             goal = np.array([HALF_LENGTH, 0.0])
-            gain = np.hypot(*(s.world.ball - goal)) - np.hypot(at[..., 0] - goal[0],
-                                                              at[..., 1] - goal[1])  # fmt: skip
+            gain = np.hypot(*(s.world.ball - goal)) - np.hypot(
+                at[..., 0] - goal[0], at[..., 1] - goal[1]
+            )
             w[gain < s.cfg.pass_min_gain] = 0.0
         cell = best_action(ActionMap(w, m.grid, "Pass"))
     s._memo["pass_cell"] = cell
@@ -286,7 +371,9 @@ def run_dribble(s: Situation) -> Decision:
     cell = best_action(m)
     if cell is not None:
         return _kick(s, m, "Dribble", cell)
-    stop = control.stop_command(s.world.ball_vel, s.ctx.body, s.ctx.kick_factor(), s.ctx.model)
+    stop = control.stop_command(
+        s.world.ball_vel, s.ctx.body, s.ctx.kick_factor(), s.ctx.model
+    )
     if stop is not None:
         return Decision("Dribble", stop, m, None, "STOP")
     return _least_bad(s, m, "Dribble")
@@ -302,8 +389,11 @@ def _least_bad(s: Situation, m: ActionMap, task: str) -> Decision:
     if not mask.any():
         mask = ctx.feasible()
     imp = ctx.impulse()
-    t_opp = imp["reach"][s.world.n_us :].min(axis=0) if s.world.n_them else np.full(
-        ctx.igrid.shape, np.inf)  # fmt: skip
+    t_opp = (
+        imp["reach"][s.world.n_us :].min(axis=0)
+        if s.world.n_them
+        else np.full(ctx.igrid.shape, np.inf)
+    )
     end = ctx.ball_at(np.full(ctx.igrid.shape, np.inf))
     inside = (np.abs(end[..., 0]) <= HALF_LENGTH) & (np.abs(end[..., 1]) <= HALF_WIDTH)
     score = np.where(np.isfinite(t_opp), t_opp, 60.0) + 20.0 * inside
@@ -334,8 +424,12 @@ def enter_defloc(s: Situation) -> bool:
     return s.defloc_dist > max(a, b * s.ctx.d_ball)
 
 
-def run_defloc(s: Situation, task: str = "MovetoDefloc", loc: np.ndarray | None = None,
-               sub: str | None = None) -> Decision:  # fmt: skip
+def run_defloc(
+    s: Situation,
+    task: str = "MovetoDefloc",
+    loc: np.ndarray | None = None,
+    sub: str | None = None,
+) -> Decision:
     target = s.defloc if loc is None else loc
     if s.goalie:  # the goalie's spot is exact, not max(1, 0.1·d_ball) [design]
         s.ctx.loc_radius_override = s.cfg.goalie_defloc_keep
@@ -413,7 +507,11 @@ def enter_goalie_catch_ball(s: Situation) -> bool:
 
 
 def enter_goalie_defloc(s: Situation) -> bool:
-    lim = s.cfg.goalie_defloc_keep if s.prev_task == "MovetoDefloc" else s.cfg.goalie_defloc_enter
+    lim = (
+        s.cfg.goalie_defloc_keep
+        if s.prev_task == "MovetoDefloc"
+        else s.cfg.goalie_defloc_enter
+    )
     return s.defloc_dist > lim
 
 
@@ -433,7 +531,9 @@ def run_special(s: Situation) -> Decision:
     if kicker and (ours or mode in OUR_NEXT) and not w.held_us:
         loc = specloc(w)
         if float(math.hypot(*(loc - s.ctx.p))) > SPECLOC_RADIUS or not s.kickable:
-            s.ctx.loc_radius_override = SPECLOC_RADIUS  # the kick needs the spot [design]
+            s.ctx.loc_radius_override = (
+                SPECLOC_RADIUS  # the kick needs the spot [design]
+            )
             m = s.composite("MovetoSpecloc", loc)
             return _move(s, m, "SpecialSituation", "MovetoSpecloc")
         return Decision("SpecialSituation", _turn_to_ball(s), subtask="TurntoBall")
@@ -478,7 +578,9 @@ def special_defloc(s: Situation) -> np.ndarray:
         loc = loc.copy()
         loc[0] = min(loc[0], -1.0)
         if mode != "kick_off_us" or s.team.kicker != s.k:
-            loc = _outside(loc, np.zeros(2), CLEAR_DISTANCE if mode != "kick_off_us" else 0.0)
+            loc = _outside(
+                loc, np.zeros(2), CLEAR_DISTANCE if mode != "kick_off_us" else 0.0
+            )
         return loc
     loc = s.defloc.copy()
     if mode in THEIR_SET_PLAYS or (mode == "free_kick_them" and w.held_them):
@@ -559,12 +661,22 @@ class Arbiter:
                 return t
         return tasks[-1]
 
-    def decide(self, ctx: MapContext, team: TeamShared, k: int, prev_task: str | None) -> Decision:
+    def decide(
+        self, ctx: MapContext, team: TeamShared, k: int, prev_task: str | None
+    ) -> Decision:
         s = Situation(ctx, team, k, prev_task, self.cfg)
         return self.choose(s).run(s)
 
 
 __all__ = [
-    "GOALIE_TASKS", "SPECIAL_TASKS", "TASKS", "Arbiter", "ArbiterConfig", "Decision",
-    "Situation", "TeamShared", "special_defloc", "specloc",
-]  # fmt: skip
+    "GOALIE_TASKS",
+    "SPECIAL_TASKS",
+    "TASKS",
+    "Arbiter",
+    "ArbiterConfig",
+    "Decision",
+    "Situation",
+    "TeamShared",
+    "special_defloc",
+    "specloc",
+]

@@ -78,9 +78,13 @@ class TeamPolicy:
         self.env = unwrap(env)
         self.side = side
         prefix = f"{side}_"
-        self.agents: list[str] = [a for a in self.env.possible_agents if a.startswith(prefix)]
+        self.agents: list[str] = [
+            a for a in self.env.possible_agents if a.startswith(prefix)
+        ]
         if not self.agents:
-            raise ValueError(f"the env has no {side} agents ({self.env.possible_agents})")
+            raise ValueError(
+                f"the env has no {side} agents ({self.env.possible_agents})"
+            )
         self.params = self.env.params
         self.obs_kind = self.env.observation_kind
         self.action_kind = self.env.action_kind
@@ -104,8 +108,10 @@ class TeamPolicy:
     def decode(self, observations: Mapping[str, np.ndarray], agents: list[str]) -> Any:
         """One batched decode of the agents' observations (leading axis: ``agents``)."""
         if getattr(self.obs_kind, "name", "full") != "full":
-            raise ValueError(f"{type(self).__name__} needs obs_kind='full', got "
-                             f"{self.obs_kind.name!r}")  # fmt: skip
+            raise ValueError(
+                f"{type(self).__name__} needs obs_kind='full', got "
+                f"{self.obs_kind.name!r}"
+            )
         return self.obs_kind.decode(np.stack([observations[a] for a in agents]))
 
     def encode(self, cmd: commands.PlayerCommand | None) -> Any:
@@ -119,7 +125,9 @@ class TeamPolicy:
         return nearest_discrete(cmd, self._table)
 
 
-def nearest_discrete(cmd: commands.PlayerCommand | None, table: list[commands.PlayerCommand | None]) -> int:
+def nearest_discrete(
+    cmd: commands.PlayerCommand | None, table: list[commands.PlayerCommand | None]
+) -> int:
     """The id of the ``"discrete"`` table entry closest to ``cmd`` (same command kind).
 
     Args:

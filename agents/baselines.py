@@ -53,8 +53,14 @@ class ChaserPolicy(TeamPolicy):
 
     name = "chaser"
 
-    def __init__(self, env: Any, side: str, seed: int | None = None,
-                 turn_tolerance: float = 10.0, kick_power: float | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        env: Any,
+        side: str,
+        seed: int | None = None,
+        turn_tolerance: float = 10.0,
+        kick_power: float | None = None,
+    ) -> None:
         super().__init__(env, side, seed)
         self.model = make_model(self.params)
         self.turn_tolerance = math.radians(turn_tolerance)
@@ -74,7 +80,9 @@ class ChaserPolicy(TeamPolicy):
             if bool(v.kickable[r]):
                 goal = np.array([HALF_LENGTH, 0.0])
                 rel = goal - v.ball_pos[r]
-                direction = math.remainder(math.atan2(rel[1], rel[0]) - body, 2 * math.pi)
+                direction = math.remainder(
+                    math.atan2(rel[1], rel[0]) - body, 2 * math.pi
+                )
                 out[agent] = self.encode(Kick(self.kick_power, math.degrees(direction)))
                 continue
             dist = np.hypot(*(path - p).T)
@@ -82,10 +90,15 @@ class ChaserPolicy(TeamPolicy):
             target = path[reach[0]] if reach.size else path[-1]
             rel = target - p
             ang = math.remainder(math.atan2(rel[1], rel[0]) - body, 2 * math.pi)
-            if abs(ang) > self.turn_tolerance and math.hypot(*rel) > m.kickable_area * 0.5:
+            if (
+                abs(ang) > self.turn_tolerance
+                and math.hypot(*rel) > m.kickable_area * 0.5
+            ):
                 speed = float(math.hypot(*v.vel[r]))
                 moment = math.degrees(ang) * (1.0 + m.inertia_moment * speed)
-                out[agent] = self.encode(Turn(max(-m.maxmoment, min(m.maxmoment, moment))))
+                out[agent] = self.encode(
+                    Turn(max(-m.maxmoment, min(m.maxmoment, moment)))
+                )
             else:
                 out[agent] = self.encode(Dash(m.max_dash_power))
         return out

@@ -62,20 +62,39 @@ def rollout_parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="soccer rollout", description="Play one match.")
     p.add_argument("--scenario", default="3v3", help="scenario name or TOML path")
-    p.add_argument("--left", default="action_map",
-                   help=f"policy: {', '.join(list_policies())} or sb3:PATH (a saved model)")
+    p.add_argument(
+        "--left",
+        default="action_map",
+        help=f"policy: {', '.join(list_policies())} or sb3:PATH (a saved model)",
+    )
     p.add_argument("--right", default="chaser", help="policy of the right team")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--cycles", type=int, default=None, help="max cycles (default: scenario's)")
+    p.add_argument(
+        "--cycles", type=int, default=None, help="max cycles (default: scenario's)"
+    )
     p.add_argument("--video", default=None, help="write a video (.mp4 or .gif)")
     p.add_argument("--fps", type=int, default=10)
-    p.add_argument("--rcg", default=None,
-                   help="write the rcssserver game log (.rcg or .rcg.gz) for rcssmonitor / soccerwindow2")
-    p.add_argument("--rcl", action="store_true", help="with --rcg: the .rcl text log of the commands too")
-    p.add_argument("--html", default=None, help="write the match as one self-contained browser viewer page")
-    p.add_argument("--overlay", default="auto",
-                   help="--html: the agent whose action map is shown (e.g. left_2; 'auto': the first "
-                        "field player of an action_map team; 'none')")
+    p.add_argument(
+        "--rcg",
+        default=None,
+        help="write the rcssserver game log (.rcg or .rcg.gz) for rcssmonitor / soccerwindow2",
+    )
+    p.add_argument(
+        "--rcl",
+        action="store_true",
+        help="with --rcg: the .rcl text log of the commands too",
+    )
+    p.add_argument(
+        "--html",
+        default=None,
+        help="write the match as one self-contained browser viewer page",
+    )
+    p.add_argument(
+        "--overlay",
+        default="auto",
+        help="--html: the agent whose action map is shown (e.g. left_2; 'auto': the first "
+        "field player of an action_map team; 'none')",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -99,7 +118,10 @@ def rollout_main(argv: list[str] | None = None) -> int:
     left, right, watch = args.left, args.right, None
     if args.html:
         watch = _Watch(args.overlay)
-        left, right = watch.factory(args.left, args.seed), watch.factory(args.right, args.seed + 1)
+        left, right = (
+            watch.factory(args.left, args.seed),
+            watch.factory(args.right, args.seed + 1),
+        )
     render = None
     video = None
     if args.video:
@@ -107,7 +129,9 @@ def rollout_main(argv: list[str] | None = None) -> int:
         from soccer_env.render import Renderer, VideoWriter
 
         try:
-            video = VideoWriter(args.video, fps=args.fps)  # streams: one frame in memory
+            video = VideoWriter(
+                args.video, fps=args.fps
+            )  # streams: one frame in memory
         except ValueError as e:
             print(f"soccer rollout: --video: {e}", file=sys.stderr)
             return 2
@@ -119,8 +143,16 @@ def rollout_main(argv: list[str] | None = None) -> int:
     total = match_cycles(cfg.replace(max_cycles=cycles))
     update, close = (None, lambda: None) if args.quiet else _progress(total, "rollout")
     try:
-        res = play_match(left, right, scenario=args.scenario, seed=args.seed,
-                         max_cycles=cycles, render=render, progress=update, **overrides)  # fmt: skip
+        res = play_match(
+            left,
+            right,
+            scenario=args.scenario,
+            seed=args.seed,
+            max_cycles=cycles,
+            render=render,
+            progress=update,
+            **overrides,
+        )
     except (ValueError, FileNotFoundError) as e:
         close()
         print(f"soccer rollout: {e}", file=sys.stderr)
@@ -129,9 +161,11 @@ def rollout_main(argv: list[str] | None = None) -> int:
     from soccer_env.render import TEAM_COLOUR_NAMES as colours
 
     l, r = res["score"]
-    print(f"{names[0]} ({colours[0]}) {l} - {r} {names[1]} ({colours[1]})  "
-          f"({res['clock']} server cycles, {res['cycles']} steps, {res['seconds']:.1f} s, "
-          f"scenario {args.scenario}, seed {args.seed})")  # fmt: skip
+    print(
+        f"{names[0]} ({colours[0]}) {l} - {r} {names[1]} ({colours[1]})  "
+        f"({res['clock']} server cycles, {res['cycles']} steps, {res['seconds']:.1f} s, "
+        f"scenario {args.scenario}, seed {args.seed})"
+    )
     for cycle, side in res["goals"]:
         print(f"  goal {side} at cycle {cycle}")
     if args.rcg:
@@ -162,7 +196,9 @@ class _Watch:
 
         def make(env: Any, side: str) -> Any:
             self.env = env
-            return _Watched(make_policy(spec, env=env, side=side, seed=seed), self, side == "left")
+            return _Watched(
+                make_policy(spec, env=env, side=side, seed=seed), self, side == "left"
+            )
 
         return make
 
@@ -193,12 +229,19 @@ class _Watch:
         sim, m = self.env.sim, d.map
         self.decided = True
         self.overlay[-1] = overlay_entry(
-            self.grids, task=d.task, subtask=d.subtask, x=sim.pos[1 + i, 0], y=sim.pos[1 + i, 1],
+            self.grids,
+            task=d.task,
+            subtask=d.subtask,
+            x=sim.pos[1 + i, 0],
+            y=sim.pos[1 + i, 1],
             body=math.degrees(sim.body_c[i]),
-            weights=None if m is None else m.weights, dirs=None if m is None else m.grid.dirs,
-            values=None if m is None else m.grid.values, kind=None if m is None else m.kind,
-            name="" if m is None else m.name, cell=None if d.cell is None else (d.cell.i, d.cell.j),
-        )  # fmt: skip
+            weights=None if m is None else m.weights,
+            dirs=None if m is None else m.grid.dirs,
+            values=None if m is None else m.grid.values,
+            kind=None if m is None else m.kind,
+            name="" if m is None else m.name,
+            cell=None if d.cell is None else (d.cell.i, d.cell.j),
+        )
 
     def write(self, path: str, names: tuple[str, str]) -> str:
         from soccer_env.viewer import write_html
@@ -235,19 +278,25 @@ def _short(spec: str) -> str:
 
 
 def maps_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="soccer maps",
-                                description="Draw a player's action maps at one cycle.")
+    p = argparse.ArgumentParser(
+        prog="soccer maps", description="Draw a player's action maps at one cycle."
+    )
     p.add_argument("--scenario", default="3v3", help="scenario name or TOML path")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--cycle", type=int, required=True, help="cycle at which to draw")
     p.add_argument("--player", required=True, help="agent name, e.g. left_2")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--opponent", default="chaser", help="policy of the other team")
-    p.add_argument("--maps", default=None,
-                   help="';'-separated map expressions (default: every primitive and "
-                        "composite map), e.g. 'GotoBall;filter(GotoBall, 11)'")  # fmt: skip
+    p.add_argument(
+        "--maps",
+        default=None,
+        help="';'-separated map expressions (default: every primitive and "
+        "composite map), e.g. 'GotoBall;filter(GotoBall, 11)'",
+    )
     p.add_argument("--name", default=None, help="file name for a single-figure output")
-    p.add_argument("--window", type=float, default=None, help="half-width of the drawing (m)")
+    p.add_argument(
+        "--window", type=float, default=None, help="half-width of the drawing (m)"
+    )
     return p
 
 
@@ -263,7 +312,10 @@ def maps_main(argv: list[str] | None = None) -> int:
     args = maps_parser().parse_args(argv)
     m = re.fullmatch(r"(left|right)_(\d+)", args.player)
     if not m:
-        print(f"soccer maps: --player must be like left_2, got {args.player!r}", file=sys.stderr)
+        print(
+            f"soccer maps: --player must be like left_2, got {args.player!r}",
+            file=sys.stderr,
+        )
         return 2
     side = m.group(1)
     other = "right" if side == "left" else "left"
@@ -273,11 +325,18 @@ def maps_main(argv: list[str] | None = None) -> int:
         print(f"soccer maps: {e}", file=sys.stderr)
         return 2
     if args.player not in env.possible_agents:
-        print(f"soccer maps: no agent {args.player!r} ({env.possible_agents})", file=sys.stderr)
+        print(
+            f"soccer maps: no agent {args.player!r} ({env.possible_agents})",
+            file=sys.stderr,
+        )
         return 2
     team = make_policy("action_map", env=env, side=side, seed=args.seed)
     has_other = any(a.startswith(other) for a in env.possible_agents)
-    opp = make_policy(args.opponent, env=env, side=other, seed=args.seed + 1) if has_other else None
+    opp = (
+        make_policy(args.opponent, env=env, side=other, seed=args.seed + 1)
+        if has_other
+        else None
+    )
     obs, _ = env.reset(seed=args.seed)
     team.reset(args.seed)
     if opp is not None:
@@ -297,9 +356,15 @@ def maps_main(argv: list[str] | None = None) -> int:
     names = MapNames(ctx, defloc)
     decision = team.last.get(args.player)
     marks = {"defloc": defloc}
-    if env.sim is not None and decision is not None and decision.subtask == "MovetoSpecloc":
+    if (
+        env.sim is not None
+        and decision is not None
+        and decision.subtask == "MovetoSpecloc"
+    ):
         marks["specloc"] = names.specloc
-    exprs = [e for e in (args.maps.split(";") if args.maps else names.names()) if e.strip()]
+    exprs = [
+        e for e in (args.maps.split(";") if args.maps else names.names()) if e.strip()
+    ]
     impulse_ok = bool(ctx.world.us_kickable[k]) or args.maps is not None
     out = Path(args.out)
     maps = []
@@ -314,8 +379,14 @@ def maps_main(argv: list[str] | None = None) -> int:
         maps.append(mp)
     task = f"task {decision.task}" if decision else ""
     if args.name:
-        fig = plotting.map_figure(ctx.world, k, maps, marks=marks, window=args.window,
-                            title=f"{args.player} cycle {args.cycle} {task}")  # fmt: skip
+        fig = plotting.map_figure(
+            ctx.world,
+            k,
+            maps,
+            marks=marks,
+            window=args.window,
+            title=f"{args.player} cycle {args.cycle} {task}",
+        )
         path = plotting.save(fig, out / args.name)
         print(path)
         return 0
@@ -323,7 +394,12 @@ def maps_main(argv: list[str] | None = None) -> int:
     for mp in maps:
         fig = plotting.map_figure(ctx.world, k, [mp], marks=marks, window=args.window)
         print(plotting.save(fig, out / f"{stem}_{_safe(mp.name)}.png"))
-    print(plotting.save(plotting.grid_figure(ctx.world, k, maps, marks=marks), out / f"{stem}_all.png"))
+    print(
+        plotting.save(
+            plotting.grid_figure(ctx.world, k, maps, marks=marks),
+            out / f"{stem}_all.png",
+        )
+    )
     print(f"{args.player} at cycle {args.cycle}: {task}")
     return 0
 

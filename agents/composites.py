@@ -39,11 +39,17 @@ def combine(ctx: MapContext, *maps: ActionMap, name: str) -> ActionMap:
     return mav(*maps, name=name)
 
 
-def _velocity(ctx: MapContext, goto: ActionMap, name: str, *extra: ActionMap) -> ActionMap:
+def _velocity(
+    ctx: MapContext, goto: ActionMap, name: str, *extra: ActionMap
+) -> ActionMap:
     """The operator form of a velocity composite (the reference of the fused kernel)."""
     c = ctx.cfg
-    parts = [goto, ctx.avoid_group("them", c.t_avoid_opp), ctx.avoid_group("us", c.t_avoid_team),
-             *extra]  # fmt: skip
+    parts = [
+        goto,
+        ctx.avoid_group("them", c.t_avoid_opp),
+        ctx.avoid_group("us", c.t_avoid_team),
+        *extra,
+    ]
     if c.avoid_boundary:
         parts.append(ctx.avoid_boundary())
     return filter_mask(combine(ctx, *parts, name=name), ctx.stamina_mask(), name)
@@ -58,7 +64,9 @@ def _impulse(ctx: MapContext, m: ActionMap, name: str) -> ActionMap:
 def moveto_specloc(ctx: MapContext, loc: np.ndarray, fused: bool = True) -> ActionMap:
     """Towards a set-piece location; the ball avoided only for hits within 1.5 s."""
     if fused and ctx.cfg.fusable:
-        return ctx.velocity_composite("loc", loc, avoid_ball=True).renamed("MovetoSpecloc")
+        return ctx.velocity_composite("loc", loc, avoid_ball=True).renamed(
+            "MovetoSpecloc"
+        )
     return _velocity(ctx, ctx.goto_loc(loc), "MovetoSpecloc", _filtered_avoid_ball(ctx))
 
 
@@ -69,8 +77,11 @@ def _filtered_avoid_ball(ctx: MapContext) -> ActionMap:
     t = -ctx.cfg.tau * np.log(np.maximum(-raw.weights, 1e-300))
     t = np.where(raw.weights < 0, t, np.inf)
     lim = ctx.cfg.t_avoid_ball + ctx.turn_cycles()[:, None] + 1e-9
-    return ActionMap(-weights_from_times(np.where(t <= lim, t, np.inf), ctx.cfg.tau), raw.grid,
-                     f"filter(AvoidBall, {ctx.cfg.t_avoid_ball:g})")  # fmt: skip
+    return ActionMap(
+        -weights_from_times(np.where(t <= lim, t, np.inf), ctx.cfg.tau),
+        raw.grid,
+        f"filter(AvoidBall, {ctx.cfg.t_avoid_ball:g})",
+    )
 
 
 def catch_ball(ctx: MapContext, fused: bool = True) -> ActionMap:
@@ -86,8 +97,13 @@ def moveto_defloc(ctx: MapContext, loc: np.ndarray, fused: bool = True) -> Actio
 
 
 def make_goal(ctx: MapContext) -> ActionMap:
-    m = combine(ctx, ctx.kickto_goal(), ctx.dont_kickto_opp_all(), ctx.dont_kickto_team_all(),
-                name="MakeGoal")  # fmt: skip
+    m = combine(
+        ctx,
+        ctx.kickto_goal(),
+        ctx.dont_kickto_opp_all(),
+        ctx.dont_kickto_team_all(),
+        name="MakeGoal",
+    )
     return _impulse(ctx, m, "MakeGoal")
 
 
@@ -97,8 +113,13 @@ def pass_map(ctx: MapContext) -> ActionMap:
 
 
 def dribble(ctx: MapContext) -> ActionMap:
-    m = combine(ctx, ctx.kick_near(), ctx.dont_kickto_team_all(), ctx.dont_kickto_opp_all(),
-                name="Dribble")  # fmt: skip
+    m = combine(
+        ctx,
+        ctx.kick_near(),
+        ctx.dont_kickto_team_all(),
+        ctx.dont_kickto_opp_all(),
+        name="Dribble",
+    )
     return _impulse(ctx, m, "Dribble")
 
 
@@ -108,10 +129,14 @@ def clear(ctx: MapContext) -> ActionMap:
 
 
 COMPOSITES = {
-    "MovetoSpecloc": moveto_specloc, "MakeGoal": make_goal, "Pass": pass_map,
-    "Dribble": dribble, "CatchBall": catch_ball, "MovetoDefloc": moveto_defloc,
+    "MovetoSpecloc": moveto_specloc,
+    "MakeGoal": make_goal,
+    "Pass": pass_map,
+    "Dribble": dribble,
+    "CatchBall": catch_ball,
+    "MovetoDefloc": moveto_defloc,
     "Clear": clear,
-}  # fmt: skip
+}
 
 __all__ = [
     "COMPOSITES",
@@ -123,4 +148,4 @@ __all__ = [
     "moveto_defloc",
     "moveto_specloc",
     "pass_map",
-]  # fmt: skip
+]

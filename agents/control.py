@@ -29,8 +29,9 @@ def turn_moment(angle: float, speed: float, model: Model) -> float:
     return float(min(max(m, -model.maxmoment), model.maxmoment))
 
 
-def velocity_command(cell: Cell | None, u: np.ndarray, body: float, effort: float,
-                     model: Model) -> Turn | Dash | None:  # fmt: skip
+def velocity_command(
+    cell: Cell | None, u: np.ndarray, body: float, effort: float, model: Model
+) -> Turn | Dash | None:
     """The command of a velocity cell (``None``: no movement command)."""
     if cell is None or cell.value <= 0.0:
         return None
@@ -43,7 +44,9 @@ def velocity_command(cell: Cell | None, u: np.ndarray, body: float, effort: floa
     return Dash(float(min(max(power, 0.0), model.max_dash_power)))
 
 
-def kick_command(direction: float, magnitude: float, factor: float, model: Model) -> Kick:
+def kick_command(
+    direction: float, magnitude: float, factor: float, model: Model
+) -> Kick:
     """``(kick P D)`` giving the ball the velocity change ``magnitude`` along
     body + ``direction`` (rad)."""
     f = max(factor, 1e-6)
@@ -57,7 +60,9 @@ def impulse_command(cell: Cell, factor: float, model: Model) -> Kick:
     return kick_command(cell.direction, cell.value, factor, model)
 
 
-def stop_command(ball_vel: np.ndarray, body: float, factor: float, model: Model) -> Kick | None:
+def stop_command(
+    ball_vel: np.ndarray, body: float, factor: float, model: Model
+) -> Kick | None:
     """STOP (spec §1.3): the kick that cancels the ball's velocity, if it can."""
     speed = float(math.hypot(*ball_vel))
     if speed < 1e-3:
@@ -68,8 +73,9 @@ def stop_command(ball_vel: np.ndarray, body: float, factor: float, model: Model)
     return kick_command(direction, speed, factor, model)
 
 
-def turn_to(target_angle: float, body: float, speed: float, model: Model,
-            tolerance: float = 0.0) -> Turn | None:  # fmt: skip
+def turn_to(
+    target_angle: float, body: float, speed: float, model: Model, tolerance: float = 0.0
+) -> Turn | None:
     """Turn the body towards the global angle ``target_angle`` (``None`` within tolerance)."""
     rel = math.remainder(target_angle - body, 2 * math.pi)
     if abs(rel) <= tolerance:
@@ -83,6 +89,11 @@ def catch_command(rel_angle: float) -> Catch:
 
 
 __all__ = [
-    "catch_command", "impulse_command", "kick_command", "stop_command", "turn_moment",
-    "turn_to", "velocity_command",
-]  # fmt: skip
+    "catch_command",
+    "impulse_command",
+    "kick_command",
+    "stop_command",
+    "turn_moment",
+    "turn_to",
+    "velocity_command",
+]

@@ -22,9 +22,18 @@ from soccer_env.params import HALF_LENGTH, HALF_WIDTH
 
 # field players per line (defenders, midfielders, forwards) by number of field players
 LINES: dict[int, tuple[int, int, int]] = {
-    0: (0, 0, 0), 1: (0, 0, 1), 2: (1, 0, 1), 3: (1, 1, 1), 4: (2, 1, 1), 5: (2, 2, 1),
-    6: (2, 2, 2), 7: (3, 2, 2), 8: (3, 3, 2), 9: (4, 3, 2), 10: (4, 4, 2),
-}  # fmt: skip
+    0: (0, 0, 0),
+    1: (0, 0, 1),
+    2: (1, 0, 1),
+    3: (1, 1, 1),
+    4: (2, 1, 1),
+    5: (2, 2, 1),
+    6: (2, 2, 2),
+    7: (3, 2, 2),
+    8: (3, 3, 2),
+    9: (4, 3, 2),
+    10: (4, 4, 2),
+}
 
 
 @dataclass(frozen=True)
@@ -69,8 +78,9 @@ def formation_roles(n_field: int) -> list[Role]:
     return roles
 
 
-def default_location(role: Role, focus: np.ndarray, offside_line: float,
-                     we_own_ball: bool = False) -> np.ndarray:  # fmt: skip
+def default_location(
+    role: Role, focus: np.ndarray, offside_line: float, we_own_ball: bool = False
+) -> np.ndarray:
     """The default location of a field player for the ball focus point ``focus``."""
     bx, by = float(focus[0]), float(focus[1])
     x = role.home[0] + role.attr[0] * bx
@@ -114,19 +124,38 @@ class Formation:
         roles = formation_roles(len(field))
         self.roles: dict[int, Role] = dict(zip(field, roles))
 
-    def location(self, k: int, focus: np.ndarray, offside_line: float = HALF_LENGTH,
-                 we_own_ball: bool = False) -> np.ndarray:  # fmt: skip
+    def location(
+        self,
+        k: int,
+        focus: np.ndarray,
+        offside_line: float = HALF_LENGTH,
+        we_own_ball: bool = False,
+    ) -> np.ndarray:
         """Player k's default location for the ball focus point."""
         if self.goalie[k]:
             return goalie_location(focus, self.goal_half_width)
         return default_location(self.roles[k], focus, offside_line, we_own_ball)
 
-    def locations(self, focus: np.ndarray, offside_line: float = HALF_LENGTH,
-                  we_own_ball: bool = False) -> np.ndarray:  # fmt: skip
+    def locations(
+        self,
+        focus: np.ndarray,
+        offside_line: float = HALF_LENGTH,
+        we_own_ball: bool = False,
+    ) -> np.ndarray:
         """All players' default locations, (n, 2)."""
-        return np.array([self.location(k, focus, offside_line, we_own_ball)
-                         for k in range(len(self.goalie))]).reshape(-1, 2)  # fmt: skip
+        return np.array(
+            [
+                self.location(k, focus, offside_line, we_own_ball)
+                for k in range(len(self.goalie))
+            ]
+        ).reshape(-1, 2)
 
 
-__all__ = ["LINES", "Formation", "Role", "default_location", "formation_roles",
-           "goalie_location"]  # fmt: skip
+__all__ = [
+    "LINES",
+    "Formation",
+    "Role",
+    "default_location",
+    "formation_roles",
+    "goalie_location",
+]

@@ -120,8 +120,23 @@ def _finish_static(out, i, n, k, T, sj, wm_last, speeds, a, c, tol):
 
 
 @njit(cache=True)
-def reach_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia, X, r,
-                tanhalf, out):  # fmt: skip
+def reach_times(
+    px,
+    py,
+    ux,
+    uy,
+    body,
+    dirs,
+    speeds,
+    a_max,
+    decay,
+    max_turn,
+    inertia,
+    X,
+    r,
+    tanhalf,
+    out,
+):
     """Earliest time each velocity cell reaches a moving object (spec §1.6.4), model M1.
 
     Args:
@@ -164,8 +179,13 @@ def reach_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, iner
     t_coast = INF
     for t in range(1, T + 1):
         tol = tols[t]
-        sg = _entry(cx[t - 1] - X[t - 1, 0], cy[t - 1] - X[t - 1, 1],
-                    cx[t] - X[t, 0], cy[t] - X[t, 1], tol)  # fmt: skip
+        sg = _entry(
+            cx[t - 1] - X[t - 1, 0],
+            cy[t - 1] - X[t - 1, 1],
+            cx[t] - X[t, 0],
+            cy[t] - X[t, 1],
+            tol,
+        )
         if sg >= 0.0:
             t_coast = t - 1 + sg
             break
@@ -224,8 +244,12 @@ def reach_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, iner
                 a_prev = a_c
                 c_prev = c_c
                 continue
-            still = (X[t, 0] == X[t - 1, 0] and X[t, 1] == X[t - 1, 1]
-                     and abs(qvx) + abs(qvy) < 1e-5 and abs(c_c - c_prev) < 1e-5)  # fmt: skip
+            still = (
+                X[t, 0] == X[t - 1, 0]
+                and X[t, 1] == X[t - 1, 1]
+                and abs(qvx) + abs(qvy) < 1e-5
+                and abs(c_c - c_prev) < 1e-5
+            )
             if abs(c_c) >= tol and abs(c_prev) >= tol and c_c * c_prev >= 0.0:
                 # out of the band; it stays so once the object and the drift are still
                 # (the drift left is < 2e-5 m)
@@ -338,8 +362,22 @@ def _n_turn(bx, by, x, y, body, speed, radius, decay, max_turn, inertia):
 
 
 @njit(cache=True)
-def intercept_steps(B, P, U, body, radius, bonus, delay, realistic, decay, max_turn, inertia,
-                    table, v_max, out):  # fmt: skip
+def intercept_steps(
+    B,
+    P,
+    U,
+    body,
+    radius,
+    bonus,
+    delay,
+    realistic,
+    decay,
+    max_turn,
+    inertia,
+    table,
+    v_max,
+    out,
+):
     """First step at which each player reaches the free ball (the reach test of §4.6).
 
     Player q reaches ball step t iff ``|B_t − x_q(t)| ≤ radius_q + D(t + bonus_q −
@@ -374,8 +412,18 @@ def intercept_steps(B, P, U, body, radius, bonus, delay, realistic, decay, max_t
             dist = math.sqrt(dx * dx + dy * dy)
             nt = 0
             if realistic[q]:
-                nt = _n_turn(B[t, 0], B[t, 1], x, y, body[q], speed, radius[q], decay,
-                             max_turn, inertia)  # fmt: skip
+                nt = _n_turn(
+                    B[t, 0],
+                    B[t, 1],
+                    x,
+                    y,
+                    body[q],
+                    speed,
+                    radius[q],
+                    decay,
+                    max_turn,
+                    inertia,
+                )
             reach = radius[q] + _dash_dist(table, t + bonus[q] - delay[q] - nt, v_max)
             f = dist - reach
             if f <= 0.0:
@@ -384,7 +432,9 @@ def intercept_steps(B, P, U, body, radius, bonus, delay, realistic, decay, max_t
             if t < T:
                 bsx = B[t + 1, 0] - B[t, 0]
                 bsy = B[t + 1, 1] - B[t, 1]
-                bound = math.sqrt(bsx * bsx + bsy * bsy) + 2.0 * v_max + abs(vx) + abs(vy)
+                bound = (
+                    math.sqrt(bsx * bsx + bsy * bsy) + 2.0 * v_max + abs(vx) + abs(vy)
+                )
                 jump = int(f / bound)
                 t += max(1, jump)
             else:
@@ -421,10 +471,38 @@ SIN15 = math.sin(math.radians(15.0))
 
 
 @njit(cache=True)
-def impulse_table(bx, by, bvx, bvy, body, dirs, mags, ball_decay, ball_speed_max, T,
-                  P, U, pbody, radius, bonus, delay, realistic, group, decay, max_turn,
-                  inertia, table, v_max, goal_x, goal_half, own_half, reach_out, goal_out,
-                  own_out, vel_out):  # fmt: skip
+def impulse_table(
+    bx,
+    by,
+    bvx,
+    bvy,
+    body,
+    dirs,
+    mags,
+    ball_decay,
+    ball_speed_max,
+    T,
+    P,
+    U,
+    pbody,
+    radius,
+    bonus,
+    delay,
+    realistic,
+    group,
+    decay,
+    max_turn,
+    inertia,
+    table,
+    v_max,
+    goal_x,
+    goal_half,
+    own_half,
+    reach_out,
+    goal_out,
+    own_out,
+    vel_out,
+):
     """Reach times of every kicked ball (impulse cell) by every player, and goal times.
 
     For cell (i, k) the ball gets ``v' = v_b + m_k ê(body + φ_i)`` (clipped to
@@ -539,24 +617,43 @@ def impulse_table(bx, by, bvx, bvy, body, dirs, mags, ball_decay, ball_speed_max
                     dist = math.sqrt(dx * dx + dy * dy)
                     nt = 0
                     if realistic[q]:
-                        nt = _turns_needed(dx, dy, dist, cbs[q], sbs[q], radius[q], cap1[q],
-                                           sin1[q], cap2[q], sin2[q])  # fmt: skip
+                        nt = _turns_needed(
+                            dx,
+                            dy,
+                            dist,
+                            cbs[q],
+                            sbs[q],
+                            radius[q],
+                            cap1[q],
+                            sin1[q],
+                            cap2[q],
+                            sin2[q],
+                        )
                     kk = t + bonus[q] - delay[q] - nt
-                    reach = radius[q] + (dd[kk] if 0 < kk <= T + 1 else
-                                         (0.0 if kk <= 0 else _dash_dist(table, kk, v_max)))
+                    reach = radius[q] + (
+                        dd[kk]
+                        if 0 < kk <= T + 1
+                        else (0.0 if kk <= 0 else _dash_dist(table, kk, v_max))
+                    )
                     f = dist - reach
                     if f <= 0.0:
                         reach_out[q, i, k] = t
                         if g > 0 and t < best[g]:
                             best[g] = t
                         break
-                    bound = sp * (fac[min(t + 1, T)] - fac[t]) + 2.0 * v_max + 0.5 * speeds[q]
+                    bound = (
+                        sp * (fac[min(t + 1, T)] - fac[t])
+                        + 2.0 * v_max
+                        + 0.5 * speeds[q]
+                    )
                     jump = int(f / max(bound, 1e-6))
                     t += max(1, jump)
 
 
 @njit(cache=True)
-def forbidden_sector(px, py, ux, uy, bx, by, vel, decay_ball, decay_player, T, min_dist, out):
+def forbidden_sector(
+    px, py, ux, uy, bx, by, vel, decay_ball, decay_player, T, min_dist, out
+):
     """ForbiddenSector mask (spec §4.5): 0 where the kicked ball (velocity ``vel[i, k]``)
     passes within ``min_dist`` of the kicker's inertia path in the next T cycles."""
     D = vel.shape[0]
@@ -600,8 +697,28 @@ def forbidden_sector(px, py, ux, uy, bx, by, vel, decay_ball, decay_player, T, m
 
 
 @njit(cache=True)
-def avoid_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia, paths,
-                use, cull, r, tanhalf, pen_dir, pen_speed, horizon, out):  # fmt: skip
+def avoid_times(
+    px,
+    py,
+    ux,
+    uy,
+    body,
+    dirs,
+    speeds,
+    a_max,
+    decay,
+    max_turn,
+    inertia,
+    paths,
+    use,
+    cull,
+    r,
+    tanhalf,
+    pen_dir,
+    pen_speed,
+    horizon,
+    out,
+):
     """Filtered, propagated times of a group of obstacles, merged by MAV (spec §4.2–4.3).
 
     For every obstacle q with ``use[q]`` and within ``cull[q]`` metres: reach times of
@@ -614,7 +731,9 @@ def avoid_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, iner
     lim = np.empty(D)
     speed0 = math.sqrt(ux * ux + uy * uy)
     for i in range(D):
-        lim[i] = horizon + _turns(abs(dirs[i]), speed0, decay, max_turn, inertia, 8) + 1e-9
+        lim[i] = (
+            horizon + _turns(abs(dirs[i]), speed0, decay, max_turn, inertia, 8) + 1e-9
+        )
     out[:, :] = INF
     tmp = np.empty((D, S))
     prop = np.empty((D, S))
@@ -663,8 +782,23 @@ def avoid_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, iner
         rq = min(r, 0.8 * d0 / (1.0 + tanhalf))
         if rq < 1e-6:
             continue
-        reach_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia,
-                    paths[q], rq, tanhalf, tmp)  # fmt: skip
+        reach_times(
+            px,
+            py,
+            ux,
+            uy,
+            body,
+            dirs,
+            speeds,
+            a_max,
+            decay,
+            max_turn,
+            inertia,
+            paths[q],
+            rq,
+            tanhalf,
+            tmp,
+        )
         any_hit = False
         for i in range(D):
             for j in range(S):
@@ -693,10 +827,39 @@ def turn_rows(dirs, speed, decay, max_turn, inertia):
 
 
 @njit(cache=True)
-def velocity_composite(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia,
-                       target, target_r, tanhalf, pen_dir, pen_speed, paths, use_team,
-                       use_opp, cull, obs_r, pen_dir_avoid, pen_speed_avoid, h_team, h_opp,
-                       ball, ball_r, h_ball, v_cap, tau, w_out):  # fmt: skip
+def velocity_composite(
+    px,
+    py,
+    ux,
+    uy,
+    body,
+    dirs,
+    speeds,
+    a_max,
+    decay,
+    max_turn,
+    inertia,
+    target,
+    target_r,
+    tanhalf,
+    pen_dir,
+    pen_speed,
+    paths,
+    use_team,
+    use_opp,
+    cull,
+    obs_r,
+    pen_dir_avoid,
+    pen_speed_avoid,
+    h_team,
+    h_opp,
+    ball,
+    ball_r,
+    h_ball,
+    v_cap,
+    tau,
+    w_out,
+):
     """A velocity composite in one pass (spec §5.2), equal to the operator form
     ``MAV(Goto, F(AvoidTeam_all), F(AvoidOpp_all)[, F(AvoidBall)]) ⊙ stamina``:
 
@@ -709,16 +872,71 @@ def velocity_composite(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_tur
     D = dirs.shape[0]
     S = speeds.shape[0]
     raw = np.empty((D, S))
-    reach_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia, target,
-                target_r, tanhalf, raw)  # fmt: skip
+    reach_times(
+        px,
+        py,
+        ux,
+        uy,
+        body,
+        dirs,
+        speeds,
+        a_max,
+        decay,
+        max_turn,
+        inertia,
+        target,
+        target_r,
+        tanhalf,
+        raw,
+    )
     tg = np.empty((D, S))
     propagate_times(raw, pen_dir, pen_speed, tg)
     obs = np.empty((D, S))
     tmp = np.empty((D, S))
-    avoid_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia, paths,
-                use_team, cull, obs_r, tanhalf, pen_dir_avoid, pen_speed_avoid, h_team, obs)
-    avoid_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia, paths,
-                use_opp, cull, obs_r, tanhalf, pen_dir_avoid, pen_speed_avoid, h_opp, tmp)
+    avoid_times(
+        px,
+        py,
+        ux,
+        uy,
+        body,
+        dirs,
+        speeds,
+        a_max,
+        decay,
+        max_turn,
+        inertia,
+        paths,
+        use_team,
+        cull,
+        obs_r,
+        tanhalf,
+        pen_dir_avoid,
+        pen_speed_avoid,
+        h_team,
+        obs,
+    )
+    avoid_times(
+        px,
+        py,
+        ux,
+        uy,
+        body,
+        dirs,
+        speeds,
+        a_max,
+        decay,
+        max_turn,
+        inertia,
+        paths,
+        use_opp,
+        cull,
+        obs_r,
+        tanhalf,
+        pen_dir_avoid,
+        pen_speed_avoid,
+        h_opp,
+        tmp,
+    )
     for i in range(D):
         for j in range(S):
             if tmp[i, j] < obs[i, j]:
@@ -728,9 +946,28 @@ def velocity_composite(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_tur
         bpaths[0] = ball
         one = np.ones(1, dtype=np.bool_)
         far = np.full(1, 1e9)
-        avoid_times(px, py, ux, uy, body, dirs, speeds, a_max, decay, max_turn, inertia,
-                    bpaths, one, far, ball_r, tanhalf, pen_dir_avoid, pen_speed_avoid,
-                    h_ball, tmp)  # fmt: skip
+        avoid_times(
+            px,
+            py,
+            ux,
+            uy,
+            body,
+            dirs,
+            speeds,
+            a_max,
+            decay,
+            max_turn,
+            inertia,
+            bpaths,
+            one,
+            far,
+            ball_r,
+            tanhalf,
+            pen_dir_avoid,
+            pen_speed_avoid,
+            h_ball,
+            tmp,
+        )
         for i in range(D):
             for j in range(S):
                 if tmp[i, j] < obs[i, j]:
@@ -781,9 +1018,16 @@ def best_cell(w, dirs, dither_eps, tie):
 
 
 __all__ = [
-    "avoid_times", "best_cell", "forbidden_sector", "impulse_table", "intercept_steps", "propagate_times",
-    "reach_times", "turn_rows", "velocity_composite",
-]  # fmt: skip
+    "avoid_times",
+    "best_cell",
+    "forbidden_sector",
+    "impulse_table",
+    "intercept_steps",
+    "propagate_times",
+    "reach_times",
+    "turn_rows",
+    "velocity_composite",
+]
 
 
 @njit(cache=True)
@@ -962,21 +1206,62 @@ def team_worlds(O, teams, uidx, layout, consts, table, f_ball):
                 radius[k] = consts[11]
                 goalie = them_goalie[t, k - n]
                 x = -P[k, 0]
-            if goalie and x <= consts[6] and x >= consts[7] and abs(P[k, 1]) <= consts[8]:
+            if (
+                goalie
+                and x <= consts[6]
+                and x >= consts[7]
+                and abs(P[k, 1]) <= consts[8]
+            ):
                 radius[k] = catch_r
         out = np.empty(m)
-        intercept_steps(path[t], P, U, body, radius, zeros, zeros, own, decay, max_turn,
-                        inertia, table, v_max, out)  # fmt: skip
+        intercept_steps(
+            path[t],
+            P,
+            U,
+            body,
+            radius,
+            zeros,
+            zeros,
+            own,
+            decay,
+            max_turn,
+            inertia,
+            table,
+            v_max,
+            out,
+        )
         for k in range(m):
             icpt[t, k] = out[k]
         for k in range(n):
-            d_us[t, k] = math.hypot(us_pos[t, k, 0] - ball[t, 0], us_pos[t, k, 1] - ball[t, 1])
+            d_us[t, k] = math.hypot(
+                us_pos[t, k, 0] - ball[t, 0], us_pos[t, k, 1] - ball[t, 1]
+            )
         for k in range(q):
-            d_them[t, k] = math.hypot(them_pos[t, k, 0] - ball[t, 0],
-                                      them_pos[t, k, 1] - ball[t, 1])  # fmt: skip
-    return (us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos, them_vel,
-            them_body, them_goalie, n_them, ball, ball_vel, held, mode, score, path, icpt,
-            d_us, d_them)  # fmt: skip
+            d_them[t, k] = math.hypot(
+                them_pos[t, k, 0] - ball[t, 0], them_pos[t, k, 1] - ball[t, 1]
+            )
+    return (
+        us_pos,
+        us_vel,
+        us_body,
+        us_stamina,
+        us_goalie,
+        us_kick,
+        them_pos,
+        them_vel,
+        them_body,
+        them_goalie,
+        n_them,
+        ball,
+        ball_vel,
+        held,
+        mode,
+        score,
+        path,
+        icpt,
+        d_us,
+        d_them,
+    )
 
 
 @njit(cache=True)

@@ -22,17 +22,35 @@ from agents.arbiter import specloc
 from agents.maps import ActionMap, avoid_map, dont_map, filter_mask, filter_time, mav
 from agents.primitives import MapContext
 
-PRIMITIVE_VELOCITY = ("GotoBall", "AvoidBall", "GotoLoc", "AvoidLoc", "GotoDefloc",
-                      "AvoidDefloc", "AvoidTeam_all", "AvoidOpp_all")  # fmt: skip
-PRIMITIVE_IMPULSE = ("KicktoGoal", "KickNear", "KickFar", "DontKicktoGoal", "DontKickNear",
-                     "DontKickFar", "KicktoTeam_all", "DontKicktoTeam_all",
-                     "DontKicktoOpp_all")  # fmt: skip
+PRIMITIVE_VELOCITY = (
+    "GotoBall",
+    "AvoidBall",
+    "GotoLoc",
+    "AvoidLoc",
+    "GotoDefloc",
+    "AvoidDefloc",
+    "AvoidTeam_all",
+    "AvoidOpp_all",
+)
+PRIMITIVE_IMPULSE = (
+    "KicktoGoal",
+    "KickNear",
+    "KickFar",
+    "DontKicktoGoal",
+    "DontKickNear",
+    "DontKickFar",
+    "KicktoTeam_all",
+    "DontKicktoTeam_all",
+    "DontKicktoOpp_all",
+)
 MASKS = ("ForbiddenSector", "Feasible", "Stamina")
 COMPOSITE_VELOCITY = ("MovetoSpecloc", "CatchBall", "MovetoDefloc")
 COMPOSITE_IMPULSE = ("MakeGoal", "Pass", "Dribble", "Clear")
 
-_INDEXED = re.compile(r"^(GotoTeam|AvoidTeam|GotoOpp|AvoidOpp|KicktoTeam|KicktoOpp|"
-                      r"DontKicktoTeam|DontKicktoOpp)_(\d+)$")  # fmt: skip
+_INDEXED = re.compile(
+    r"^(GotoTeam|AvoidTeam|GotoOpp|AvoidOpp|KicktoTeam|KicktoOpp|"
+    r"DontKicktoTeam|DontKicktoOpp)_(\d+)$"
+)
 
 
 class MapNames:
@@ -59,8 +77,16 @@ class MapNames:
         imp += [f"KicktoTeam_{j + 1}" for j in range(w.n_us) if j != k]
         imp += [f"KicktoOpp_{q + 1}" for q in range(w.n_them)]
         if impulse is None:
-            return vel + list(COMPOSITE_VELOCITY) + imp + list(MASKS) + list(COMPOSITE_IMPULSE)
-        return imp + list(COMPOSITE_IMPULSE) if impulse else vel + list(COMPOSITE_VELOCITY)
+            return (
+                vel
+                + list(COMPOSITE_VELOCITY)
+                + imp
+                + list(MASKS)
+                + list(COMPOSITE_IMPULSE)
+            )
+        return (
+            imp + list(COMPOSITE_IMPULSE) if impulse else vel + list(COMPOSITE_VELOCITY)
+        )
 
     def __call__(self, expr: str) -> ActionMap:
         expr = expr.strip()
@@ -87,33 +113,44 @@ class MapNames:
         c = self.ctx
         cfg = c.cfg
         simple = {
-            "GotoBall": c.goto_ball, "AvoidBall": c.avoid_ball,
+            "GotoBall": c.goto_ball,
+            "AvoidBall": c.avoid_ball,
             "GotoLoc": lambda: c.goto_loc(self.specloc),
             "AvoidLoc": lambda: c.avoid_loc(self.specloc),
             "GotoDefloc": lambda: c.goto_defloc(self.defloc),
             "AvoidDefloc": lambda: c.avoid_defloc(self.defloc),
             "AvoidTeam_all": lambda: c.avoid_group("us", cfg.t_avoid_team),
             "AvoidOpp_all": lambda: c.avoid_group("them", cfg.t_avoid_opp),
-            "KicktoGoal": c.kickto_goal, "KickNear": c.kick_near, "KickFar": c.kick_far,
-            "DontKicktoGoal": c.dont_kickto_goal, "DontKickNear": c.dont_kick_near,
-            "DontKickFar": c.dont_kick_far, "KicktoTeam_all": c.kickto_team_all,
+            "KicktoGoal": c.kickto_goal,
+            "KickNear": c.kick_near,
+            "KickFar": c.kick_far,
+            "DontKicktoGoal": c.dont_kickto_goal,
+            "DontKickNear": c.dont_kick_near,
+            "DontKickFar": c.dont_kick_far,
+            "KicktoTeam_all": c.kickto_team_all,
             "DontKicktoTeam_all": c.dont_kickto_team_all,
             "DontKicktoOpp_all": c.dont_kickto_opp_all,
-            "ForbiddenSector": lambda: ActionMap(c.forbidden_sector(), c.igrid, "ForbiddenSector"),
+            "ForbiddenSector": lambda: ActionMap(
+                c.forbidden_sector(), c.igrid, "ForbiddenSector"
+            ),
             "Feasible": lambda: ActionMap(c.feasible(), c.igrid, "Feasible"),
             "Stamina": lambda: ActionMap(c.stamina_mask(), c.vgrid, "Stamina"),
             "MovetoSpecloc": lambda: composites.moveto_specloc(c, self.specloc),
             "MovetoDefloc": lambda: composites.moveto_defloc(c, self.defloc),
-            "CatchBall": lambda: composites.catch_ball(c), "MakeGoal": lambda: composites.make_goal(c),
-            "Pass": lambda: composites.pass_map(c), "Dribble": lambda: composites.dribble(c),
+            "CatchBall": lambda: composites.catch_ball(c),
+            "MakeGoal": lambda: composites.make_goal(c),
+            "Pass": lambda: composites.pass_map(c),
+            "Dribble": lambda: composites.dribble(c),
             "Clear": lambda: composites.clear(c),
-        }  # fmt: skip
+        }
         if name in simple:
             return simple[name]()
         m = _INDEXED.match(name)
         if not m:
-            raise ValueError(f"unknown map {name!r}; known: {self.names()} and MAV(...), "
-                             f"filter(..., T|MASK)")  # fmt: skip
+            raise ValueError(
+                f"unknown map {name!r}; known: {self.names()} and MAV(...), "
+                f"filter(..., T|MASK)"
+            )
         kind, idx = m.group(1), int(m.group(2)) - 1
         w = c.world
         team = kind.endswith("Team")
@@ -121,10 +158,15 @@ class MapNames:
         if not 0 <= idx < n or (team and idx == c.k):
             raise ValueError(f"{name}: no such {'teammate' if team else 'opponent'}")
         table = {
-            "GotoTeam": c.goto_team, "AvoidTeam": c.avoid_team, "GotoOpp": c.goto_opp,
-            "AvoidOpp": c.avoid_opp, "KicktoTeam": c.kickto_team, "KicktoOpp": c.kickto_opp,
-            "DontKicktoTeam": c.dont_kickto_team, "DontKicktoOpp": c.dont_kickto_opp,
-        }  # fmt: skip
+            "GotoTeam": c.goto_team,
+            "AvoidTeam": c.avoid_team,
+            "GotoOpp": c.goto_opp,
+            "AvoidOpp": c.avoid_opp,
+            "KicktoTeam": c.kickto_team,
+            "KicktoOpp": c.kickto_opp,
+            "DontKicktoTeam": c.dont_kickto_team,
+            "DontKicktoOpp": c.dont_kickto_opp,
+        }
         return table[kind](idx)
 
 
@@ -145,5 +187,11 @@ def _split(s: str) -> list[str]:
     return [a.strip() for a in out if a.strip()]
 
 
-__all__ = ["COMPOSITE_IMPULSE", "COMPOSITE_VELOCITY", "MASKS", "MapNames", "avoid_map",
-           "dont_map"]  # fmt: skip
+__all__ = [
+    "COMPOSITE_IMPULSE",
+    "COMPOSITE_VELOCITY",
+    "MASKS",
+    "MapNames",
+    "avoid_map",
+    "dont_map",
+]

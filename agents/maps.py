@@ -55,11 +55,14 @@ class VelocityGrid:
 
     def __post_init__(self) -> None:
         if self.n_dir < 4 or self.n_speed < 2:
-            raise ValueError(f"a velocity grid needs n_dir >= 4 and n_speed >= 2, got "
-                             f"{self.n_dir} x {self.n_speed}")  # fmt: skip
+            raise ValueError(
+                f"a velocity grid needs n_dir >= 4 and n_speed >= 2, got "
+                f"{self.n_dir} x {self.n_speed}"
+            )
         object.__setattr__(self, "dirs", grid_dirs(self.n_dir))
-        object.__setattr__(self, "values",
-                           np.arange(self.n_speed) * (self.v_max / (self.n_speed - 1)))
+        object.__setattr__(
+            self, "values", np.arange(self.n_speed) * (self.v_max / (self.n_speed - 1))
+        )
 
     kind = "velocity"
 
@@ -89,11 +92,14 @@ class ImpulseGrid:
 
     def __post_init__(self) -> None:
         if self.n_dir < 4 or self.n_mag < 1:
-            raise ValueError(f"an impulse grid needs n_dir >= 4 and n_mag >= 1, got "
-                             f"{self.n_dir} x {self.n_mag}")  # fmt: skip
+            raise ValueError(
+                f"an impulse grid needs n_dir >= 4 and n_mag >= 1, got "
+                f"{self.n_dir} x {self.n_mag}"
+            )
         object.__setattr__(self, "dirs", grid_dirs(self.n_dir))
-        object.__setattr__(self, "values",
-                           np.arange(1, self.n_mag + 1) * (self.m_max / self.n_mag))
+        object.__setattr__(
+            self, "values", np.arange(1, self.n_mag + 1) * (self.m_max / self.n_mag)
+        )
 
     kind = "impulse"
 
@@ -130,8 +136,10 @@ class ActionMap:
 
     def __post_init__(self) -> None:
         if self.weights.shape != self.grid.shape:
-            raise ValueError(f"{self.name or 'map'}: weights of shape {self.weights.shape} "
-                             f"do not fit the grid {self.grid.shape}")  # fmt: skip
+            raise ValueError(
+                f"{self.name or 'map'}: weights of shape {self.weights.shape} "
+                f"do not fit the grid {self.grid.shape}"
+            )
 
     @property
     def kind(self) -> str:
@@ -176,8 +184,9 @@ def signed_times(w: np.ndarray, tau: float = TAU) -> np.ndarray:
         return np.where(a > 0, np.sign(w) * t, np.inf)
 
 
-def propagate(t: np.ndarray, grid: Grid, pen_dir: float = PEN_DIR,
-              pen_speed: float = PEN_SPEED) -> np.ndarray:  # fmt: skip
+def propagate(
+    t: np.ndarray, grid: Grid, pen_dir: float = PEN_DIR, pen_speed: float = PEN_SPEED
+) -> np.ndarray:
     """Propagated times (spec §3): non-reaching cells get the best reaching cell's time
     plus ``pen_dir`` per 5° of direction and ``pen_speed`` per 0.1 m/cycle of speed;
     reaching cells keep theirs. The penalties are per the *spec's* bin sizes and are
@@ -213,9 +222,16 @@ def propagate_reference(t: np.ndarray, pd: float, ps: float) -> np.ndarray:
     return np.where(reach, t, out)
 
 
-def goto_map(t: np.ndarray, grid: Grid, name: str = "Goto", *, propagated: bool = True,
-             tau: float = TAU, pen_dir: float = PEN_DIR,
-             pen_speed: float = PEN_SPEED) -> ActionMap:  # fmt: skip
+def goto_map(
+    t: np.ndarray,
+    grid: Grid,
+    name: str = "Goto",
+    *,
+    propagated: bool = True,
+    tau: float = TAU,
+    pen_dir: float = PEN_DIR,
+    pen_speed: float = PEN_SPEED,
+) -> ActionMap:
     """A Goto map from reach times (``inf`` = does not reach): ``exp(−t/τ)`` on reaching
     cells and, if ``propagated``, upward-propagated weights elsewhere."""
     tt = propagate(t, grid, pen_dir, pen_speed) if propagated else np.asarray(t, float)
@@ -224,7 +240,9 @@ def goto_map(t: np.ndarray, grid: Grid, name: str = "Goto", *, propagated: bool 
 
 def avoid_map(goto: ActionMap, name: str | None = None) -> ActionMap:
     """The Avoid map of a Goto map: its negation [paper]."""
-    return ActionMap(-goto.weights, goto.grid, name or goto.name.replace("Goto", "Avoid"))
+    return ActionMap(
+        -goto.weights, goto.grid, name or goto.name.replace("Goto", "Avoid")
+    )
 
 
 def dont_map(kick: ActionMap, name: str | None = None) -> ActionMap:
@@ -240,13 +258,19 @@ def mav(*maps: ActionMap, name: str = "MAV") -> ActionMap:
     grid = maps[0].grid
     for m in maps[1:]:
         if m.grid.shape != grid.shape:
-            raise ValueError(f"mav(): maps of different grids {grid.shape} and {m.grid.shape}")
+            raise ValueError(
+                f"mav(): maps of different grids {grid.shape} and {m.grid.shape}"
+            )
     if len(maps) == 1:
         return ActionMap(maps[0].weights.copy(), grid, name)
     ws = [m.weights for m in maps]
-    if len(ws) <= 3 and all(type(w) is np.ndarray and w.dtype == np.float64
-                            and w.flags.c_contiguous and w.shape == ws[0].shape
-                            for w in ws):  # fmt: skip
+    if len(ws) <= 3 and all(
+        type(w) is np.ndarray
+        and w.dtype == np.float64
+        and w.flags.c_contiguous
+        and w.shape == ws[0].shape
+        for w in ws
+    ):
         out = np.empty(ws[0].shape)
         kernels.mav3(ws[0], ws[1], ws[-1] if len(ws) == 3 else ws[1], out.reshape(-1))
         return ActionMap(out, grid, name)
@@ -264,8 +288,9 @@ def mav_weights(w: np.ndarray) -> np.ndarray:
     return np.where(neg >= top, -top, np.where(pos >= top, top, 0.0)) * (top > 0)
 
 
-def filter_time(m: ActionMap, horizon: float, tau: float = TAU,
-                name: str | None = None) -> ActionMap:  # fmt: skip
+def filter_time(
+    m: ActionMap, horizon: float, tau: float = TAU, name: str | None = None
+) -> ActionMap:
     """Keep only the cells whose time is ≤ ``horizon`` cycles (|w| ≥ exp(−T/τ)) [paper]."""
     lim = math.exp(-horizon / tau) * (1.0 - 1e-12)
     w = np.where(np.abs(m.weights) >= lim, m.weights, 0.0)
@@ -277,8 +302,9 @@ def filter_mask(m: ActionMap, mask: np.ndarray, name: str | None = None) -> Acti
     return ActionMap(m.weights * mask, m.grid, name or f"filter({m.name}, mask)")
 
 
-def best_action(m: ActionMap | np.ndarray, dither_eps: float = DITHER_EPS,
-                grid: Grid | None = None) -> Cell | None:  # fmt: skip
+def best_action(
+    m: ActionMap | np.ndarray, dither_eps: float = DITHER_EPS, grid: Grid | None = None
+) -> Cell | None:
     """The heaviest cell, or ``None`` if no weight is positive (spec §1.4).
 
     Ties (within 1e-6) go to the smallest |direction|, then the smallest speed or
@@ -291,17 +317,28 @@ def best_action(m: ActionMap | np.ndarray, dither_eps: float = DITHER_EPS,
         w = np.asarray(m)
         if grid is None:
             raise ValueError("best_action() of a bare array needs its grid")
-    i, j = kernels.best_cell(np.ascontiguousarray(w, dtype=np.float64), grid.dirs,
-                        float(dither_eps), TIE)  # fmt: skip
+    i, j = kernels.best_cell(
+        np.ascontiguousarray(w, dtype=np.float64), grid.dirs, float(dither_eps), TIE
+    )
     if i < 0:
         return None
-    return Cell(int(i), int(j), float(grid.dirs[i]), float(grid.values[j]), float(w[i, j]))
+    return Cell(
+        int(i), int(j), float(grid.dirs[i]), float(grid.values[j]), float(w[i, j])
+    )
 
 
 # --------------------------------------------------------------------------- reach times
-def reach_times(p: np.ndarray, u: np.ndarray, body: float, grid: VelocityGrid,
-                path: np.ndarray, radius: float, model: Model, effort: float | None = None,
-                bin_tolerance: bool = True) -> np.ndarray:  # fmt: skip
+def reach_times(
+    p: np.ndarray,
+    u: np.ndarray,
+    body: float,
+    grid: VelocityGrid,
+    path: np.ndarray,
+    radius: float,
+    model: Model,
+    effort: float | None = None,
+    bin_tolerance: bool = True,
+) -> np.ndarray:
     """Time (cycles) at which each velocity cell first reaches an object, ``(D, S)``.
 
     Args:
@@ -316,22 +353,43 @@ def reach_times(p: np.ndarray, u: np.ndarray, body: float, grid: VelocityGrid,
     a_max = min(float(model.accel(eff)), model.player_accel_max)
     tanhalf = math.tan(grid.bin_width / 2.0) if bin_tolerance else 0.0
     out = np.empty(grid.shape)
-    kernels.reach_times(float(p[0]), float(p[1]), float(u[0]), float(u[1]), float(body),
-                   grid.dirs, grid.speeds, a_max, model.player_decay,
-                   math.radians(model.maxmoment), model.inertia_moment,
-                   np.ascontiguousarray(path, dtype=np.float64), float(radius), tanhalf,
-                   out)  # fmt: skip
+    kernels.reach_times(
+        float(p[0]),
+        float(p[1]),
+        float(u[0]),
+        float(u[1]),
+        float(body),
+        grid.dirs,
+        grid.speeds,
+        a_max,
+        model.player_decay,
+        math.radians(model.maxmoment),
+        model.inertia_moment,
+        np.ascontiguousarray(path, dtype=np.float64),
+        float(radius),
+        tanhalf,
+        out,
+    )
     return out
 
 
-def reach_times_reference(p: np.ndarray, u: np.ndarray, body: float, grid: VelocityGrid,
-                          path: np.ndarray, radius: float, model: Model,
-                          effort: float | None = None,
-                          bin_tolerance: bool = True) -> np.ndarray:  # fmt: skip
+def reach_times_reference(
+    p: np.ndarray,
+    u: np.ndarray,
+    body: float,
+    grid: VelocityGrid,
+    path: np.ndarray,
+    radius: float,
+    model: Model,
+    effort: float | None = None,
+    bin_tolerance: bool = True,
+) -> np.ndarray:
     """The numpy formulation (spec §2.2, with the segment test of §1.6.4): the exact
     trajectory table broadcast against the object path; first entry time per cell."""
     T = path.shape[0] - 1
-    P = trajectory_table(p, u, body, grid.dirs, grid.speeds, T, model, effort)  # D,S,T+1,2
+    P = trajectory_table(
+        p, u, body, grid.dirs, grid.speeds, T, model, effort
+    )  # D,S,T+1,2
     rel = P - path[None, None]  # agent − object
     dist0 = np.linalg.norm(path[0] - p)
     if dist0 <= radius:
@@ -357,9 +415,29 @@ def reach_times_reference(p: np.ndarray, u: np.ndarray, body: float, grid: Veloc
 
 
 __all__ = [
-    "DITHER_EPS", "PEN_DIR", "PEN_SPEED", "TAU", "ActionMap", "Cell", "Grid", "ImpulseGrid",
-    "VelocityGrid", "avoid_map", "best_action", "bin_penalties", "dont_map", "filter_mask",
-    "filter_time", "goto_map", "grid_dirs", "mav", "mav_weights", "propagate",
-    "propagate_reference", "reach_times", "reach_times_reference", "signed_times",
+    "DITHER_EPS",
+    "PEN_DIR",
+    "PEN_SPEED",
+    "TAU",
+    "ActionMap",
+    "Cell",
+    "Grid",
+    "ImpulseGrid",
+    "VelocityGrid",
+    "avoid_map",
+    "best_action",
+    "bin_penalties",
+    "dont_map",
+    "filter_mask",
+    "filter_time",
+    "goto_map",
+    "grid_dirs",
+    "mav",
+    "mav_weights",
+    "propagate",
+    "propagate_reference",
+    "reach_times",
+    "reach_times_reference",
+    "signed_times",
     "weights_from_times",
-]  # fmt: skip
+]

@@ -11,12 +11,20 @@ from agents.base import Policy
 from agents.stats import mean_ci_t
 
 
-def play_match(left: str | Policy | Callable[[Any, str], Policy],
-               right: str | Policy | Callable[[Any, str], Policy], scenario: str = "3v3", seed: int = 0,
-               max_cycles: int | None = None, *, left_kwargs: dict | None = None,
-               right_kwargs: dict | None = None, render: Callable[[Any], None] | None = None,
-               progress: Callable[[int, tuple[int, int]], None] | None = None,
-               rcg: str | None = None, **env_overrides: Any) -> dict[str, Any]:  # fmt: skip
+def play_match(
+    left: str | Policy | Callable[[Any, str], Policy],
+    right: str | Policy | Callable[[Any, str], Policy],
+    scenario: str = "3v3",
+    seed: int = 0,
+    max_cycles: int | None = None,
+    *,
+    left_kwargs: dict | None = None,
+    right_kwargs: dict | None = None,
+    render: Callable[[Any], None] | None = None,
+    progress: Callable[[int, tuple[int, int]], None] | None = None,
+    rcg: str | None = None,
+    **env_overrides: Any,
+) -> dict[str, Any]:
     """Play a match from kick-off and return its result.
 
     Args:
@@ -50,8 +58,10 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
         env_overrides["record_rcg"] = rcg
     env = soccer_env.parallel_env(scenario, **env_overrides)
     pols = []
-    for side, pol, kw, s in (("left", left, left_kwargs, seed), ("right", right, right_kwargs,
-                                                               seed + 1)):  # fmt: skip
+    for side, pol, kw, s in (
+        ("left", left, left_kwargs, seed),
+        ("right", right, right_kwargs, seed + 1),
+    ):
         if isinstance(pol, str):
             pol = make_policy(pol, env=env, side=side, seed=s, **(kw or {}))
         elif not hasattr(pol, "act") and callable(pol):
@@ -73,7 +83,10 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
         clock = int(env.sim.time) if env.sim is not None else cycles
         if infos:
             new = tuple(next(iter(infos.values()))["score"])
-            for side, before, after in (("left", score[0], new[0]), ("right", score[1], new[1])):
+            for side, before, after in (
+                ("left", score[0], new[0]),
+                ("right", score[1], new[1]),
+            ):
                 goals.extend([(clock, side)] * (after - before))
             score = new
         if render is not None:
@@ -81,11 +94,15 @@ def play_match(left: str | Policy | Callable[[Any, str], Policy],
         if progress is not None:
             progress(clock, score)
     return {
-        "score": (int(score[0]), int(score[1])), "goals": goals, "cycles": cycles,
+        "score": (int(score[0]), int(score[1])),
+        "goals": goals,
+        "cycles": cycles,
         "clock": clock,
-        "left": getattr(lp, "name", str(left)), "right": getattr(rp, "name", str(right)),
-        "seed": seed, "seconds": time.perf_counter() - t0,
-    }  # fmt: skip
+        "left": getattr(lp, "name", str(left)),
+        "right": getattr(rp, "name", str(right)),
+        "seed": seed,
+        "seconds": time.perf_counter() - t0,
+    }
 
 
 def mean_ci95(x: Any) -> tuple[float, tuple[float, float]]:

@@ -107,22 +107,39 @@ def make_model(params: ServerParams | None = None) -> Model:
         speed *= p.player_decay
         table[k] = dist
     return Model(
-        params=p, ball_decay=p.ball_decay, ball_speed_max=p.ball_speed_max,
-        ball_accel_max=p.ball_accel_max, ball_size=p.ball_size,
-        player_decay=p.player_decay, player_size=p.player_size,
-        player_speed_max=p.player_speed_max, player_accel_max=p.player_accel_max,
-        inertia_moment=p.inertia_moment, dash_power_rate=p.dash_power_rate,
-        max_dash_power=p.max_dash_power, kick_power_rate=p.kick_power_rate,
-        maxpower=p.maxpower, maxmoment=p.maxmoment, kickable_margin=p.kickable_margin,
+        params=p,
+        ball_decay=p.ball_decay,
+        ball_speed_max=p.ball_speed_max,
+        ball_accel_max=p.ball_accel_max,
+        ball_size=p.ball_size,
+        player_decay=p.player_decay,
+        player_size=p.player_size,
+        player_speed_max=p.player_speed_max,
+        player_accel_max=p.player_accel_max,
+        inertia_moment=p.inertia_moment,
+        dash_power_rate=p.dash_power_rate,
+        max_dash_power=p.max_dash_power,
+        kick_power_rate=p.kick_power_rate,
+        maxpower=p.maxpower,
+        maxmoment=p.maxmoment,
+        kickable_margin=p.kickable_margin,
         kickable_area=p.kickable_area,
-        catch_reach=math.hypot(p.catchable_area_l * p.catchable_area_l_stretch,
-                               p.catchable_area_w / 2.0),
-        goal_half_width=p.goal_width / 2.0, stamina_max=p.stamina_max,
-        stamina_inc_max=p.stamina_inc_max, effort_max=p.effort_max,
-        effort_min=p.effort_min, effort_dec_thr=p.effort_dec_thr, effort_dec=p.effort_dec,
-        effort_inc_thr=p.effort_inc_thr, effort_inc=p.effort_inc, a_max=a_max,
-        v_max=v_max, dash_table=table,
-    )  # fmt: skip
+        catch_reach=math.hypot(
+            p.catchable_area_l * p.catchable_area_l_stretch, p.catchable_area_w / 2.0
+        ),
+        goal_half_width=p.goal_width / 2.0,
+        stamina_max=p.stamina_max,
+        stamina_inc_max=p.stamina_inc_max,
+        effort_max=p.effort_max,
+        effort_min=p.effort_min,
+        effort_dec_thr=p.effort_dec_thr,
+        effort_dec=p.effort_dec,
+        effort_inc_thr=p.effort_inc_thr,
+        effort_inc=p.effort_inc,
+        a_max=a_max,
+        v_max=v_max,
+        dash_table=table,
+    )
 
 
 # --------------------------------------------------------------------------- geometry
@@ -137,17 +154,25 @@ def unit(angle: np.ndarray | float) -> np.ndarray:
     return np.stack([np.cos(a), np.sin(a)], axis=-1)
 
 
-def in_penalty_area(pos: np.ndarray, own: bool = True, margin: float = 0.0) -> np.ndarray:
+def in_penalty_area(
+    pos: np.ndarray, own: bool = True, margin: float = 0.0
+) -> np.ndarray:
     """Whether points lie in the own (x < 0) or the opponent penalty area."""
     if type(pos) is np.ndarray and pos.shape == (2,) and pos.dtype == np.float64:
-        x = float(pos[0]) if own else -float(pos[0])  # one point: the same test on floats
-        return np.bool_((x <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin)
-                        and (x >= -HALF_LENGTH - margin)
-                        and (abs(float(pos[1])) <= PENALTY_AREA_WIDTH / 2.0 + margin))  # fmt: skip
+        x = (
+            float(pos[0]) if own else -float(pos[0])
+        )  # one point: the same test on floats
+        return np.bool_(
+            (x <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin)
+            and (x >= -HALF_LENGTH - margin)
+            and (abs(float(pos[1])) <= PENALTY_AREA_WIDTH / 2.0 + margin)
+        )
     p = np.asarray(pos, dtype=np.float64)
     x = p[..., 0] if own else -p[..., 0]
-    return (x <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin) & (x >= -HALF_LENGTH - margin) & (
-        np.abs(p[..., 1]) <= PENALTY_AREA_WIDTH / 2.0 + margin
+    return (
+        (x <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin)
+        & (x >= -HALF_LENGTH - margin)
+        & (np.abs(p[..., 1]) <= PENALTY_AREA_WIDTH / 2.0 + margin)
     )
 
 
@@ -166,10 +191,14 @@ def coast_steps(horizon: int, decay: float) -> tuple[np.ndarray, np.ndarray]:
 def ball_path(b0: np.ndarray, vb: np.ndarray, horizon: int, decay: float) -> np.ndarray:
     """Free-ball positions for t = 0..horizon, ``(horizon + 1, 2)``."""
     f = coast_steps(horizon, decay)[1]
-    return np.asarray(b0, dtype=np.float64) + f[:, None] * np.asarray(vb, dtype=np.float64)
+    return np.asarray(b0, dtype=np.float64) + f[:, None] * np.asarray(
+        vb, dtype=np.float64
+    )
 
 
-def inertia_path(p: np.ndarray, u: np.ndarray, horizon: int, decay: float) -> np.ndarray:
+def inertia_path(
+    p: np.ndarray, u: np.ndarray, horizon: int, decay: float
+) -> np.ndarray:
     """Coasting positions for t = 0..horizon; leading axes of ``p``/``u`` are kept:
     ``(..., horizon + 1, 2)``."""
     f = coast_steps(horizon, decay)[1]
@@ -178,7 +207,9 @@ def inertia_path(p: np.ndarray, u: np.ndarray, horizon: int, decay: float) -> np
     return p[..., None, :] + f[:, None] * u[..., None, :]
 
 
-def obstacle_path(p: np.ndarray, u: np.ndarray, horizon: int, model: Model) -> np.ndarray:
+def obstacle_path(
+    p: np.ndarray, u: np.ndarray, horizon: int, model: Model
+) -> np.ndarray:
     """Predicted positions of players as obstacles, ``(n, horizon + 1, 2)`` (spec §1.6.3).
 
     A running player (``|u| / player_decay > 0.2``) keeps its per-cycle displacement
@@ -190,8 +221,11 @@ def obstacle_path(p: np.ndarray, u: np.ndarray, horizon: int, model: Model) -> n
     speed = np.hypot(u[:, 0], u[:, 1])
     step = u / d
     step_len = speed / d
-    scale = np.where(step_len > model.player_speed_max,
-                     model.player_speed_max / np.maximum(step_len, 1e-12), 1.0)  # fmt: skip
+    scale = np.where(
+        step_len > model.player_speed_max,
+        model.player_speed_max / np.maximum(step_len, 1e-12),
+        1.0,
+    )
     t = coast_steps(horizon, d)[0]
     run = p[:, None, :] + t[None, :, None] * (step * scale[:, None])[:, None, :]
     coast = inertia_path(p, u, horizon, d)
@@ -217,9 +251,16 @@ def turn_cycles(angle: np.ndarray | float, speed: float, model: Model) -> np.nda
     return n
 
 
-def trajectory_table(p: np.ndarray, u: np.ndarray, body: float, dirs: np.ndarray,
-                     speeds: np.ndarray, horizon: int, model: Model,
-                     effort: float | None = None) -> np.ndarray:  # fmt: skip
+def trajectory_table(
+    p: np.ndarray,
+    u: np.ndarray,
+    body: float,
+    dirs: np.ndarray,
+    speeds: np.ndarray,
+    horizon: int,
+    model: Model,
+    effort: float | None = None,
+) -> np.ndarray:
     """Exact agent positions of every velocity cell, ``(D, S, horizon + 1, 2)`` (M1).
 
     The step-by-step reference of the server's update (spec §1.6.2): turn phase (turn
@@ -267,8 +308,9 @@ def trajectory_table(p: np.ndarray, u: np.ndarray, body: float, dirs: np.ndarray
 def intercept_radius(model: Model, goalie_in_area: np.ndarray | bool) -> np.ndarray:
     """Control radius of the reach test: kickable area, or the catch reach of a goalie
     inside its own penalty area."""
-    return np.where(goalie_in_area, max(model.catch_reach, model.kickable_area),
-                    model.kickable_area)  # fmt: skip
+    return np.where(
+        goalie_in_area, max(model.catch_reach, model.kickable_area), model.kickable_area
+    )
 
 
 __all__ = [

@@ -30,13 +30,21 @@ def _mpl() -> Any:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as e:  # pragma: no cover - depends on the installation
-        raise ImportError("drawing maps needs the 'maps' extra (matplotlib): "
-                          "pip install 'soccer-env[maps]'") from e
+        raise ImportError(
+            "drawing maps needs the 'maps' extra (matplotlib): "
+            "pip install 'soccer-env[maps]'"
+        ) from e
     return plt
 
 
-def draw_map(ax: Any, m: ActionMap, *, mask: bool | None = None, title: str | None = None,
-             show_best: bool = True) -> Any:  # fmt: skip
+def draw_map(
+    ax: Any,
+    m: ActionMap,
+    *,
+    mask: bool | None = None,
+    title: str | None = None,
+    show_best: bool = True,
+) -> Any:
     """Draw one map on a polar ``ax``; returns the mesh."""
     g = m.grid
     half = g.bin_width / 2.0
@@ -48,18 +56,33 @@ def draw_map(ax: Any, m: ActionMap, *, mask: bool | None = None, title: str | No
     r_edges = np.concatenate([vals - step / 2.0, [vals[-1] + step / 2.0]])
     r_edges = np.maximum(r_edges, 0.0)
     w = m.weights[order]
-    is_mask = mask if mask is not None else bool(np.isin(m.weights, (0.0, 1.0)).all()
-                                                  and m.name in ("ForbiddenSector", "Feasible",
-                                                                 "Stamina"))  # fmt: skip
+    is_mask = (
+        mask
+        if mask is not None
+        else bool(
+            np.isin(m.weights, (0.0, 1.0)).all()
+            and m.name in ("ForbiddenSector", "Feasible", "Stamina")
+        )
+    )
     if is_mask:
-        mesh = ax.pcolormesh(th_edges, r_edges, w.T, cmap="Greys_r", vmin=-0.25, vmax=1.15,
-                             shading="flat")  # fmt: skip (0: black, 1: light grey)
+        mesh = ax.pcolormesh(
+            th_edges,
+            r_edges,
+            w.T,
+            cmap="Greys_r",
+            vmin=-0.25,
+            vmax=1.15,
+            shading="flat",
+        )  # fmt: skip (0: black, 1: light grey)
     else:
         lim = max(float(np.abs(w).max()), 1e-9)
-        mesh = ax.pcolormesh(th_edges, r_edges, w.T, cmap="RdBu_r", vmin=-lim, vmax=lim,
-                             shading="flat")  # fmt: skip
+        mesh = ax.pcolormesh(
+            th_edges, r_edges, w.T, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="flat"
+        )
     ax.set_theta_zero_location("N")
-    ax.set_theta_direction(-1)  # +θ turns towards +y: the player's right on the pitch view
+    ax.set_theta_direction(
+        -1
+    )  # +θ turns towards +y: the player's right on the pitch view
     ax.set_ylim(0, r_edges[-1])
     ax.set_yticks(vals[:: max(1, len(vals) // 4)])
     ax.tick_params(labelsize=6)
@@ -68,65 +91,117 @@ def draw_map(ax: Any, m: ActionMap, *, mask: bool | None = None, title: str | No
     if show_best and not is_mask:
         cell = best_action(m)
         if cell is not None:
-            ax.plot([cell.direction], [cell.value], marker="*", color="gold", markersize=12,
-                    markeredgecolor="black")  # fmt: skip
+            ax.plot(
+                [cell.direction],
+                [cell.value],
+                marker="*",
+                color="gold",
+                markersize=12,
+                markeredgecolor="black",
+            )
     ax.set_title(title or m.name, fontsize=9)
     return mesh
 
 
-def draw_situation(ax: Any, w: World, k: int, *, marks: dict[str, np.ndarray] | None = None,
-                   window: float | None = None, horizon: int = 40) -> None:  # fmt: skip
+def draw_situation(
+    ax: Any,
+    w: World,
+    k: int,
+    *,
+    marks: dict[str, np.ndarray] | None = None,
+    window: float | None = None,
+    horizon: int = 40,
+) -> None:
     """Draw the pitch around player ``k`` (team frame): players, ball, predictions."""
     p = w.us_pos[k]
     ax.set_facecolor("#3a7d3a")
-    ax.plot([-HALF_LENGTH, HALF_LENGTH, HALF_LENGTH, -HALF_LENGTH, -HALF_LENGTH],
-            [-HALF_WIDTH, -HALF_WIDTH, HALF_WIDTH, HALF_WIDTH, -HALF_WIDTH], "w-", lw=1)
+    ax.plot(
+        [-HALF_LENGTH, HALF_LENGTH, HALF_LENGTH, -HALF_LENGTH, -HALF_LENGTH],
+        [-HALF_WIDTH, -HALF_WIDTH, HALF_WIDTH, HALF_WIDTH, -HALF_WIDTH],
+        "w-",
+        lw=1,
+    )
     ax.plot([0, 0], [-HALF_WIDTH, HALF_WIDTH], "w-", lw=0.6)
     gw = w.model.goal_half_width
     for x in (-HALF_LENGTH, HALF_LENGTH):
         ax.plot([x, x], [-gw, gw], color="yellow", lw=3)
     path = w.ball_path(horizon)
     ax.plot(path[:, 0], path[:, 1], ":", color="white", lw=1)
-    for pos, vel, body, colour in ((w.us_pos, w.us_vel, w.us_body, "#1f5fd6"),
-                                   (w.them_pos, w.them_vel, w.them_body, "#d62f1f")):  # fmt: skip
+    for pos, vel, body, colour in (
+        (w.us_pos, w.us_vel, w.us_body, "#1f5fd6"),
+        (w.them_pos, w.them_vel, w.them_body, "#d62f1f"),
+    ):
         for q in range(len(pos)):
             ax.add_patch(_circle(pos[q], w.model.player_size, colour))
             e = np.array([math.cos(body[q]), math.sin(body[q])])
-            ax.plot([pos[q, 0], pos[q, 0] + 1.2 * e[0]], [pos[q, 1], pos[q, 1] + 1.2 * e[1]],
-                    "k-", lw=1)  # fmt: skip
+            ax.plot(
+                [pos[q, 0], pos[q, 0] + 1.2 * e[0]],
+                [pos[q, 1], pos[q, 1] + 1.2 * e[1]],
+                "k-",
+                lw=1,
+            )
             if np.hypot(*vel[q]) > 1e-3:
-                ax.annotate("", pos[q] + vel[q] / w.model.player_decay * 3, pos[q],
-                            arrowprops={"arrowstyle": "->", "color": colour})  # fmt: skip
+                ax.annotate(
+                    "",
+                    pos[q] + vel[q] / w.model.player_decay * 3,
+                    pos[q],
+                    arrowprops={"arrowstyle": "->", "color": colour},
+                )
     ax.add_patch(_circle(p, w.model.kickable_area, "none", edge="white"))
     span = window if window is not None else 20.0
-    ax.add_patch(_circle(w.ball, max(w.model.ball_size, span / 60.0), "white", edge="black"))
+    ax.add_patch(
+        _circle(w.ball, max(w.model.ball_size, span / 60.0), "white", edge="black")
+    )
     if np.hypot(*w.ball_vel) > 1e-3:
-        ax.annotate("", w.ball + w.ball_vel * 4, w.ball,
-                    arrowprops={"arrowstyle": "->", "color": "white"})  # fmt: skip
+        ax.annotate(
+            "",
+            w.ball + w.ball_vel * 4,
+            w.ball,
+            arrowprops={"arrowstyle": "->", "color": "white"},
+        )
     for label, xy in (marks or {}).items():
         ax.plot([xy[0]], [xy[1]], "x", color="yellow", markersize=8)
-        ax.annotate(label, xy, color="yellow", fontsize=7, xytext=(3, 3),
-                    textcoords="offset points")  # fmt: skip
+        ax.annotate(
+            label,
+            xy,
+            color="yellow",
+            fontsize=7,
+            xytext=(3, 3),
+            textcoords="offset points",
+        )
     if window is None:
-        pts = np.vstack([w.ball[None], p[None]] + [v[None] for v in (marks or {}).values()])
+        pts = np.vstack(
+            [w.ball[None], p[None]] + [v[None] for v in (marks or {}).values()]
+        )
         span = float(np.abs(pts - p).max()) + 6.0
         window = max(span, 10.0)
     ax.set_xlim(p[0] - window, p[0] + window)
     ax.set_ylim(p[1] - window, p[1] + window)
     ax.set_aspect("equal")
     ax.invert_yaxis()  # the server's +y is down, as on the rendered pitch
-    ax.set_title(f"{w.agents[k] or k}: team frame (attacking +x), mode {w.mode}", fontsize=8)
+    ax.set_title(
+        f"{w.agents[k] or k}: team frame (attacking +x), mode {w.mode}", fontsize=8
+    )
     ax.tick_params(labelsize=6)
 
 
 def _circle(xy: np.ndarray, r: float, colour: str, edge: str = "black") -> Any:
     from matplotlib.patches import Circle
 
-    return Circle((float(xy[0]), float(xy[1])), r, facecolor=colour, edgecolor=edge, lw=0.8)
+    return Circle(
+        (float(xy[0]), float(xy[1])), r, facecolor=colour, edgecolor=edge, lw=0.8
+    )
 
 
-def map_figure(w: World, k: int, maps: list[ActionMap], *, marks: dict | None = None,
-               title: str | None = None, window: float | None = None) -> Any:  # fmt: skip
+def map_figure(
+    w: World,
+    k: int,
+    maps: list[ActionMap],
+    *,
+    marks: dict | None = None,
+    title: str | None = None,
+    window: float | None = None,
+) -> Any:
     """A figure: the situation on the left, the maps (polar) on the right."""
     plt = _mpl()
     n = len(maps)
@@ -143,8 +218,9 @@ def map_figure(w: World, k: int, maps: list[ActionMap], *, marks: dict | None = 
     return fig
 
 
-def grid_figure(w: World, k: int, maps: list[ActionMap], *, marks: dict | None = None,
-                cols: int = 5) -> Any:  # fmt: skip
+def grid_figure(
+    w: World, k: int, maps: list[ActionMap], *, marks: dict | None = None, cols: int = 5
+) -> Any:
     """An overview: the situation and many maps in a grid."""
     plt = _mpl()
     n = len(maps) + 1

@@ -85,17 +85,23 @@ class MapConfig:
     near_max_time: float = 20.0
     far_progress: float = 15.0
     post_margin: float = 0.3
-    own_goal_margin: float = 2.0  # impulses whose ball would enter our goal ± this are masked
+    own_goal_margin: float = (
+        2.0  # impulses whose ball would enter our goal ± this are masked
+    )
     mate_radius_margin: float = 0.2
     opp_bonus: int = 0
     stamina_low: float = 0.5  # fraction of stamina_max below which speeds are capped
     stamina_low_speed: float = 0.6  # fraction of v_max allowed then
-    stamina_critical: float = 0.35  # below this only the sustainable speed (no net loss)
+    stamina_critical: float = (
+        0.35  # below this only the sustainable speed (no net loss)
+    )
     cull_margin: float = 1.0
     # ablation switches (spec §11); the defaults are the team of the paper
     avoid_opp: bool = True  # AvoidOpp maps in the velocity composites (claim 1)
     avoid_team: bool = True  # AvoidTeam maps in the velocity composites
-    avoid_boundary: bool = False  # AvoidLoc maps of the nearest boundary points (claim 3)
+    avoid_boundary: bool = (
+        False  # AvoidLoc maps of the nearest boundary points (claim 3)
+    )
     t_avoid_boundary: float = 10.0  # their filter, cycles
     combine: str = "mav"  # "mav" [paper] or "sum" (DAMN-style summed votes, claim 7)
     propagate: bool = True  # propagation for non-reaching actions (spec §3, claim 8)
@@ -103,7 +109,9 @@ class MapConfig:
 
     def __post_init__(self) -> None:
         if self.combine not in ("mav", "sum"):
-            raise ValueError(f"MapConfig.combine: use 'mav' or 'sum', got {self.combine!r}")
+            raise ValueError(
+                f"MapConfig.combine: use 'mav' or 'sum', got {self.combine!r}"
+            )
 
     @property
     def fusable(self) -> bool:
@@ -116,8 +124,11 @@ class MapConfig:
         keeps a weight."""
         if not self.propagate:
             return NO_PROPAGATION, NO_PROPAGATION
-        return (self.pen_dir_avoid, self.pen_speed_avoid) if avoid else (self.pen_dir,
-                                                                        self.pen_speed)  # fmt: skip
+        return (
+            (self.pen_dir_avoid, self.pen_speed_avoid)
+            if avoid
+            else (self.pen_dir, self.pen_speed)
+        )
 
     @classmethod
     def fast(cls) -> MapConfig:
@@ -147,9 +158,15 @@ def _vc_constants(cfg: MapConfig, vgrid: VelocityGrid, m: object) -> tuple:
     if hit is None or hit[0] is not cfg or hit[1] is not vgrid or hit[2] is not m:
         pd, ps = bin_penalties(vgrid, *cfg.penalties(False))
         pda, psa = bin_penalties(vgrid, *cfg.penalties(True))
-        consts = (pd, ps, pda, psa, math.radians(m.maxmoment),
-                  math.tan(vgrid.bin_width / 2.0),
-                  m.player_size + m.ball_size + cfg.avoid_ball_margin)  # fmt: skip
+        consts = (
+            pd,
+            ps,
+            pda,
+            psa,
+            math.radians(m.maxmoment),
+            math.tan(vgrid.bin_width / 2.0),
+            m.player_size + m.ball_size + cfg.avoid_ball_margin,
+        )
         if len(_VC_CONSTANTS) > 64:
             _VC_CONSTANTS.clear()
         hit = _VC_CONSTANTS[key] = (cfg, vgrid, m, consts)
@@ -166,8 +183,13 @@ class MapContext:
         effort: the agent's (estimated) effort.
     """
 
-    def __init__(self, world: World, k: int, cfg: MapConfig | None = None,
-                 effort: float | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        world: World,
+        k: int,
+        cfg: MapConfig | None = None,
+        effort: float | None = None,
+    ) -> None:
         self.world = world
         self.k = k
         self.cfg = cfg = cfg or MapConfig()
@@ -192,8 +214,16 @@ class MapContext:
 
     def _times(self, key: object, path: np.ndarray, radius: float) -> np.ndarray:
         if key not in self._cache:
-            self._cache[key] = reach_times(self.p, self.u, self.body, self.vgrid, path,
-                                           radius, self.model, self.effort)  # fmt: skip
+            self._cache[key] = reach_times(
+                self.p,
+                self.u,
+                self.body,
+                self.vgrid,
+                path,
+                radius,
+                self.model,
+                self.effort,
+            )
         return self._cache[key]
 
     def _prop(self, key: object, t: np.ndarray, avoid: bool) -> np.ndarray:
@@ -228,8 +258,15 @@ class MapContext:
             m, w = self.model, self.world
             t, f = coast_steps(horizon, m.player_decay)
             out = np.empty((w.n_us + w.n_them, horizon + 1, 2))
-            kernels.obstacle_paths(np.ascontiguousarray(w.all_pos), np.ascontiguousarray(w.all_vel),
-                              t, f, m.player_decay, m.player_speed_max, out)  # fmt: skip
+            kernels.obstacle_paths(
+                np.ascontiguousarray(w.all_pos),
+                np.ascontiguousarray(w.all_vel),
+                t,
+                f,
+                m.player_decay,
+                m.player_speed_max,
+                out,
+            )
             cache[key] = out
         return out
 
@@ -237,21 +274,25 @@ class MapContext:
         return q if side == "us" else self.world.n_us + q
 
     # ----------------------------------------------------------------------- velocity times
-    def times_ball(self, horizon: int | None = None, radius: float | None = None) -> np.ndarray:
+    def times_ball(
+        self, horizon: int | None = None, radius: float | None = None
+    ) -> np.ndarray:
         h = horizon or self.cfg.ball_horizon
         r = self.ball_radius() if radius is None else radius
         return self._times(("ball", h, r), self.world.ball_path(h), r)
 
-    def times_loc(self, loc: np.ndarray, radius: float | None = None,
-                  horizon: int | None = None) -> np.ndarray:  # fmt: skip
+    def times_loc(
+        self, loc: np.ndarray, radius: float | None = None, horizon: int | None = None
+    ) -> np.ndarray:
         h = horizon or self.cfg.loc_horizon
         r = self.loc_radius() if radius is None else radius
         loc = np.asarray(loc, dtype=np.float64)
         path = np.broadcast_to(loc, (h + 1, 2))
         return self._times(("loc", float(loc[0]), float(loc[1]), h, r), path, r)
 
-    def times_player(self, side: str, q: int, horizon: int | None = None,
-                     avoid: bool = False) -> np.ndarray:  # fmt: skip
+    def times_player(
+        self, side: str, q: int, horizon: int | None = None, avoid: bool = False
+    ) -> np.ndarray:
         """Reach times of a player (radius 2·player_size + margin). For avoiding, a
         player already that close counts only for approaching it further (radius 0.8 of
         its distance), as in the compiled avoid groups."""
@@ -280,27 +321,38 @@ class MapContext:
 
     def goto_team(self, j: int) -> ActionMap:
         t = self._prop(("team", j), self.times_player("us", j), False)
-        return ActionMap(weights_from_times(t, self.cfg.tau), self.vgrid, f"GotoTeam_{j + 1}")
+        return ActionMap(
+            weights_from_times(t, self.cfg.tau), self.vgrid, f"GotoTeam_{j + 1}"
+        )
 
     def goto_opp(self, q: int) -> ActionMap:
         t = self._prop(("opp", q), self.times_player("them", q), False)
-        return ActionMap(weights_from_times(t, self.cfg.tau), self.vgrid, f"GotoOpp_{q + 1}")
+        return ActionMap(
+            weights_from_times(t, self.cfg.tau), self.vgrid, f"GotoOpp_{q + 1}"
+        )
 
     def avoid_team(self, j: int) -> ActionMap:
         h = self.cfg.avoid_horizon + MAX_TURN_CYCLES
         t = self._prop(("team", j, h), self.times_player("us", j, h, avoid=True), True)
-        return ActionMap(-weights_from_times(t, self.cfg.tau), self.vgrid, f"AvoidTeam_{j + 1}")
+        return ActionMap(
+            -weights_from_times(t, self.cfg.tau), self.vgrid, f"AvoidTeam_{j + 1}"
+        )
 
     def avoid_opp(self, q: int) -> ActionMap:
         h = self.cfg.avoid_horizon + MAX_TURN_CYCLES
         t = self._prop(("opp", q, h), self.times_player("them", q, h, avoid=True), True)
-        return ActionMap(-weights_from_times(t, self.cfg.tau), self.vgrid, f"AvoidOpp_{q + 1}")
+        return ActionMap(
+            -weights_from_times(t, self.cfg.tau), self.vgrid, f"AvoidOpp_{q + 1}"
+        )
 
     def goto_loc(self, loc: np.ndarray, name: str = "GotoLoc") -> ActionMap:
         t = self.times_loc(loc)
         key = ("loc", float(loc[0]), float(loc[1]))
-        return ActionMap(weights_from_times(self._prop(key, t, False), self.cfg.tau),
-                         self.vgrid, name)  # fmt: skip
+        return ActionMap(
+            weights_from_times(self._prop(key, t, False), self.cfg.tau),
+            self.vgrid,
+            name,
+        )
 
     def goto_defloc(self, loc: np.ndarray) -> ActionMap:
         return self.goto_loc(loc, "GotoDefloc")
@@ -319,14 +371,20 @@ class MapContext:
             return self._cache["avoid_boundary"]
         x, y = float(self.p[0]), float(self.p[1])
         hl, hw = HALF_LENGTH, HALF_WIDTH
-        points = ((min(max(x, -hl), hl), hw), (min(max(x, -hl), hl), -hw),
-                  (hl, min(max(y, -hw), hw)), (-hl, min(max(y, -hw), hw)))  # fmt: skip
+        points = (
+            (min(max(x, -hl), hl), hw),
+            (min(max(x, -hl), hl), -hw),
+            (hl, min(max(y, -hw), hw)),
+            (-hl, min(max(y, -hw), hw)),
+        )
         lim = self.cfg.t_avoid_boundary + self.turn_cycles()[:, None] + 1e-9
         t = np.full(self.vgrid.shape, np.inf)
         for b in points:
             tb = self.times_loc(np.array(b), radius=self.model.player_size)
             t = np.minimum(t, np.where(tb <= lim, tb, np.inf))
-        res = ActionMap(-weights_from_times(t, self.cfg.tau), self.vgrid, "AvoidBoundary")
+        res = ActionMap(
+            -weights_from_times(t, self.cfg.tau), self.vgrid, "AvoidBoundary"
+        )
         self._cache["avoid_boundary"] = res
         return res
 
@@ -334,9 +392,13 @@ class MapContext:
         """(D,) turn cycles before each direction row starts moving."""
         if "nturn" not in self._cache:
             m = self.model
-            self._cache["nturn"] = kernels.turn_rows(self.vgrid.dirs, float(math.hypot(*self.u)),
-                                                m.player_decay, math.radians(m.maxmoment),
-                                                m.inertia_moment)  # fmt: skip
+            self._cache["nturn"] = kernels.turn_rows(
+                self.vgrid.dirs,
+                float(math.hypot(*self.u)),
+                m.player_decay,
+                math.radians(m.maxmoment),
+                m.inertia_moment,
+            )
         return self._cache["nturn"]
 
     def avoid_group(self, side: str, horizon: float) -> ActionMap:
@@ -363,21 +425,43 @@ class MapContext:
             use[self.k] = False
         r = 2.0 * m.player_size + c.player_radius_margin
         vel = w.all_vel[sl]
-        cull = (m.v_max + np.hypot(vel[:, 0], vel[:, 1]) / m.player_decay) * h + r + c.cull_margin
+        cull = (
+            (m.v_max + np.hypot(vel[:, 0], vel[:, 1]) / m.player_decay) * h
+            + r
+            + c.cull_margin
+        )
         out = np.empty(self.vgrid.shape)
         pd, ps = bin_penalties(self.vgrid, *c.penalties(True))
         a_max = min(float(m.accel(self.effort)), m.player_accel_max)
-        kernels.avoid_times(float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]),
-                       self.body, self.vgrid.dirs, self.vgrid.speeds, a_max, m.player_decay,
-                       math.radians(m.maxmoment), m.inertia_moment,
-                       np.ascontiguousarray(paths[sl]), use, cull, r,
-                       math.tan(self.vgrid.bin_width / 2.0), pd, ps, float(horizon), out)  # fmt: skip
+        kernels.avoid_times(
+            float(self.p[0]),
+            float(self.p[1]),
+            float(self.u[0]),
+            float(self.u[1]),
+            self.body,
+            self.vgrid.dirs,
+            self.vgrid.speeds,
+            a_max,
+            m.player_decay,
+            math.radians(m.maxmoment),
+            m.inertia_moment,
+            np.ascontiguousarray(paths[sl]),
+            use,
+            cull,
+            r,
+            math.tan(self.vgrid.bin_width / 2.0),
+            pd,
+            ps,
+            float(horizon),
+            out,
+        )
         res = ActionMap(-weights_from_times(out, c.tau), self.vgrid, name)
         self._cache[key] = res
         return res
 
-    def velocity_composite(self, target: str, loc: np.ndarray | None = None,
-                           avoid_ball: bool = False) -> ActionMap:  # fmt: skip
+    def velocity_composite(
+        self, target: str, loc: np.ndarray | None = None, avoid_ball: bool = False
+    ) -> ActionMap:
         """``MAV(Goto<target>, F(AvoidOpp_all), F(AvoidTeam_all)[, filter(AvoidBall,
         t_avoid_ball)]) ⊙ stamina`` in one compiled pass (``target``: "ball" or "loc");
         equal to the operator form of :mod:`agents.composites`."""
@@ -395,11 +479,16 @@ class MapContext:
             paths = np.ascontiguousarray(self.player_paths(h))
             vel = w.all_vel
             obs_r = 2.0 * m.player_size + c.player_radius_margin
-            cull = ((m.v_max + np.hypot(vel[:, 0], vel[:, 1]) / m.player_decay) * h + obs_r
-                    + c.cull_margin)  # fmt: skip
+            cull = (
+                (m.v_max + np.hypot(vel[:, 0], vel[:, 1]) / m.player_decay) * h
+                + obs_r
+                + c.cull_margin
+            )
             use_opp = np.zeros(len(paths), dtype=bool)
             use_opp[w.n_us :] = True
-            bpath = np.ascontiguousarray(w.ball_path(c.avoid_ball_horizon + MAX_TURN_CYCLES))
+            bpath = np.ascontiguousarray(
+                w.ball_path(c.avoid_ball_horizon + MAX_TURN_CYCLES)
+            )
             shared = w._cache[("vc_shared", h)] = (paths, cull, use_opp, obs_r, bpath)
         paths, cull, use_opp, obs_r, bpath = shared
         use_team = ~use_opp if c.avoid_team else np.zeros_like(use_opp)
@@ -411,14 +500,38 @@ class MapContext:
         v_cap = self.speed_cap()
         out = np.empty(self.vgrid.shape)
         kernels.velocity_composite(
-            float(self.p[0]), float(self.p[1]), float(self.u[0]), float(self.u[1]), self.body,
-            self.vgrid.dirs, self.vgrid.speeds, a_max, m.player_decay, max_turn,
-            m.inertia_moment, np.ascontiguousarray(path), float(r),
-            tanhalf, pd, ps, paths, use_team,
-            use_opp, cull, obs_r, pda, psa, float(c.t_avoid_team), float(c.t_avoid_opp),
-            bpath, ball_r, float(c.t_avoid_ball) if avoid_ball else -1.0,
-            float(v_cap), c.tau, out,
-        )  # fmt: skip
+            float(self.p[0]),
+            float(self.p[1]),
+            float(self.u[0]),
+            float(self.u[1]),
+            self.body,
+            self.vgrid.dirs,
+            self.vgrid.speeds,
+            a_max,
+            m.player_decay,
+            max_turn,
+            m.inertia_moment,
+            np.ascontiguousarray(path),
+            float(r),
+            tanhalf,
+            pd,
+            ps,
+            paths,
+            use_team,
+            use_opp,
+            cull,
+            obs_r,
+            pda,
+            psa,
+            float(c.t_avoid_team),
+            float(c.t_avoid_opp),
+            bpath,
+            ball_r,
+            float(c.t_avoid_ball) if avoid_ball else -1.0,
+            float(v_cap),
+            c.tau,
+            out,
+        )
         return ActionMap(out, self.vgrid)
 
     def speed_cap(self) -> float:
@@ -430,7 +543,12 @@ class MapContext:
         c, m = self.cfg, self.model
         f = float(self.world.us_stamina[self.k]) / m.stamina_max
         if f < c.stamina_critical:
-            return m.stamina_inc_max * m.dash_power_rate * self.effort / (1.0 - m.player_decay)
+            return (
+                m.stamina_inc_max
+                * m.dash_power_rate
+                * self.effort
+                / (1.0 - m.player_decay)
+            )
         if f < c.stamina_low:
             return c.stamina_low_speed * m.v_max
         return math.inf
@@ -447,7 +565,9 @@ class MapContext:
         m = self.model
         rel = self.world.ball - self.p
         dist = math.hypot(*rel)
-        dir_diff = abs(math.remainder(math.atan2(rel[1], rel[0]) - self.body, 2 * math.pi))
+        dir_diff = abs(
+            math.remainder(math.atan2(rel[1], rel[0]) - self.body, 2 * math.pi)
+        )
         dist_ball = dist - m.player_size - m.ball_size
         return 1.0 - 0.25 * dir_diff / math.pi - 0.25 * dist_ball / m.kickable_margin
 
@@ -464,9 +584,13 @@ class MapContext:
 
     def feasible(self) -> np.ndarray:
         """Impulse cells the kick can give (``m_k ≤ m_eff``), 0/1."""
-        return (self.igrid.mags[None, :] <= self.m_eff() + 1e-9) * np.ones(self.igrid.shape)
+        return (self.igrid.mags[None, :] <= self.m_eff() + 1e-9) * np.ones(
+            self.igrid.shape
+        )
 
-    exact_opponents = False  # per-opponent impulse reach times (inspection) or only their min
+    exact_opponents = (
+        False  # per-opponent impulse reach times (inspection) or only their min
+    )
 
     def impulse(self) -> dict:
         """The shared impulse table: ``vel`` (D, K, 2) ball velocities v', ``reach``
@@ -485,8 +609,12 @@ class MapContext:
         own = np.concatenate([np.ones(n_us, bool), np.zeros(n_them, bool)])
         pos = np.ascontiguousarray(w.all_pos)
         goalie = np.concatenate([w.us_goalie, w.them_goalie])
-        in_area = np.where(own, in_penalty_area(pos, own=True),
-                           in_penalty_area(pos, own=False)) & goalie  # fmt: skip
+        in_area = (
+            np.where(
+                own, in_penalty_area(pos, own=True), in_penalty_area(pos, own=False)
+            )
+            & goalie
+        )
         catch = max(m.catch_reach, m.kickable_area)
         radius = np.where(own, m.kickable_area - c.mate_radius_margin, m.kickable_area)
         radius = np.where(in_area, catch, radius).astype(np.float64)
@@ -503,16 +631,46 @@ class MapContext:
         bv = np.zeros(2) if held else w.ball_vel
         half = m.goal_half_width - m.ball_size - c.post_margin
         kernels.impulse_table(
-            float(w.ball[0]), float(w.ball[1]), float(bv[0]), float(bv[1]), self.body,
-            g.dirs, g.mags, m.ball_decay, m.ball_speed_max, T, pos,
-            np.ascontiguousarray(w.all_vel), np.ascontiguousarray(w.all_body), radius, bonus,
-            delay, own, group, m.player_decay, math.radians(m.maxmoment), m.inertia_moment,
-            m.dash_table, m.v_max, HALF_LENGTH, half, m.goal_half_width + c.own_goal_margin,
-            reach, goal, own_goal, vel,
-        )  # fmt: skip
+            float(w.ball[0]),
+            float(w.ball[1]),
+            float(bv[0]),
+            float(bv[1]),
+            self.body,
+            g.dirs,
+            g.mags,
+            m.ball_decay,
+            m.ball_speed_max,
+            T,
+            pos,
+            np.ascontiguousarray(w.all_vel),
+            np.ascontiguousarray(w.all_body),
+            radius,
+            bonus,
+            delay,
+            own,
+            group,
+            m.player_decay,
+            math.radians(m.maxmoment),
+            m.inertia_moment,
+            m.dash_table,
+            m.v_max,
+            HALF_LENGTH,
+            half,
+            m.goal_half_width + c.own_goal_margin,
+            reach,
+            goal,
+            own_goal,
+            vel,
+        )
         fac = (1.0 - m.ball_decay ** np.arange(T + 1)) / (1.0 - m.ball_decay)
-        self._cache["impulse"] = out = {"vel": vel, "reach": reach, "goal": goal,
-                                        "own_goal": own_goal, "fac": fac, "own": own}  # fmt: skip
+        self._cache["impulse"] = out = {
+            "vel": vel,
+            "reach": reach,
+            "goal": goal,
+            "own_goal": own_goal,
+            "fac": fac,
+            "own": own,
+        }
         return out
 
     def ball_at(self, t: np.ndarray) -> np.ndarray:
@@ -530,12 +688,25 @@ class MapContext:
             m, c = self.model, self.cfg
             out = np.empty(self.igrid.shape)
             held = self.world.held_us or self.world.held_them
-            imp_vel = self.impulse()["vel"] if "impulse" in self._cache else self._kick_vel(held)
-            kernels.forbidden_sector(float(self.p[0]), float(self.p[1]), float(self.u[0]),
-                                float(self.u[1]), float(self.world.ball[0]),
-                                float(self.world.ball[1]), imp_vel, m.ball_decay,
-                                m.player_decay, c.fs_horizon,
-                                m.player_size + m.ball_size + c.fs_margin, out)  # fmt: skip
+            imp_vel = (
+                self.impulse()["vel"]
+                if "impulse" in self._cache
+                else self._kick_vel(held)
+            )
+            kernels.forbidden_sector(
+                float(self.p[0]),
+                float(self.p[1]),
+                float(self.u[0]),
+                float(self.u[1]),
+                float(self.world.ball[0]),
+                float(self.world.ball[1]),
+                imp_vel,
+                m.ball_decay,
+                m.player_decay,
+                c.fs_horizon,
+                m.player_size + m.ball_size + c.fs_margin,
+                out,
+            )
             self._cache["fs"] = out
         return self._cache["fs"]
 
@@ -545,7 +716,9 @@ class MapContext:
         e = np.stack([np.cos(self.body + g.dirs), np.sin(self.body + g.dirs)], axis=-1)
         v = bv + g.mags[None, :, None] * e[:, None, :]
         sp = np.hypot(v[..., 0], v[..., 1])
-        scale = np.where(sp > m.ball_speed_max, m.ball_speed_max / np.maximum(sp, 1e-12), 1.0)
+        scale = np.where(
+            sp > m.ball_speed_max, m.ball_speed_max / np.maximum(sp, 1e-12), 1.0
+        )
         return np.ascontiguousarray(v * scale[..., None])
 
     # ----------------------------------------------------------------------- impulse maps
@@ -577,7 +750,9 @@ class MapContext:
         return x > 0.0 and x > float(w.ball[0]) and x > w.offside_line()
 
     def kickto_opp(self, q: int) -> ActionMap:
-        return self._imap(self.impulse()["reach"][self.world.n_us + q], f"KicktoOpp_{q + 1}")
+        return self._imap(
+            self.impulse()["reach"][self.world.n_us + q], f"KicktoOpp_{q + 1}"
+        )
 
     def kick_near(self) -> ActionMap:
         """KickNear: the kicker gets the ball back (t_self ≤ near_max_time) at least
@@ -586,9 +761,14 @@ class MapContext:
         t = self.impulse()["reach"][self.k].copy()
         goal = np.array([HALF_LENGTH, 0.0])
         at = self.ball_at(t)
-        progress = np.hypot(*(self.world.ball - goal)) - np.hypot(at[..., 0] - goal[0],
-                                                                   at[..., 1] - goal[1])  # fmt: skip
-        ok = (progress >= c.near_min_progress) & (t <= c.near_max_time) & self._reception_ok(t)
+        progress = np.hypot(*(self.world.ball - goal)) - np.hypot(
+            at[..., 0] - goal[0], at[..., 1] - goal[1]
+        )
+        ok = (
+            (progress >= c.near_min_progress)
+            & (t <= c.near_max_time)
+            & self._reception_ok(t)
+        )
         return self._imap(np.where(ok, t, np.inf), "KickNear")
 
     def kick_far(self) -> ActionMap:
@@ -632,12 +812,16 @@ class MapContext:
         reach = self.impulse()["reach"]
         idx = [j for j in range(self.world.n_us) if j != self.k]
         t = reach[idx].min(axis=0) if idx else np.full(self.igrid.shape, np.inf)
-        return ActionMap(-weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoTeam_all")
+        return ActionMap(
+            -weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoTeam_all"
+        )
 
     def dont_kickto_opp_all(self) -> ActionMap:
         reach = self.impulse()["reach"][self.world.n_us :]
         t = reach.min(axis=0) if len(reach) else np.full(self.igrid.shape, np.inf)
-        return ActionMap(-weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoOpp_all")
+        return ActionMap(
+            -weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoOpp_all"
+        )
 
 
 __all__ = ["MAX_TURN_CYCLES", "MapConfig", "MapContext"]

@@ -49,7 +49,13 @@ def betainc(a: float, b: float, x: float) -> float:
         return 0.0
     if x >= 1.0:
         return 1.0
-    ln = math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)
+    ln = (
+        math.lgamma(a + b)
+        - math.lgamma(a)
+        - math.lgamma(b)
+        + a * math.log(x)
+        + b * math.log1p(-x)
+    )
     front = math.exp(ln)
     if x < (a + 1.0) / (a + b + 2.0):
         return front * _betacf(a, b, x) / a
@@ -122,7 +128,9 @@ def welch_t(x: Any, y: Any) -> tuple[float, float, float]:
     x = np.asarray(x, dtype=np.float64).ravel()
     y = np.asarray(y, dtype=np.float64).ravel()
     if x.size < 2 or y.size < 2:
-        raise ValueError(f"Welch's test needs >= 2 values a side, got {x.size} and {y.size}")
+        raise ValueError(
+            f"Welch's test needs >= 2 values a side, got {x.size} and {y.size}"
+        )
     vx, vy = float(x.var(ddof=1)) / x.size, float(y.var(ddof=1)) / y.size
     if vx + vy == 0.0:
         same = float(x.mean()) == float(y.mean())
@@ -143,4 +151,13 @@ def holm(p: Sequence[float]) -> list[float]:
     return out
 
 
-__all__ = ["betainc", "ci_text", "holm", "mean_ci_t", "one_sample_t", "t_cdf", "t_ppf", "welch_t"]
+__all__ = [
+    "betainc",
+    "ci_text",
+    "holm",
+    "mean_ci_t",
+    "one_sample_t",
+    "t_cdf",
+    "t_ppf",
+    "welch_t",
+]

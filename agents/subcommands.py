@@ -12,8 +12,9 @@ from soccer_env.cli import Command, Warmup
 
 ROLLOUT = Command("agents.cli:rollout_main", "play a match between two policies")
 MAPS = Command("agents.cli:maps_main", "draw a player's action maps")
-ABLATIONS = Command("agents.ablations:main",
-                    "the paper's claims as ablations of the action-map team")  # fmt: skip
+ABLATIONS = Command(
+    "agents.ablations:main", "the paper's claims as ablations of the action-map team"
+)
 
 
 def compile_team() -> None:

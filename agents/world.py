@@ -23,8 +23,13 @@ BALL_HORIZON = 100
 # the play-mode names of the observation's one-hot block, as build_world names them
 _MODE_NAMES = [str(m) for m in REL_MODES]
 # the own penalty area as in_penalty_area tests one point: x_hi, x_lo, |y| max
-_AREA = np.array([-HALF_LENGTH + PENALTY_AREA_LENGTH + 0.0, -HALF_LENGTH - 0.0,
-                  PENALTY_AREA_WIDTH / 2.0 + 0.0])  # fmt: skip
+_AREA = np.array(
+    [
+        -HALF_LENGTH + PENALTY_AREA_LENGTH + 0.0,
+        -HALF_LENGTH - 0.0,
+        PENALTY_AREA_WIDTH / 2.0 + 0.0,
+    ]
+)
 OPP_BONUS = 0  # extra cycles granted to opponents in reach tests (full observations)
 
 
@@ -103,13 +108,18 @@ class World:
         key = ("ball", horizon)
         path = self._cache.get(key)
         if path is None:
-            longer = self._cache.get(("ball", BALL_HORIZON)) if horizon < BALL_HORIZON else None
+            longer = (
+                self._cache.get(("ball", BALL_HORIZON))
+                if horizon < BALL_HORIZON
+                else None
+            )
             if longer is not None:  # the same elementwise formula: its first rows
                 path = self._cache[key] = longer[: horizon + 1]
             else:
                 vel = np.zeros(2) if (self.held_us or self.held_them) else self.ball_vel
-                path = self._cache[key] = ball_path(self.ball, vel, horizon,
-                                                    self.model.ball_decay)  # fmt: skip
+                path = self._cache[key] = ball_path(
+                    self.ball, vel, horizon, self.model.ball_decay
+                )
         return path
 
     def intercepts(self) -> np.ndarray:
@@ -136,11 +146,21 @@ class World:
             delay = np.zeros(n, dtype=np.int64)
             out = np.empty(n)
             kernels.intercept_steps(
-                self.ball_path(), pos, np.ascontiguousarray(self.all_vel),
-                np.ascontiguousarray(self.all_body), radius, bonus, delay,
-                own, m.player_decay, math.radians(m.maxmoment), m.inertia_moment,
-                m.dash_table, m.v_max, out,
-            )  # fmt: skip
+                self.ball_path(),
+                pos,
+                np.ascontiguousarray(self.all_vel),
+                np.ascontiguousarray(self.all_body),
+                radius,
+                bonus,
+                delay,
+                own,
+                m.player_decay,
+                math.radians(m.maxmoment),
+                m.inertia_moment,
+                m.dash_table,
+                m.v_max,
+                out,
+            )
             self._cache["icpt"] = out
         return out
 
@@ -166,8 +186,14 @@ class World:
         return path[idx]
 
 
-def build_world(view: object, rows: list[int], agents: list[str | None], model: Model,
-                use_offside: bool, start: int = 0) -> World:  # fmt: skip
+def build_world(
+    view: object,
+    rows: list[int],
+    agents: list[str | None],
+    model: Model,
+    use_offside: bool,
+    start: int = 0,
+) -> World:
     """Arrange a batch of decoded observations of our team's agents into a :class:`World`.
 
     Args:
@@ -210,19 +236,26 @@ def build_world(view: object, rows: list[int], agents: list[str | None], model: 
     us_kickable[rows] = view.kickable[sl]
     present = np.asarray(view.opps_present[b])
     return World(
-        model=model, mode=str(view.play_mode[b]),
+        model=model,
+        mode=str(view.play_mode[b]),
         ball=np.array(view.ball_pos[b], dtype=np.float64),
-        ball_vel=np.array(view.ball_vel[b], dtype=np.float64), us_pos=us_pos,
-        us_vel=us_vel, us_body=us_body, us_stamina=us_stamina, us_goalie=us_goalie,
+        ball_vel=np.array(view.ball_vel[b], dtype=np.float64),
+        us_pos=us_pos,
+        us_vel=us_vel,
+        us_body=us_body,
+        us_stamina=us_stamina,
+        us_goalie=us_goalie,
         us_kickable=us_kickable,
         them_pos=np.ascontiguousarray(view.opps_pos[b][present], dtype=np.float64),
         them_vel=np.ascontiguousarray(view.opps_vel[b][present], dtype=np.float64),
         them_body=np.ascontiguousarray(view.opps_body[b][present], dtype=np.float64),
         them_goalie=np.asarray(view.opps_goalie[b][present]).astype(bool),
-        held_us=bool(view.ball_held_us[b]), held_them=bool(view.ball_held_them[b]),
-        agents=agents, score=(int(view.score_us[b]), int(view.score_them[b])),
+        held_us=bool(view.ball_held_us[b]),
+        held_them=bool(view.ball_held_them[b]),
+        agents=agents,
+        score=(int(view.score_us[b]), int(view.score_them[b])),
         use_offside=use_offside,
-    )  # fmt: skip
+    )
 
 
 def layout_key(obs_kind: object) -> tuple | None:
@@ -231,27 +264,53 @@ def layout_key(obs_kind: object) -> tuple | None:
     scales = getattr(obs_kind, "_scales", None)
     if getattr(obs_kind, "name", None) != "full" or scales is None:
         return None
-    return (type(obs_kind), obs_kind.dim, obs_kind.slots, obs_kind.mode_offset, tuple(scales))
+    return (
+        type(obs_kind),
+        obs_kind.dim,
+        obs_kind.slots,
+        obs_kind.mode_offset,
+        tuple(scales),
+    )
 
 
 def world_constants(obs_kind: object, model: Model) -> tuple[np.ndarray, np.ndarray]:
     """The layout (int64) and constants (float64) of :func:`agents.kernels.team_worlds`
     for a "full" observation kind and a model."""
     sx, sy, pv, bv, _rel, smax = obs_kind._scales
-    layout = np.array([obs_kind.slots, obs_kind.mode_offset, len(REL_MODES),
-                       obs_kind.full_dim - 4], dtype=np.int64)  # fmt: skip
-    consts = np.array([
-        sx, sy, pv, bv, smax, model.stamina_max, *_AREA,
-        max(model.catch_reach, model.kickable_area) - 0.1,
-        model.kickable_area - 0.1, model.kickable_area, model.player_decay,
-        math.radians(model.maxmoment), model.inertia_moment, model.v_max,
-    ], dtype=np.float64)  # fmt: skip
+    layout = np.array(
+        [obs_kind.slots, obs_kind.mode_offset, len(REL_MODES), obs_kind.full_dim - 4],
+        dtype=np.int64,
+    )
+    consts = np.array(
+        [
+            sx,
+            sy,
+            pv,
+            bv,
+            smax,
+            model.stamina_max,
+            *_AREA,
+            max(model.catch_reach, model.kickable_area) - 0.1,
+            model.kickable_area - 0.1,
+            model.kickable_area,
+            model.player_decay,
+            math.radians(model.maxmoment),
+            model.inertia_moment,
+            model.v_max,
+        ],
+        dtype=np.float64,
+    )
     return layout, consts
 
 
-def build_worlds(obs: np.ndarray, teams: list[tuple[list[int], list[str | None]]],
-                 obs_kind: object, model: Model, use_offside: bool,
-                 constants: tuple[np.ndarray, np.ndarray] | None = None) -> list[World]:  # fmt: skip
+def build_worlds(
+    obs: np.ndarray,
+    teams: list[tuple[list[int], list[str | None]]],
+    obs_kind: object,
+    model: Model,
+    use_offside: bool,
+    constants: tuple[np.ndarray, np.ndarray] | None = None,
+) -> list[World]:
     """The worlds of several teams from their stacked "full" observations, in one
     compiled pass (:func:`agents.kernels.team_worlds`): the same values as
     ``build_world(obs_kind.decode(obs), ...)`` for each team, with the ball path and
@@ -272,41 +331,96 @@ def build_worlds(obs: np.ndarray, teams: list[tuple[list[int], list[str | None]]
     for rows, agents in teams:
         info += (len(uidx), len(rows), len(agents))
         uidx += rows
-    (us_pos, us_vel, us_body, us_stamina, us_goalie, us_kick, them_pos, them_vel, them_body,
-     them_goalie, n_them, ball, ball_vel, held, mode, score, path, icpt, d_us,
-     d_them) = kernels.team_worlds(
-        np.asarray(obs, dtype=np.float64), np.array(info, dtype=np.int64).reshape(-1, 3),
-        np.array(uidx, dtype=np.int64), layout, consts, model.dash_table,
-        coast_steps(BALL_HORIZON, model.ball_decay)[1])  # fmt: skip
+    (
+        us_pos,
+        us_vel,
+        us_body,
+        us_stamina,
+        us_goalie,
+        us_kick,
+        them_pos,
+        them_vel,
+        them_body,
+        them_goalie,
+        n_them,
+        ball,
+        ball_vel,
+        held,
+        mode,
+        score,
+        path,
+        icpt,
+        d_us,
+        d_them,
+    ) = kernels.team_worlds(
+        np.asarray(obs, dtype=np.float64),
+        np.array(info, dtype=np.int64).reshape(-1, 3),
+        np.array(uidx, dtype=np.int64),
+        layout,
+        consts,
+        model.dash_table,
+        coast_steps(BALL_HORIZON, model.ball_decay)[1],
+    )
     out = []
-    n_them_l, mode_l, held_l, score_l = (n_them.tolist(), mode.tolist(), held.tolist(),
-                                         score.tolist())  # fmt: skip
+    n_them_l, mode_l, held_l, score_l = (
+        n_them.tolist(),
+        mode.tolist(),
+        held.tolist(),
+        score.tolist(),
+    )
     for t, (_, agents) in enumerate(teams):
         n, q = len(agents), n_them_l[t]
-        cache = {("ball", BALL_HORIZON): path[t], "icpt": icpt[t, : n + q],
-                 "d_us": d_us[t, :n], "d_them": d_them[t, :q]}  # fmt: skip
-        out.append(World(
-            model=model, mode=_MODE_NAMES[mode_l[t]], ball=ball[t], ball_vel=ball_vel[t],
-            us_pos=us_pos[t, :n], us_vel=us_vel[t, :n], us_body=us_body[t, :n],
-            us_stamina=us_stamina[t, :n], us_goalie=us_goalie[t, :n],
-            us_kickable=us_kick[t, :n], them_pos=them_pos[t, :q], them_vel=them_vel[t, :q],
-            them_body=them_body[t, :q], them_goalie=them_goalie[t, :q],
-            held_us=held_l[t][0], held_them=held_l[t][1], agents=agents,
-            score=(int(score_l[t][0]), int(score_l[t][1])), use_offside=use_offside,
-            _cache=cache,
-        ))  # fmt: skip
+        cache = {
+            ("ball", BALL_HORIZON): path[t],
+            "icpt": icpt[t, : n + q],
+            "d_us": d_us[t, :n],
+            "d_them": d_them[t, :q],
+        }
+        out.append(
+            World(
+                model=model,
+                mode=_MODE_NAMES[mode_l[t]],
+                ball=ball[t],
+                ball_vel=ball_vel[t],
+                us_pos=us_pos[t, :n],
+                us_vel=us_vel[t, :n],
+                us_body=us_body[t, :n],
+                us_stamina=us_stamina[t, :n],
+                us_goalie=us_goalie[t, :n],
+                us_kickable=us_kick[t, :n],
+                them_pos=them_pos[t, :q],
+                them_vel=them_vel[t, :q],
+                them_body=them_body[t, :q],
+                them_goalie=them_goalie[t, :q],
+                held_us=held_l[t][0],
+                held_them=held_l[t][1],
+                agents=agents,
+                score=(int(score_l[t][0]), int(score_l[t][1])),
+                use_offside=use_offside,
+                _cache=cache,
+            )
+        )
     return out
 
 
-def make_world(model: Model, ball: tuple[float, float], us: list[tuple[float, ...]],
-               them: list[tuple[float, ...]] = (), ball_vel: tuple[float, float] = (0.0, 0.0),
-               mode: str = "play_on", us_goalie: int | None = None,
-               them_goalie: int | None = None, stamina: float | None = None,
-               use_offside: bool = True) -> World:  # fmt: skip
+def make_world(
+    model: Model,
+    ball: tuple[float, float],
+    us: list[tuple[float, ...]],
+    them: list[tuple[float, ...]] = (),
+    ball_vel: tuple[float, float] = (0.0, 0.0),
+    mode: str = "play_on",
+    us_goalie: int | None = None,
+    them_goalie: int | None = None,
+    stamina: float | None = None,
+    use_offside: bool = True,
+) -> World:
     """A constructed situation (tests, figures): players as ``(x, y, body_deg[, vx, vy])``
     in the team frame; kickable flags follow from the distances."""
 
-    def players(rows: list[tuple[float, ...]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def players(
+        rows: list[tuple[float, ...]],
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         arr = np.zeros((len(rows), 5))
         for r, row in enumerate(rows):
             arr[r, : len(row)] = row
@@ -321,14 +435,38 @@ def make_world(model: Model, ball: tuple[float, float], us: list[tuple[float, ..
     tg = np.zeros(len(tp), bool)
     if them_goalie is not None:
         tg[them_goalie] = True
-    kick = np.hypot(*(up - b).T) <= model.kickable_area if len(up) else np.zeros(0, bool)
+    kick = (
+        np.hypot(*(up - b).T) <= model.kickable_area if len(up) else np.zeros(0, bool)
+    )
     st = np.full(len(up), model.stamina_max if stamina is None else stamina)
-    return World(model=model, mode=mode, ball=b, ball_vel=np.asarray(ball_vel, float),
-                 us_pos=up, us_vel=uv, us_body=ub, us_stamina=st, us_goalie=ug,
-                 us_kickable=kick, them_pos=tp, them_vel=tv, them_body=tb, them_goalie=tg,
-                 held_us=False, held_them=False, agents=[f"left_{k + 1}" for k in range(len(up))],
-                 use_offside=use_offside)  # fmt: skip
+    return World(
+        model=model,
+        mode=mode,
+        ball=b,
+        ball_vel=np.asarray(ball_vel, float),
+        us_pos=up,
+        us_vel=uv,
+        us_body=ub,
+        us_stamina=st,
+        us_goalie=ug,
+        us_kickable=kick,
+        them_pos=tp,
+        them_vel=tv,
+        them_body=tb,
+        them_goalie=tg,
+        held_us=False,
+        held_them=False,
+        agents=[f"left_{k + 1}" for k in range(len(up))],
+        use_offside=use_offside,
+    )
 
 
-__all__ = ["BALL_HORIZON", "World", "build_world", "build_worlds", "layout_key", "make_world",
-           "world_constants"]
+__all__ = [
+    "BALL_HORIZON",
+    "World",
+    "build_world",
+    "build_worlds",
+    "layout_key",
+    "make_world",
+    "world_constants",
+]

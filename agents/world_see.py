@@ -53,7 +53,9 @@ from soccer_env.obs_see import MAX_AGE, SeeObservation, SeeView
 from soccer_env.sensors import Draws
 
 LOST = MAX_AGE + 1  # the age of something forgotten or never seen
-SENSES_STREAM = 0x5EE  # the see draws' generator: default_rng([match seed, SENSES_STREAM])
+SENSES_STREAM = (
+    0x5EE  # the see draws' generator: default_rng([match seed, SENSES_STREAM])
+)
 
 
 class _MatchClock:
@@ -104,10 +106,21 @@ class TeamSenses(SeeObservation):
         """The team's own draws (never the simulator's generator)."""
         return Draws.draw(self.rng, len(due), self.n, False, False)
 
-def player_world(v: SeeView, row: int, k: int, mates: list[int], model: Any,
-                 goalie: np.ndarray, them_goalie: np.ndarray, held: tuple[bool, bool],
-                 agents: list[str | None], use_offside: bool, mates_default: np.ndarray,
-                 fallback: dict[str, np.ndarray]) -> World:  # fmt: skip
+
+def player_world(
+    v: SeeView,
+    row: int,
+    k: int,
+    mates: list[int],
+    model: Any,
+    goalie: np.ndarray,
+    them_goalie: np.ndarray,
+    held: tuple[bool, bool],
+    agents: list[str | None],
+    use_offside: bool,
+    mates_default: np.ndarray,
+    fallback: dict[str, np.ndarray],
+) -> World:
     """The world of our player ``k`` (uniform index) from its own memory, row ``row`` of
     the decoded see vectors ``v``.
 
@@ -146,21 +159,33 @@ def player_world(v: SeeView, row: int, k: int, mates: list[int], model: Any,
         ball, ball_vel, ball_age = fallback["ball"].copy(), np.zeros(2), LOST
     opp = np.asarray(v.opps_known[row])
     return World(
-        model=model, mode=str(v.play_mode[row]), ball=ball, ball_vel=ball_vel,
-        us_pos=us_pos, us_vel=us_vel, us_body=us_body, us_stamina=us_stamina,
-        us_goalie=goalie.copy(), us_kickable=us_kickable,
+        model=model,
+        mode=str(v.play_mode[row]),
+        ball=ball,
+        ball_vel=ball_vel,
+        us_pos=us_pos,
+        us_vel=us_vel,
+        us_body=us_body,
+        us_stamina=us_stamina,
+        us_goalie=goalie.copy(),
+        us_kickable=us_kickable,
         them_pos=np.ascontiguousarray(v.opps_pos[row][opp], dtype=np.float64),
         them_vel=np.ascontiguousarray(v.opps_vel[row][opp], dtype=np.float64),
         them_body=np.ascontiguousarray(v.opps_body[row][opp], dtype=np.float64),
-        them_goalie=them_goalie[opp].copy(), held_us=held[0], held_them=held[1],
-        agents=agents, score=(int(v.score_us[row]), int(v.score_them[row])),
-        use_offside=use_offside, ball_pos_count=ball_age,
+        them_goalie=them_goalie[opp].copy(),
+        held_us=held[0],
+        held_them=held[1],
+        agents=agents,
+        score=(int(v.score_us[row]), int(v.score_them[row])),
+        use_offside=use_offside,
+        ball_pos_count=ball_age,
         self_pos_count=int(v.see_age[row]) if v.localised[row] else LOST,
-    )  # fmt: skip
+    )
 
 
-def pooled_world(worlds: dict[int, World], v: SeeView, rows: dict[int, int],
-                 them_goalie: np.ndarray) -> World:  # fmt: skip
+def pooled_world(
+    worlds: dict[int, World], v: SeeView, rows: dict[int, int], them_goalie: np.ndarray
+) -> World:
     """The team's pooled memory: every player's own estimate of itself, the ball of the
     freshest sighting, each opponent as the player who saw it last remembers it.
 
@@ -187,16 +212,34 @@ def pooled_world(worlds: dict[int, World], v: SeeView, rows: dict[int, int],
     opp = np.flatnonzero(seen)
     pick = np.asarray(r)[who[opp]]
     return World(
-        model=w.model, mode=w.mode, ball=w.ball.copy(), ball_vel=w.ball_vel.copy(),
-        us_pos=us_pos, us_vel=us_vel, us_body=us_body, us_stamina=us_stamina,
-        us_goalie=w.us_goalie.copy(), us_kickable=us_kickable,
-        them_pos=np.ascontiguousarray(np.asarray(v.opps_pos)[pick, opp], dtype=np.float64),
-        them_vel=np.ascontiguousarray(np.asarray(v.opps_vel)[pick, opp], dtype=np.float64),
-        them_body=np.ascontiguousarray(np.asarray(v.opps_body)[pick, opp], dtype=np.float64),
-        them_goalie=them_goalie[opp].copy(), held_us=w.held_us, held_them=w.held_them,
-        agents=w.agents, score=w.score, use_offside=w.use_offside,
-        ball_pos_count=w.ball_pos_count, self_pos_count=0,
-    )  # fmt: skip
+        model=w.model,
+        mode=w.mode,
+        ball=w.ball.copy(),
+        ball_vel=w.ball_vel.copy(),
+        us_pos=us_pos,
+        us_vel=us_vel,
+        us_body=us_body,
+        us_stamina=us_stamina,
+        us_goalie=w.us_goalie.copy(),
+        us_kickable=us_kickable,
+        them_pos=np.ascontiguousarray(
+            np.asarray(v.opps_pos)[pick, opp], dtype=np.float64
+        ),
+        them_vel=np.ascontiguousarray(
+            np.asarray(v.opps_vel)[pick, opp], dtype=np.float64
+        ),
+        them_body=np.ascontiguousarray(
+            np.asarray(v.opps_body)[pick, opp], dtype=np.float64
+        ),
+        them_goalie=them_goalie[opp].copy(),
+        held_us=w.held_us,
+        held_them=w.held_them,
+        agents=w.agents,
+        score=w.score,
+        use_offside=w.use_offside,
+        ball_pos_count=w.ball_pos_count,
+        self_pos_count=0,
+    )
 
 
 class SeeActionMapPolicy(ActionMapPolicy):
@@ -217,14 +260,18 @@ class SeeActionMapPolicy(ActionMapPolicy):
         self.senses = TeamSenses(e.roster, self.params, self._gidx)
         others = [i for i, a in enumerate(e.possible_agents) if a not in self.agents]
         self._others = others
-        self._mates = {k: [j for j in range(len(self.agents)) if j != k]
-                       for k in range(len(self.agents))}  # fmt: skip
+        self._mates = {
+            k: [j for j in range(len(self.agents)) if j != k]
+            for k in range(len(self.agents))
+        }
         self._sim: Any = None
 
     def reset(self, seed: int | None = None) -> None:
         super().reset(seed)
         s = self.seed if seed is None else seed
-        self.see_rng = np.random.default_rng([0 if s is None else int(s), SENSES_STREAM])
+        self.see_rng = np.random.default_rng(
+            [0 if s is None else int(s), SENSES_STREAM]
+        )
         self._sim = None
         self._steps = 0
         self.worlds = {}
@@ -235,12 +282,16 @@ class SeeActionMapPolicy(ActionMapPolicy):
         if not agents:
             return {}
         self.perceive_senses(agents)
-        return {a: self.encode(d.command) for a, d in self._decisions(record=True).items()}
+        return {
+            a: self.encode(d.command) for a, d in self._decisions(record=True).items()
+        }
 
     def decide(self, view: Any, agents: list[str], start: int = 0) -> dict[str, Any]:
         """Decide from the team's own senses (``view`` is ignored)."""
         self.perceive_senses(agents)
-        return {a: self.encode(d.command) for a, d in self._decisions(record=True).items()}
+        return {
+            a: self.encode(d.command) for a, d in self._decisions(record=True).items()
+        }
 
     def perceive(self, view: Any, agents: list[str], start: int = 0) -> None:
         """Perceive from the team's own senses (``view`` is ignored)."""
@@ -263,8 +314,9 @@ class SeeActionMapPolicy(ActionMapPolicy):
             gl = np.asarray(sim.goalie)
             self._goalie = gl[self._gidx].astype(bool)
             # before the first team facts: the formation around the centre spot
-            self._deflocs = Formation(self._goalie, self.model.goal_half_width).locations(
-                np.zeros(2))
+            self._deflocs = Formation(
+                self._goalie, self.model.goal_half_width
+            ).locations(np.zeros(2))
             self._them_goalie = gl[self._others].astype(bool)
         else:
             self._steps += 1
@@ -279,12 +331,25 @@ class SeeActionMapPolicy(ActionMapPolicy):
         use_off = bool(self.params.use_offside)
         agent_names: list[str | None] = list(self.agents)
         self.worlds = {
-            k: player_world(v, self._gidx[k], k, self._mates[k], self.model, self._goalie,
-                            self._them_goalie, held, agent_names, use_off,
-                            self._deflocs, self._fallback[k])
+            k: player_world(
+                v,
+                self._gidx[k],
+                k,
+                self._mates[k],
+                self.model,
+                self._goalie,
+                self._them_goalie,
+                held,
+                agent_names,
+                use_off,
+                self._deflocs,
+                self._fallback[k],
+            )
             for k in rows
-        }  # fmt: skip
-        w = pooled_world(self.worlds, v, {k: self._gidx[k] for k in rows}, self._them_goalie)
+        }
+        w = pooled_world(
+            self.worlds, v, {k: self._gidx[k] for k in rows}, self._them_goalie
+        )
         self.world = w
         self._update_memory(w)
         self.effort[rows] = np.asarray(v.effort)[[self._gidx[k] for k in rows]]
@@ -326,17 +391,26 @@ class SeeActionMapPolicy(ActionMapPolicy):
         return MapContext(self.world_of(k), k, self.map_cfg, float(self.effort[k]))
 
 
-def see_policy(arg: str, *, env: Any, side: str, seed: int | None = None,
-               **kw: Any) -> SeeActionMapPolicy:  # fmt: skip
+def see_policy(
+    arg: str, *, env: Any, side: str, seed: int | None = None, **kw: Any
+) -> SeeActionMapPolicy:
     """The ``action_map:ARG`` prefix: ``action_map:see`` builds :class:`SeeActionMapPolicy`.
 
     Raises:
         ValueError: another ARG.
     """
     if arg != "see":
-        raise ValueError(f"unknown action_map option {arg!r}; known: 'see' (action_map:see)")
+        raise ValueError(
+            f"unknown action_map option {arg!r}; known: 'see' (action_map:see)"
+        )
     return SeeActionMapPolicy(env, side, seed, **kw)
 
 
-__all__ = ["LOST", "SeeActionMapPolicy", "TeamSenses", "player_world", "pooled_world",
-           "see_policy"]  # fmt: skip
+__all__ = [
+    "LOST",
+    "SeeActionMapPolicy",
+    "TeamSenses",
+    "player_world",
+    "pooled_world",
+    "see_policy",
+]

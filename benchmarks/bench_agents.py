@@ -21,7 +21,12 @@ from __future__ import annotations
 
 import os
 
-for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+for _var in (
+    "NUMBA_NUM_THREADS",
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+):
     os.environ.setdefault(_var, "1")
 
 import argparse
@@ -40,15 +45,19 @@ from agents.primitives import MapConfig
 
 
 def _stats(ms: np.ndarray) -> str:
-    return (f"median {np.median(ms):6.2f} ms   p90 {np.percentile(ms, 90):6.2f} ms   "
-            f"mean {ms.mean():6.2f} ms   max {ms.max():6.2f} ms")  # fmt: skip
+    return (
+        f"median {np.median(ms):6.2f} ms   p90 {np.percentile(ms, 90):6.2f} ms   "
+        f"mean {ms.mean():6.2f} ms   max {ms.max():6.2f} ms"
+    )
 
 
 def decisions(cycles: int, seed: int, maps: MapConfig) -> dict[str, np.ndarray]:
     """Per-cycle decision times (ms) of the left team and of both teams."""
     env = soccer_env.parallel_env("11v11", max_cycles=cycles + 10)
     left = agents.make_policy("action_map", env=env, side="left", seed=seed, maps=maps)
-    right = agents.make_policy("action_map", env=env, side="right", seed=seed + 1, maps=maps)
+    right = agents.make_policy(
+        "action_map", env=env, side="right", seed=seed + 1, maps=maps
+    )
     obs, _ = env.reset(seed=seed)
     left.reset(seed)
     right.reset(seed + 1)
@@ -64,21 +73,34 @@ def decisions(cycles: int, seed: int, maps: MapConfig) -> dict[str, np.ndarray]:
         t_both.append(t2 - t0)
         c_left.append(u1 - u0)
         c_both.append(u2 - u0)
-        kicks.append(any(d.task in ("MakeGoal", "Pass", "Dribble", "Clear", "SpecialSituation")
-                         and d.cell is not None and d.map is not None and d.map.kind == "impulse"
-                         for p in (left, right) for d in p.last.values()))  # fmt: skip
+        kicks.append(
+            any(
+                d.task in ("MakeGoal", "Pass", "Dribble", "Clear", "SpecialSituation")
+                and d.cell is not None
+                and d.map is not None
+                and d.map.kind == "impulse"
+                for p in (left, right)
+                for d in p.last.values()
+            )
+        )
         obs, *_ = env.step(a)
         if not env.agents:
             break
-    return {"left": 1e3 * np.array(t_left), "both": 1e3 * np.array(t_both),
-            "cpu_left": 1e3 * np.array(c_left), "cpu_both": 1e3 * np.array(c_both),
-            "kick": np.array(kicks)}  # fmt: skip
+    return {
+        "left": 1e3 * np.array(t_left),
+        "both": 1e3 * np.array(t_both),
+        "cpu_left": 1e3 * np.array(c_left),
+        "cpu_both": 1e3 * np.array(c_both),
+        "kick": np.array(kicks),
+    }
 
 
 def full_match(seed: int, maps: MapConfig) -> dict:
     env = soccer_env.parallel_env("11v11")
     left = agents.make_policy("action_map", env=env, side="left", seed=seed, maps=maps)
-    right = agents.make_policy("action_map", env=env, side="right", seed=seed + 1, maps=maps)
+    right = agents.make_policy(
+        "action_map", env=env, side="right", seed=seed + 1, maps=maps
+    )
     t0, c0 = time.perf_counter(), time.process_time()
     obs, _ = env.reset(seed=seed)
     left.reset(seed)
@@ -89,9 +111,14 @@ def full_match(seed: int, maps: MapConfig) -> dict:
         a.update(right.act(obs))
         obs, *_ = env.step(a)
         steps += 1
-    return {"seconds": time.perf_counter() - t0, "cpu": time.process_time() - c0,
-            "steps": steps, "score": env.score,
-            "clock": env.sim.time, "mode": env.sim.play_mode}  # fmt: skip
+    return {
+        "seconds": time.perf_counter() - t0,
+        "cpu": time.process_time() - c0,
+        "steps": steps,
+        "score": env.score,
+        "clock": env.sim.time,
+        "mode": env.sim.play_mode,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -102,10 +129,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-match", action="store_true", help="skip the full match")
     args = p.parse_args(argv)
     maps = MapConfig() if args.grid == "default" else MapConfig.fast()
-    print(f"python {platform.python_version()}, numpy {np.__version__}, "
-          f"{platform.processor() or platform.machine()}, {os.cpu_count()} cpus; "
-          f"grids {maps.vgrid.n_dir}x{maps.vgrid.n_speed} / {maps.igrid.n_dir}x"
-          f"{maps.igrid.n_mag}")  # fmt: skip
+    print(
+        f"python {platform.python_version()}, numpy {np.__version__}, "
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cpus; "
+        f"grids {maps.vgrid.n_dir}x{maps.vgrid.n_speed} / {maps.igrid.n_dir}x"
+        f"{maps.igrid.n_mag}"
+    )
     t0 = time.perf_counter()
     decisions(5, args.seed, maps)  # compile / load the numba cache
     print(f"warm-up (numba cache): {time.perf_counter() - t0:.1f} s")
@@ -118,20 +147,26 @@ def main(argv: list[str] | None = None) -> int:
     print(f"                           cpu  {_stats(d['cpu_both'])}")
     k = d["kick"]
     if k.any() and (~k).any():
-        print(f"  22 players, cycles with a kick decision ({k.mean():.0%}): "
-              f"{_stats(d['both'][k])}")
+        print(
+            f"  22 players, cycles with a kick decision ({k.mean():.0%}): "
+            f"{_stats(d['both'][k])}"
+        )
         print(f"  22 players, cycles without:               {_stats(d['both'][~k])}")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"  (load average {load:.2f}: wall times include other processes' share of the "
-          f"cores; cpu = this thread's CPU time)")  # fmt: skip
+    print(
+        f"  (load average {load:.2f}: wall times include other processes' share of the "
+        f"cores; cpu = this thread's CPU time)"
+    )
     med = float(np.median(d["both"]))
     print(f"  target 22 players <= 5 ms median: {'met' if med <= 5.0 else 'NOT met'}")
     if not args.no_match:
         m = full_match(args.seed, maps)
-        print(f"full 11v11 match action_map v action_map: {m['steps']} steps (server clock "
-              f"{m['clock']}, {m['mode']}), score {m['score'][0]}-{m['score'][1]}, "
-              f"{m['seconds']:.1f} s end to end, {m['cpu']:.1f} s cpu "
-              f"({1e3 * m['seconds'] / max(m['steps'], 1):.2f} ms/step)")  # fmt: skip
+        print(
+            f"full 11v11 match action_map v action_map: {m['steps']} steps (server clock "
+            f"{m['clock']}, {m['mode']}), score {m['score'][0]}-{m['score'][1]}, "
+            f"{m['seconds']:.1f} s end to end, {m['cpu']:.1f} s cpu "
+            f"({1e3 * m['seconds'] / max(m['steps'], 1):.2f} ms/step)"
+        )
         print(f"  target <= 60 s: {'met' if m['seconds'] <= 60.0 else 'NOT met'}")
     return 0
 

@@ -26,7 +26,12 @@ from __future__ import annotations
 
 import os
 
-for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+for _var in (
+    "NUMBA_NUM_THREADS",
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+):
     os.environ.setdefault(_var, "1")
 
 import argparse
@@ -58,13 +63,23 @@ def soccer_model(config: str, workers: int | None) -> tuple[Any, Any, int]:
         cfg.workers = workers
     venv = make_vec_env(cfg)
     model = algo_class(cfg.resolved_algo)(
-        "MlpPolicy", venv, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps,
-        batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, gamma=cfg.gamma,
-        gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
-        vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm,
-        policy_kwargs={"net_arch": list(cfg.net_arch)}, seed=cfg.seed, device="cpu",
+        "MlpPolicy",
+        venv,
+        learning_rate=cfg.learning_rate,
+        n_steps=cfg.n_steps,
+        batch_size=cfg.batch_size,
+        n_epochs=cfg.n_epochs,
+        gamma=cfg.gamma,
+        gae_lambda=cfg.gae_lambda,
+        clip_range=cfg.clip_range,
+        ent_coef=cfg.ent_coef,
+        vf_coef=cfg.vf_coef,
+        max_grad_norm=cfg.max_grad_norm,
+        policy_kwargs={"net_arch": list(cfg.net_arch)},
+        seed=cfg.seed,
+        device="cpu",
         verbose=0,
-    )  # fmt: skip
+    )
     return model, cfg, venv.num_envs * cfg.n_steps
 
 
@@ -75,13 +90,23 @@ def cartpole_model(cfg: Any) -> tuple[Any, int]:
 
     env = make_vec_env("CartPole-v1", n_envs=cfg.n_envs, seed=cfg.seed)
     model = PPO(
-        "MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps,
-        batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, gamma=cfg.gamma,
-        gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
-        vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm,
-        policy_kwargs={"net_arch": list(cfg.net_arch)}, seed=cfg.seed, device="cpu",
+        "MlpPolicy",
+        env,
+        learning_rate=cfg.learning_rate,
+        n_steps=cfg.n_steps,
+        batch_size=cfg.batch_size,
+        n_epochs=cfg.n_epochs,
+        gamma=cfg.gamma,
+        gae_lambda=cfg.gae_lambda,
+        clip_range=cfg.clip_range,
+        ent_coef=cfg.ent_coef,
+        vf_coef=cfg.vf_coef,
+        max_grad_norm=cfg.max_grad_norm,
+        policy_kwargs={"net_arch": list(cfg.net_arch)},
+        seed=cfg.seed,
+        device="cpu",
         verbose=0,
-    )  # fmt: skip
+    )
     return model, cfg.n_envs * cfg.n_steps
 
 
@@ -116,8 +141,12 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--rounds", type=int, default=3, help="interleaved rounds (median)")
     p.add_argument("--rollouts", type=int, default=2, help="rollouts timed per figure")
-    p.add_argument("--workers", type=int, default=None,
-                   help="override the configs' workers (0: in-process)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="override the configs' workers (0: in-process)",
+    )
     p.add_argument("--configs", nargs="+", default=["1v1_raw", "1v1_options"])
     args = p.parse_args(argv)
     if args.rounds < 1 or args.rollouts < 1:
@@ -126,8 +155,10 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     torch.set_num_threads(1)
-    print(f"python {platform.python_version()}, torch {torch.__version__}, "
-          f"{os.cpu_count()} CPUs, {platform.machine()}")  # fmt: skip
+    print(
+        f"python {platform.python_version()}, torch {torch.__version__}, "
+        f"{os.cpu_count()} CPUs, {platform.machine()}"
+    )
     print(f"before: {_load()}")
     models: dict[str, tuple[Any, int]] = {}
     first_cfg = None
@@ -137,13 +168,17 @@ def main(argv: list[str] | None = None) -> int:
         first_cfg = first_cfg or cfg
         model.learn(per_rollout, reset_num_timesteps=False)  # warm-up rollout
         models[name] = (model, per_rollout)
-        print(f"  {name}: prior {cfg.prior}, {cfg.resolved_algo}, {cfg.n_envs} envs, "
-              f"workers {cfg.workers}, vs {cfg.opponents}; set up + warm-up "
-              f"{time.perf_counter() - t0:.1f} s")  # fmt: skip
+        print(
+            f"  {name}: prior {cfg.prior}, {cfg.resolved_algo}, {cfg.n_envs} envs, "
+            f"workers {cfg.workers}, vs {cfg.opponents}; set up + warm-up "
+            f"{time.perf_counter() - t0:.1f} s"
+        )
     c = first_cfg
-    print(f"PPO settings: n_envs {c.n_envs}, n_steps {c.n_steps}, batch {c.batch_size}, "
-          f"epochs {c.n_epochs}, lr {c.learning_rate}, ent_coef {c.ent_coef}, "
-          f"net_arch {list(c.net_arch)}, torch threads 1")  # fmt: skip
+    print(
+        f"PPO settings: n_envs {c.n_envs}, n_steps {c.n_steps}, batch {c.batch_size}, "
+        f"epochs {c.n_epochs}, lr {c.learning_rate}, ent_coef {c.ent_coef}, "
+        f"net_arch {list(c.net_arch)}, torch threads 1"
+    )
     cart, per_cart = cartpole_model(c)
     cart.learn(per_cart, reset_num_timesteps=False)
     order = ["CartPole-v1", *models]
@@ -155,28 +190,41 @@ def main(argv: list[str] | None = None) -> int:
             wall, cpu = timed_learn(model, per * args.rollouts)
             rates[name].append(wall)
             cpu_rates[name].append(cpu)
-        print(f"  round {r + 1}: " + "  ".join(f"{k} {rates[k][-1]:7.0f}" for k in order)
-              + f"   ({_load()})")  # fmt: skip
+        print(
+            f"  round {r + 1}: "
+            + "  ".join(f"{k} {rates[k][-1]:7.0f}" for k in order)
+            + f"   ({_load()})"
+        )
     print(f"after: {_load()}")
     base = statistics.median(rates["CartPole-v1"])
     cpu_base = statistics.median(cpu_rates["CartPole-v1"])
-    print("\nenv steps per wall second (the target) and per CPU second of all the run's "
-          "processes (workers included; independent of the parallelism)")
-    print(f"{'loop':<14}{'steps/s':>9}{'of CartPole':>13}{'target':>8}  {'result':<14}"
-          f"{'steps/CPU-s':>12}{'of CartPole':>13}  per-round ratios (wall)")  # fmt: skip
-    print(f"{'CartPole-v1':<14}{base:>9.0f}{'100 %':>13}{'':>8}  {'':<14}{cpu_base:>12.0f}"
-          f"{'100 %':>13}")  # fmt: skip
+    print(
+        "\nenv steps per wall second (the target) and per CPU second of all the run's "
+        "processes (workers included; independent of the parallelism)"
+    )
+    print(
+        f"{'loop':<14}{'steps/s':>9}{'of CartPole':>13}{'target':>8}  {'result':<14}"
+        f"{'steps/CPU-s':>12}{'of CartPole':>13}  per-round ratios (wall)"
+    )
+    print(
+        f"{'CartPole-v1':<14}{base:>9.0f}{'100 %':>13}{'':>8}  {'':<14}{cpu_base:>12.0f}"
+        f"{'100 %':>13}"
+    )
     for name in models:
         med = statistics.median(rates[name])
         ratio = med / base
         cmed = statistics.median(cpu_rates[name])
         per_round = [a / b for a, b in zip(rates[name], rates["CartPole-v1"])]
         target = TARGETS.get(name)
-        verdict = "" if target is None else ("met" if ratio >= target else "target missed")
+        verdict = (
+            "" if target is None else ("met" if ratio >= target else "target missed")
+        )
         tgt = f"{100 * target:.0f} %" if target is not None else "-"
-        print(f"{name:<14}{med:>9.0f}{100 * ratio:>11.1f} %{tgt:>8}  {verdict:<14}"
-              f"{cmed:>12.0f}{100 * cmed / cpu_base:>11.1f} %  "
-              f"{', '.join(f'{100 * x:.0f} %' for x in per_round)}")  # fmt: skip
+        print(
+            f"{name:<14}{med:>9.0f}{100 * ratio:>11.1f} %{tgt:>8}  {verdict:<14}"
+            f"{cmed:>12.0f}{100 * cmed / cpu_base:>11.1f} %  "
+            f"{', '.join(f'{100 * x:.0f} %' for x in per_round)}"
+        )
     for model, _ in models.values():
         model.get_env().close()
     return 0

@@ -28,7 +28,9 @@ def test_registry_resolves_names():
 def test_every_policy_returns_valid_actions_for_its_own_team(name, action_kind):
     env = soccer_env.parallel_env("3v3", action_kind=action_kind, max_cycles=40)
     obs, _ = env.reset(seed=1)
-    pols = {s: agents.make_policy(name, env=env, side=s, seed=3) for s in ("left", "right")}
+    pols = {
+        s: agents.make_policy(name, env=env, side=s, seed=3) for s in ("left", "right")
+    }
     for p in pols.values():
         p.reset(3)
     for _ in range(40):
@@ -37,8 +39,11 @@ def test_every_policy_returns_valid_actions_for_its_own_team(name, action_kind):
             a = p.act(obs)
             assert set(a) == {x for x in env.agents if x.startswith(side)}
             for agent, act in a.items():
-                assert env.action_space(agent).contains(np.asarray(act, dtype=np.float32)
-                                                        if action_kind == "commands" else act)
+                assert env.action_space(agent).contains(
+                    np.asarray(act, dtype=np.float32)
+                    if action_kind == "commands"
+                    else act
+                )
             actions.update(a)
         obs, *_ = env.step(actions)
         if not env.agents:
@@ -94,14 +99,18 @@ def test_nearest_discrete_command():
 
 
 def test_action_map_scores_against_random_1v1():
-    res = agents.play_match("action_map", "random", scenario="1v1", seed=0, max_cycles=400)
+    res = agents.play_match(
+        "action_map", "random", scenario="1v1", seed=0, max_cycles=400
+    )
     assert res["score"][0] >= 1 and res["score"][1] == 0
     assert res["cycles"] == 400 and res["left"] == "action_map"
     assert all(side == "left" for _, side in res["goals"])
 
 
 def test_action_map_plays_on_the_right_too():
-    res = agents.play_match("random", "action_map", scenario="3v3", seed=1, max_cycles=500)
+    res = agents.play_match(
+        "random", "action_map", scenario="3v3", seed=1, max_cycles=500
+    )
     assert res["score"][1] >= 1 and res["score"][0] == 0
 
 
@@ -112,7 +121,9 @@ def test_action_map_beats_chaser_across_seeds():
 
     gd = []
     for seed in range(5):
-        left, right = ("action_map", "chaser") if seed % 2 == 0 else ("chaser", "action_map")
+        left, right = (
+            ("action_map", "chaser") if seed % 2 == 0 else ("chaser", "action_map")
+        )
         res = agents.play_match(left, right, scenario="3v3", seed=seed, max_cycles=1000)
         ours, theirs = res["score"] if seed % 2 == 0 else res["score"][::-1]
         gd.append(ours - theirs)
@@ -133,7 +144,9 @@ def test_action_map_beats_both_baselines_in_11v11(opp):
     gd = []
     for seed in range(5):
         left, right = ("action_map", opp) if seed % 2 == 0 else (opp, "action_map")
-        res = agents.play_match(left, right, scenario="11v11", seed=seed, max_cycles=1500)
+        res = agents.play_match(
+            left, right, scenario="11v11", seed=seed, max_cycles=1500
+        )
         ours, theirs = res["score"] if seed % 2 == 0 else res["score"][::-1]
         gd.append(ours - theirs)
     assert mean_ci_t(gd)[1][0] > 0.0, gd
@@ -142,8 +155,22 @@ def test_action_map_beats_both_baselines_in_11v11(opp):
 def test_rollout_cli(capsys, tmp_path):
     from agents.cli import rollout_main
 
-    assert rollout_main(["--scenario", "1v1", "--left", "action_map", "--right", "random",
-                         "--cycles", "150", "--quiet"]) == 0  # fmt: skip
+    assert (
+        rollout_main(
+            [
+                "--scenario",
+                "1v1",
+                "--left",
+                "action_map",
+                "--right",
+                "random",
+                "--cycles",
+                "150",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "action_map" in out and "random" in out and "150 steps" in out
     assert rollout_main(["--scenario", "nope", "--quiet"]) == 2
@@ -153,13 +180,53 @@ def test_maps_cli_draws_the_maps(tmp_path, capsys):
     pytest.importorskip("matplotlib")
     from agents.cli import maps_main
 
-    rc = maps_main(["--scenario", "1v1", "--cycle", "3", "--player", "left_1", "--out",
-                    str(tmp_path), "--maps", "GotoBall;filter(GotoBall, 11);MakeGoal",
-                    "--name", "fig.png"])  # fmt: skip
+    rc = maps_main(
+        [
+            "--scenario",
+            "1v1",
+            "--cycle",
+            "3",
+            "--player",
+            "left_1",
+            "--out",
+            str(tmp_path),
+            "--maps",
+            "GotoBall;filter(GotoBall, 11);MakeGoal",
+            "--name",
+            "fig.png",
+        ]
+    )
     assert rc == 0 and (tmp_path / "fig.png").stat().st_size > 1000
-    rc = maps_main(["--scenario", "1v1", "--cycle", "5", "--player", "right_1", "--out",
-                    str(tmp_path / "all"), "--maps", "GotoBall;CatchBall;AvoidOpp_1"])  # fmt: skip
+    rc = maps_main(
+        [
+            "--scenario",
+            "1v1",
+            "--cycle",
+            "5",
+            "--player",
+            "right_1",
+            "--out",
+            str(tmp_path / "all"),
+            "--maps",
+            "GotoBall;CatchBall;AvoidOpp_1",
+        ]
+    )
     assert rc == 0
-    assert len(list((tmp_path / "all").glob("right_1_c5_*.png"))) == 4  # 3 maps, overview
-    assert maps_main(["--scenario", "1v1", "--cycle", "1", "--player", "left_9", "--out",
-                      str(tmp_path)]) == 2  # fmt: skip
+    assert (
+        len(list((tmp_path / "all").glob("right_1_c5_*.png"))) == 4
+    )  # 3 maps, overview
+    assert (
+        maps_main(
+            [
+                "--scenario",
+                "1v1",
+                "--cycle",
+                "1",
+                "--player",
+                "left_9",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 2
+    )

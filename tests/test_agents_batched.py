@@ -53,7 +53,9 @@ def recorded() -> list[list[dict]]:
 
 
 def _envs() -> list:
-    return [soccer_env.parallel_env(sc, max_cycles=n, **ov) for sc, _, n, _, _, ov in CASES]
+    return [
+        soccer_env.parallel_env(sc, max_cycles=n, **ov) for sc, _, n, _, _, ov in CASES
+    ]
 
 
 def _bits(x) -> tuple:
@@ -61,8 +63,20 @@ def _bits(x) -> tuple:
     return (a.dtype.str, a.shape, a.tobytes())
 
 
-WORLD_FIELDS = ("ball", "ball_vel", "us_pos", "us_vel", "us_body", "us_stamina", "us_goalie",
-                "us_kickable", "them_pos", "them_vel", "them_body", "them_goalie")  # fmt: skip
+WORLD_FIELDS = (
+    "ball",
+    "ball_vel",
+    "us_pos",
+    "us_vel",
+    "us_body",
+    "us_stamina",
+    "us_goalie",
+    "us_kickable",
+    "them_pos",
+    "them_vel",
+    "them_body",
+    "them_goalie",
+)
 
 
 def _same_world(a, b) -> None:
@@ -76,7 +90,9 @@ def _same_world(a, b) -> None:
     assert _bits(a.ball_path()) == _bits(b.ball_path())
     for h in (13, 15, 18, 50, 120):  # shorter paths are the first rows of the long one
         vel = np.zeros(2) if held else b.ball_vel
-        assert _bits(a.ball_path(h)) == _bits(ball_path(b.ball, vel, h, b.model.ball_decay))
+        assert _bits(a.ball_path(h)) == _bits(
+            ball_path(b.ball, vel, h, b.model.ball_decay)
+        )
     assert _bits(a.intercepts()) == _bits(b.intercepts())
     assert _bits(a.ball_dists()[0]) == _bits(b.ball_dists()[0])
     assert _bits(a.ball_dists()[1]) == _bits(b.ball_dists()[1])
@@ -105,8 +121,13 @@ def test_batched_worlds_are_build_world(recorded):
         for batch in per_layout.values():
             team0 = batch[0][0]
             stacked = np.stack([obs[a] for _, ags, _, obs in batch for a in ags])
-            got = build_worlds(stacked, [(rows, team.agents) for team, _, rows, _ in batch],
-                               team0.obs_kind, team0.model, True)  # fmt: skip
+            got = build_worlds(
+                stacked,
+                [(rows, team.agents) for team, _, rows, _ in batch],
+                team0.obs_kind,
+                team0.model,
+                True,
+            )
             for (team, ags, rows, obs), w in zip(batch, got):
                 view = team.decode(obs, ags)
                 want = build_world(view, rows, team.agents, team.model, True)
@@ -141,19 +162,29 @@ def test_batched_commands_are_the_one_player_path(side, recorded):
             acted = acting[i].act(o)
             assert want.keys() == g.keys() == acted.keys()
             for a in want:
-                assert _bits(want[a]) == _bits(g[a]) == _bits(acted[a]), (CASES[i], t, a)
+                assert _bits(want[a]) == _bits(g[a]) == _bits(acted[a]), (
+                    CASES[i],
+                    t,
+                    a,
+                )
             dw, dg = single[i].last, batched[i].last
             assert [(d.task, d.subtask, d.command) for d in dw.values()] == [
-                (d.task, d.subtask, d.command) for d in dg.values()]  # fmt: skip
+                (d.task, d.subtask, d.command) for d in dg.values()
+            ]
             assert _bits(single[i].effort) == _bits(batched[i].effort)
-            assert (single[i].taker_lock, single[i].last_touch_us, single[i].catch_ban) == (
-                batched[i].taker_lock, batched[i].last_touch_us, batched[i].catch_ban)  # fmt: skip
+            assert (
+                single[i].taker_lock,
+                single[i].last_touch_us,
+                single[i].catch_ban,
+            ) == (batched[i].taker_lock, batched[i].last_touch_us, batched[i].catch_ban)
             for d in dw.values():
                 tasks[d.task] = tasks.get(d.task, 0) + 1
     # the situations cover running, kicking, set pieces and the goalie
     for task in ("CatchBall", "MovetoDefloc", "SpecialSituation"):
         assert tasks.get(task, 0) > 20, tasks
-    assert sum(tasks.get(k, 0) for k in ("MakeGoal", "Pass", "Dribble", "Clear")) >= 5, tasks
+    assert (
+        sum(tasks.get(k, 0) for k in ("MakeGoal", "Pass", "Dribble", "Clear")) >= 5
+    ), tasks
     assert sum(tasks.values()) > 2500
 
 
@@ -173,11 +204,15 @@ def test_perceive_many_is_perceive(recorded):
             _same_world(one[i].world, many[i].world)
             a, b = one[i].team, many[i].team
             assert _bits(a.deflocs) == _bits(b.deflocs)
-            assert (a.kicker, a.mode_cycles, a.taker_lock) == (b.kicker, b.mode_cycles,
-                                                                b.taker_lock)  # fmt: skip
+            assert (a.kicker, a.mode_cycles, a.taker_lock) == (
+                b.kicker,
+                b.mode_cycles,
+                b.taker_lock,
+            )
             if t % 5 == 0:  # the decisions on demand (not recorded: the memory stays)
                 assert [d.command for d in one[i].last.values()] == [
-                    d.command for d in many[i].last.values()]  # fmt: skip
+                    d.command for d in many[i].last.values()
+                ]
 
 
 @pytest.mark.parametrize("prior", ["options", "grid", "maps_obs"])

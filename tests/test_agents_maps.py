@@ -38,7 +38,9 @@ GRID = VelocityGrid(72, 11, MODEL.v_max)
 
 
 def _sim(p, u, body_deg):
-    sim = Simulator(ServerParams().noise_off(), n_left=1, n_right=0, play_mode="play_on")
+    sim = Simulator(
+        ServerParams().noise_off(), n_left=1, n_right=0, play_mode="play_on"
+    )
     sim.pos[1] = p
     sim.vel[1] = u
     sim.body[0] = sim.body_c[0] = math.radians(body_deg)
@@ -56,7 +58,9 @@ def _run_cell(sim, theta, v, cycles):
         rel = math.remainder(target - body, 2 * math.pi)
         u = sim.vel[1]
         if abs(rel) > 1e-9:
-            sim.command(0, commands.Turn(control.turn_moment(rel, float(math.hypot(*u)), MODEL)))
+            sim.command(
+                0, commands.Turn(control.turn_moment(rel, float(math.hypot(*u)), MODEL))
+            )
         elif v > 0:
             cell = control.Cell(0, 1, 0.0, v, 1.0)
             cmd = control.velocity_command(cell, u, body, 1.0, MODEL)
@@ -67,19 +71,23 @@ def _run_cell(sim, theta, v, cycles):
 
 
 # ----------------------------------------------------------------------------- §12.1
-@pytest.mark.parametrize("u, body, theta, v", [
-    ((0.0, 0.0), 0.0, 0.0, 1.0),
-    ((0.0, 0.0), 30.0, math.radians(-75.0), 0.6),
-    ((0.3, 0.1), 10.0, math.radians(120.0), 0.9),
-    ((0.38, 0.0), 0.0, math.radians(180.0), 1.0),  # 3 turn cycles at full speed
-    ((0.0, 0.9), 0.0, 0.0, 1.0),  # the server's speed clip acts
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "u, body, theta, v",
+    [
+        ((0.0, 0.0), 0.0, 0.0, 1.0),
+        ((0.0, 0.0), 30.0, math.radians(-75.0), 0.6),
+        ((0.3, 0.1), 10.0, math.radians(120.0), 0.9),
+        ((0.38, 0.0), 0.0, math.radians(180.0), 1.0),  # 3 turn cycles at full speed
+        ((0.0, 0.9), 0.0, 0.0, 1.0),  # the server's speed clip acts
+    ],
+)
 def test_trajectory_table_matches_the_simulator(u, body, theta, v):
     """M1 reproduces the server update (turn inertia, dash, decay, speed clip) to 1e-6."""
     p = np.array([1.0, -2.0])
     T = 20
-    table = trajectory_table(p, np.array(u), math.radians(body), np.array([theta]),
-                             np.array([v]), T, MODEL)  # fmt: skip
+    table = trajectory_table(
+        p, np.array(u), math.radians(body), np.array([theta]), np.array([v]), T, MODEL
+    )
     sim_path = _run_cell(_sim(p, u, body), theta, v, T)
     assert np.abs(table[0, 0] - sim_path).max() < 1e-6
 
@@ -87,7 +95,11 @@ def test_trajectory_table_matches_the_simulator(u, body, theta, v):
 def test_turn_cycles():
     assert turn_cycles(np.radians([0.0, 5.0, 180.0]), 0.0, MODEL).tolist() == [0, 1, 1]
     # running (reported speed 0.4): ≤ 60° in one turn, 90° two, 180° three
-    assert turn_cycles(np.radians([60.0, 90.0, 180.0]), 0.4, MODEL).tolist() == [1, 2, 3]
+    assert turn_cycles(np.radians([60.0, 90.0, 180.0]), 0.4, MODEL).tolist() == [
+        1,
+        2,
+        3,
+    ]
 
 
 def test_reach_kernel_matches_the_numpy_reference():
@@ -111,7 +123,9 @@ def test_reach_kernel_matches_the_numpy_reference():
 
 # ----------------------------------------------------------------------------- §12.2
 def _fig1_times():
-    target = np.array([8.0, 5.0])  # ahead-left (+y is the agent's left in the body frame)
+    target = np.array(
+        [8.0, 5.0]
+    )  # ahead-left (+y is the agent's left in the body frame)
     path = np.broadcast_to(target, (101, 2))
     return target, reach_times(np.zeros(2), np.zeros(2), 0.0, GRID, path, 1.0, MODEL)
 
@@ -123,7 +137,10 @@ def test_fig1_goto_map_of_a_stationary_target():
     bearing = math.atan2(target[1], target[0])
     # a thin wedge of directions around the bearing, across all speeds > 0
     assert len(rows) <= 4
-    assert all(abs(math.remainder(GRID.dirs[i] - bearing, 2 * math.pi)) < math.radians(10) for i in rows)
+    assert all(
+        abs(math.remainder(GRID.dirs[i] - bearing, 2 * math.pi)) < math.radians(10)
+        for i in rows
+    )
     fast_enough = GRID.speeds * 100 >= math.hypot(*target)  # within the horizon
     assert reach[rows][:, fast_enough].all() and not reach[:, ~fast_enough].any()
     m = goto_map(t, GRID)
@@ -131,8 +148,12 @@ def test_fig1_goto_map_of_a_stationary_target():
     assert best.i in rows
     # the heaviest cell is the fastest speed that still shortens the arrival
     times = t[best.i]
-    assert times[best.j] == pytest.approx(np.nanmin(np.where(reach[best.i], times, np.nan)))
-    assert all(times[j] > times[best.j] + 1e-6 for j in range(best.j) if reach[best.i, j])
+    assert times[best.j] == pytest.approx(
+        np.nanmin(np.where(reach[best.i], times, np.nan))
+    )
+    assert all(
+        times[j] > times[best.j] + 1e-6 for j in range(best.j) if reach[best.i, j]
+    )
     # propagation: positive everywhere, decreasing away from the wedge
     assert (m.weights > 0).all()
     i0 = best.i
@@ -166,8 +187,13 @@ def test_executing_the_best_goto_action_reaches_the_object():
 # ----------------------------------------------------------------------------- §12.3
 def _fig3(obstacle):
     """A moving target (the ball) and a stationary obstacle (an opponent)."""
-    w = make_world(MODEL, ball=(12.0, -8.0), ball_vel=(0.0, 0.8), us=[(0.0, 0.0, 0.0)],
-                   them=[obstacle])  # fmt: skip
+    w = make_world(
+        MODEL,
+        ball=(12.0, -8.0),
+        ball_vel=(0.0, 0.8),
+        us=[(0.0, 0.0, 0.0)],
+        them=[obstacle],
+    )
     ctx = MapContext(w, 0)
     goto = ctx.goto_ball()
     avoid = filter_time(ctx.avoid_opp(0), 30.0)
@@ -216,7 +242,9 @@ def test_fig5_forbidden_sector():
     fwd = np.flatnonzero(np.abs(g.dirs) <= math.radians(20))  # kicks through the agent
     assert (fs[fwd] == 0).all()
     weak = g.mags < 0.2
-    assert (fs[:, weak] == 0).all()  # weak impulses leave the ball running into the agent
+    assert (
+        fs[:, weak] == 0
+    ).all()  # weak impulses leave the ball running into the agent
     assert (fs[:, g.mags <= 0.3 + 1e-9] == 0).mean() > 0.6
     back = int(np.argmin(np.abs(np.abs(g.dirs) - math.pi)))
     allowed = g.mags[fs[back] > 0]
@@ -227,13 +255,16 @@ def test_fig5_forbidden_sector():
 
 
 def test_feasible_mask_and_kick_inversion_give_the_intended_ball_velocity():
-    sim = Simulator(ServerParams().noise_off(), n_left=1, n_right=0, play_mode="play_on")
+    sim = Simulator(
+        ServerParams().noise_off(), n_left=1, n_right=0, play_mode="play_on"
+    )
     sim.pos[1] = (0.0, 0.0)
     sim.body[0] = sim.body_c[0] = math.radians(20.0)
     sim.pos[0] = (0.5, 0.4)
     sim.vel[0] = (0.3, -0.2)
-    w = make_world(MODEL, ball=tuple(sim.pos[0]), ball_vel=tuple(sim.vel[0]),
-                   us=[(0.0, 0.0, 20.0)])  # fmt: skip
+    w = make_world(
+        MODEL, ball=tuple(sim.pos[0]), ball_vel=tuple(sim.vel[0]), us=[(0.0, 0.0, 20.0)]
+    )
     ctx = MapContext(w, 0)
     feas = ctx.feasible()
     g = ctx.igrid
@@ -245,18 +276,21 @@ def test_feasible_mask_and_kick_inversion_give_the_intended_ball_velocity():
     before = sim.vel[0].copy()
     sim.command(0, cmd)
     sim.step()
-    expected = before + g.mags[k] * np.array([math.cos(math.radians(20) + g.dirs[i]),
-                                              math.sin(math.radians(20) + g.dirs[i])])
+    expected = before + g.mags[k] * np.array(
+        [math.cos(math.radians(20) + g.dirs[i]), math.sin(math.radians(20) + g.dirs[i])]
+    )
     # the stored velocity is after the cycle's decay
     assert np.allclose(sim.vel[0] / MODEL.ball_decay, expected, atol=1e-9)
-    assert not feas[0, k + 1:].any()
+    assert not feas[0, k + 1 :].any()
 
 
 # ----------------------------------------------------------------------------- §12.6
 def test_propagation_equals_brute_force_and_only_raises_weights():
     rng = np.random.default_rng(0)
     for _ in range(20):
-        t = np.where(rng.random(GRID.shape) < 0.05, rng.uniform(0, 60, GRID.shape), np.inf)
+        t = np.where(
+            rng.random(GRID.shape) < 0.05, rng.uniform(0, 60, GRID.shape), np.inf
+        )
         pd, ps = bin_penalties(GRID, 2.0, 2.0)
         fast = propagate(t, GRID)
         assert np.allclose(fast, propagate_reference(t, pd, ps))
@@ -281,11 +315,15 @@ def test_avoid_is_negated_goto_and_alone_triggers_nothing():
 def test_mav_gives_sign_and_time_of_the_earliest_event():
     rng = np.random.default_rng(1)
     g = ImpulseGrid(36, 9)
-    times = [np.where(rng.random(g.shape) < 0.6, rng.uniform(0, 40, g.shape), np.inf)
-             for _ in range(4)]  # fmt: skip
+    times = [
+        np.where(rng.random(g.shape) < 0.6, rng.uniform(0, 40, g.shape), np.inf)
+        for _ in range(4)
+    ]
     signs = [1, -1, -1, 1]
-    maps = [ActionMap(s * weights_from_times(t), g, f"m{k}")
-            for k, (s, t) in enumerate(zip(signs, times))]  # fmt: skip
+    maps = [
+        ActionMap(s * weights_from_times(t), g, f"m{k}")
+        for k, (s, t) in enumerate(zip(signs, times))
+    ]
     m = mav(*maps)
     stack = np.stack(times)
     first = stack.min(axis=0)
@@ -314,9 +352,13 @@ def test_filter_mask_and_readout_rules():
     assert best_action(ActionMap(all_zero, g)) is None
     # the velocity command of a cell
     assert control.velocity_command(None, np.zeros(2), 0.0, 1.0, MODEL) is None
-    turn = control.velocity_command(control.Cell(2, 1, math.radians(90), 0.5, 1), np.zeros(2), 0, 1, MODEL)
+    turn = control.velocity_command(
+        control.Cell(2, 1, math.radians(90), 0.5, 1), np.zeros(2), 0, 1, MODEL
+    )
     assert isinstance(turn, commands.Turn) and turn.moment == pytest.approx(90.0)
-    dash = control.velocity_command(control.Cell(0, 1, 0.0, 0.6, 1), np.zeros(2), 0.0, 1.0, MODEL)
+    dash = control.velocity_command(
+        control.Cell(0, 1, 0.0, 0.6, 1), np.zeros(2), 0.0, 1.0, MODEL
+    )
     assert isinstance(dash, commands.Dash) and dash.power == pytest.approx(100.0)
 
 
@@ -327,36 +369,72 @@ def test_fused_velocity_composites_equal_the_operator_form():
 
     rng = np.random.default_rng(7)
     for trial in range(12):
-        us = [tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180),
-                                                 *rng.uniform(-0.3, 0.3, 2)) for _ in range(4)]  # fmt: skip
-        them = [tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180),
-                                                   *rng.uniform(-0.3, 0.3, 2)) for _ in range(4)]  # fmt: skip
+        us = [
+            tuple(rng.uniform(-20, 20, 2))
+            + (rng.uniform(-180, 180), *rng.uniform(-0.3, 0.3, 2))
+            for _ in range(4)
+        ]
+        them = [
+            tuple(rng.uniform(-20, 20, 2))
+            + (rng.uniform(-180, 180), *rng.uniform(-0.3, 0.3, 2))
+            for _ in range(4)
+        ]
         # crowd the first player
         them[0] = (us[0][0] + 2.0, us[0][1] + 1.0, 0.0, 0.0, 0.0)
-        w = make_world(MODEL, ball=tuple(rng.uniform(-15, 15, 2)),
-                       ball_vel=tuple(rng.uniform(-1, 1, 2)), us=us, them=them,
-                       stamina=MODEL.stamina_max * (0.3 if trial % 3 == 0 else 1.0))  # fmt: skip
+        w = make_world(
+            MODEL,
+            ball=tuple(rng.uniform(-15, 15, 2)),
+            ball_vel=tuple(rng.uniform(-1, 1, 2)),
+            us=us,
+            them=them,
+            stamina=MODEL.stamina_max * (0.3 if trial % 3 == 0 else 1.0),
+        )
         ctx = MapContext(w, 0)
         loc = np.array(rng.uniform(-25, 25, 2))
-        for fused, ref in ((composites.catch_ball(ctx), composites.catch_ball(ctx, fused=False)),
-                           (composites.moveto_defloc(ctx, loc), composites.moveto_defloc(ctx, loc, fused=False)),
-                           (composites.moveto_specloc(ctx, loc), composites.moveto_specloc(ctx, loc, fused=False))):
+        for fused, ref in (
+            (composites.catch_ball(ctx), composites.catch_ball(ctx, fused=False)),
+            (
+                composites.moveto_defloc(ctx, loc),
+                composites.moveto_defloc(ctx, loc, fused=False),
+            ),
+            (
+                composites.moveto_specloc(ctx, loc),
+                composites.moveto_specloc(ctx, loc, fused=False),
+            ),
+        ):
             assert np.allclose(fused.weights, ref.weights, rtol=1e-9, atol=1e-12)
 
 
 # ------------------------------------------------------------------ ablation switches
 def _crowded_world(rng):
-    us = [tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180), 0.0, 0.0) for _ in range(3)]
-    them = [tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180), 0.0, 0.0) for _ in range(3)]
+    us = [
+        tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180), 0.0, 0.0)
+        for _ in range(3)
+    ]
+    them = [
+        tuple(rng.uniform(-20, 20, 2)) + (rng.uniform(-180, 180), 0.0, 0.0)
+        for _ in range(3)
+    ]
     them[0] = (us[0][0] + 2.0, us[0][1] + 1.0, 0.0, 0.0, 0.0)
     us[1] = (us[0][0] - 1.5, us[0][1] - 2.0, 0.0, 0.0, 0.0)
-    return make_world(MODEL, ball=tuple(rng.uniform(-15, 15, 2)),
-                      ball_vel=tuple(rng.uniform(-1, 1, 2)), us=us, them=them)  # fmt: skip
+    return make_world(
+        MODEL,
+        ball=tuple(rng.uniform(-15, 15, 2)),
+        ball_vel=tuple(rng.uniform(-1, 1, 2)),
+        us=us,
+        them=them,
+    )
 
 
-@pytest.mark.parametrize("switch", [{"avoid_opp": False}, {"avoid_team": False},
-                                    {"avoid_opp": False, "avoid_team": False},
-                                    {"propagate": False}])  # fmt: skip
+@pytest.mark.parametrize(
+    "switch",
+    [
+        {"avoid_opp": False},
+        {"avoid_team": False},
+        {"avoid_opp": False, "avoid_team": False},
+        {"propagate": False},
+    ],
+)
 def test_switched_fused_composites_equal_the_operator_form(switch):
     from agents import composites
     from agents.primitives import MapConfig
@@ -367,8 +445,13 @@ def test_switched_fused_composites_equal_the_operator_form(switch):
         ctx = MapContext(w, 0, MapConfig(**switch))
         assert ctx.cfg.fusable
         loc = np.array(rng.uniform(-25, 25, 2))
-        for fused, ref in ((composites.catch_ball(ctx), composites.catch_ball(ctx, fused=False)),
-                           (composites.moveto_defloc(ctx, loc), composites.moveto_defloc(ctx, loc, fused=False))):
+        for fused, ref in (
+            (composites.catch_ball(ctx), composites.catch_ball(ctx, fused=False)),
+            (
+                composites.moveto_defloc(ctx, loc),
+                composites.moveto_defloc(ctx, loc, fused=False),
+            ),
+        ):
             assert np.allclose(fused.weights, ref.weights, rtol=1e-9, atol=1e-12)
 
 
@@ -376,8 +459,13 @@ def test_without_avoid_opp_the_opponent_leaves_no_negative_cell():
     from agents import composites
     from agents.primitives import MapConfig
 
-    w = make_world(MODEL, ball=(12.0, -8.0), ball_vel=(0.0, 0.8), us=[(0.0, 0.0, 0.0)],
-                   them=[(6.0, -1.0, 0.0)])  # fmt: skip
+    w = make_world(
+        MODEL,
+        ball=(12.0, -8.0),
+        ball_vel=(0.0, 0.8),
+        us=[(0.0, 0.0, 0.0)],
+        them=[(6.0, -1.0, 0.0)],
+    )
     with_avoid = composites.catch_ball(MapContext(w, 0))
     without = composites.catch_ball(MapContext(w, 0, MapConfig(avoid_opp=False)))
     assert (with_avoid.weights < 0).any()
@@ -394,7 +482,9 @@ def test_without_propagation_only_reaching_cells_have_weight():
     g = ctx.goto_ball().weights
     assert reach.any() and not reach.all()
     assert (g[reach] > 0).all() and (g[~reach] == 0).all()
-    assert (MapContext(w, 0).goto_ball().weights[~reach] > 0).any()  # the default propagates
+    assert (
+        MapContext(w, 0).goto_ball().weights[~reach] > 0
+    ).any()  # the default propagates
 
 
 def test_summed_votes_are_the_sum_of_the_maps():
@@ -405,8 +495,11 @@ def test_summed_votes_are_the_sum_of_the_maps():
     ctx = MapContext(w, 0, MapConfig(combine="sum"))
     assert not ctx.cfg.fusable
     c = ctx.cfg
-    total = (ctx.goto_ball().weights + ctx.avoid_group("them", c.t_avoid_opp).weights
-             + ctx.avoid_group("us", c.t_avoid_team).weights)  # fmt: skip
+    total = (
+        ctx.goto_ball().weights
+        + ctx.avoid_group("them", c.t_avoid_opp).weights
+        + ctx.avoid_group("us", c.t_avoid_team).weights
+    )
     expect = total * ctx.stamina_mask()
     assert np.allclose(composites.catch_ball(ctx).weights, expect)
     with pytest.raises(ValueError, match="combine"):
@@ -434,12 +527,18 @@ def test_boundary_avoid_maps_push_away_from_the_touch_line():
     from agents.primitives import MapConfig
 
     # a player 1 m inside the touch line, the ball beyond it (a chase out of the pitch)
-    w = make_world(MODEL, ball=(0.0, HALF_WIDTH + 3.0), ball_vel=(0.0, 0.0),
-                   us=[(0.0, HALF_WIDTH - 1.0, 90.0)])  # fmt: skip
+    w = make_world(
+        MODEL,
+        ball=(0.0, HALF_WIDTH + 3.0),
+        ball_vel=(0.0, 0.0),
+        us=[(0.0, HALF_WIDTH - 1.0, 90.0)],
+    )
     ctx = MapContext(w, 0, MapConfig(avoid_boundary=True))
     b = ctx.avoid_boundary()
     g = ctx.vgrid
-    out = int(np.argmin(np.abs(g.dirs - 0.0)))  # body faces +y: direction 0 runs outwards
+    out = int(
+        np.argmin(np.abs(g.dirs - 0.0))
+    )  # body faces +y: direction 0 runs outwards
     assert (b.weights[out, 1:] < 0).any()
     back = int(np.argmin(np.abs(np.abs(g.dirs) - math.pi)))
     assert (b.weights[back] == 0).all()

@@ -150,8 +150,9 @@ class SB3TeamPolicy:
         return {a: self.prior.to_env(a, act) for a, act in zip(own, actions)}
 
 
-def sb3_policy(path: str, *, env: Any, side: str, seed: int | None = None,
-               **kw: Any) -> SB3TeamPolicy:  # fmt: skip
+def sb3_policy(
+    path: str, *, env: Any, side: str, seed: int | None = None, **kw: Any
+) -> SB3TeamPolicy:
     """The ``sb3:`` prefix of ``agents.make_policy`` (entry point in pyproject.toml)."""
     return SB3TeamPolicy(env, side, path, seed=seed, **kw)
 

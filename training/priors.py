@@ -335,7 +335,9 @@ class GridPrior(_MapPrior):
             return self.encode(None)
         i, j = divmod(a - self.n_vel, ctx.igrid.n_mag)
         cell = Cell(i, j, float(ctx.igrid.dirs[i]), float(ctx.igrid.mags[j]), 1.0)
-        return self.send(agent, control.impulse_command(cell, ctx.kick_factor(), ctx.model))
+        return self.send(
+            agent, control.impulse_command(cell, ctx.kick_factor(), ctx.model)
+        )
 
 
 class MapsObsPrior(_MapPrior):
@@ -377,8 +379,9 @@ class MapsObsPrior(_MapPrior):
         return action
 
 
-def begin_many(priors: Sequence[Prior], observations: Sequence[Mapping[str, np.ndarray]]
-               ) -> None:  # fmt: skip
+def begin_many(
+    priors: Sequence[Prior], observations: Sequence[Mapping[str, np.ndarray]]
+) -> None:
     """:meth:`Prior.begin` of several priors (``priors[i]`` with ``observations[i]``, each
     of its own match or side): the map priors' world models are built in one compiled
     call (:func:`agents.action_map.perceive_many`); the same state as one by one."""

@@ -140,8 +140,13 @@ class SoccerVecEnv(VecEnv):
             raise ValueError(f"workers must be an int >= 0, got {workers!r}")
         self.scenario = scenario
         self.n_matches = n_envs
-        kwargs = dict(scenario=scenario, learners=learners, prior=prior,
-                      prior_kwargs=prior_kwargs, overrides=overrides)  # fmt: skip
+        kwargs = dict(
+            scenario=scenario,
+            learners=learners,
+            prior=prior,
+            prior_kwargs=prior_kwargs,
+            overrides=overrides,
+        )
         # in-process: one group of all matches; with workers a one-match probe here
         # (spaces, checks) and the matches in the workers
         self._local = MatchGroup(n=n_envs if workers == 0 else 1, **kwargs)
@@ -164,12 +169,23 @@ class SoccerVecEnv(VecEnv):
         self._where: list[tuple[int, int]] = [(0, i) for i in range(n_envs)]
         self._bounds = [(0, n_envs)]
         if workers:
-            ctx = mp.get_context(start_method or (
-                "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"))
-            chunks = [c for c in np.array_split(np.arange(n_envs), min(workers, n_envs))]
+            ctx = mp.get_context(
+                start_method
+                or (
+                    "forkserver"
+                    if "forkserver" in mp.get_all_start_methods()
+                    else "spawn"
+                )
+            )
+            chunks = [
+                c for c in np.array_split(np.arange(n_envs), min(workers, n_envs))
+            ]
             self._bounds = [(int(c[0]), int(c[-1]) + 1) for c in chunks]
-            self._where = [(g, i - lo) for g, (lo, hi) in enumerate(self._bounds)
-                           for i in range(lo, hi)]  # fmt: skip
+            self._where = [
+                (g, i - lo)
+                for g, (lo, hi) in enumerate(self._bounds)
+                for i in range(lo, hi)
+            ]
             try:
                 for lo, hi in self._bounds:
                     self._workers.append(_Worker(ctx, dict(n=hi - lo, **kwargs)))
@@ -197,7 +213,9 @@ class SoccerVecEnv(VecEnv):
     def priors(self) -> list[dict[str, Any]]:
         """The learners' priors of every match (in-process vector envs only)."""
         if self._workers:
-            raise AttributeError("the priors live in the worker processes (workers > 0)")
+            raise AttributeError(
+                "the priors live in the worker processes (workers > 0)"
+            )
         return self._local.priors
 
     @property
@@ -268,9 +286,13 @@ class SoccerVecEnv(VecEnv):
             self.set_options(options)
         L = self.n_learners
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        per_group = [([self._seeds[i * L] for i in range(lo, hi)],
-                      [self._options[i * L] for i in range(lo, hi)])
-                     for lo, hi in self._bounds]  # fmt: skip
+        per_group = [
+            (
+                [self._seeds[i * L] for i in range(lo, hi)],
+                [self._options[i * L] for i in range(lo, hi)],
+            )
+            for lo, hi in self._bounds
+        ]
         results = self._scatter("reset", per_group)
         self._reset_seeds()
         self._reset_options()
@@ -287,7 +309,9 @@ class SoccerVecEnv(VecEnv):
             raise RuntimeError("step_wait() without step_async(); call step(actions)")
         L = self.n_learners
         acts = self._actions
-        results = self._scatter("step", [(acts[lo * L : hi * L],) for lo, hi in self._bounds])
+        results = self._scatter(
+            "step", [(acts[lo * L : hi * L],) for lo, hi in self._bounds]
+        )
         self._actions = None
         if len(results) == 1:
             obs, rew, done, infos, masks, specs = results[0]
@@ -328,7 +352,9 @@ class SoccerVecEnv(VecEnv):
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         slots = list(self._get_indices(indices))
-        return [self._on_match(k // self.n_learners, "get_attr", attr_name) for k in slots]
+        return [
+            self._on_match(k // self.n_learners, "get_attr", attr_name) for k in slots
+        ]
 
     def set_attr(
         self, attr_name: str, value: Any, indices: VecEnvIndices = None
@@ -348,10 +374,11 @@ class SoccerVecEnv(VecEnv):
             masks = self.action_masks()
             return [masks[k] for k in slots]
         return [
-            self._on_match(k // self.n_learners, "call", method_name, method_args,
-                           method_kwargs)
+            self._on_match(
+                k // self.n_learners, "call", method_name, method_args, method_kwargs
+            )
             for k in slots
-        ]  # fmt: skip
+        ]
 
     def has_attr(self, attr_name: str) -> bool:
         if attr_name == "action_masks":

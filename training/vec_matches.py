@@ -45,8 +45,15 @@ class MatchGroup:
             prior.
     """
 
-    def __init__(self, scenario: str, n: int, learners: str, prior: str,
-                 prior_kwargs: dict[str, Any] | None, overrides: dict[str, Any]) -> None:  # fmt: skip
+    def __init__(
+        self,
+        scenario: str,
+        n: int,
+        learners: str,
+        prior: str,
+        prior_kwargs: dict[str, Any] | None,
+        overrides: dict[str, Any],
+    ) -> None:
         self.envs = [soccer_env.parallel_env(scenario, **overrides) for _ in range(n)]
         sides = ("left", "right") if learners == "both" else (learners,)
         self.sides = sides
@@ -56,7 +63,9 @@ class MatchGroup:
         e0 = self.envs[0]
         self.learners = [a for a in e0.possible_agents if a.split("_")[0] in sides]
         if not self.learners:
-            raise ValueError(f"scenario {scenario!r} has no {learners} players to learn")
+            raise ValueError(
+                f"scenario {scenario!r} has no {learners} players to learn"
+            )
         self.n_learners = len(self.learners)
         self._learner_side = [a.split("_")[0] for a in self.learners]
         self.priors: list[dict[str, Prior]] = [
@@ -85,13 +94,17 @@ class MatchGroup:
         spec = self.pool[int(rng.choice(len(self.pool), p=self.pool_p))]
         cache = self._policies[i]
         if spec not in cache:
-            cache[spec] = make_team_policy(spec, env=self.envs[i], side=self.opponent_side)
+            cache[spec] = make_team_policy(
+                spec, env=self.envs[i], side=self.opponent_side
+            )
         self.opponent[i] = cache[spec]
         self.opponent_spec[i] = spec
         self.opponent[i].reset(int(rng.integers(0, 2**31 - 1)))
 
     # ------------------------------------------------------------------ episodes
-    def _reset_env(self, i: int, seed: int | None, options: dict | None) -> dict[str, np.ndarray]:
+    def _reset_env(
+        self, i: int, seed: int | None, options: dict | None
+    ) -> dict[str, np.ndarray]:
         if seed is not None:
             self._rngs[i] = np.random.default_rng(seed)
             env_seed = int(seed)
@@ -107,16 +120,27 @@ class MatchGroup:
 
     def _observe(self, i: int, obs: dict[str, np.ndarray]) -> np.ndarray:
         pri = self.priors[i]
-        return np.stack([pri[s].observe(a, obs[a])
-                         for a, s in zip(self.learners, self._learner_side)])  # fmt: skip
+        return np.stack(
+            [
+                pri[s].observe(a, obs[a])
+                for a, s in zip(self.learners, self._learner_side)
+            ]
+        )
 
-    def reset(self, seeds: Sequence[int | None],
-              options: Sequence[dict | None]) -> tuple[np.ndarray, np.ndarray | None, list]:  # fmt: skip
+    def reset(
+        self, seeds: Sequence[int | None], options: Sequence[dict | None]
+    ) -> tuple[np.ndarray, np.ndarray | None, list]:
         """Reset every match (``seeds[i]``, ``options[i]``: of match i). Returns the
         observations (n·L, dim), the masks (or ``None``) and the opponents' specs."""
-        out = [self._observe(i, self._reset_env(i, seeds[i], options[i]))
-               for i in range(len(self.envs))]  # fmt: skip
-        return np.concatenate(out).astype(np.float32), self.masks(), list(self.opponent_spec)
+        out = [
+            self._observe(i, self._reset_env(i, seeds[i], options[i]))
+            for i in range(len(self.envs))
+        ]
+        return (
+            np.concatenate(out).astype(np.float32),
+            self.masks(),
+            list(self.opponent_spec),
+        )
 
     def step(self, actions: np.ndarray) -> tuple:
         """One step of every match with the learners' ``actions`` (n·L rows).
@@ -142,8 +166,10 @@ class MatchGroup:
             stepped.append(env.step(acts))
         # the priors of every match see the new observations (also at the end: the
         # terminal observation's maps), their world models built in one call
-        begin_many([pr for pri in self.priors for pr in pri.values()],
-                   [r[0] for r, pri in zip(stepped, self.priors) for _ in pri])  # fmt: skip
+        begin_many(
+            [pr for pri in self.priors for pr in pri.values()],
+            [r[0] for r, pri in zip(stepped, self.priors) for _ in pri],
+        )
         for i, (obs, rewards, terms, truncs, env_infos) in enumerate(stepped):
             terminated, truncated = bool(terms[first]), bool(truncs[first])
             done = terminated or truncated
@@ -173,8 +199,13 @@ class MatchGroup:
         """(n·L, n_actions) legal actions of every slot now (``None``: not masked)."""
         if not self.maskable:
             return None
-        return np.stack([self.priors[i][s].mask(a) for i in range(len(self.envs))
-                         for a, s in zip(self.learners, self._learner_side)])  # fmt: skip
+        return np.stack(
+            [
+                self.priors[i][s].mask(a)
+                for i in range(len(self.envs))
+                for a, s in zip(self.learners, self._learner_side)
+            ]
+        )
 
     # ------------------------------------------------------------------ attributes
     def get_attr(self, i: int, name: str) -> Any:
