@@ -27,13 +27,14 @@ What is batched:
   bookkeeping (step count, kickable flags, restarts, truncation) and the reward terms
   ``scoring``, ``ball_progress``, ``possession``, ``first_touch`` (``settle_fast``) of a
   cycle in which the referee only counts — play_on, a set play waiting for its kick
-  (kick-off, kick-in, free kick, corner kick, indirect free kick), the wait after a goal.
+  (kick-off, kick-in, free kick, corner kick, indirect free kick), the waits after a goal
+  and after a free-kick fault.
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
 a kick taken, a tackle with a chance, a catch within reach, an allowed move, the ball
 touching a player or leaving the field, half time or time over, a stuck ball's drop, a
 set play's clearing, kick or timeout, a player beyond the field's margin, and every other
-play mode (goal kicks, offside, faults, fouls, back passes, before the kick-off) — from
+play mode (goal kicks, offside, catch faults, fouls, back passes, before the kick-off) — from
 the first point where it differs from the quiet cycle, so the result is the single env's.
 Also every cycle of a configuration the compiled referee does not know (``referee=False``,
 ``illegal_defense_number > 0``), and the reward terms other than those four
@@ -170,6 +171,8 @@ class _Tables:
                 quiet[f"{mode}_{sfx}"] = VK.QUIET_SET_PLAY
             quiet[f"indirect_free_kick_{sfx}"] = VK.QUIET_INDIRECT
             quiet[f"goal_{sfx}"] = VK.QUIET_AFTER_GOAL
+        quiet["free_kick_fault_l"] = VK.QUIET_FAULT_L
+        quiet["free_kick_fault_r"] = VK.QUIET_FAULT_R
         self.quiet_kind = np.array(
             [quiet.get(m, VK.NOT_QUIET) for m in names], dtype=np.int64
         )

@@ -42,7 +42,7 @@ BEFORE_KICK_OFF, STOPPAGE, PLAYING, TIME_OVER = range(4)
 FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
 # the cycles settle_fast can run, per play mode: none, play_on, a kick-off, a direct set
 # play (kick-in, free kick, corner kick), an indirect free kick, waiting for the kick
-# ... and the stoppage after a goal (the referee waits AFTER_GOAL_WAIT cycles)
+# ... and the stoppages after a goal and after a free-kick fault of the left / right team
 (
     NOT_QUIET,
     QUIET_PLAY_ON,
@@ -50,8 +50,14 @@ FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
     QUIET_SET_PLAY,
     QUIET_INDIRECT,
     QUIET_AFTER_GOAL,
-) = range(6)
+    QUIET_FAULT_L,
+    QUIET_FAULT_R,
+) = range(8)
 AFTER_GOAL_WAIT = 50  # referee.AFTER_GOAL_WAIT
+AFTER_FREE_KICK_FAULT_WAIT = 30  # referee.AFTER_FREE_KICK_FAULT_WAIT
+CLEAR_PLAYER_TIME = (
+    5  # referee.CLEAR_PLAYER_TIME: clearing in the last cycles of a wait
+)
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
@@ -626,7 +632,8 @@ def settle_fast(
 
     Quiet: the mode class is PLAYING, the mode one of ``quiet_kind`` (per mode code:
     play_on, or a set play waiting for its kick — kick-off, kick-in, free kick, corner
-    kick, indirect free kick) and unchanged by the commands, nobody holds the ball, the
+    kick, indirect free kick; or, mode class STOPPAGE, the waits after a goal and after a
+    free-kick fault: :func:`_stoppage_cycle`) and unchanged by the commands, nobody holds the ball, the
     ball touched nobody, it is inside the field lines, no half or time is due
     (``TimeRef``), and the referee is one this kernel knows (``referee_fast``: on, no illegal
     defence). In play_on, the ball is not stuck for the last cycle (``BallStuckRef``);
@@ -649,9 +656,10 @@ def settle_fast(
         if slow[m] != FAST:
             continue
         q = quiet_kind[ints[m, VM.MODE]]
-        if q == QUIET_AFTER_GOAL:
+        if q == QUIET_AFTER_GOAL or q == QUIET_FAULT_L or q == QUIET_FAULT_R:
             if referee_fast and cls[m] == STOPPAGE:
-                _after_goal_cycle(
+                _stoppage_cycle(
+                    q,
                     m,
                     slow,
                     ints,
@@ -674,6 +682,8 @@ def settle_fast(
                     max_ball_step2,
                     max_cycles,
                     truncated,
+                    out_x,
+                    out_y,
                 )
             else:
                 slow[m] = SLOW_REFEREE
@@ -771,7 +781,8 @@ def settle_fast(
 
 
 @njit(cache=True)
-def _after_goal_cycle(
+def _stoppage_cycle(
+    q,
     m,
     slow,
     ints,
@@ -794,12 +805,33 @@ def _after_goal_cycle(
     max_ball_step2,
     max_cycles,
     truncated,
+    out_x,
+    out_y,
 ):
-    """A cycle of the wait after a goal (:func:`settle_fast`), if the referee only counts:
-    the ball touched nobody, nobody to clear from it or to put back in the field, no
-    offside candidates to forget, the wait not over. Else ``slow[m] = SLOW_REFEREE``."""
+    """A cycle of the wait after a goal or after a free-kick fault (:func:`settle_fast`),
+    if the referee only counts: the ball touched nobody, nobody to clear from it, no
+    offside candidates to forget, the wait not over; after a goal nobody to put back in
+    the field (``FreeKickRef``: clearing the side that did not score, every cycle), after a
+    fault the ball inside the field lines (``TouchRef``; ``FreeKickRef`` clears the
+    faulting side in the wait's last ``CLEAR_PLAYER_TIME`` cycles). Else ``slow[m] =
+    SLOW_REFEREE``."""
     n = psize.shape[0]
-    quiet = not collided[m, 0] and ints[m, VM.AFTER_GOAL_TIME] + 1 <= AFTER_GOAL_WAIT
+    bx, by = pos[m, 0, 0], pos[m, 0, 1]
+    if q == QUIET_AFTER_GOAL:
+        counter = VM.AFTER_GOAL_TIME
+        t = ints[m, counter] + 1
+        quiet = t <= AFTER_GOAL_WAIT and not K.any_outside(pos[m], field_x, field_y)
+        clearing = True
+        clear = -ints[m, VM.KICK_OFF_SIDE]
+    else:  # FreeKickRef.wait("after_fault_time", side, ...)
+        counter = VM.FAULT_TIME
+        t = ints[m, counter] + 1
+        quiet = (
+            t <= AFTER_FREE_KICK_FAULT_WAIT and abs(bx) <= out_x and abs(by) <= out_y
+        )
+        clearing = t > AFTER_FREE_KICK_FAULT_WAIT - CLEAR_PLAYER_TIME
+        clear = 1 if q == QUIET_FAULT_L else -1
+    quiet = quiet and not collided[m, 0]
     if quiet and overlap[m]:
         for i in range(n):
             if touched[m, i] > 0:
@@ -808,16 +840,14 @@ def _after_goal_cycle(
         for j in range(n):
             if cand[m, j]:
                 quiet = False
-    bx, by = pos[m, 0, 0], pos[m, 0, 1]
-    if quiet:
-        clear = -ints[m, VM.KICK_OFF_SIDE]  # FreeKickRef: clearPlayersFromBall
+    if quiet and clearing:  # clearPlayersFromBall: nobody to move
         for j in range(n):
             if clear != 0 and pside[j] != clear:
                 continue
             dx, dy = bx - pos[m, 1 + j, 0], by - pos[m, 1 + j, 1]
             if not math.sqrt(dx * dx + dy * dy) > CENTER_CIRCLE_R + psize[j]:
                 quiet = False
-    if not quiet or K.any_outside(pos[m], field_x, field_y):
+    if not quiet:
         slow[m] = SLOW_REFEREE
         return
     ints[m, VM.STOPPAGE] += 1  # the clock stands
@@ -825,7 +855,7 @@ def _after_goal_cycle(
         flts[m, VM.STUCK_X] = bx
         flts[m, VM.STUCK_Y] = by
         ints[m, VM.STUCK_COUNT] = 0
-    ints[m, VM.AFTER_GOAL_TIME] += 1
+    ints[m, counter] = t
     flts[m, VM.PREV_X] = bx
     flts[m, VM.PREV_Y] = by
     catch_touched[m, 0] = False
@@ -978,6 +1008,8 @@ __all__ = [
     "QUIET_INDIRECT",
     "QUIET_KICK_OFF",
     "QUIET_PLAY_ON",
+    "QUIET_FAULT_L",
+    "QUIET_FAULT_R",
     "QUIET_SET_PLAY",
     "SLOW_COMMAND",
     "SLOW_KICK",

@@ -16,7 +16,8 @@ Columns of the integer table (``ints[m]``): :data:`MODE` (the play mode's code,
 ``cycle`` too), :data:`POSSESSION`, :data:`HALF_COUNT` (``TimeRef.half_time_count``),
 :data:`STUCK_COUNT` (``BallStuckRef.counter``), :data:`KICK_OFF_SIDE`
 (``Referee.kick_off_side``), :data:`KICK_TIMER` (``FreeKickRef.timer``),
-:data:`AFTER_GOAL_TIME` (``TouchRef.after_goal_time``). Of the float table (``flts[m]``):
+:data:`AFTER_GOAL_TIME` (``TouchRef.after_goal_time``), :data:`FAULT_TIME`
+(``FreeKickRef.after_fault_time``). Of the float table (``flts[m]``):
 :data:`STUCK_X`, :data:`STUCK_Y` (``BallStuckRef.last``), :data:`PREV_X`, :data:`PREV_Y`
 (``TouchRef.prev_ball``). ``score[m]`` is ``Referee.score`` and ``touched[m]`` is
 ``CatchRef.touched`` (both mutable in place, as the lists they replace).
@@ -34,6 +35,7 @@ __all__ = [
     "AFTER_GOAL_TIME",
     "CYCLE",
     "ENV_CYCLE",
+    "FAULT_TIME",
     "HALF_COUNT",
     "HOLDER",
     "KICK_OFF_SIDE",
@@ -68,8 +70,9 @@ __all__ = [
     KICK_OFF_SIDE,
     KICK_TIMER,
     AFTER_GOAL_TIME,
-) = range(12)
-N_INTS = 12
+    FAULT_TIME,
+) = range(13)
+N_INTS = 13
 STUCK_X, STUCK_Y, PREV_X, PREV_Y = range(4)
 N_FLOATS = 4
 
@@ -140,7 +143,10 @@ _PART_PROPS: dict[str, dict[str, property]] = {
         "prev_ball": _pair_columns(PREV_X, PREV_Y),
         "after_goal_time": _int_column(AFTER_GOAL_TIME),
     },
-    "free_kick_ref": {"timer": _int_column(KICK_TIMER)},
+    "free_kick_ref": {
+        "timer": _int_column(KICK_TIMER),
+        "after_fault_time": _int_column(FAULT_TIME),
+    },
     "catch_ref": {"touched": _row_view("_vtouched")},
 }
 _REF_PROPS: dict[str, property] = {
