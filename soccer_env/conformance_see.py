@@ -162,7 +162,7 @@ class SeeReplay:
         states = sorted(sc["states"], key=lambda s: s["k"])
         t0 = int(states[0]["time"])
         n_prep = len(sc.get("prep_think_phases", ()))
-        sim.time = max(0, t0 - 1 - n_prep)
+        sim.set_time(max(0, t0 - 1 - n_prep))
         for phase in sc.get("prep_think_phases", ()):
             self._players(phase.get("players", {}))
             se.step()
@@ -171,7 +171,7 @@ class SeeReplay:
         for cmd in sc.get("commands", ()):
             if cmd["k"] == -1:
                 self._players(cmd.get("players", {}))
-        sim.time = t0 - 1
+        sim.set_time(t0 - 1)
         se.step()
         self._history(states[0])
 
@@ -204,7 +204,7 @@ class SeeReplay:
                 )
             tk = _search("tackle", sb, key)
             se.tackle_count[i] = int(tk.group(2))
-            sim.tackle_cycles[i] = int(tk.group(1))
+            sim.set_tackle_wait(i, int(tk.group(1)))
             se.attention_count[i] = int(_search("focus", sb, key).group(1))
             fpm = _search("focus_point", sb, key)
             se.focus_dist[i] = float(fpm.group(1))

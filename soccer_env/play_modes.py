@@ -34,8 +34,11 @@ class PlayMode(str, Enum):
 
     side: int
 
-    __str__ = str.__str__
-    __format__ = str.__format__
+    def __str__(self) -> str:
+        return str.__str__(self)
+
+    def __format__(self, format_spec: str) -> str:
+        return str.__format__(self, format_spec)
 
     BEFORE_KICK_OFF = "before_kick_off"
     TIME_OVER = "time_over"

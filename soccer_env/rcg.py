@@ -657,7 +657,7 @@ def log_recording(
     if recording.get("referee_active"):
         from soccer_env.referee import Referee
 
-        sim.referee = Referee(sim)
+        Referee(sim)  # attaches itself (Simulator.attach_referee)
     log = GameLog(
         path,
         sim,

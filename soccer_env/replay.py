@@ -453,21 +453,15 @@ class ReplayLog:
         """Set the simulator's state to ``frame`` (positions, velocities, angles, stamina,
         play mode, clock) and return it."""
         sim = sim if sim is not None else self.simulator()
-        sim.pos[0] = frame.ball[:2]
-        sim.vel[0] = frame.ball[2:]
+        bx, by, bvx, bvy = (float(v) for v in frame.ball[:4])
+        sim.place_ball(bx, by, bvx, bvy)
         for i in range(sim.n_players):
             key = ("l" if sim.side[i] == LEFT else "r", int(sim.unum[i]))
             p = frame.players.get(key)
             if p is None:
                 continue
-            sim.pos[1 + i] = p.pos
-            sim.vel[1 + i] = p.vel
-            sim.body[i] = sim.body_c[i] = math.radians(p.body)
-            sim.neck[i] = sim.neck_c[i] = math.radians(p.neck)
-            if p.stamina:
-                sim.stamina[i], sim.effort[i], sim.recovery[i] = p.stamina[:3]
-                if len(p.stamina) > 3:
-                    sim.capacity[i] = p.stamina[3]
+            body, neck = math.radians(p.body), math.radians(p.neck)
+            sim.restore_player(i, p.pos, p.vel, body, neck, tuple(p.stamina or ()))
         sim.set_play_mode(frame.mode)
         sim.set_time(frame.time)
         self.frame = frame

@@ -34,7 +34,7 @@ Collision models (``ServerParams.collision_model``):
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Protocol
 
 import numpy as np
@@ -829,6 +829,33 @@ class Simulator:
         if vel is not None:
             self.vel[1 + i] = vel
         self.collisions()
+
+    def restore_player(
+        self,
+        i: int,
+        pos: Sequence[float],
+        vel: Sequence[float],
+        body: float,
+        neck: float,
+        stamina: Sequence[float] = (),
+    ) -> None:
+        """Player ``i`` as a game log records it (a replay's frame): position, velocity,
+        body and neck angles (radians; the neck relative to the body), and, when given,
+        ``(stamina, effort, recovery[, capacity])``. Nothing else changes and no
+        collisions are resolved: the frame is what the server saw."""
+        self.pos[1 + i] = pos
+        self.vel[1 + i] = vel
+        self.body[i] = self.body_c[i] = body
+        self.neck[i] = self.neck_c[i] = neck
+        if stamina:
+            self.stamina[i], self.effort[i], self.recovery[i] = stamina[:3]
+            if len(stamina) > 3:
+                self.capacity[i] = stamina[3]
+
+    def set_tackle_wait(self, i: int, cycles: int) -> None:
+        """Player ``i`` frozen by its last tackle for ``cycles`` more cycles (a recorded
+        sense_body's ``(tackle (expires N))``: a replay resumes the server's state)."""
+        self.tackle_cycles[i] = int(cycles)
 
     def place_players_in_field(self) -> None:
         """``Stadium::placePlayersInField``: players beyond the pitch + ``PITCH_MARGIN``

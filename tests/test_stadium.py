@@ -17,7 +17,17 @@ from soccer_env.simulator import Simulator
 
 ROOT = Path(__file__).resolve().parents[1]
 #: modules that may change a match only through the simulator's methods
-CLIENTS = ("soccer_env/referee.py", "soccer_env/scenarios.py", "soccer_env/env.py")
+CLIENTS = (
+    "soccer_env/referee.py",
+    "soccer_env/scenarios.py",
+    "soccer_env/env.py",
+    "soccer_env/replay.py",
+    "soccer_env/conformance.py",
+    "soccer_env/conformance_see.py",
+    "soccer_env/sensors.py",
+    "soccer_env/obs_see.py",
+    "agents/match.py",
+)
 
 
 def moving_sim() -> Simulator:
