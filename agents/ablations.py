@@ -51,8 +51,10 @@ import numpy as np
 
 from agents.stats import ci_text, holm, mean_ci_t, one_sample_t
 from soccer_env.config import load_toml
+from soccer_env.play_modes import CORNER_KICK, GOAL_KICK, KICK_IN, LEFT
 
-OUT_MODES = ("kick_in", "corner_kick", "goal_kick")
+#: the restarts that follow a ball out of play (whose side takes them says who put it out)
+OUT_MODES = frozenset((*KICK_IN, *CORNER_KICK, *GOAL_KICK))
 CONTROL = "control"  # the variant that changes nothing (not a comparison)
 ALPHA = 0.05
 
@@ -155,8 +157,8 @@ def play_ablation(
         tally["coll_us"] += int(hit[ours].sum())
         tally["coll_them"] += int(hit[~ours].sum())
         mode = sim.play_mode
-        if mode != state["mode"] and mode.startswith(OUT_MODES):
-            awarded = "left" if mode.endswith("_l") else "right"
+        if mode != state["mode"] and mode in OUT_MODES:
+            awarded = "left" if mode.side == LEFT else "right"
             tally["out_them" if awarded == v_side else "out_us"] += 1
         state["mode"] = mode
 
