@@ -50,7 +50,7 @@ from agents.maps import (
 )
 from agents.motion import coast_steps, in_penalty_area
 from agents.world import World
-from soccer_env.params import HALF_LENGTH, HALF_WIDTH
+from soccer_env.params import HALF_LENGTH, HALF_WIDTH, KICK_EFFECT_LOSS
 
 MAX_TURN_CYCLES = 3  # a half turn at full speed (spec §1.6.2)
 NO_PROPAGATION = 1e12  # a propagation penalty that leaves no weight (exp(−1e12/τ) = 0)
@@ -569,7 +569,8 @@ class MapContext:
             math.remainder(math.atan2(rel[1], rel[0]) - self.body, 2 * math.pi)
         )
         dist_ball = dist - m.player_size - m.ball_size
-        return 1.0 - 0.25 * dir_diff / math.pi - 0.25 * dist_ball / m.kickable_margin
+        loss = KICK_EFFECT_LOSS
+        return 1.0 - loss * dir_diff / math.pi - loss * dist_ball / m.kickable_margin
 
     def own_goal_mask(self) -> np.ndarray:
         """0 for impulses whose free ball would cross our own goal line between the

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from soccer_env.geometry import DEG2RAD, PI  # Deg2Rad(a) = a * DEG2RAD, as the server
-from soccer_env.params import EPS
+from soccer_env.params import EPS, KICK_EFFECT_LOSS
 
 try:  # pragma: no cover - exercised implicitly
     from numba import njit
@@ -606,7 +606,11 @@ def main_commands(
             eff = (
                 power
                 * kick_power_rate[i]
-                * (1.0 - 0.25 * dir_diff / PI - 0.25 * dist_ball / km)
+                * (
+                    1.0
+                    - KICK_EFFECT_LOSS * dir_diff / PI
+                    - KICK_EFFECT_LOSS * dist_ball / km
+                )
             )
             ax = eff * math.cos(direction + bc)
             ay = eff * math.sin(direction + bc)

@@ -53,6 +53,9 @@ PENALTY_SPOT_DIST = 11.0
 CORNER_ARC_R = 1.0
 WIND_WEIGHT = 10000.0
 EPS = 1.0e-10
+#: ``Player::kick``: the kick's effectiveness falls by this share per π of direction
+#: between body and ball, and by this share per kickable_margin of distance to the ball
+KICK_EFFECT_LOSS = 0.25
 CYCLE_SECONDS = 0.1
 
 COLLISION_MODELS = ("rcss", "pymunk")
