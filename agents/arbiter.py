@@ -470,7 +470,9 @@ def enter_catch(s: Situation) -> bool:
 
 
 def run_catch(s: Situation) -> Decision:
-    return Decision("Catch", control.catch_command(_catch_geometry(s) or 0.0))
+    return Decision(
+        "Catch", control.catch_command(_catch_geometry(s) or 0.0, s.world.model)
+    )
 
 
 def enter_goalie_pass(s: Situation) -> bool:

@@ -83,9 +83,13 @@ def turn_to(
     return Turn(turn_moment(rel, speed, model))
 
 
-def catch_command(rel_angle: float) -> Catch:
-    """``(catch D)`` towards the ball at ``rel_angle`` rad from the body."""
-    return Catch(float(min(max(math.degrees(rel_angle), -90.0), 90.0)))
+def catch_command(rel_angle: float, model: Model) -> Catch:
+    """``(catch D)`` towards the ball at ``rel_angle`` rad from the body, within the
+    server's ``[min_catch_angle, max_catch_angle]``."""
+    p = model.params
+    return Catch(
+        float(min(max(math.degrees(rel_angle), p.min_catch_angle), p.max_catch_angle))
+    )
 
 
 __all__ = [
