@@ -89,11 +89,21 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from soccer_env import vector_kernels as VK
-from soccer_env import vector_match as VM
+from soccer_env import vector_kernels
+from soccer_env import vector_match
 from soccer_env.actions import _SELECT_KIND, SELECT
 from soccer_env.env import SoccerParallelEnv
 from soccer_env.observations import MODE_CODE
+from soccer_env.play_modes import (
+    CORNER_KICK,
+    FREE_KICK,
+    FREE_KICK_FAULT,
+    GOAL,
+    INDIRECT_FREE_KICK,
+    KICK_IN,
+    KICK_OFF,
+    PlayMode,
+)
 from soccer_env.params import (
     EPS,
     GOAL_POST_RADIUS,
@@ -103,6 +113,7 @@ from soccer_env.params import (
 )
 from soccer_env.simulator import (
     CATCH,
+    CATCH_ALLOWED_MODES,
     DASH,
     KICK,
     KICK_REFUSED_MODES,
@@ -122,9 +133,9 @@ __all__ = ["SoccerVectorEnv", "vector_env"]
 STATE_ARRAYS: tuple[str, ...] = Simulator._STATE_ARRAYS
 
 _MODE_CLASS: dict[str, int] = {
-    **dict.fromkeys(STOPPAGE_MODES, VK.STOPPAGE),
-    "before_kick_off": VK.BEFORE_KICK_OFF,
-    "time_over": VK.TIME_OVER,
+    **dict.fromkeys(STOPPAGE_MODES, vector_kernels.STOPPAGE),
+    PlayMode.BEFORE_KICK_OFF: vector_kernels.BEFORE_KICK_OFF,
+    PlayMode.TIME_OVER: vector_kernels.TIME_OVER,
 }
 
 
@@ -155,26 +166,26 @@ class _Tables:
         names = MODE_NAMES
         self.kick_refused = np.array([m in KICK_REFUSED_MODES for m in names])
         self.mode_class = np.array(
-            [_MODE_CLASS.get(m, VK.PLAYING) for m in names], dtype=np.int64
+            [_MODE_CLASS.get(m, vector_kernels.PLAYING) for m in names], dtype=np.int64
         )
-        self.catch_mode_ok = np.array(
-            [m == "play_on" or m.startswith("penalty_") for m in names]
-        )
+        self.catch_mode_ok = np.array([m in CATCH_ALLOWED_MODES for m in names])
         self.move_allowed = np.array([m in MOVE_ALLOWED_MODES for m in names])
-        self.free_kick = np.array([m in ("free_kick_l", "free_kick_r") for m in names])
+        self.free_kick = np.array([m in FREE_KICK for m in names])
         assert len(self.mode_class) == n_modes
-        self.play_on = MODE_CODE["play_on"]
-        quiet = {"play_on": VK.QUIET_PLAY_ON}
-        for sfx in "lr":
-            quiet[f"kick_off_{sfx}"] = VK.QUIET_KICK_OFF
-            for mode in ("kick_in", "free_kick", "corner_kick"):
-                quiet[f"{mode}_{sfx}"] = VK.QUIET_SET_PLAY
-            quiet[f"indirect_free_kick_{sfx}"] = VK.QUIET_INDIRECT
-            quiet[f"goal_{sfx}"] = VK.QUIET_AFTER_GOAL
-        quiet["free_kick_fault_l"] = VK.QUIET_FAULT_L
-        quiet["free_kick_fault_r"] = VK.QUIET_FAULT_R
+        self.play_on = MODE_CODE[PlayMode.PLAY_ON]
+        quiet: dict[str, int] = {
+            PlayMode.PLAY_ON: vector_kernels.QUIET_PLAY_ON,
+            **dict.fromkeys(KICK_OFF, vector_kernels.QUIET_KICK_OFF),
+            **dict.fromkeys(
+                (*KICK_IN, *FREE_KICK, *CORNER_KICK), vector_kernels.QUIET_SET_PLAY
+            ),
+            **dict.fromkeys(INDIRECT_FREE_KICK, vector_kernels.QUIET_INDIRECT),
+            **dict.fromkeys(GOAL, vector_kernels.QUIET_AFTER_GOAL),
+            FREE_KICK_FAULT.left: vector_kernels.QUIET_FAULT_L,
+            FREE_KICK_FAULT.right: vector_kernels.QUIET_FAULT_R,
+        }
         self.quiet_kind = np.array(
-            [quiet.get(m, VK.NOT_QUIET) for m in names], dtype=np.int64
+            [quiet.get(m, vector_kernels.NOT_QUIET) for m in names], dtype=np.int64
         )
         self.half_time = int(p.half_time_cycles)
         self.normal_time = int(p.half_time_cycles * p.nr_normal_halfs)
@@ -186,10 +197,10 @@ class _Tables:
         self.field_y = HALF_WIDTH + PITCH_MARGIN
         self.side = env.roster.side.astype(np.float64)
         codes = {
-            "scoring": VK.TERM_SCORING,
-            "ball_progress": VK.TERM_BALL_PROGRESS,
-            "possession": VK.TERM_POSSESSION,
-            "first_touch": VK.TERM_FIRST_TOUCH,
+            "scoring": vector_kernels.TERM_SCORING,
+            "ball_progress": vector_kernels.TERM_BALL_PROGRESS,
+            "possession": vector_kernels.TERM_POSSESSION,
+            "first_touch": vector_kernels.TERM_FIRST_TOUCH,
         }
         weights = env._rewards.weights
         self.term_codes = np.array([codes.get(t, -1) for t in weights], dtype=np.int64)
@@ -297,8 +308,8 @@ class SoccerVectorEnv:
         self._a1 = np.zeros((n_envs, n))
         self._kickable = np.zeros((n_envs, n), dtype=bool)
         # the matches' scalars that the compiled cycle reads and writes (vector_match)
-        self._ints = np.zeros((n_envs, VM.N_INTS), dtype=np.int64)
-        self._flts = np.zeros((n_envs, VM.N_FLOATS))
+        self._ints = np.zeros((n_envs, vector_match.N_INTS), dtype=np.int64)
+        self._flts = np.zeros((n_envs, vector_match.N_FLOATS))
         self._score = np.zeros((n_envs, 2), dtype=np.int64)
         self._catch_touched = np.zeros((n_envs, 2), dtype=bool)
         self._cand = np.zeros((n_envs, n), dtype=bool)  # offside candidates
@@ -306,7 +317,7 @@ class SoccerVectorEnv:
             self.envs
         ):  # the envs' command arrays and flags are views
             e._kind, e._a0, e._a1 = self._kind[m], self._a0[m], self._a1[m]
-            VM.attach_env(e, self._ints[m], self._kickable[m])
+            vector_match.attach_env(e, self._ints[m], self._kickable[m])
         self._slow = np.zeros(n_envs, dtype=np.int64)
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
@@ -336,7 +347,7 @@ class SoccerVectorEnv:
         self._obs_kind = ok
         self._obs_shape = (n_envs, n, ok.dim)
         self._reward_names = tuple(e0._rewards.weights) or ()
-        self._next_double = VK.next_double_address(np.random.default_rng(0))
+        self._next_double = vector_kernels.next_double_address(np.random.default_rng(0))
         self._ready = False
         self.autoreset = bool(autoreset)
         self._ended = np.zeros(n_envs, dtype=bool)
@@ -357,18 +368,18 @@ class SoccerVectorEnv:
     def _bind(self, m: int) -> None:
         """Match m's new Simulator onto row m of the batched arrays (its arrays become views)."""
         sim = self.envs[m].sim
-        if VK.next_double_address(sim.rng) != self._next_double:
+        if vector_kernels.next_double_address(sim.rng) != self._next_double:
             raise ValueError("vector_env needs PCG64 generators in its matches")
         for name, arr in self.state.items():
             row = arr[m]
             row[...] = getattr(sim, name)
             setattr(sim, name, row)
         sim._kick_accel, sim._kick_state = self._kick_accel[m], self._kick_state[m]
-        self._addr[m] = VK.state_address(sim.rng)
-        VM.attach_sim(sim, self._ints[m])
+        self._addr[m] = vector_kernels.state_address(sim.rng)
+        vector_match.attach_sim(sim, self._ints[m])
         ref = sim.referee
         if ref is not None:
-            VM.attach_referee(
+            vector_match.attach_referee(
                 ref,
                 self._ints[m],
                 self._flts[m],
@@ -437,7 +448,7 @@ class SoccerVectorEnv:
                     f"action for match {m}, agent {self.agents[i]!r} must be in "
                     f"0..{act._n - 1}, got {int(a[m, i])}"
                 )
-            VK.decode_table(
+            vector_kernels.decode_table(
                 a.astype(np.int64),
                 act._goalie,
                 act.t_kind,
@@ -457,7 +468,7 @@ class SoccerVectorEnv:
                 f"actions must be numbers of shape {shape} (matches, agents, values), "
                 f"got {a.dtype} {a.shape}"
             )
-        VK.decode_commands(
+        vector_kernels.decode_commands(
             a.astype(np.float64),
             act._goalie,
             act.lo,
@@ -500,11 +511,11 @@ class SoccerVectorEnv:
         cls, play_on, holder = self._cls, self._play_on, self._holder
         st, pr, ints, tb = self.state, self._probe, self._ints, self._tables
         p = pr.params
-        prev_code = ints[:, VM.MODE].copy()
+        prev_code = ints[:, vector_match.MODE].copy()
         np.logical_not(tb.kick_refused[prev_code], out=self._kick_allowed)
         prev_ball = st["pos"][:, 0].copy()
         kinds, a0, a1 = self._kind, self._a0, self._a1
-        VK.act_basic(
+        vector_kernels.act_basic(
             kinds,
             a0,
             a1,
@@ -549,7 +560,7 @@ class SoccerVectorEnv:
             TACKLE,
         )
         slow, resume = self._slow, self._resume
-        VK.act_extra(
+        vector_kernels.act_extra(
             kinds,
             a0,
             self._kicks,
@@ -589,18 +600,18 @@ class SoccerVectorEnv:
             slow
         ).tolist():  # the rest of Simulator.act, its own code
             sim = envs[m].sim
-            if slow[m] == VK.SLOW_KICK:
+            if slow[m] == vector_kernels.SLOW_KICK:
                 sim._after_kicks()
                 if self._extra[m]:
                     _act_rest(sim, kinds[m], a0[m], a1[m], 0)
             else:
                 _act_rest(sim, kinds[m], a0[m], a1[m], int(resume[m]))
-        code = ints[:, VM.MODE]  # the mode class (Simulator.step)
+        code = ints[:, vector_match.MODE]  # the mode class (Simulator.step)
         np.take(tb.mode_class, code, out=cls)
-        ints[cls == VK.STOPPAGE, VM.HOLDER] = -1
+        ints[cls == vector_kernels.STOPPAGE, vector_match.HOLDER] = -1
         np.equal(code, tb.play_on, out=play_on)
-        holder[:] = ints[:, VM.HOLDER]
-        VK.cycle_motion(
+        holder[:] = ints[:, vector_match.HOLDER]
+        vector_kernels.cycle_motion(
             cls,
             play_on,
             holder,
@@ -652,7 +663,7 @@ class SoccerVectorEnv:
         terminated = np.zeros(n_envs, dtype=bool)
         truncated = np.zeros(n_envs, dtype=bool)
         touched, overlap = self._touched, self._overlap
-        VK.settle_fast(
+        vector_kernels.settle_fast(
             slow,
             cls,
             ints,
@@ -701,14 +712,14 @@ class SoccerVectorEnv:
             if overlap[m] and ref is not None:
                 for i in np.flatnonzero(touched[m]):
                     ref.ball_touched(int(i))
-            if c == VK.PLAYING:
+            if c == vector_kernels.PLAYING:
                 if sim.ball_holder >= 0:
                     sim._place_held_ball()
                 sim.time += 1
                 sim.stoppage = 0
                 if ref is not None:
                     ref.analyse()
-            elif c == VK.STOPPAGE:
+            elif c == vector_kernels.STOPPAGE:
                 if sim.ball_holder >= 0:
                     sim._place_held_ball()
                 sim.stoppage += 1
@@ -717,9 +728,9 @@ class SoccerVectorEnv:
                     sim.stoppage = 0
             else:
                 sim.stoppage += 1
-                if c == VK.BEFORE_KICK_OFF and ref is not None:
+                if c == vector_kernels.BEFORE_KICK_OFF and ref is not None:
                     ref.analyse()
-        VK.cycle_stamina(
+        vector_kernels.cycle_stamina(
             self._active,
             st["stamina"],
             st["effort"],
@@ -740,7 +751,7 @@ class SoccerVectorEnv:
             p.stamina_capacity,
         )
         if not tb.kernel_rewards:  # terms the kernel does not know: their own code
-            fast = np.flatnonzero(slow == VK.FAST).tolist()
+            fast = np.flatnonzero(slow == vector_kernels.FAST).tolist()
             self._fast_rewards(fast, prev_ball, rewards, terms)
         for m in slow_matches:  # the env's bookkeeping and rewards, its own code
             e = envs[m]
@@ -759,14 +770,16 @@ class SoccerVectorEnv:
                 terms[k, m] = v
             self._score[m] = score
             self._pull(m)
-        code = ints[:, VM.MODE]
-        holder[:] = ints[:, VM.HOLDER]
+        code = ints[:, vector_match.MODE]
+        holder[:] = ints[:, vector_match.HOLDER]
         np.take(self._obs_kind._mode_l, code, out=self._mode_l)
         np.take(self._obs_kind._mode_r, code, out=self._mode_r)
-        np.divide(ints[:, VM.ENV_CYCLE], self._max_cycles, out=self._t_episode)
+        np.divide(
+            ints[:, vector_match.ENV_CYCLE], self._max_cycles, out=self._t_episode
+        )
         reg = self._obs_kind._regulation
         if reg > 0:
-            np.divide(ints[:, VM.TIME], reg, out=self._t_match)
+            np.divide(ints[:, vector_match.TIME], reg, out=self._t_match)
         obs = self._observe()
         done = terminated | truncated
         terms_out = dict(zip(self._reward_names, terms))
@@ -807,7 +820,7 @@ class SoccerVectorEnv:
             bx, by = sim.pos[0].tolist()
             pbx, pby = float(prev_ball[m, 0]), float(prev_ball[m, 1])
             dx, dy = bx - pbx, by - pby
-            possession = int(ints[m, VM.POSSESSION])
+            possession = int(ints[m, vector_match.POSSESSION])
             ev.goal, ev.prev_ball, ev.ball = 0, (pbx, pby), (bx, by)
             ev.restarted = dx * dx + dy * dy > e._max_ball_step2
             ev.toucher, ev.possessor, ev.kicked = -1, e._match.possessor, frozenset()
@@ -820,7 +833,7 @@ class SoccerVectorEnv:
     def _observe(self) -> np.ndarray:
         ok, st, pr = self._obs_kind, self.state, self._probe
         out = np.empty(self._obs_shape, dtype=np.float32)
-        VK.full_obs_batch(
+        vector_kernels.full_obs_batch(
             out,
             st["pos"],
             st["vel"],

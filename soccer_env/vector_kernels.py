@@ -24,12 +24,12 @@ import math
 
 import numpy as np
 
-from soccer_env import kernels as K
-from soccer_env import obs_kernels as OK
+from soccer_env import kernels
+from soccer_env import obs_kernels
 from soccer_env.geometry import DEG2RAD
 from soccer_env.kernels import njit
 from soccer_env.params import CENTER_CIRCLE_R, HALF_LENGTH
-from soccer_env import vector_match as VM
+from soccer_env import vector_match
 
 #: the C function behind ``Generator.random()`` for PCG64 (the same for every instance)
 NEXT_DOUBLE = np.random.PCG64().ctypes.next_double
@@ -80,7 +80,7 @@ def decode_commands(buf, goalie, lo, hi, n_select, kind_map, kind, a0, a1, bad):
     """The "commands" actions of every match → ``Simulator.act`` arrays (per match:
     ``obs_kernels.commands_to_sim``); ``bad[m]`` is the first non-finite row (−1: none)."""
     for m in range(buf.shape[0]):
-        bad[m] = OK.commands_to_sim(
+        bad[m] = obs_kernels.commands_to_sim(
             buf[m], goalie, lo, hi, n_select, kind_map, kind[m], a0[m], a1[m]
         )
 
@@ -89,7 +89,7 @@ def decode_commands(buf, goalie, lo, hi, n_select, kind_map, kind, a0, a1, bad):
 def decode_table(buf, goalie, t_kind, t_a0, t_a1, catch_kind, noop_kind, kind, a0, a1):
     """The "discrete" actions of every match → ``Simulator.act`` arrays."""
     for m in range(buf.shape[0]):
-        OK.table_to_sim(
+        obs_kernels.table_to_sim(
             buf[m],
             goalie,
             t_kind,
@@ -181,7 +181,7 @@ def cycle_motion(
                 u = u_dash
             else:
                 u = zeros_n
-            K.dash_effects(
+            kernels.dash_effects(
                 leg_on[m],
                 leg_power[m],
                 leg_dir[m],
@@ -203,7 +203,7 @@ def cycle_motion(
                 max_power,
                 dash_count[m],
             )
-        K.reset_command_flags(
+        kernels.reset_command_flags(
             leg_on[m],
             leg_busy[m],
             turn_neck_done[m],
@@ -224,7 +224,7 @@ def cycle_motion(
         elif (
             c == STOPPAGE or c == PLAYING
         ):  # Simulator._move_objects, "rcss" collisions
-            K.accelerate(acc[m], vel[m], pos[m], accel_max, speed_max, slowness)
+            kernels.accelerate(acc[m], vel[m], pos[m], accel_max, speed_max, slowness)
             for i in range(n):
                 body_c[m, i] = body[m, i]
                 neck_c[m, i] = neck[m, i]
@@ -232,11 +232,11 @@ def cycle_motion(
                 for o in range(n + 1):
                     u_noise[o, 0] = _next(a)
                     u_noise[o, 1] = _next(a)
-                K.add_noise(vel[m], rand, u_noise)
+                kernels.add_noise(vel[m], rand, u_noise)
             for o in range(n + 1):
                 collided[m, o] = False
                 post_collided[m, o] = False
-            K.move_objects(
+            kernels.move_objects(
                 pos[m],
                 vel[m],
                 size,
@@ -246,14 +246,14 @@ def cycle_motion(
                 post_collided[m],
                 _next(a),
             )
-            K.decay(vel[m], acc[m], decays)
-            if K.any_overlap(pos[m], size, holder[m]):
+            kernels.decay(vel[m], acc[m], decays)
+            if kernels.any_overlap(pos[m], size, holder[m]):
                 overlap[m] = True
                 for i in range(n):
                     touched[m, i] = 0
                 for k in range(8):
                     u8[k] = _next(a)
-                K.collisions_rcss(
+                kernels.collisions_rcss(
                     pos[m],
                     vel[m],
                     size,
@@ -356,7 +356,7 @@ def act_basic(
             kick_accel[m, i, 0] = 0.0
             kick_accel[m, i, 1] = 0.0
             kick_state[m, i] = 0
-        K.main_commands(
+        kernels.main_commands(
             kind[m],
             a0[m],
             a1[m],
@@ -471,7 +471,7 @@ def act_extra(
                     break
             if slow[m] != FAST:
                 continue
-        code = ints[m, VM.MODE]
+        code = ints[m, vector_match.MODE]
         for i in range(n):
             k = kind[m, i]
             if k < tackle_kind or command_done[m, i]:
@@ -521,7 +521,7 @@ def act_extra(
                     command_done[m, i] = True
             elif k == move_kind:  # Simulator._move: refused unless allowed
                 if move_mode[code] or (
-                    ints[m, VM.HOLDER] == i and free_kick_mode[code]
+                    ints[m, vector_match.HOLDER] == i and free_kick_mode[code]
                 ):
                     quiet = False
             if not quiet:
@@ -655,7 +655,7 @@ def settle_fast(
     for m in range(pos.shape[0]):
         if slow[m] != FAST:
             continue
-        q = quiet_kind[ints[m, VM.MODE]]
+        q = quiet_kind[ints[m, vector_match.MODE]]
         if q == QUIET_AFTER_GOAL or q == QUIET_FAULT_L or q == QUIET_FAULT_R:
             if referee_fast and cls[m] == STOPPAGE:
                 _stoppage_cycle(
@@ -694,7 +694,7 @@ def settle_fast(
                     m,
                     pos[m, 0, 0] - pbx,
                     dx * dx + dy * dy > max_ball_step2,
-                    ints[m, VM.POSSESSION],
+                    ints[m, vector_match.POSSESSION],
                     side,
                     term_codes,
                     weights,
@@ -703,23 +703,27 @@ def settle_fast(
                 )
             continue
         quiet = referee_fast and cls[m] == PLAYING and q != NOT_QUIET
-        quiet = quiet and ints[m, VM.HOLDER] < 0 and not collided[m, 0]
+        quiet = quiet and ints[m, vector_match.HOLDER] < 0 and not collided[m, 0]
         if quiet and overlap[m]:
             for i in range(n):
                 if touched[m, i] > 0:
                     quiet = False
-        t = ints[m, VM.TIME] + 1
-        if quiet and ht > 0 and (t >= ht * (ints[m, VM.HALF_COUNT] + 1) or t >= normal):
+        t = ints[m, vector_match.TIME] + 1
+        if (
+            quiet
+            and ht > 0
+            and (t >= ht * (ints[m, vector_match.HALF_COUNT] + 1) or t >= normal)
+        ):
             quiet = False
         bx, by = pos[m, 0, 0], pos[m, 0, 1]
         if abs(bx) > out_x or abs(by) > out_y:
             quiet = False
         near = False
         if quiet and q == QUIET_PLAY_ON and stuck_on:
-            dx = bx - flts[m, VM.STUCK_X]
-            dy = by - flts[m, VM.STUCK_Y]
+            dx = bx - flts[m, vector_match.STUCK_X]
+            dy = by - flts[m, vector_match.STUCK_Y]
             near = dx * dx + dy * dy <= stuck_area2
-            if near and ints[m, VM.STUCK_COUNT] + 1 >= drop_time:
+            if near and ints[m, vector_match.STUCK_COUNT] + 1 >= drop_time:
                 quiet = False
         if quiet and q != QUIET_PLAY_ON:
             quiet = _set_play_quiet(
@@ -727,40 +731,40 @@ def settle_fast(
                 pos[m],
                 vel[m],
                 cand[m],
-                ints[m, VM.KICK_OFF_SIDE],
-                ints[m, VM.KICK_TIMER],
+                ints[m, vector_match.KICK_OFF_SIDE],
+                ints[m, vector_match.KICK_TIMER],
                 use_offside,
                 kick_off_offside,
                 psize,
                 pside,
             )
-        outside = K.any_outside(pos[m], field_x, field_y)
+        outside = kernels.any_outside(pos[m], field_x, field_y)
         if not quiet or (outside and q != QUIET_PLAY_ON):
             slow[m] = SLOW_REFEREE
             continue
         # Simulator.step: the clock; Referee.analyse: the parts that act in the cycle
         if outside:  # FreeKickRef: placePlayersInField
             _place_in_field(pos[m], field_x, field_y)
-        ints[m, VM.TIME] = t
-        ints[m, VM.STOPPAGE] = 0
-        if q != QUIET_PLAY_ON and ints[m, VM.KICK_TIMER] > -1:
-            ints[m, VM.KICK_TIMER] -= 1
+        ints[m, vector_match.TIME] = t
+        ints[m, vector_match.STOPPAGE] = 0
+        if q != QUIET_PLAY_ON and ints[m, vector_match.KICK_TIMER] > -1:
+            ints[m, vector_match.KICK_TIMER] -= 1
         if stuck_on:
             if near:
-                ints[m, VM.STUCK_COUNT] += 1
+                ints[m, vector_match.STUCK_COUNT] += 1
             else:
-                flts[m, VM.STUCK_X] = bx
-                flts[m, VM.STUCK_Y] = by
-                ints[m, VM.STUCK_COUNT] = 0
-        flts[m, VM.PREV_X] = bx
-        flts[m, VM.PREV_Y] = by
+                flts[m, vector_match.STUCK_X] = bx
+                flts[m, vector_match.STUCK_Y] = by
+                ints[m, vector_match.STUCK_COUNT] = 0
+        flts[m, vector_match.PREV_X] = bx
+        flts[m, vector_match.PREV_Y] = by
         catch_touched[m, 0] = False
         catch_touched[m, 1] = False
-        ints[m, VM.CYCLE] += 1
+        ints[m, vector_match.CYCLE] += 1
         # SoccerParallelEnv._settle
-        c = ints[m, VM.ENV_CYCLE] + 1
-        ints[m, VM.ENV_CYCLE] = c
-        OK.kickable(pos[m], area2, -1, kickable[m])
+        c = ints[m, vector_match.ENV_CYCLE] + 1
+        ints[m, vector_match.ENV_CYCLE] = c
+        obs_kernels.kickable(pos[m], area2, -1, kickable[m])
         pbx, pby = prev_ball[m, 0], prev_ball[m, 1]
         dx = bx - pbx
         dy = by - pby
@@ -771,7 +775,7 @@ def settle_fast(
                 m,
                 bx - pbx,
                 restarted,
-                ints[m, VM.POSSESSION],
+                ints[m, vector_match.POSSESSION],
                 side,
                 term_codes,
                 weights,
@@ -818,13 +822,15 @@ def _stoppage_cycle(
     n = psize.shape[0]
     bx, by = pos[m, 0, 0], pos[m, 0, 1]
     if q == QUIET_AFTER_GOAL:
-        counter = VM.AFTER_GOAL_TIME
+        counter = vector_match.AFTER_GOAL_TIME
         t = ints[m, counter] + 1
-        quiet = t <= AFTER_GOAL_WAIT and not K.any_outside(pos[m], field_x, field_y)
+        quiet = t <= AFTER_GOAL_WAIT and not kernels.any_outside(
+            pos[m], field_x, field_y
+        )
         clearing = True
-        clear = -ints[m, VM.KICK_OFF_SIDE]
+        clear = -ints[m, vector_match.KICK_OFF_SIDE]
     else:  # FreeKickRef.wait("after_fault_time", side, ...)
-        counter = VM.FAULT_TIME
+        counter = vector_match.FAULT_TIME
         t = ints[m, counter] + 1
         quiet = (
             t <= AFTER_FREE_KICK_FAULT_WAIT and abs(bx) <= out_x and abs(by) <= out_y
@@ -850,20 +856,20 @@ def _stoppage_cycle(
     if not quiet:
         slow[m] = SLOW_REFEREE
         return
-    ints[m, VM.STOPPAGE] += 1  # the clock stands
+    ints[m, vector_match.STOPPAGE] += 1  # the clock stands
     if stuck_on:
-        flts[m, VM.STUCK_X] = bx
-        flts[m, VM.STUCK_Y] = by
-        ints[m, VM.STUCK_COUNT] = 0
+        flts[m, vector_match.STUCK_X] = bx
+        flts[m, vector_match.STUCK_Y] = by
+        ints[m, vector_match.STUCK_COUNT] = 0
     ints[m, counter] = t
-    flts[m, VM.PREV_X] = bx
-    flts[m, VM.PREV_Y] = by
+    flts[m, vector_match.PREV_X] = bx
+    flts[m, vector_match.PREV_Y] = by
     catch_touched[m, 0] = False
     catch_touched[m, 1] = False
-    ints[m, VM.CYCLE] += 1
-    c = ints[m, VM.ENV_CYCLE] + 1
-    ints[m, VM.ENV_CYCLE] = c
-    OK.kickable(pos[m], area2, -1, kickable[m])
+    ints[m, vector_match.CYCLE] += 1
+    c = ints[m, vector_match.ENV_CYCLE] + 1
+    ints[m, vector_match.ENV_CYCLE] = c
+    obs_kernels.kickable(pos[m], area2, -1, kickable[m])
     truncated[m] = c >= max_cycles
 
 
@@ -927,7 +933,7 @@ def cycle_stamina(
     for m in range(stamina.shape[0]):
         if not active[m]:
             continue
-        K.update_stamina(
+        kernels.update_stamina(
             stamina[m],
             effort[m],
             recovery[m],
@@ -975,7 +981,7 @@ def full_obs_batch(
 ):
     """The "full" observations of every match (per match: ``obs_kernels.full_obs``)."""
     for m in range(out.shape[0]):
-        OK.full_obs(
+        obs_kernels.full_obs(
             out[m],
             pos[m],
             vel[m],
