@@ -145,7 +145,13 @@ class SB3TeamPolicy:
         obs = np.stack([self.prior.observe(a, observations[a]) for a in own])
         kw: dict[str, Any] = {"deterministic": self.deterministic}
         if self._maskable:
-            kw["action_masks"] = np.stack([self.prior.mask(a) for a in own])
+            masks = [self.prior.mask(a) for a in own]
+            if any(m is None for m in masks):
+                raise ValueError(
+                    f"the MaskablePPO model needs action masks, but the {self.prior.name!r} "
+                    "prior masks nothing; load it with a prior that has masks (e.g. options)"
+                )
+            kw["action_masks"] = np.stack([m for m in masks if m is not None])
         actions, _ = self.model.predict(obs, **kw)
         return {a: self.prior.to_env(a, act) for a, act in zip(own, actions)}
 

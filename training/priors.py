@@ -362,7 +362,7 @@ class MapsObsPrior(_MapPrior):
 
     def observe(self, agent: str, obs: np.ndarray) -> np.ndarray:
         s = self.situation(agent)
-        parts = [np.asarray(obs, np.float32)]
+        parts: list[np.ndarray] = [np.asarray(obs, np.float32)]
         parts.append(s.composite("CatchBall").weights.ravel())
         parts.append(s.composite("MovetoDefloc", s.defloc).weights.ravel())
         for name in self.IMPULSE_MAPS:
