@@ -989,8 +989,8 @@ class FoulRef(_Part):
         to_ball = bp - tp
         ang = math.atan2(to_ball[1], to_ball[0])
         charge = yellow = red = False
-        for j in np.flatnonzero(sim.side == -side):
-            j = int(j)
+        for opp in np.flatnonzero(sim.side == -side):
+            j = int(opp)
             if not sim.kickable(j):
                 continue
             pre = False

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Protocol
+from typing import Any, Protocol, cast
 
 import numpy as np
 
@@ -119,6 +119,13 @@ class Referee(Protocol):
     def analyse(self) -> bool:
         """Analyse the cycle; return True if the play mode changed."""
         ...
+
+
+class _SnapshotReferee(Referee, Protocol):
+    """A referee whose state goes into :meth:`Simulator.get_state` snapshots."""
+
+    def get_state(self) -> dict[str, Any]: ...
+    def set_state(self, state: dict[str, Any]) -> None: ...
 
 
 class Simulator:
@@ -335,12 +342,12 @@ class Simulator:
     @property
     def body_deg(self) -> np.ndarray:
         """Body directions in degrees (global frame)."""
-        return rad2deg(self.body)
+        return cast(np.ndarray, rad2deg(self.body))
 
     @property
     def neck_deg(self) -> np.ndarray:
         """Neck angles relative to the body, degrees."""
-        return rad2deg(self.neck)
+        return cast(np.ndarray, rad2deg(self.neck))
 
     # ------------------------------------------------------------------------------------
     # commands
@@ -589,7 +596,7 @@ class Simulator:
             return
         if foul:
             self.tackle_cycles[i] = 0
-        ang = deg2rad(min(max(direction, p.minmoment), p.maxmoment))
+        ang = float(deg2rad(min(max(direction, p.minmoment), p.maxmoment)))
         eff = (
             p.max_back_tackle_power
             + (p.max_tackle_power - p.max_back_tackle_power) * (1.0 - abs(ang) / PI)
@@ -625,7 +632,9 @@ class Simulator:
         return bool(d[0] * d[0] + d[1] * d[1] <= self.kickable_area[i] ** 2)
 
     def _opponent_has_ball(self, i: int) -> bool:
-        return any(self.kickable(j) for j in np.flatnonzero(self.side != self.side[i]))
+        return any(
+            self.kickable(int(j)) for j in np.flatnonzero(self.side != self.side[i])
+        )
 
     # -- catch --------------------------------------------------------------------------------
     def _catch(self, i: int, direction: float) -> None:
@@ -1227,7 +1236,8 @@ class Simulator:
                 ]  # in place: psize is a view of size
             self._kick_rand = bool(np.count_nonzero(self.kick_rand > 0))
         if "referee" in state and self.referee is not None:
-            self.referee.set_state(state["referee"])
+            # a referee that wrote a snapshot (get_state) restores it
+            cast(_SnapshotReferee, self.referee).set_state(state["referee"])
 
     # ------------------------------------------------------------------------------------
     @property
