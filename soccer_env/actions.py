@@ -64,7 +64,7 @@ def register(name: str):
     """Class decorator: make an action kind available as ``action_kind=name``."""
 
     def deco(cls: type) -> type:
-        cls.name = name
+        cls.name = name  # type: ignore[attr-defined]  # the registry tag, set on any class
         ACTION_KINDS[name] = cls
         return cls
 
@@ -222,6 +222,7 @@ class CommandsAction:
         if cmd is None:
             a[0] = 1.0
             return a.astype(np.float32)
+        args: tuple[tuple[int, float], ...]
         if isinstance(cmd, commands.Dash):
             sel, args = 1, ((0, cmd.power), (1, cmd.direction))
         elif isinstance(cmd, commands.Turn):

@@ -170,10 +170,14 @@ def _has_contact(recording: Mapping[str, Any], scenario: Mapping[str, Any]) -> b
     states = sorted(scenario["states"], key=lambda st: st["k"])
     for a, b in zip(states, states[1:], strict=False):
         keys = sorted(set(a.get("players", {})) & set(b.get("players", {})))
-        p0 = [a["ball"][:2]] + [a["players"][k]["pos"] for k in keys]
-        p1 = [b["ball"][:2]] + [b["players"][k]["pos"] for k in keys]
-        v0 = [a["ball"][2:]] + [a["players"][k]["vel"] for k in keys]
-        p0, p1, v0 = (np.asarray(x, dtype=float) for x in (p0, p1, v0))
+        p0, p1, v0 = (
+            np.asarray(x, dtype=float)
+            for x in (
+                [a["ball"][:2]] + [a["players"][k]["pos"] for k in keys],
+                [b["ball"][:2]] + [b["players"][k]["pos"] for k in keys],
+                [a["ball"][2:]] + [a["players"][k]["vel"] for k in keys],
+            )
+        )
         size = np.array([params.ball_size] + [params.player_size] * len(keys))
         iu, ju = np.triu_indices(len(size), 1)
         for move in (
@@ -205,7 +209,7 @@ def initial_play_mode(
     if recording.get("referee_active"):
         return BEFORE_KICK_OFF
     states = scenario.get("states") or ()
-    first = min(states, key=lambda st: st["k"], default={})
+    first: Mapping[str, Any] = min(states, key=lambda st: st["k"], default={})
     return PlayMode.parse(first.get("pm", PLAY_ON))
 
 
@@ -406,7 +410,7 @@ def replay_scenario(
         "player_types" in recording
     ):  # the server's type table, for (change_player_type ...)
         sim.set_type_table(_generated_types(recording))
-    if referee_on:
+    if referee_on and referee_factory is not None:  # set above when the log's was on
         sim.attach_referee(referee_factory(sim))
     states = {s["k"]: s for s in scenario["states"]}
     commands = {c["k"]: c for c in scenario.get("commands", ())}
@@ -431,7 +435,8 @@ def replay_scenario(
             players = cmd.get("players", {})
             state = states.get(k + 1)
             orders = parse_orders(players) if state is not None else [list(players)]
-            snapshot = sim.get_state() if len(orders) > 1 else None
+            # restored only when there are several orders to try
+            snapshot = sim.get_state() if len(orders) > 1 else {}
             for n, order in enumerate(orders):
                 if n:
                     sim.set_state(snapshot)

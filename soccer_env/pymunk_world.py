@@ -99,7 +99,9 @@ class PymunkWorld:
             post.collision_type = POST
             space.add(post)
             self.post_shapes.append(post)
-        self._index = {shape: o for o, shape in enumerate(self.shapes)}
+        self._index: dict[pymunk.Shape, int] = {
+            shape: o for o, shape in enumerate(self.shapes)
+        }
         space.on_collision(BALL, PLAYER, begin=self._on_ball_player)
         space.on_collision(None, None, begin=self._on_any)
 

@@ -346,10 +346,11 @@ class GameLog:
         self._orig = {
             name: getattr(sim, name) for name in ("command", "act", "trainer", "step")
         }
-        sim.command = self._command
-        sim.act = self._act
-        sim.trainer = self._trainer
-        sim.step = self._step
+        # instance attributes shadow the methods (detach pops them); mypy forbids that
+        sim.command = self._command  # type: ignore[method-assign]  # hook, see above
+        sim.act = self._act  # type: ignore[method-assign]  # hook
+        sim.trainer = self._trainer  # type: ignore[method-assign]  # hook
+        sim.step = self._step  # type: ignore[method-assign]  # hook
 
     def detach(self) -> None:
         """Restore the simulator's own methods."""

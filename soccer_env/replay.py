@@ -239,9 +239,8 @@ def _fast_show_unchecked(
     m = _FAST_BALL.match(text)
     if m is None:
         return None
-    frame = Frame(
-        int(m.group(1)), mode, score, tuple(float(v) for v in m.groups()[1:]), line=n
-    )  # type: ignore[arg-type]
+    bx, by, bvx, bvy = (float(v) for v in m.groups()[1:])
+    frame = Frame(int(m.group(1)), mode, score, (bx, by, bvx, bvy), line=n)
     pos = m.end()
     for pm in _FAST_PLAYER.finditer(text, pos):
         if pm.start() != pos:
@@ -434,10 +433,11 @@ class ReplayLog:
         frame: see :meth:`apply`)."""
         if self._sim is None:
             n_left, n_right, goalies = self.roster()
-            names = tuple(
+            left, right = (
                 n if n != "null" else d
                 for n, d in zip(self.team_names, ("left", "right"), strict=True)
             )
+            names = (left, right)
             self._sim = Simulator(
                 self.params(),
                 n_left=n_left,
@@ -492,8 +492,11 @@ def write_video(
     n = 0
     with VideoWriter(path, fps=fps) as video:
         for sim in log:
+            frame = log.frame
+            if frame is None:  # ReplayLog.apply sets it before each simulator it yields
+                raise RuntimeError("the replay yielded a simulator without its frame")
             video.append(
-                renderer.frame(sim, score=log.frame.score, team_names=log.team_names)
+                renderer.frame(sim, score=frame.score, team_names=log.team_names)
             )
             n += 1
     return n
