@@ -88,7 +88,7 @@ class Variant:
                     f"known: {sorted(known)}"
                 )
             if values:
-                conv = {
+                conv: dict[str, Any] = {
                     k: tuple(v) if isinstance(v, list) else v for k, v in values.items()
                 }
                 out[key] = cls(**conv)
@@ -162,7 +162,7 @@ def play_ablation(
             tally["out_them" if awarded == v_side else "out_us"] += 1
         state["mode"] = mode
 
-    kw = {f"{v_side}_kwargs": variant.policy_kwargs()}
+    kw: dict[str, Any] = {f"{v_side}_kwargs": variant.policy_kwargs()}
     res = play_match(
         "action_map", "action_map", scenario, seed, max_cycles, render=count, **kw
     )
@@ -302,7 +302,7 @@ def _progress(total: int, enabled: bool, desc: str) -> Any:
     if not enabled or total <= 0:
         return None
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # type: ignore[import-untyped]  # tqdm ships no stubs
     except ModuleNotFoundError:
         return None
     return tqdm(total=total, desc=desc, unit="match", dynamic_ncols=True)

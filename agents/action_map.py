@@ -191,6 +191,11 @@ class ActionMapPolicy(TeamPolicy):
         w, team = self.world, self.team
         self._last = last = {}
         for a, k in self._pending:
+            if w is None or team is None:
+                raise RuntimeError(
+                    "the policy has agents to decide for but no perceived cycle: call "
+                    "perceive (or perceive_observations) first"
+                )
             ctx = MapContext(w, k, self.map_cfg, float(self.effort[k]))
             d = self.arbiter.decide(ctx, team, k, self.prev_task[k])
             self.prev_task[k] = d.task
@@ -204,7 +209,7 @@ class ActionMapPolicy(TeamPolicy):
         """The decisions of the last cycle (task, map, chosen cell) by agent; after
         :meth:`perceive` alone they are computed when first read (and not recorded)."""
         if self._last is None:
-            self._decisions(record=False)
+            return self._decisions(record=False)
         return self._last
 
     def context(self, agent: str) -> MapContext:

@@ -254,7 +254,9 @@ class Situation:
 # ------------------------------------------------------------------------- commands
 def _move(s: Situation, m: ActionMap, task: str, sub: str | None = None) -> Decision:
     cell = best_action(m)
-    cmd = control.velocity_command(cell, s.ctx.u, s.ctx.body, s.ctx.effort, s.ctx.model)
+    cmd: PlayerCommand | None = control.velocity_command(
+        cell, s.ctx.u, s.ctx.body, s.ctx.effort, s.ctx.model
+    )
     if cmd is None:
         cmd = _turn_to_ball(s)
     return Decision(task, cmd, m, cell, sub)

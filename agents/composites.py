@@ -25,6 +25,8 @@ switches it can (:attr:`MapConfig.fusable`); the others use the operator form.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from agents.maps import ActionMap, filter_mask, mav, weights_from_times
@@ -128,7 +130,7 @@ def clear(ctx: MapContext) -> ActionMap:
     return _impulse(ctx, m, "Clear")
 
 
-COMPOSITES = {
+COMPOSITES: dict[str, Callable[..., ActionMap]] = {
     "MovetoSpecloc": moveto_specloc,
     "MakeGoal": make_goal,
     "Pass": pass_map,

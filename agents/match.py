@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import soccer_env
 from agents.base import Policy
@@ -57,7 +57,7 @@ def play_match(
     if rcg is not None:
         env_overrides["record_rcg"] = rcg
     env = soccer_env.parallel_env(scenario, **env_overrides)
-    pols = []
+    pols: list[Policy] = []
     for side, pol, kw, s in (
         ("left", left, left_kwargs, seed),
         ("right", right, right_kwargs, seed + 1),
@@ -66,7 +66,7 @@ def play_match(
             pol = make_policy(pol, env=env, side=side, seed=s, **(kw or {}))
         elif not hasattr(pol, "act") and callable(pol):
             pol = pol(env, side)
-        pols.append(pol)
+        pols.append(cast(Policy, pol))  # names and factories were built above
     lp, rp = pols
     obs, infos = env.reset(seed=seed)
     lp.reset(seed)

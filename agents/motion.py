@@ -156,15 +156,16 @@ def unit(angle: np.ndarray | float) -> np.ndarray:
 
 def in_penalty_area(
     pos: np.ndarray, own: bool = True, margin: float = 0.0
-) -> np.ndarray:
-    """Whether points lie in the own (x < 0) or the opponent penalty area."""
+) -> np.ndarray | np.bool_:
+    """Whether points lie in the own (x < 0) or the opponent penalty area (a numpy bool
+    for one point)."""
     if type(pos) is np.ndarray and pos.shape == (2,) and pos.dtype == np.float64:
-        x = (
+        x1 = (
             float(pos[0]) if own else -float(pos[0])
         )  # one point: the same test on floats
         return np.bool_(
-            (x <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin)
-            and (x >= -HALF_LENGTH - margin)
+            (x1 <= -HALF_LENGTH + PENALTY_AREA_LENGTH + margin)
+            and (x1 >= -HALF_LENGTH - margin)
             and (abs(float(pos[1])) <= PENALTY_AREA_WIDTH / 2.0 + margin)
         )
     p = np.asarray(pos, dtype=np.float64)

@@ -48,7 +48,7 @@ from agents.maps import (
     reach_times,
     weights_from_times,
 )
-from agents.motion import coast_steps, in_penalty_area
+from agents.motion import Model, coast_steps, in_penalty_area
 from agents.world import World
 from soccer_env.params import HALF_LENGTH, HALF_WIDTH, KICK_EFFECT_LOSS
 
@@ -149,7 +149,7 @@ def _igrid(n_dir: int, n_mag: int, m_max: float) -> ImpulseGrid:
 _VC_CONSTANTS: dict[tuple[int, int, int], tuple] = {}
 
 
-def _vc_constants(cfg: MapConfig, vgrid: VelocityGrid, m: object) -> tuple:
+def _vc_constants(cfg: MapConfig, vgrid: VelocityGrid, m: Model) -> tuple:
     """The per-configuration constants of the compiled velocity composite: propagation
     penalties (Goto, Avoid), the turn limit, tan of half a bin, the AvoidBall radius
     (kept by the identity of the frozen config, grid and model)."""

@@ -10,6 +10,7 @@ players), computed once per cycle (spec §10.3).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,7 +58,7 @@ class World:
     them_goalie: np.ndarray
     held_us: bool
     held_them: bool
-    agents: list[str | None]
+    agents: Sequence[str | None]
     score: tuple[int, int] = (0, 0)
     use_offside: bool = True
     ball_pos_count: int = 0  # cycles since the ball was seen ("full": always 0)
@@ -189,7 +190,7 @@ class World:
 def build_world(
     view: object,
     rows: list[int],
-    agents: list[str | None],
+    agents: Sequence[str | None],
     model: Model,
     use_offside: bool,
     start: int = 0,
@@ -305,7 +306,7 @@ def world_constants(obs_kind: object, model: Model) -> tuple[np.ndarray, np.ndar
 
 def build_worlds(
     obs: np.ndarray,
-    teams: list[tuple[list[int], list[str | None]]],
+    teams: Sequence[tuple[list[int], Sequence[str | None]]],
     obs_kind: object,
     model: Model,
     use_offside: bool,

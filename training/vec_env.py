@@ -140,7 +140,7 @@ class SoccerVecEnv(VecEnv):
             raise ValueError(f"workers must be an int >= 0, got {workers!r}")
         self.scenario = scenario
         self.n_matches = n_envs
-        kwargs = dict(
+        kwargs: dict[str, Any] = dict(
             scenario=scenario,
             learners=learners,
             prior=prior,
@@ -328,9 +328,10 @@ class SoccerVecEnv(VecEnv):
 
     @staticmethod
     def _join_masks(parts: list[np.ndarray | None]) -> np.ndarray | None:
-        if any(p is None for p in parts):
+        arrays = [p for p in parts if p is not None]
+        if len(arrays) < len(parts):  # some matches mask nothing
             return None
-        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+        return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
 
     # ------------------------------------------------------------------ masks and attributes
     def action_masks(self) -> np.ndarray:

@@ -199,13 +199,18 @@ class MatchGroup:
         """(n·L, n_actions) legal actions of every slot now (``None``: not masked)."""
         if not self.maskable:
             return None
-        return np.stack(
-            [
-                self.priors[i][s].mask(a)
-                for i in range(len(self.envs))
-                for a, s in zip(self.learners, self._learner_side)
-            ]
-        )
+        masks = [
+            self.priors[i][s].mask(a)
+            for i in range(len(self.envs))
+            for a, s in zip(self.learners, self._learner_side)
+        ]
+        arrays = [m for m in masks if m is not None]
+        if len(arrays) < len(masks):
+            raise RuntimeError(
+                "a prior that says it is maskable returned no mask; give its class a "
+                "mask() that returns the legal actions, or maskable = False"
+            )
+        return np.stack(arrays)
 
     # ------------------------------------------------------------------ attributes
     def get_attr(self, i: int, name: str) -> Any:
