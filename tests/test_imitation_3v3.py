@@ -35,14 +35,10 @@ def test_the_shared_policy_sees_who_it_is_and_its_own_pass_is_masked():
     assert not masks[np.arange(len(demos)), 1 + own].any()  # Pass_own never legal
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="training/priors.py OptionsPrior.mask uses the field players' enter "
-    "conditions for the goalie (enter_defloc, enter_catch_ball, not "
-    "enter_goalie_defloc / enter_goalie_catch_ball), so most of the goalie's "
-    "MovetoDefloc choices are illegal options and become TurntoBall (label fallbacks)",
-)
 def test_the_goalies_choices_are_legal_options():
+    """The options mask gives the goalie its own enter conditions (the arbiter's
+    GOALIE_TASKS: enter_goalie_catch_ball, enter_goalie_defloc); with the field players'
+    ones 163 of 300 cycles' goalie labels were illegal options."""
     demos = _demo(300)
     # every task the action-map team's players choose is an option the mask allows
     # (the goalie's hand catch aside, which the options cannot express)

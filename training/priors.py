@@ -227,8 +227,14 @@ class OptionsPrior(_MapPrior):
                 out[1 + j] = cell is not None and cell.weight >= thr
         n = len(self.agents)
         out[1 + n] = kickable  # Dribble
-        out[2 + n] = arbiter.enter_catch_ball(s)
-        out[3 + n] = arbiter.enter_defloc(s)
+        # the goalie's own conditions (the arbiter's GOALIE_TASKS), not the field's
+        goalie = s.goalie
+        catch_ball = (
+            arbiter.enter_goalie_catch_ball if goalie else arbiter.enter_catch_ball
+        )
+        defloc = arbiter.enter_goalie_defloc if goalie else arbiter.enter_defloc
+        out[2 + n] = catch_ball(s)
+        out[3 + n] = defloc(s)
         return out
 
     def to_env(self, agent: str, action: Any) -> Any:
