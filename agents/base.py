@@ -140,12 +140,17 @@ def nearest_discrete(
     for i, entry in enumerate(table):
         if type(entry) is not type(cmd):
             continue
-        if isinstance(cmd, commands.Turn):
+        # (the isinstance checks of entry repeat the type test above, for mypy)
+        if isinstance(cmd, commands.Turn) and isinstance(entry, commands.Turn):
             d = abs(cmd.moment - entry.moment)
-        elif isinstance(cmd, (commands.Dash, commands.Kick)):
+        elif isinstance(cmd, (commands.Dash, commands.Kick)) and isinstance(
+            entry, (commands.Dash, commands.Kick)
+        ):
             da = ((cmd.direction - entry.direction + 180.0) % 360.0) - 180.0
             d = abs(cmd.power - entry.power) / 100.0 + abs(da) / 45.0
-        elif isinstance(cmd, (commands.Tackle, commands.Catch)):
+        elif isinstance(cmd, (commands.Tackle, commands.Catch)) and isinstance(
+            entry, (commands.Tackle, commands.Catch)
+        ):
             d = abs(cmd.direction - entry.direction)
         else:
             continue

@@ -22,7 +22,7 @@ def _progress(total: int, label: str) -> tuple[Any, Any]:
     """(update(cycle, score), close()) with tqdm or rich if installed, else plain text;
     ``cycle`` is the server cycle (the clock), ``total`` the match length in cycles."""
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # type: ignore[import-untyped]  # tqdm ships no stubs
 
         bar = tqdm(total=total, desc=label, unit="cycle", leave=False)
 
@@ -41,20 +41,20 @@ def _progress(total: int, label: str) -> tuple[Any, Any]:
         prog.start()
         task = prog.add_task(label, total=total)
 
-        def update(c: int, score: tuple[int, int]) -> None:
+        def update_rich(c: int, score: tuple[int, int]) -> None:
             prog.update(task, completed=c, description=f"{label} {score[0]}-{score[1]}")
 
-        return update, prog.stop
+        return update_rich, prog.stop
     except ImportError:
         pass
     step = max(total // 10, 1)
 
-    def update(c: int, score: tuple[int, int]) -> None:
-        if c % step == 0 and c != getattr(update, "last", None):
-            update.last = c  # type: ignore[attr-defined]  # the clock stands after goals
+    def update_text(c: int, score: tuple[int, int]) -> None:
+        if c % step == 0 and c != getattr(update_text, "last", None):
+            update_text.last = c  # type: ignore[attr-defined]  # the clock stands after goals
             print(f"  cycle {c}/{total}  score {score[0]}-{score[1]}", file=sys.stderr)
 
-    return update, lambda: None
+    return update_text, lambda: None
 
 
 def rollout_parser() -> argparse.ArgumentParser:
@@ -307,6 +307,7 @@ def maps_main(argv: list[str] | None = None) -> int:
     import soccer_env
     from agents import make_policy
     from agents import plotting
+    from agents.action_map import ActionMapPolicy
     from agents.map_names import MapNames
 
     args = maps_parser().parse_args(argv)
@@ -331,6 +332,10 @@ def maps_main(argv: list[str] | None = None) -> int:
         )
         return 2
     team = make_policy("action_map", env=env, side=side, seed=args.seed)
+    if not isinstance(team, ActionMapPolicy):
+        raise TypeError(
+            f"soccer maps needs an action-map team, got {type(team).__name__}"
+        )
     has_other = any(a.startswith(other) for a in env.possible_agents)
     opp = (
         make_policy(args.opponent, env=env, side=other, seed=args.seed + 1)
@@ -352,6 +357,8 @@ def maps_main(argv: list[str] | None = None) -> int:
     team.act(obs)  # the decision at the requested cycle
     ctx = team.context(args.player)
     k = ctx.k
+    if team.team is None:  # act() above perceived the cycle
+        raise RuntimeError("soccer maps: the team perceived no cycle")
     defloc = team.team.deflocs[k]
     names = MapNames(ctx, defloc)
     decision = team.last.get(args.player)
@@ -363,14 +370,14 @@ def maps_main(argv: list[str] | None = None) -> int:
     ):
         marks["specloc"] = names.specloc
     exprs = [
-        e for e in (args.maps.split(";") if args.maps else names.names()) if e.strip()
+        x for x in (args.maps.split(";") if args.maps else names.names()) if x.strip()
     ]
     impulse_ok = bool(ctx.world.us_kickable[k]) or args.maps is not None
     out = Path(args.out)
     maps = []
-    for e in exprs:
+    for expr in exprs:
         try:
-            mp = names(e)
+            mp = names(expr)
         except ValueError as err:
             print(f"soccer maps: {err}", file=sys.stderr)
             return 2

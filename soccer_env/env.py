@@ -121,7 +121,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import gymnasium
 import numpy as np
@@ -198,7 +198,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         ValueError: an unknown scenario, key or render mode, or a bad value.
     """
 
-    metadata = {
+    metadata: dict[str, Any] = {
         "render_modes": ["human", "rgb_array"],
         "name": "soccer_v0",
         "is_parallelizable": True,
@@ -440,6 +440,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         """The filled ``_kind``/``_a0``/``_a1`` commands given to the simulator; returns
         what :meth:`_settle` needs of the state before the cycle."""
         sim = self.sim
+        if sim is None:
+            raise RuntimeError("the env has no match yet; call reset() first")
         prev_mode = sim.play_mode
         pbx, pby = sim.pos[0].tolist()
         sim.act(self._kind, self._a0, self._a1)
@@ -453,6 +455,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         """After the simulator's cycle: the judge's verdict, the score, possession, the
         step's events and the end of the episode; returns (score, terminated, truncated)."""
         sim = self.sim
+        if sim is None:
+            raise RuntimeError("the env has no match yet; call reset() first")
         cfg = self._episode_config
         self._cycle += 1
         bx, by = sim.pos[0].tolist()
@@ -496,6 +500,8 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         """Who can kick the ball (the observation's flags), who touched it and who has it
         now (``soccer_env.possession``); returns the cycle's toucher (−1: nobody)."""
         sim = self.sim
+        if sim is None:
+            raise RuntimeError("the env has no match yet; call reset() first")
         m = self._match
         obs_kernels.kickable(sim.pos, self._area2, sim.ball_holder, m.kickable)
         toucher = possession.toucher(sim, kicked)
@@ -513,6 +519,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
     ) -> dict[str, dict[str, Any]]:
         """Every agent's info: its reward terms (unweighted), the score, the truncation."""
         names = tuple(terms)
+        infos: dict[str, dict[str, Any]]
         if (
             not names
         ):  # every weight zero: no terms, but every agent still gets its info
@@ -541,9 +548,12 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
 
     def _current_score(self) -> tuple[int, int]:
         """Goals (left, right): the referee's, or the judge's count with the referee off."""
-        ref = self.sim.referee
+        sim = self.sim
+        if sim is None:
+            raise RuntimeError("the env has no match yet; call reset() first")
+        ref = sim.referee
         if ref is not None:
-            left, right = ref.score
+            left, right = cast(Referee, ref).score  # the env attaches this referee
             return (int(left), int(right))
         return (self._score[0], self._score[1])
 
