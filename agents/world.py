@@ -12,12 +12,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from agents import kernels
 from agents.motion import Model, ball_path, coast_steps, in_penalty_area
-from soccer_env.observations import REL_MODES
+from soccer_env.observations import REL_MODES, FullView
 from soccer_env.params import HALF_LENGTH, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH
 
 BALL_HORIZON = 100
@@ -188,7 +189,7 @@ class World:
 
 
 def build_world(
-    view: object,
+    view: FullView,
     rows: list[int],
     agents: Sequence[str | None],
     model: Model,
@@ -259,7 +260,7 @@ def build_world(
     )
 
 
-def layout_key(obs_kind: object) -> tuple | None:
+def layout_key(obs_kind: Any) -> tuple | None:
     """What :func:`build_worlds` needs of a "full" observation layout (``None``: an
     unknown layout, decoded by :func:`build_world`)."""
     scales = getattr(obs_kind, "_scales", None)
@@ -274,7 +275,7 @@ def layout_key(obs_kind: object) -> tuple | None:
     )
 
 
-def world_constants(obs_kind: object, model: Model) -> tuple[np.ndarray, np.ndarray]:
+def world_constants(obs_kind: Any, model: Model) -> tuple[np.ndarray, np.ndarray]:
     """The layout (int64) and constants (float64) of :func:`agents.kernels.team_worlds`
     for a "full" observation kind and a model."""
     sx, sy, pv, bv, _rel, smax = obs_kind._scales
@@ -307,7 +308,7 @@ def world_constants(obs_kind: object, model: Model) -> tuple[np.ndarray, np.ndar
 def build_worlds(
     obs: np.ndarray,
     teams: Sequence[tuple[list[int], Sequence[str | None]]],
-    obs_kind: object,
+    obs_kind: Any,
     model: Model,
     use_offside: bool,
     constants: tuple[np.ndarray, np.ndarray] | None = None,
@@ -327,7 +328,7 @@ def build_worlds(
             not given).
     """
     layout, consts = constants or world_constants(obs_kind, model)
-    info = []
+    info: list[int] = []
     uidx: list[int] = []
     for rows, agents in teams:
         info += (len(uidx), len(rows), len(agents))
@@ -407,8 +408,8 @@ def build_worlds(
 def make_world(
     model: Model,
     ball: tuple[float, float],
-    us: list[tuple[float, ...]],
-    them: list[tuple[float, ...]] = (),
+    us: Sequence[tuple[float, ...]],
+    them: Sequence[tuple[float, ...]] = (),
     ball_vel: tuple[float, float] = (0.0, 0.0),
     mode: str = "play_on",
     us_goalie: int | None = None,
