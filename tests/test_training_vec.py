@@ -134,3 +134,15 @@ def test_ppo_seed_gives_identical_weights():
 def test_maskable_ppo_seed_gives_identical_weights():
     pytest.importorskip("sb3_contrib")
     assert torch.equal(_train(0, "options"), _train(0, "options"))
+
+
+def test_a_maskable_prior_without_masks_is_a_clear_error():
+    venv = SoccerVecEnv("1v1", 1, prior="options", opponents=["chaser"], max_cycles=5)
+    venv.reset(seed=0)
+    group = venv._local
+    for priors in group.priors:
+        for prior in priors.values():
+            # a broken prior: says maskable, masks nothing
+            prior.mask = lambda agent: None
+    with pytest.raises(RuntimeError, match="maskable returned no mask"):
+        group.masks()
