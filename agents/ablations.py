@@ -302,7 +302,7 @@ def _progress(total: int, enabled: bool, desc: str) -> Any:
     if not enabled or total <= 0:
         return None
     try:
-        from tqdm import tqdm  # type: ignore[import-untyped]  # tqdm ships no stubs
+        from tqdm import tqdm
     except ModuleNotFoundError:
         return None
     return tqdm(total=total, desc=desc, unit="match", dynamic_ncols=True)

@@ -22,7 +22,7 @@ def _progress(total: int, label: str) -> tuple[Any, Any]:
     """(update(cycle, score), close()) with tqdm or rich if installed, else plain text;
     ``cycle`` is the server cycle (the clock), ``total`` the match length in cycles."""
     try:
-        from tqdm import tqdm  # type: ignore[import-untyped]  # tqdm ships no stubs
+        from tqdm import tqdm
 
         bar = tqdm(total=total, desc=label, unit="cycle", leave=False)
 

@@ -73,7 +73,7 @@ def draw_map(
             vmin=-0.25,
             vmax=1.15,
             shading="flat",
-        )  # fmt: skip (0: black, 1: light grey)
+        )  # 0: black, 1: light grey
     else:
         lim = max(float(np.abs(w).max()), 1e-9)
         mesh = ax.pcolormesh(

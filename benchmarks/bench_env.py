@@ -31,7 +31,9 @@ SCENARIOS = ("1v1", "3v3", "11v11")
 
 
 REPEATS = 7  # each figure is the best of this many timed runs of steps/REPEATS
-CLOCK = time.thread_time  # CPU time of this thread (main(): --wall switches to perf_counter)
+CLOCK = (
+    time.thread_time
+)  # CPU time of this thread (main(): --wall switches to perf_counter)
 
 
 def _clock() -> float:
@@ -127,27 +129,41 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--action-kind", default="commands", choices=("commands", "discrete"))
+    ap.add_argument(
+        "--action-kind", default="commands", choices=("commands", "discrete")
+    )
     ap.add_argument("--scenarios", nargs="+", default=list(SCENARIOS))
-    ap.add_argument("--wall", action="store_true", help="time by the wall clock, not CPU time")
+    ap.add_argument(
+        "--wall", action="store_true", help="time by the wall clock, not CPU time"
+    )
     args = ap.parse_args()
     global CLOCK
     CLOCK = time.perf_counter if args.wall else time.thread_time
     kw = {"action_kind": args.action_kind}
-    print(f"python {os.sys.version.split()[0]}, numpy {np.__version__}, "
-          f"{args.steps} steps, action kind {args.action_kind!r}, "
-          f"{'wall' if args.wall else 'CPU'} time, load average "
-          f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")  # fmt: skip
-    print(f"{'scenario':<10}{'env steps/s':>14}{'env, no referee':>18}{'bare sim c/s':>15}"
-          f"{'env/sim':>9}")  # fmt: skip
+    print(
+        f"python {os.sys.version.split()[0]}, numpy {np.__version__}, "
+        f"{args.steps} steps, action kind {args.action_kind!r}, "
+        f"{'wall' if args.wall else 'CPU'} time, load average "
+        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}"
+    )
+    print(
+        f"{'scenario':<10}{'env steps/s':>14}{'env, no referee':>18}{'bare sim c/s':>15}"
+        f"{'env/sim':>9}"
+    )
     for sc in args.scenarios:
         rate, rate_nr, sim = best_rates(
-            [env_runner(sc, args.seed, **kw), env_runner(sc, args.seed, referee=False, **kw),
-             sim_runner(sc, args.seed, **kw)], args.steps,
-        )  # fmt: skip
+            [
+                env_runner(sc, args.seed, **kw),
+                env_runner(sc, args.seed, referee=False, **kw),
+                sim_runner(sc, args.seed, **kw),
+            ],
+            args.steps,
+        )
         print(f"{sc:<10}{rate:>14,.0f}{rate_nr:>18,.0f}{sim:>15,.0f}{rate / sim:>9.0%}")
-    print("(env: SoccerParallelEnv.step with the scenario's referee; bare sim: "
-          "Simulator.act + step with the same commands, no referee, no observations)")
+    print(
+        "(env: SoccerParallelEnv.step with the scenario's referee; bare sim: "
+        "Simulator.act + step with the same commands, no referee, no observations)"
+    )
 
 
 if __name__ == "__main__":

@@ -29,10 +29,10 @@ def test_the_shipped_config_parses_and_every_variant_builds():
 
 def test_a_bad_field_names_the_variant_and_the_field(tmp_path):
     p = tmp_path / "bad.toml"
-    p.write_text('[variant.x]\nmaps = { avoid_oponents = false }\n')
+    p.write_text("[variant.x]\nmaps = { avoid_oponents = false }\n")
     with pytest.raises(ValueError, match=r"variant 'x'.*avoid_oponents"):
         AblationConfig.from_toml(p)
-    p.write_text('[ablations]\nmatchez = 3\n[variant.x]\n')
+    p.write_text("[ablations]\nmatchez = 3\n[variant.x]\n")
     with pytest.raises(ValueError, match="matchez"):
         AblationConfig.from_toml(p)
     assert main(["--config", str(CONFIG), "--only", "nope"]) == 2
@@ -45,8 +45,9 @@ def test_a_short_match_counts_goals_and_side_metrics():
     # the variant played right (odd seed): its goals are the right team's of the same match
     from agents.match import play_match
 
-    same = play_match("action_map", "action_map", "1v1", 1, 300,
-                      right_kwargs=v.policy_kwargs())  # fmt: skip
+    same = play_match(
+        "action_map", "action_map", "1v1", 1, 300, right_kwargs=v.policy_kwargs()
+    )
     assert (m["against"], m["for"]) == tuple(same["score"])
     cfg = AblationConfig(variants=[v], matches=1)
     (row,) = summarize(cfg, [m])

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import soccer_env
-from soccer_env import commands as C
+from soccer_env import commands
 from soccer_env.actions import (
     ACTION_KINDS,
     COMMANDS_LAYOUT,
@@ -17,8 +17,12 @@ from soccer_env.actions import (
     DiscreteAction,
 )
 
-SYMMETRIC_1V1 = {"mode": "play_on", "ball": [0.0, 0.0], "left": [[-10.0, 3.0, 20.0]],
-                 "right": [[-10.0, 3.0, 20.0]]}  # fmt: skip
+SYMMETRIC_1V1 = {
+    "mode": "play_on",
+    "ball": [0.0, 0.0],
+    "left": [[-10.0, 3.0, 20.0]],
+    "right": [[-10.0, 3.0, 20.0]],
+}
 
 
 def _env(**kw):
@@ -39,9 +43,18 @@ def test_layout_and_space():
 
 @pytest.mark.parametrize(
     "cmd",
-    [None, C.Dash(100.0, 0.0), C.Dash(37.5, -90.0), C.Turn(-45.0), C.Turn(180.0),
-     C.Kick(60.0, 30.0), C.Kick(0.0, -180.0), C.Tackle(15.0), C.Catch(-60.0)],
-)  # fmt: skip
+    [
+        None,
+        commands.Dash(100.0, 0.0),
+        commands.Dash(37.5, -90.0),
+        commands.Turn(-45.0),
+        commands.Turn(180.0),
+        commands.Kick(60.0, 30.0),
+        commands.Kick(0.0, -180.0),
+        commands.Tackle(15.0),
+        commands.Catch(-60.0),
+    ],
+)
 def test_encode_decode_round_trip(cmd):
     kind = _env().action_kind
     a = kind.encode(cmd)
@@ -58,10 +71,16 @@ def test_encode_decode_round_trip(cmd):
 
 def test_encode_clips_and_refuses_what_it_cannot_express():
     kind = _env().action_kind
-    assert kind.decode(kind.encode(C.Dash(250.0, 400.0))) == C.Dash(100.0, 180.0)
-    assert kind.decode(kind.encode(C.Catch(170.0))) == C.Catch(90.0)
-    for cmd in (C.Tackle(0.0, foul=True), C.TurnNeck(10.0), C.Move(1.0, 2.0),
-                C.LegDash(left=(50.0, 0.0))):  # fmt: skip
+    assert kind.decode(kind.encode(commands.Dash(250.0, 400.0))) == commands.Dash(
+        100.0, 180.0
+    )
+    assert kind.decode(kind.encode(commands.Catch(170.0))) == commands.Catch(90.0)
+    for cmd in (
+        commands.Tackle(0.0, foul=True),
+        commands.TurnNeck(10.0),
+        commands.Move(1.0, 2.0),
+        commands.LegDash(left=(50.0, 0.0)),
+    ):
         with pytest.raises(ValueError):
             kind.encode(cmd)
     with pytest.raises(ValueError):
@@ -76,18 +95,28 @@ def test_the_largest_score_picks_the_command_and_ties_go_first():
     assert kind.decode(a) is None  # all tied: the no-op
     a[3] = 0.5
     a[9], a[10] = 1.0, 0.5  # kick power 100, direction 90
-    assert kind.decode(a) == C.Kick(100.0, 90.0)
+    assert kind.decode(a) == commands.Kick(100.0, 90.0)
 
 
 @pytest.mark.parametrize(
     "cmd",
-    [C.Dash(100.0, 0.0), C.Dash(60.0, 45.0), C.Turn(90.0), C.Kick(80.0, -20.0), C.Tackle(0.0)],
+    [
+        commands.Dash(100.0, 0.0),
+        commands.Dash(60.0, 45.0),
+        commands.Turn(90.0),
+        commands.Kick(80.0, -20.0),
+        commands.Tackle(0.0),
+    ],
 )
 @pytest.mark.parametrize("noise", [False, True])
 def test_the_env_applies_what_sim_command_applies(cmd, noise):
     """An action has exactly the effect of its decoded command given to the simulator."""
-    start = {"mode": "play_on", "ball": [0.5, 0.2], "left": [[0.0, 0.0, 10.0]],
-             "right": [[-20.0, 0.0, 0.0]]}  # fmt: skip
+    start = {
+        "mode": "play_on",
+        "ball": [0.5, 0.2],
+        "left": [[0.0, 0.0, 10.0]],
+        "right": [[-20.0, 0.0, 0.0]],
+    }
     a = soccer_env.parallel_env("1v1", noise=noise, start=start)
     b = soccer_env.parallel_env("1v1", noise=noise, start=start)
     a.reset(seed=3)
@@ -104,7 +133,7 @@ def test_the_env_applies_what_sim_command_applies(cmd, noise):
 
 def test_catch_is_a_noop_for_field_players():
     a, b = _env(noise=False), _env(noise=False)
-    a.step({"left_1": a.action_kind.encode(C.Catch(0.0))})
+    a.step({"left_1": a.action_kind.encode(commands.Catch(0.0))})
     b.step({})
     assert np.array_equal(a.sim.pos, b.sim.pos)
     assert a.sim.catch_ban[0] == 0
@@ -115,7 +144,11 @@ def test_the_right_team_acts_in_its_mirrored_frame():
     e = soccer_env.parallel_env("1v1", referee=False, noise=False, start=SYMMETRIC_1V1)
     obs, _ = e.reset(seed=0)
     kind = e.action_kind
-    plan = [C.Dash(100.0, 0.0)] * 5 + [C.Turn(-60.0)] + [C.Dash(80.0, 30.0)] * 5
+    plan = (
+        [commands.Dash(100.0, 0.0)] * 5
+        + [commands.Turn(-60.0)]
+        + [commands.Dash(80.0, 30.0)] * 5
+    )
     for cmd in plan:
         a = kind.encode(cmd)
         obs = e.step({"left_1": a, "right_1": a})[0]
@@ -131,15 +164,24 @@ def test_discrete_table_ids_are_stable():
     e = _env(action_kind="discrete")
     kind = e.action_kind
     assert isinstance(kind, DiscreteAction) and e.action_space("left_1").n == 56
-    expected = {0: None, 1: C.Dash(50.0, 0.0), 9: C.Dash(100.0, 0.0),
-                16: C.Dash(100.0, -45.0), 17: C.Turn(-90.0), 23: C.Turn(180.0),
-                24: C.Kick(30.0, 0.0), 34: C.Kick(60.0, 0.0), 53: C.Kick(100.0, 180.0),
-                54: C.Tackle(0.0), 55: C.Catch(0.0)}  # fmt: skip
+    expected = {
+        0: None,
+        1: commands.Dash(50.0, 0.0),
+        9: commands.Dash(100.0, 0.0),
+        16: commands.Dash(100.0, -45.0),
+        17: commands.Turn(-90.0),
+        23: commands.Turn(180.0),
+        24: commands.Kick(30.0, 0.0),
+        34: commands.Kick(60.0, 0.0),
+        53: commands.Kick(100.0, 180.0),
+        54: commands.Tackle(0.0),
+        55: commands.Catch(0.0),
+    }
     for i, cmd in expected.items():
         assert kind.decode(i) == cmd
         assert kind.encode(cmd) == i
     with pytest.raises(ValueError):
-        kind.encode(C.Dash(99.0, 0.0))
+        kind.encode(commands.Dash(99.0, 0.0))
 
 
 def test_discrete_actions_move_players_like_their_commands():
@@ -149,8 +191,12 @@ def test_discrete_actions_move_players_like_their_commands():
     b.reset(seed=1)
     for i in (9, 9, 20, 9, 40, 54):
         a.step({"left_1": i, "right_1": 3})
-        b.step({"left_1": b.action_kind.encode(a.action_kind.decode(i)),
-                "right_1": b.action_kind.encode(a.action_kind.decode(3))})  # fmt: skip
+        b.step(
+            {
+                "left_1": b.action_kind.encode(a.action_kind.decode(i)),
+                "right_1": b.action_kind.encode(a.action_kind.decode(3)),
+            }
+        )
     np.testing.assert_allclose(a.sim.pos, b.sim.pos, atol=1e-5)
 
 
@@ -161,25 +207,41 @@ _values = st.one_of(
 
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(st.lists(_values, min_size=13, max_size=13), min_size=2, max_size=2),
-       st.booleans())  # fmt: skip
+@given(
+    st.lists(st.lists(_values, min_size=13, max_size=13), min_size=2, max_size=2),
+    st.booleans(),
+)
 def test_fuzz_actions_never_let_a_nan_in(rows, as_list):
     e = _fuzz_env()
     before = e.sim.cycle
-    acts = {a: (row if as_list else np.array(row, dtype=np.float32))
-            for a, row in zip(e.possible_agents, rows)}  # fmt: skip
+    acts = {
+        a: (row if as_list else np.array(row, dtype=np.float32))
+        for a, row in zip(e.possible_agents, rows)
+    }
     finite = all(np.isfinite(np.float32(v)) for row in rows for v in row)
     if finite:
         obs = e.step(acts)[0]
         assert all(e.observation_space(a).contains(o) for a, o in obs.items())
     else:
-        bad = next(a for a, row in zip(e.possible_agents, rows)
-                   if not all(np.isfinite(np.float32(v)) for v in row))  # fmt: skip
+        bad = next(
+            a
+            for a, row in zip(e.possible_agents, rows)
+            if not all(np.isfinite(np.float32(v)) for v in row)
+        )
         with pytest.raises(ValueError, match=bad):
             e.step(acts)
         assert e.sim.cycle == before
     sim = e.sim
-    for name in ("pos", "vel", "acc", "body", "stamina", "effort", "leg_power", "leg_dir"):
+    for name in (
+        "pos",
+        "vel",
+        "acc",
+        "body",
+        "stamina",
+        "effort",
+        "leg_power",
+        "leg_dir",
+    ):
         assert np.isfinite(getattr(sim, name)).all(), name
     if not e.agents:
         e.reset()
@@ -197,11 +259,16 @@ def _fuzz_env():
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.one_of(st.integers(-5, 60), st.floats(), st.none(), st.text(max_size=2),
-                 st.booleans()))  # fmt: skip
+@given(
+    st.one_of(
+        st.integers(-5, 60), st.floats(), st.none(), st.text(max_size=2), st.booleans()
+    )
+)
 def test_fuzz_discrete_ids(value):
     if "d" not in _FUZZ:
-        _FUZZ["d"] = soccer_env.parallel_env("1v1", action_kind="discrete", max_cycles=10**6)
+        _FUZZ["d"] = soccer_env.parallel_env(
+            "1v1", action_kind="discrete", max_cycles=10**6
+        )
         _FUZZ["d"].reset(seed=0)
     e = _FUZZ["d"]
     ok = value is None or (type(value) is int and 0 <= value < 56)

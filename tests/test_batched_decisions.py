@@ -73,16 +73,20 @@ def test_decide_many_is_the_one_player_path(side, recorded):
         live = [i for i, r in enumerate(recs) if t < len(r)]
         obs = [recs[i][t] for i in live]
         want = [single[i].act(o) for i, o in zip(live, obs)]
-        got = decide_many([batched[i] for i in live] + [chaser, None],
-                          obs + [recs[0][min(t, len(recs[0]) - 1)], {}])  # fmt: skip
+        got = decide_many(
+            [batched[i] for i in live] + [chaser, None],
+            obs + [recs[0][min(t, len(recs[0]) - 1)], {}],
+        )
         assert got[-1] == {} and len(got) == len(live) + 2
         for i, w, g in zip(live, want, got):
             assert _same(w, g), (CASES[i], t, w, g)
             assert [d.task for d in single[i].last.values()] == [
                 d.task for d in batched[i].last.values()
             ]
-            kicks += sum(d.task in ("MakeGoal", "Pass", "Dribble", "Clear")
-                         for d in single[i].last.values())  # fmt: skip
+            kicks += sum(
+                d.task in ("MakeGoal", "Pass", "Dribble", "Clear")
+                for d in single[i].last.values()
+            )
             tasks += len(single[i].last)
     assert kicks > 10 and tasks > 500  # the situations include kicks, not only runs
 
@@ -91,8 +95,15 @@ def test_vec_env_workers_match_in_process():
     from training.vec_env import SoccerVecEnv
 
     def run(workers: int, prior: str) -> list:
-        venv = SoccerVecEnv("1v1", 3, prior=prior, opponents=["action_map", "chaser"],
-                            workers=workers, start_method="fork", max_cycles=25)  # fmt: skip
+        venv = SoccerVecEnv(
+            "1v1",
+            3,
+            prior=prior,
+            opponents=["action_map", "chaser"],
+            workers=workers,
+            start_method="fork",
+            max_cycles=25,
+        )
         out = [venv.reset(seed=5)]
         rng = np.random.default_rng(0)
         for _ in range(55):  # across two auto-resets
@@ -124,15 +135,16 @@ def test_worker_errors_are_reported():
 
     with pytest.raises(ValueError, match="workers"):
         SoccerVecEnv("1v1", 2, workers=-1)
-    venv = SoccerVecEnv("1v1", 2, opponents=["no_such_policy"], workers=1,
-                        start_method="fork")  # fmt: skip
+    venv = SoccerVecEnv(
+        "1v1", 2, opponents=["no_such_policy"], workers=1, start_method="fork"
+    )
     with pytest.raises(RuntimeError, match="no_such_policy"):
         venv.reset(seed=0)
     venv.close()
 
 
 def test_compiled_obstacle_paths_are_the_numpy_reference():
-    from agents import kernels as KN
+    from agents import kernels
     from agents.motion import coast_steps, make_model, obstacle_path
 
     m = make_model()
@@ -144,7 +156,7 @@ def test_compiled_obstacle_paths_are_the_numpy_reference():
         h = int(rng.choice([13, 100]))
         t, f = coast_steps(h, m.player_decay)
         out = np.empty((n, h + 1, 2))
-        KN.obstacle_paths(pos, vel, t, f, m.player_decay, m.player_speed_max, out)
+        kernels.obstacle_paths(pos, vel, t, f, m.player_decay, m.player_speed_max, out)
         assert np.array_equal(out, obstacle_path(pos, vel, h, m))
 
 
@@ -161,18 +173,33 @@ def test_effort_memory_is_the_server_rule():
     effort, last = team.effort.copy(), team.last_stamina.copy()
     seen = set()
     for _ in range(400):
-        w = make_world(m, (0.0, 0.0), [(-10, 0, 0), (-5, 5, 0), (-5, -5, 0)], [(10, 0, 0)])
-        st = rng.choice([rng.uniform(0, 0.3 * m.stamina_max), rng.uniform(0, m.stamina_max),
-                         last[0] + m.stamina_inc_max + 2.0, m.stamina_max], size=3,
-                        p=[0.6, 0.2, 0.1, 0.1])  # fmt: skip
+        w = make_world(
+            m, (0.0, 0.0), [(-10, 0, 0), (-5, 5, 0), (-5, -5, 0)], [(10, 0, 0)]
+        )
+        st = rng.choice(
+            [
+                rng.uniform(0, 0.3 * m.stamina_max),
+                rng.uniform(0, m.stamina_max),
+                last[0] + m.stamina_inc_max + 2.0,
+                m.stamina_max,
+            ],
+            size=3,
+            p=[0.6, 0.2, 0.1, 0.1],
+        )
         w.us_stamina = np.minimum(st, m.stamina_max)
         s = w.us_stamina
         rec = s > last + m.stamina_inc_max + 1.0
-        effort = np.where(s <= m.effort_dec_thr * m.stamina_max,
-                          np.maximum(m.effort_min, effort - m.effort_dec), effort)
-        effort = np.where(s >= m.effort_inc_thr * m.stamina_max,
-                          np.minimum(m.effort_max, effort + m.effort_inc), effort)
-        effort = np.where(rec, m.effort_max, effort)  # fmt: skip
+        effort = np.where(
+            s <= m.effort_dec_thr * m.stamina_max,
+            np.maximum(m.effort_min, effort - m.effort_dec),
+            effort,
+        )
+        effort = np.where(
+            s >= m.effort_inc_thr * m.stamina_max,
+            np.minimum(m.effort_max, effort + m.effort_inc),
+            effort,
+        )
+        effort = np.where(rec, m.effort_max, effort)
         last = s.copy()
         team._update_memory(w)
         team.prev_world = w

@@ -282,8 +282,15 @@ def test_values_are_stored_as_floats_and_frozen() -> None:
 
 
 def test_main_commands() -> None:
-    mains = (Dash(1), LegDash((1, 0)), Turn(1), Kick(1, 0), Tackle(0), Catch(0),
-             Move(0, 0))
+    mains = (
+        Dash(1),
+        LegDash((1, 0)),
+        Turn(1),
+        Kick(1, 0),
+        Tackle(0),
+        Catch(0),
+        Move(0, 0),
+    )
     for cmd in mains:
         assert is_main(cmd)
         assert isinstance(cmd, MAIN_COMMANDS)
@@ -385,7 +392,16 @@ def test_round_trip_recover_and_start() -> None:
     assert parse_trainer_command(str(Recover()) + str(Start())) == [Recover(), Start()]
 
 
-@given(st.lists(st.one_of(st.builds(Dash, reals, reals), st.builds(TurnNeck, reals),
-                          st.builds(Kick, reals, reals)), min_size=1, max_size=4))
+@given(
+    st.lists(
+        st.one_of(
+            st.builds(Dash, reals, reals),
+            st.builds(TurnNeck, reals),
+            st.builds(Kick, reals, reals),
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
 def test_round_trip_messages(cmds: list[Any]) -> None:
     assert parse_player_command(" ".join(map(str, cmds))) == cmds

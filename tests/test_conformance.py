@@ -60,10 +60,14 @@ def test_cli_exit_codes(physics_files, tmp_path, capsys):
     capsys.readouterr()
     assert main([str(bad)]) == 1
     out = capsys.readouterr().out.strip().splitlines()
-    assert out[-1] == "conformance: 0/9 scenarios match" and out[0].startswith("FAIL bad.json:")
+    assert out[-1] == "conformance: 0/9 scenarios match" and out[0].startswith(
+        "FAIL bad.json:"
+    )
     out = subprocess.run(
         [sys.executable, "-m", "soccer_env.cli", "conformance", str(physics_files[3])],
-        capture_output=True, text=True, check=False,
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert out.returncode == 0
     assert out.stdout.strip().splitlines()[-1] == "conformance: 17/17 scenarios match"
@@ -82,23 +86,30 @@ def test_hetero_types_and_their_dynamics_replay(tmp_path):
     lines.clear()
     report = run_conformance([bad], out=lines.append)
     assert not report.all_matched
-    assert lines[0].startswith("FAIL hetero.json:player_types") and "inertia_moment" in lines[0]
+    assert (
+        lines[0].startswith("FAIL hetero.json:player_types")
+        and "inertia_moment" in lines[0]
+    )
 
 
 def test_change_player_type_is_a_trainer_command():
     from soccer_env import Simulator
-    from soccer_env import commands as C
+    from soccer_env import commands
 
-    (cmd,) = C.parse_trainer_command("(change_player_type TL 2 5)")
-    assert cmd == C.ChangePlayerType("TL", 2, 5)
-    assert C.format_command(cmd) == "(change_player_type TL 2 5)"
+    (cmd,) = commands.parse_trainer_command("(change_player_type TL 2 5)")
+    assert cmd == commands.ChangePlayerType("TL", 2, 5)
+    assert commands.format_command(cmd) == "(change_player_type TL 2 5)"
     sim = Simulator(n_left=2, n_right=1, team_names=("TL", "TR"))
     sim.trainer(cmd)
     assert list(sim.player_type) == [0, 5, 0]
     assert sim.inertia[1] == sim.player_types[5]["inertia_moment"] != sim.inertia[0]
-    for text in ("(change_player_type TL 2)", "(change_player_type TL x 5)",
-                 "(change_player_type TL 12 5)", "(change_player_type TL 2 -1)"):
+    for text in (
+        "(change_player_type TL 2)",
+        "(change_player_type TL x 5)",
+        "(change_player_type TL 12 5)",
+        "(change_player_type TL 2 -1)",
+    ):
         with pytest.raises(ValueError):
-            C.parse_trainer_command(text)
+            commands.parse_trainer_command(text)
     with pytest.raises(ValueError, match="no player type 18"):
         sim.trainer("(change_player_type TL 2 18)")

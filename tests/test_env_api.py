@@ -34,8 +34,9 @@ def test_parallel_api_test_passes():
 
 @pytest.mark.parametrize("kind", ["commands", "discrete"])
 def test_parallel_api_test_without_referee(kind):
-    parallel_api_test(soccer_env.parallel_env("1v1", referee=False, action_kind=kind),
-                      num_cycles=200)  # fmt: skip
+    parallel_api_test(
+        soccer_env.parallel_env("1v1", referee=False, action_kind=kind), num_cycles=200
+    )
 
 
 def test_api_test_on_the_aec_form():
@@ -128,7 +129,9 @@ def test_agents_goalies_and_roster():
     e.reset(seed=0)
     assert e.sim.goalie.tolist() == [True] + [False] * 10 + [True] + [False] * 10
     e = soccer_env.parallel_env(team_size_left=2, team_size_right=4, goalies=False)
-    assert e.possible_agents == ["left_1", "left_2"] + [f"right_{u}" for u in range(1, 5)]
+    assert e.possible_agents == ["left_1", "left_2"] + [
+        f"right_{u}" for u in range(1, 5)
+    ]
     e.reset(seed=0)
     assert not e.sim.goalie.any()
 
@@ -144,7 +147,9 @@ def test_every_scenario_runs_with_observations_in_space(scenario):
         e.action_space(a).seed(7)
     steps = 0
     while e.agents:
-        obs, rew, term, trunc, _info = e.step({a: e.action_space(a).sample() for a in e.agents})
+        obs, rew, term, trunc, _info = e.step(
+            {a: e.action_space(a).sample() for a in e.agents}
+        )
         steps += 1
         for a, o in obs.items():
             assert o.dtype == np.float32 and space.contains(o), (scenario, steps, a)
@@ -266,7 +271,9 @@ def test_pickle_round_trip():
 
 def test_reset_options():
     e = soccer_env.parallel_env("1v1", referee=False)
-    _obs, _ = e.reset(seed=0, options={"start": {"mode": "play_on", "ball": [10.0, 5.0]}})
+    _obs, _ = e.reset(
+        seed=0, options={"start": {"mode": "play_on", "ball": [10.0, 5.0]}}
+    )
     assert e.sim.pos[0].tolist() == [10.0, 5.0]
     with warnings.catch_warnings(record=True):
         warnings.simplefilter("always")

@@ -50,7 +50,9 @@ class Recorder:
         return self.h.hexdigest()
 
 
-def play(env, actions, seed: int | None, steps: int | None = None, rec=None) -> Recorder:
+def play(
+    env, actions, seed: int | None, steps: int | None = None, rec=None
+) -> Recorder:
     """Play from reset(seed) (or from the current state if seed is None)."""
     rec = rec or Recorder()
     if seed is not None:
@@ -118,16 +120,25 @@ def test_across_processes_a_full_11v11_match_is_bitwise_identical():
     procs = []
     for hash_seed in ("1", "2"):  # different string hashing in each process
         env = {**os.environ, "PYTHONHASHSEED": hash_seed}
-        procs.append(subprocess.Popen([sys.executable, "-c", script], cwd=ROOT, env=env,
-                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                      text=True))  # fmt: skip
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, "-c", script],
+                cwd=ROOT,
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+        )
     outs = [p.communicate(timeout=600) for p in procs]
     for p, (out, err) in zip(procs, outs):
         assert p.returncode == 0, err
     d1, d2 = (out.strip().splitlines()[-1] for out, _ in outs)
-    here = play(soccer_env.parallel_env("11v11"),
-                random_actions(soccer_env.parallel_env("11v11"), 2000, seed=11),
-                seed=2026).digest()  # fmt: skip
+    here = play(
+        soccer_env.parallel_env("11v11"),
+        random_actions(soccer_env.parallel_env("11v11"), 2000, seed=11),
+        seed=2026,
+    ).digest()
     assert d1 == d2 == here
 
 
@@ -137,8 +148,13 @@ def test_across_processes_a_full_11v11_match_is_bitwise_identical():
         ("3v3", {}),
         ("3v3", {"collision_model": "pymunk"}),
         ("1v1", {"referee": False, "start": {"jitter": 2.0}}),
-        ("academy_3_vs_1_with_keeper", {"rewards": {"checkpoints": 1.0, "possession": 0.1},
-                                        "end_on_possession_change": False}),
+        (
+            "academy_3_vs_1_with_keeper",
+            {
+                "rewards": {"checkpoints": 1.0, "possession": 0.1},
+                "end_on_possession_change": False,
+            },
+        ),
     ],
 )
 def test_get_state_set_state_continue_bitwise(scenario, overrides):

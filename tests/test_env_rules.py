@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import soccer_env
-from soccer_env import commands as C
+from soccer_env import commands
 
 FAR = {"left": [-30.0, 20.0], "right": [30.0, -20.0]}  # out of the ball's way
 
@@ -55,8 +55,13 @@ def test_the_conceding_team_kicks_off_without_the_referee(goal_side, conceding):
 def test_ball_progress_is_zero_when_the_ball_is_put_back(referee):
     """A goal, then the restart: the ball jumps ~52 m to the centre spot, which is
     no progress of anybody's; every term stays within what one cycle of play allows."""
-    env = soccer_env.parallel_env("1v1", referee=referee, noise=False, max_cycles=200,
-                                  rewards={"scoring": 0.0, "ball_progress": 1.0})  # fmt: skip
+    env = soccer_env.parallel_env(
+        "1v1",
+        referee=referee,
+        noise=False,
+        max_cycles=200,
+        rewards={"scoring": 0.0, "ball_progress": 1.0},
+    )
     env.reset(seed=0)
     _park(env)
     _shot_into(env, 1)
@@ -86,16 +91,21 @@ def _both_kick(env, d_left: float, d_right: float) -> dict:
     sim.vel[1:] = 0.0
     sim.body[0] = sim.body_c[0] = 0.0
     sim.body[1] = sim.body_c[1] = np.pi
-    kick = env.action_kind.encode(C.Kick(30.0, 90.0))
+    kick = env.action_kind.encode(commands.Kick(30.0, 90.0))
     _, _, _, _, info = env.step({"left_1": kick, "right_1": kick})
     return info
 
 
 @pytest.mark.parametrize("d_left, d_right, holder", [(0.5, 0.9, 1.0), (0.9, 0.5, -1.0)])
 def test_possession_goes_to_the_nearest_of_two_touchers(d_left, d_right, holder):
-    env = soccer_env.parallel_env("1v1", referee=False, noise=False, max_cycles=20,
-                                  action_kind="commands",
-                                  rewards={"scoring": 0.0, "possession": 1.0})  # fmt: skip
+    env = soccer_env.parallel_env(
+        "1v1",
+        referee=False,
+        noise=False,
+        max_cycles=20,
+        action_kind="commands",
+        rewards={"scoring": 0.0, "possession": 1.0},
+    )
     env.reset(seed=0)
     env.sim.change_mode("play_on")
     info = _both_kick(env, d_left, d_right)

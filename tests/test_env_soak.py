@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import soccer_env
-from soccer_env import commands as C
+from soccer_env import commands
 from soccer_env.params import GOAL_DEPTH, GOAL_POST_RADIUS, PITCH_LENGTH
 
 GOAL = (52.5, 0.0)  # the opponent goal in every team's own frame
@@ -36,12 +36,12 @@ def chaser(view, kind, rng: np.random.Generator | None = None):
     body = float(view.body)
     if view.kickable:
         gy = GOAL[1] if rng is None else rng.uniform(-6.0, 6.0)
-        return kind.encode(C.Kick(100.0, _angle(GOAL[0] - x, gy - y, body)))
+        return kind.encode(commands.Kick(100.0, _angle(GOAL[0] - x, gy - y, body)))
     bx, by = (float(v) for v in view.ball_pos)
     d = _angle(bx - x, by - y, body)
     if abs(d) > 30.0:
-        return kind.encode(C.Turn(d))
-    return kind.encode(C.Dash(100.0, d))
+        return kind.encode(commands.Turn(d))
+    return kind.encode(commands.Dash(100.0, d))
 
 
 def crossed_between_the_posts(prev, cur, goal_width: float, ball_size: float) -> bool:
@@ -76,8 +76,20 @@ def check_cycle(env, physics: bool) -> None:
     cleared player can be pushed into one: only NaN is checked then.
     """
     sim = env.sim
-    for name in ("pos", "vel", "acc", "body", "body_c", "neck", "stamina", "effort",
-                 "recovery", "capacity", "leg_power", "leg_dir"):  # fmt: skip
+    for name in (
+        "pos",
+        "vel",
+        "acc",
+        "body",
+        "body_c",
+        "neck",
+        "stamina",
+        "effort",
+        "recovery",
+        "capacity",
+        "leg_power",
+        "leg_dir",
+    ):
         assert np.isfinite(getattr(sim, name)).all(), (name, sim.cycle)
     if not physics:
         return
@@ -101,8 +113,14 @@ def check_cycle(env, physics: bool) -> None:
     for a, b in zip(*np.nonzero(np.triu(gap < -pair_tol))):
         alone = near[a] == 1 and near[b] == 1
         tol = pair_tol if alone else PILEUP_TOL
-        assert gap[a, b] >= -tol, (sim.cycle, sim.play_mode, int(a), int(b), float(gap[a, b]),
-                                   "alone" if alone else "pile-up")  # fmt: skip
+        assert gap[a, b] >= -tol, (
+            sim.cycle,
+            sim.play_mode,
+            int(a),
+            int(b),
+            float(gap[a, b]),
+            "alone" if alone else "pile-up",
+        )
 
 
 def soak(scenario: str, cycles: int, seed: int, scripted: float, **overrides) -> dict:
@@ -118,8 +136,14 @@ def soak(scenario: str, cycles: int, seed: int, scripted: float, **overrides) ->
     goals = episodes = 0
     script = {a: rng.random() < scripted for a in env.possible_agents}
     for _ in range(cycles):
-        acts = {a: (chaser(env.decode_observation(obs[a]), kind, rng) if script[a]
-                    else space.sample()) for a in env.agents}  # fmt: skip
+        acts = {
+            a: (
+                chaser(env.decode_observation(obs[a]), kind, rng)
+                if script[a]
+                else space.sample()
+            )
+            for a in env.agents
+        }
         score = env.score
         prev_ball = tuple(env.sim.pos[0])
         prev_mode = env.sim.play_mode
@@ -133,10 +157,14 @@ def soak(scenario: str, cycles: int, seed: int, scripted: float, **overrides) ->
             scorers = "left" if env.score[0] > score[0] else "right"
             assert env._events.goal == (1 if scorers == "left" else -1)
             ball = env._events.ball
-            assert crossed_between_the_posts(prev_ball, ball, p.goal_width, p.ball_size), (
-                prev_ball, ball)
-            assert all(r == (1.0 if a.startswith(scorers) else -1.0)
-                       for a, r in rew.items() if "scoring" in env.config.rewards)  # fmt: skip
+            assert crossed_between_the_posts(
+                prev_ball, ball, p.goal_width, p.ball_size
+            ), (prev_ball, ball)
+            assert all(
+                r == (1.0 if a.startswith(scorers) else -1.0)
+                for a, r in rew.items()
+                if "scoring" in env.config.rewards
+            )
         if not env.agents:
             episodes += 1
             obs, _ = env.reset()
@@ -150,7 +178,9 @@ def test_short_soak_3v3_with_the_referee():
 
 
 def test_short_soak_without_the_referee_and_the_pymunk_model():
-    counts = soak("1v1", 1500, seed=2, scripted=1.0, referee=False, collision_model="pymunk")
+    counts = soak(
+        "1v1", 1500, seed=2, scripted=1.0, referee=False, collision_model="pymunk"
+    )
     assert counts["goals"] >= 1
 
 

@@ -15,15 +15,22 @@ from training.train import TrainConfig, algo_class, make_vec_env  # noqa: E402
 
 def _cfg(prior: str, **kw) -> TrainConfig:
     kw = {"bc_epochs": 8, "bc_max_cycles": 400, **kw}
-    cfg = TrainConfig(scenario="1v1", prior=prior, n_envs=1, net_arch=[64, 64], seed=3, **kw)
+    cfg = TrainConfig(
+        scenario="1v1", prior=prior, n_envs=1, net_arch=[64, 64], seed=3, **kw
+    )
     cfg.check()
     return cfg
 
 
 def _model(cfg: TrainConfig):
     venv = make_vec_env(cfg)
-    return algo_class(cfg.resolved_algo)("MlpPolicy", venv, seed=cfg.seed, device="cpu",
-                                         policy_kwargs={"net_arch": cfg.net_arch})  # fmt: skip
+    return algo_class(cfg.resolved_algo)(
+        "MlpPolicy",
+        venv,
+        seed=cfg.seed,
+        device="cpu",
+        policy_kwargs={"net_arch": cfg.net_arch},
+    )
 
 
 def test_cloning_the_options_prior_learns_the_arbiters_choices():

@@ -99,7 +99,9 @@ def test_the_parse_order_of_a_think_phase_is_found_from_the_next_state():
     players = {"l1": ["(catch -126)"], "l2": ["(turn 173)"], "r4": ["(turn 45)"]}
     orders = conformance.parse_orders(players)
     assert orders[0] == ["l1", "l2", "r4"] and ["l2", "r4", "l1"] in orders
-    assert conformance.parse_orders({"l1": ["(dash 50)"], "r1": ["(turn 3)"]}) == [["l1", "r1"]]
+    assert conformance.parse_orders({"l1": ["(dash 50)"], "r1": ["(turn 3)"]}) == [
+        ["l1", "r1"]
+    ]
     original = conformance.parse_orders
     try:
         conformance.parse_orders = lambda players: [list(players)]
@@ -107,7 +109,11 @@ def test_the_parse_order_of_a_think_phase_is_found_from_the_next_state():
     finally:
         conformance.parse_orders = original
     assert not res.matched
-    assert res.worst is not None and res.worst.cycle == 144 and res.worst.field == "r4.body"
+    assert (
+        res.worst is not None
+        and res.worst.cycle == 144
+        and res.worst.field == "r4.body"
+    )
     assert replay_scenario(rec, dict(rec["scenarios"][0], n_steps=144)).matched
 
 

@@ -35,10 +35,10 @@ def _place(sim, left, right, ball, ball_vel=(0.0, 0.0), vel=None, body=None):
 
 def _obs(env):
     """Observations of the env's current state (as a step would return them)."""
-    from soccer_env import obs_kernels as OK
+    from soccer_env import obs_kernels
 
     m = env._match
-    OK.kickable(env.sim.pos, env._area2, env.sim.ball_holder, m.kickable)
+    obs_kernels.kickable(env.sim.pos, env._area2, env.sim.ball_holder, m.kickable)
     return dict(zip(env.possible_agents, env.observation_kind.observe(env.sim, m)))
 
 
@@ -88,15 +88,21 @@ def test_decode_gives_metres_in_the_team_frame():
         np.testing.assert_allclose(v.vel, s * sim.vel[1 + i], atol=1e-5)
         np.testing.assert_allclose(v.ball_pos, s * sim.pos[0], atol=1e-4)
         np.testing.assert_allclose(v.ball_vel, s * sim.vel[0], atol=1e-5)
-        np.testing.assert_allclose(v.ball_rel, s * (sim.pos[0] - sim.pos[1 + i]), atol=1e-4)
+        np.testing.assert_allclose(
+            v.ball_rel, s * (sim.pos[0] - sim.pos[1 + i]), atol=1e-4
+        )
         turned = sim.body[i] + (0.0 if s > 0 else math.pi)
         assert abs(math.remainder(float(v.body) - turned, 2 * math.pi)) < 1e-5
         assert bool(v.goalie) == bool(sim.goalie[i])
         mates = [j for j in (range(3) if s > 0 else range(3, 6)) if j != i]
         opps = list(range(3, 6) if s > 0 else range(3))
         assert v.mates_present.all() and v.opps_present.all()
-        np.testing.assert_allclose(v.mates_pos, s * sim.pos[1 + np.array(mates)], atol=1e-4)
-        np.testing.assert_allclose(v.opps_pos, s * sim.pos[1 + np.array(opps)], atol=1e-4)
+        np.testing.assert_allclose(
+            v.mates_pos, s * sim.pos[1 + np.array(mates)], atol=1e-4
+        )
+        np.testing.assert_allclose(
+            v.opps_pos, s * sim.pos[1 + np.array(opps)], atol=1e-4
+        )
         np.testing.assert_allclose(v.opps_stamina, sim.stamina[opps], rtol=1e-6)
         assert v.play_mode == "play_on"
     # the index helper points at the features decode reads
@@ -126,7 +132,11 @@ def test_layout_sizes_and_padding():
     left = e.decode_observation(obs["left_1"])
     assert left.mates_present.tolist() == [True, True]
     assert left.opps_present.tolist() == [True, True, False]
-    assert (left.opps_pos[2] == 0).all() and left.opps_goalie.tolist() == [True, False, False]
+    assert (left.opps_pos[2] == 0).all() and left.opps_goalie.tolist() == [
+        True,
+        False,
+        False,
+    ]
     e11 = soccer_env.parallel_env("3v3", obs_team_slots=11)
     assert e11.observation_space("left_1").shape == (268,)
     with pytest.raises(ValueError, match="obs_team_slots"):
@@ -166,7 +176,9 @@ def test_state_is_the_global_frame():
     s = e.state()
     assert s.shape == e.state_space.shape and s.dtype == np.float32
     np.testing.assert_allclose(s[:2] * [52.5, 34], e.sim.pos[0], atol=1e-4)
-    np.testing.assert_allclose(s[4 + 9 * 4 : 4 + 9 * 4 + 2] * [52.5, 34], e.sim.pos[5], atol=1e-4)
+    np.testing.assert_allclose(
+        s[4 + 9 * 4 : 4 + 9 * 4 + 2] * [52.5, 34], e.sim.pos[5], atol=1e-4
+    )
     mode = s[4 + 9 * 6 : 4 + 9 * 6 + 57]
     assert PLAY_MODES[int(np.argmax(mode))] == "play_on" and mode.sum() == 1
 

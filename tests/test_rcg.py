@@ -32,7 +32,9 @@ def game() -> dict:
 def replayed(game, tmp_path_factory) -> tuple[list[str], list[str]]:
     out = tmp_path_factory.mktemp("rcg") / "game.rcg"
     rcg.log_recording(game, out, rcl=True)
-    return out.read_text().splitlines(), out.with_suffix(".rcl").read_text().splitlines()
+    return out.read_text().splitlines(), out.with_suffix(
+        ".rcl"
+    ).read_text().splitlines()
 
 
 def test_replayed_game_log_equals_the_servers_line_for_line(replayed):
@@ -52,23 +54,33 @@ def test_header_records(replayed):
     assert ours[0] == "ULG6"
     assert ours[1].startswith("(server_param (audio_cut_dist 50)")
     assert ours[2].startswith("(player_param (allow_mult_default_type 1)")
-    assert [ln.split(")")[0] for ln in ours[3:21]] == [f"(player_type (id {i}" for i in range(18)]
+    assert [ln.split(")")[0] for ln in ours[3:21]] == [
+        f"(player_type (id {i}" for i in range(18)
+    ]
     assert ours[21:24] == ["(playmode 1 kick_off_l)", "(team 1 TL TR 0 0)", ours[23]]
-    assert ours[23].startswith("(show 1 ((b) 0 0 0 0) ((l 1) 0 0x9 -50 0 0 0 0 0 (v h 120)")
+    assert ours[23].startswith(
+        "(show 1 ((b) 0 0 0 0) ((l 1) 0 0x9 -50 0 0 0 0 0 (v h 120)"
+    )
 
 
 def test_text_log_has_the_servers_records(replayed):
     _, ours = replayed
     skip = ("(done)", "(init", "(eye ", "(ear ", "(look)", "(bye)")
-    theirs = [ln for ln in _read("game.rcl.gz").splitlines() if not any(s in ln for s in skip)]
+    theirs = [
+        ln for ln in _read("game.rcl.gz").splitlines() if not any(s in ln for s in skip)
+    ]
     assert len(ours) == len(theirs)
 
-    def split(lines):  # (time, stoppage, text); in-cycle order is arrival order in the server
+    def split(
+        lines,
+    ):  # (time, stoppage, text); in-cycle order is arrival order in the server
         return [(*ln.split("\t")[0].split(","), ln.split("\t", 1)[1]) for ln in lines]
 
     a, b = split(theirs), split(ours)
     # before the kick-off the server's stoppage counter also ran through the connection cycles
-    assert Counter(t for tm, _, t in a if tm == "0") == Counter(t for tm, _, t in b if tm == "0")
+    assert Counter(t for tm, _, t in a if tm == "0") == Counter(
+        t for tm, _, t in b if tm == "0"
+    )
     assert Counter(x for x in a if x[0] != "0") == Counter(x for x in b if x[0] != "0")
 
 
@@ -93,13 +105,19 @@ def test_an_existing_log_is_not_overwritten(game, tmp_path):
 def test_quantize_and_print_as_the_server():
     assert rcg.fmt(rcg.quantize(38.65093, rcg.PREC)) == "38.6509"
     assert rcg.fmt(rcg.quantize(-0.00004, rcg.PREC)) == "-0"  # rint keeps the sign
-    assert rcg.fmt(rcg.quantize(100.12341, rcg.PREC)) == "100.123"  # 6 significant digits
-    assert rcg.quantize(2.5, 1.0) == 2.0 and rcg.quantize(3.5, 1.0) == 4.0  # rint: ties to even
+    assert (
+        rcg.fmt(rcg.quantize(100.12341, rcg.PREC)) == "100.123"
+    )  # 6 significant digits
+    assert (
+        rcg.quantize(2.5, 1.0) == 2.0 and rcg.quantize(3.5, 1.0) == 4.0
+    )  # rint: ties to even
     assert rcg.fmt(130599.5) == "130600"
 
 
 def test_counts_and_command_bits_of_a_match(tmp_path):
-    sim = Simulator(n_left=2, n_right=1, rng=0, play_mode="play_on", team_names=("A", "B"))
+    sim = Simulator(
+        n_left=2, n_right=1, rng=0, play_mode="play_on", team_names=("A", "B")
+    )
     sim.trainer("(move (ball) 0 0)")
     sim.trainer("(move (player A 2) -0.5 0 0)")
     log = rcg.GameLog(tmp_path / "m.rcg", sim, rcl=True)
@@ -116,15 +134,22 @@ def test_counts_and_command_bits_of_a_match(tmp_path):
     assert len(shows) == 2
     first = shows[0]
     assert "((l 2) 0 0x3 " in first and "(c 1 0 0 0 0 0 0 0 0 0 0 0)" in first
-    assert re.search(r"\(\(l 1\) 0 0x9 [^(]*\(v h 120\) \(fp 0 0\) \(s [^)]*\) \(c 0 0 1 0 0 1 0", first)
+    assert re.search(
+        r"\(\(l 1\) 0 0x9 [^(]*\(v h 120\) \(fp 0 0\) \(s [^)]*\) \(c 0 0 1 0 0 1 0",
+        first,
+    )
     assert re.search(r"\(\(r 1\) 0 0x9 [^(]*\(v h 120\).*?\(c 0 1 0 ", first)
-    assert "((l 3) 0 0 -9 -37 0 0 0 0 (v h 90)" in first  # not fielded: the server's idle spot
+    assert (
+        "((l 3) 0 0 -9 -37 0 0 0 0 (v h 90)" in first
+    )  # not fielded: the server's idle spot
     assert "((l 2) 0 0x1 " in shows[1]  # the kick bit lasts one cycle
     text = (tmp_path / "m.rcl").read_text().splitlines()
     assert [ln.split("\t")[1] for ln in text] == [
-        "Recv A_2: (kick 50 0)", "Recv A_1: (turn 30)", "Recv A_1: (turn_neck 20)",
+        "Recv A_2: (kick 50 0)",
+        "Recv A_1: (turn 30)",
+        "Recv A_1: (turn_neck 20)",
         "Recv B_1: (dash 80)",
-    ]  # fmt: skip
+    ]
     assert sim.__dict__.get("step") is None  # detached after close
 
 
@@ -140,7 +165,12 @@ from soccer_env.replay import ReplayLog  # noqa: E402
 
 def test_read_the_servers_log():
     log = ReplayLog(REFERENCE / "game.rcg.gz")
-    assert (log.version, len(log), log.team_names, log.final_score) == (6, 77, ("TL", "TR"), (1, 0))
+    assert (log.version, len(log), log.team_names, log.final_score) == (
+        6,
+        77,
+        ("TL", "TR"),
+        (1, 0),
+    )
     assert log.roster() == (3, 2, (1, 1))
     assert len(log.player_types) == 18 and log.server_param["ball_decay"] == 0.94
     modes = [f.mode for f in log.frames]
@@ -156,7 +186,9 @@ def test_read_the_servers_log():
 def test_a_log_read_back_gives_the_states_written(tmp_path):
     import soccer_env
 
-    env = soccer_env.parallel_env("3v3", max_cycles=40, record_rcg=str(tmp_path / "m.rcg"))
+    env = soccer_env.parallel_env(
+        "3v3", max_cycles=40, record_rcg=str(tmp_path / "m.rcg")
+    )
     env.reset(seed=3)
     states = []
     while env.agents:
@@ -168,15 +200,21 @@ def test_a_log_read_back_gives_the_states_written(tmp_path):
     for (t, mode, pos, body), replayed in zip(states, log, strict=True):
         assert (replayed.time, replayed.play_mode) == (t, mode)
         assert np.abs(replayed.pos - pos).max() <= 0.5e-4 + 1e-9
-        assert np.abs((np.degrees(replayed.body_c) - body + 180) % 360 - 180).max() <= 0.5e-3 + 1e-9
-    assert (tmp_path / "m.rcg").read_text().splitlines()[-1] == f"(team {states[-1][0]} left right 0 0)"
+        assert (
+            np.abs((np.degrees(replayed.body_c) - body + 180) % 360 - 180).max()
+            <= 0.5e-3 + 1e-9
+        )
+    assert (tmp_path / "m.rcg").read_text().splitlines()[
+        -1
+    ] == f"(team {states[-1][0]} left right 0 0)"
 
 
 def test_env_writes_one_log_per_episode(tmp_path):
     import soccer_env
 
-    env = soccer_env.parallel_env("3v3", max_cycles=5, record_rcg=str(tmp_path / "ep.rcg.gz"),
-                                  record_rcl=True)  # fmt: skip
+    env = soccer_env.parallel_env(
+        "3v3", max_cycles=5, record_rcg=str(tmp_path / "ep.rcg.gz"), record_rcl=True
+    )
     for seed in (0, 1):
         env.reset(seed=seed)
         while env.agents:
@@ -217,15 +255,29 @@ def test_older_text_formats(tmp_path, version):
     ("text", "message"),
     [
         ("ULG6\n(show 1 ((b) 0 0 0 0)\n", r"x.rcg:2: 1 unclosed '\('"),
-        ("ULG6\n(show 1 ((b) 0 zero 0 0))\n", r"x.rcg:2: ball value is not a number: 'zero'"),
-        ("ULG6\n(playmode 1 play_on)\n(kick 3)\n", r"x.rcg:3: unknown record \(kick ...\)"),
+        (
+            "ULG6\n(show 1 ((b) 0 zero 0 0))\n",
+            r"x.rcg:2: ball value is not a number: 'zero'",
+        ),
+        (
+            "ULG6\n(playmode 1 play_on)\n(kick 3)\n",
+            r"x.rcg:3: unknown record \(kick ...\)",
+        ),
         ("ULG6\n(playmode 1 silly_mode)\n", r"x.rcg:2: bad \(playmode T mode\)"),
         ("ULG3\n", r"x.rcg:1: ULG3 is not read"),
         ("hello\n", r"x.rcg:1: not a text game log"),
-        ("ULG6\n(show 1 ((b) 0 0 0 0) ((l 1) 0 0x1 1 2 3))\n", r"x.rcg:2: a player entry must be"),
-        ("ULG6\n(show 1 ((b) nan 0 0 0))\n", r"x.rcg:2: ball value is not finite: 'nan'"),
-        ("ULG6\n(show 1 ((b) 0 0 0 0) ((l 1) 0 0x1 1 2 3 4 5 inf (v h 90) (s 1 1 1) (c 0)))\n",
-         r"x.rcg:2: player l 1 value is not finite: 'inf'"),
+        (
+            "ULG6\n(show 1 ((b) 0 0 0 0) ((l 1) 0 0x1 1 2 3))\n",
+            r"x.rcg:2: a player entry must be",
+        ),
+        (
+            "ULG6\n(show 1 ((b) nan 0 0 0))\n",
+            r"x.rcg:2: ball value is not finite: 'nan'",
+        ),
+        (
+            "ULG6\n(show 1 ((b) 0 0 0 0) ((l 1) 0 0x1 1 2 3 4 5 inf (v h 90) (s 1 1 1) (c 0)))\n",
+            r"x.rcg:2: player l 1 value is not finite: 'inf'",
+        ),
     ],
 )
 def test_malformed_logs_name_the_line(tmp_path, text, message):
@@ -238,8 +290,19 @@ def test_malformed_logs_name_the_line(tmp_path, text, message):
 def test_replay_command_line(tmp_path, capsys):
     from soccer_env.cli import main
 
-    assert main(["replay", str(REFERENCE / "game.rcg.gz"), "--video", str(tmp_path / "g.gif"),
-                 "--width", "210"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "replay",
+                str(REFERENCE / "game.rcg.gz"),
+                "--video",
+                str(tmp_path / "g.gif"),
+                "--width",
+                "210",
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "ULG6, TL 1 - 0 TR, 77 shows, time 1..67" in out and "(77 frames)" in out
     assert (tmp_path / "g.gif").stat().st_size > 1000
@@ -251,7 +314,7 @@ def test_replay_command_line(tmp_path, capsys):
 
 
 def test_fast_and_full_show_parsers_agree(monkeypatch, tmp_path):
-    import soccer_env.replay as R
+    from soccer_env import replay
 
     sim = Simulator(n_left=2, n_right=2, rng=1, play_mode="play_on")
     log = rcg.GameLog(tmp_path / "m.rcg", sim)
@@ -260,20 +323,40 @@ def test_fast_and_full_show_parsers_agree(monkeypatch, tmp_path):
         sim.step()
     log.close()
     paths = [REFERENCE / "game.rcg.gz", tmp_path / "m.rcg"]
-    fast = [R.ReplayLog(p).frames for p in paths]
-    monkeypatch.setattr(R, "_fast_show", lambda *a: None)
-    assert [R.ReplayLog(p).frames for p in paths] == fast
+    fast = [replay.ReplayLog(p).frames for p in paths]
+    monkeypatch.setattr(replay, "_fast_show", lambda *a: None)
+    assert [replay.ReplayLog(p).frames for p in paths] == fast
 
 
 def test_play_match_and_rollout_write_game_logs(tmp_path):
     from agents import play_match
     from agents.cli import rollout_main
 
-    res = play_match("chaser", "random", scenario="1v1", seed=0, max_cycles=12, rcg=str(tmp_path / "m.rcg"))
+    res = play_match(
+        "chaser",
+        "random",
+        scenario="1v1",
+        seed=0,
+        max_cycles=12,
+        rcg=str(tmp_path / "m.rcg"),
+    )
     log = ReplayLog(tmp_path / "m.rcg")
     assert len(log) == res["cycles"] == 12 and log.final_score == tuple(res["score"])
-    assert rollout_main(["--scenario", "1v1", "--cycles", "8", "--rcg", str(tmp_path / "r.rcg.gz"),
-                         "--rcl", "--quiet"]) == 0  # fmt: skip
+    assert (
+        rollout_main(
+            [
+                "--scenario",
+                "1v1",
+                "--cycles",
+                "8",
+                "--rcg",
+                str(tmp_path / "r.rcg.gz"),
+                "--rcl",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert len(ReplayLog(tmp_path / "r.rcg.gz")) == 8
     with gzip.open(tmp_path / "r.rcl.gz", "rt") as fh:
         assert fh.read().count("Recv left_1: ") >= 1
@@ -292,7 +375,17 @@ def test_a_ulg5_show_as_rcssserver_15_to_16_writes_it(tmp_path):
     assert log.version == 5 and log.team_names == ("HELIOS", "null")
     (f,) = log.frames
     g, p = f.players[("l", 1)], f.players[("l", 2)]
-    assert g.goalie and g.body == 2.327 and g.view == ("h", 180.0) and g.counts[2] == 906
-    assert (p.type, p.point, p.view, p.focus, p.stamina) == (3, (12.5, -4.0), ("l", 60.0), ("l", 1), (7000.5, 0.9, 1.0, 100000.0))
+    assert (
+        g.goalie and g.body == 2.327 and g.view == ("h", 180.0) and g.counts[2] == 906
+    )
+    assert (p.type, p.point, p.view, p.focus, p.stamina) == (
+        3,
+        (12.5, -4.0),
+        ("l", 60.0),
+        ("l", 1),
+        (7000.5, 0.9, 1.0, 100000.0),
+    )
     sim = log.apply(f)
-    assert sim.team_names == ("HELIOS", "right") and sim.n_left == 2 and sim.n_right == 0
+    assert (
+        sim.team_names == ("HELIOS", "right") and sim.n_left == 2 and sim.n_right == 0
+    )

@@ -16,8 +16,15 @@ QUIET = ServerParams().noise_off()
 
 def match(n_left=2, n_right=2, params=QUIET, goalies=(None, None), park=True):
     """A referee'd match in play_on with every player parked off the ball's way."""
-    sim = Simulator(params, n_left=n_left, n_right=n_right, goalies=goalies, rng=0,
-                    team_names=("L", "R"), play_mode="before_kick_off")
+    sim = Simulator(
+        params,
+        n_left=n_left,
+        n_right=n_right,
+        goalies=goalies,
+        rng=0,
+        team_names=("L", "R"),
+        play_mode="before_kick_off",
+    )
     ref = Referee(sim)
     sim.trainer("(move (ball) 0 -20)")
     if park:
@@ -51,8 +58,8 @@ def transitions(modes):
 def test_kick_off_places_players_and_drops_the_ball_after_100_cycles():
     sim = Simulator(QUIET, n_left=2, n_right=2, rng=0, play_mode="before_kick_off")
     ref = Referee(sim)
-    sim.trainer("(move (player left 1) 5 0 0)")     # in the opponent half
-    sim.trainer("(move (player right 1) 2 1 180)")   # inside the centre circle
+    sim.trainer("(move (player left 1) 5 0 0)")  # in the opponent half
+    sim.trainer("(move (player right 1) 2 1 180)")  # inside the centre circle
     sim.trainer("(start)")
     assert sim.play_mode == "kick_off_l" and tuple(sim.ball_pos) == (0.0, 0.0)
     modes = run(sim, 1)
@@ -82,14 +89,20 @@ def test_goal_then_50_cycle_wait_then_kick_off_for_the_conceding_side(model):
     modes = run(sim, 60)
     k_goal = modes.index("goal_l") + 1
     assert ref.score == [1, 0]
-    assert transitions(modes) == [(1, "play_on"), (k_goal, "goal_l"), (k_goal + 51, "kick_off_r")]
+    assert transitions(modes) == [
+        (1, "play_on"),
+        (k_goal, "goal_l"),
+        (k_goal + 51, "kick_off_r"),
+    ]
     assert sim.time == t0 + k_goal + 1 + (60 - k_goal - 51)  # frozen during the wait
     assert tuple(sim.ball_pos) == (0.0, 0.0)
     assert (t0 + k_goal, "goal_l_1") in ref.messages
 
 
 @pytest.mark.parametrize("model", ["rcss", "pymunk"])
-@pytest.mark.parametrize("y, goal", [(6.9, True), (7.0, False), (-6.9, True), (7.3, False)])
+@pytest.mark.parametrize(
+    "y, goal", [(6.9, True), (7.0, False), (-6.9, True), (7.3, False)]
+)
 def test_posts_deflect_before_the_line_counts(model, y, goal):
     sim, ref = match(params=QUIET.replace(collision_model=model))
     sim.trainer(f"(move (ball) 45 {y} 0 2.0 0)")
@@ -139,7 +152,9 @@ def test_kick_in_position_is_truncated_and_opponents_are_cleared():
     assert sim.play_mode == "kick_in_r"
     assert sim.ball_pos[1] == 34.0
     d = sim.player_pos[0] - sim.ball_pos
-    assert math.hypot(*d) >= 9.15 + 0.3  # the left player (opponent of the taker) cleared
+    assert (
+        math.hypot(*d) >= 9.15 + 0.3
+    )  # the left player (opponent of the taker) cleared
 
 
 def test_corner_kick_when_the_defenders_touched_it_last():
@@ -168,12 +183,16 @@ def test_goal_kick_placement_play_on_when_it_leaves_the_area():
 
 def test_goal_kick_never_taken_becomes_a_drop_ball_outside_the_area():
     sim, ref = match()
-    sim.trainer("(move (ball) 53 9 0 0 0)")  # out over the right goal line, nobody touched
+    sim.trainer(
+        "(move (ball) 53 9 0 0 0)"
+    )  # out over the right goal line, nobody touched
     modes = run(sim, 102)
     t = transitions(modes)
     assert t[0] == (1, "goal_kick_r")
     assert t[1] == (101, "play_on")
-    assert sim.ball_pos[0] == pytest.approx(36.0) and sim.ball_pos[1] == pytest.approx(20.16)
+    assert sim.ball_pos[0] == pytest.approx(36.0) and sim.ball_pos[1] == pytest.approx(
+        20.16
+    )
 
 
 def test_an_opponent_touch_retakes_the_goal_kick():
@@ -192,14 +211,16 @@ def test_offside_pass_placement_wait_and_free_kick():
     sim, ref = match(n_left=2, n_right=2)
     sim.trainer("(move (player R 1) 5 0 180 0 0)")
     sim.trainer("(move (player R 2) 40 10 180 0 0)")
-    sim.trainer("(move (player L 2) 10 5 0 0 0)")       # beyond the second-last defender (5)
+    sim.trainer("(move (player L 2) 10 5 0 0 0)")  # beyond the second-last defender (5)
     sim.trainer("(move (player L 1) -1 -2 0 0 0)")
     sim.trainer("(move (ball) -0.5 -2)")
     sim.command(0, "(kick 100 33.7)")
     modes = run(sim, 10, each=lambda: sim.command(1, "(kick 10 0)"))
     assert "offside_l" in modes
     k = modes.index("offside_l")
-    assert sim.ball_pos[0] == pytest.approx(5.0) and sim.ball_pos[1] == pytest.approx(5.0)
+    assert sim.ball_pos[0] == pytest.approx(5.0) and sim.ball_pos[1] == pytest.approx(
+        5.0
+    )
     modes += run(sim, 35)
     t = transitions(modes)
     assert t[-1][1] == "free_kick_r"
@@ -221,7 +242,9 @@ def test_offside_moves_the_offending_side_in_the_cycle_of_the_call():
     for _ in range(10):
         if sim.play_mode == "play_on":
             sim.command(1, "(kick 10 0)")
-            sim.trainer("(move (player L 3) 4.5 5.5 0 0 0)")  # onside, by the offence point
+            sim.trainer(
+                "(move (player L 3) 4.5 5.5 0 0 0)"
+            )  # onside, by the offence point
         sim.step()
         if sim.play_mode == "offside_l":
             break
@@ -278,7 +301,9 @@ def test_back_pass_then_indirect_free_kick():
 
 
 def test_back_pass_switch_off_gives_a_free_kick():
-    sim, ref = match(n_left=2, n_right=1, goalies=(1, None), params=QUIET.replace(back_passes=False))
+    sim, ref = match(
+        n_left=2, n_right=1, goalies=(1, None), params=QUIET.replace(back_passes=False)
+    )
     sim.trainer("(move (player L 1) -45 0 0 0 0)")
     sim.trainer("(move (player L 2) -43.5 0 180 0 0)")
     sim.trainer("(move (ball) -44.1 0)")
@@ -325,7 +350,7 @@ def test_ball_stuck_for_drop_ball_time_is_dropped():
     sim, ref = match(params=QUIET.replace(drop_ball_time=40))
     sim.trainer("(move (ball) 10 10)")
     modes = run(sim, 45)
-    assert ("drop_ball" in [m for _, m in ref.messages])
+    assert "drop_ball" in [m for _, m in ref.messages]
     assert modes.count("play_on") == 45  # the drop ball passes through at once
 
 
@@ -400,7 +425,7 @@ def test_illegal_defense_is_called_after_the_duration_and_gives_a_free_kick():
     sim.command(0, "(kick 10 0)")
     modes = run(sim, 60)
     t = transitions(modes)
-    assert ("illegal_defense_r" in modes), t
+    assert "illegal_defense_r" in modes, t
     k = modes.index("illegal_defense_r") + 1
     assert k == params.illegal_defense_duration + 1  # counted from the first analyse
     assert tuple(sim.ball_pos) == (41.5, 0.0)
@@ -416,4 +441,7 @@ def test_illegal_defense_needs_the_number_of_defenders_and_is_off_by_default():
         sim.trainer("(move (ball) 10 0)")
         sim.command(0, "(kick 10 0)")
         modes = run(sim, 60)
-        assert not any(m.startswith("illegal_defense") for m in modes), (params, defenders)
+        assert not any(m.startswith("illegal_defense") for m in modes), (
+            params,
+            defenders,
+        )

@@ -71,8 +71,9 @@ def test_both_referee_modes_share_the_goal_test(monkeypatch):
     """With the one test disabled, neither the referee nor the referee-off judge scores."""
 
     def shoot(referee: bool) -> tuple[int, int]:
-        e = soccer_env.parallel_env("1v1", referee=referee, noise=False, max_cycles=30,
-                                    end_on_goal=True)  # fmt: skip
+        e = soccer_env.parallel_env(
+            "1v1", referee=referee, noise=False, max_cycles=30, end_on_goal=True
+        )
         e.reset(seed=0)
         e.sim.change_mode("play_on")
         e.sim.move_ball(50.0, 3.0, 2.0, 0.0)  # beside the right goalie (50, 0)

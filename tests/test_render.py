@@ -14,7 +14,7 @@ pytest.importorskip("PIL")
 from gymnasium.error import DependencyNotInstalled
 
 from soccer_env import ServerParams, Simulator
-from soccer_env import render as R
+from soccer_env import render
 from soccer_env.params import PITCH_LENGTH, PITCH_WIDTH
 
 HAVE_FFMPEG = (
@@ -52,7 +52,7 @@ def placed_sim() -> Simulator:
 
 
 def pixel(
-    img: np.ndarray, renderer: R.Renderer, x: float, y: float, dy_px: float = 0.0
+    img: np.ndarray, renderer: render.Renderer, x: float, y: float, dy_px: float = 0.0
 ) -> np.ndarray:
     col, row = renderer.to_pixel(x, y)
     return img[int(row + dy_px), int(col)].astype(int)
@@ -74,7 +74,7 @@ def close_to(a: np.ndarray, colour: tuple[int, int, int], tol: int = 40) -> bool
     ],
 )
 def test_frame_shape_and_dtype(width, height, margin):
-    r = R.Renderer(width, height, margin_m=margin)
+    r = render.Renderer(width, height, margin_m=margin)
     img = r.frame(placed_sim())
     assert img.dtype == np.uint8
     assert img.shape == r.shape
@@ -85,14 +85,18 @@ def test_frame_shape_and_dtype(width, height, margin):
 
 
 def test_derived_height_follows_pitch_aspect():
-    r = R.Renderer(840, margin_m=5.0)
+    r = render.Renderer(840, margin_m=5.0)
     field_h = r.height - r.header_px
     assert field_h == round(840 * (PITCH_WIDTH + 10.0) / (PITCH_LENGTH + 10.0))
-    assert R.Renderer(840, margin_m=0.0).height < r.height
+    assert render.Renderer(840, margin_m=0.0).height < r.height
 
 
 def test_to_pixel_keeps_pitch_inside_image():
-    for r in (R.Renderer(840), R.Renderer(640, 640), R.Renderer(1000, 300)):
+    for r in (
+        render.Renderer(840),
+        render.Renderer(640, 640),
+        render.Renderer(1000, 300),
+    ):
         for sx in (-1, 1):
             for sy in (-1, 1):
                 col, row = r.to_pixel(sx * PITCH_LENGTH / 2, sy * PITCH_WIDTH / 2)
@@ -103,7 +107,7 @@ def test_to_pixel_keeps_pitch_inside_image():
 
 
 def test_player_pixels_have_team_colour_and_ball_is_white():
-    r = R.Renderer(840)
+    r = render.Renderer(840)
     sim = placed_sim()
     img = r.frame(sim)
     rad = r.player_radius_px(float(sim.psize[0]))
@@ -122,18 +126,18 @@ def test_player_pixels_have_team_colour_and_ball_is_white():
     assert np.all(ball >= 220), ball
     # far from everything: grass
     grass = pixel(img, r, -30.0, 25.0)
-    assert any(close_to(grass, g, 10) for g in R.GRASS_COLOURS)
+    assert any(close_to(grass, g, 10) for g in render.GRASS_COLOURS)
 
 
 def test_team_and_goalie_colours_differ():
     colours = {
-        R.Renderer.team_colour(1),
-        R.Renderer.team_colour(-1),
-        R.Renderer.team_colour(1, True),
-        R.Renderer.team_colour(-1, True),
+        render.Renderer.team_colour(1),
+        render.Renderer.team_colour(-1),
+        render.Renderer.team_colour(1, True),
+        render.Renderer.team_colour(-1, True),
     }
     assert len(colours) == 4
-    r = R.Renderer(840)
+    r = render.Renderer(840)
     sim = placed_sim()
     img = r.frame(sim)
     rad = r.player_radius_px(0.3)
@@ -145,7 +149,7 @@ def test_team_and_goalie_colours_differ():
 
 
 def test_body_direction_tick_is_drawn_in_front():
-    r = R.Renderer(840)
+    r = render.Renderer(840)
     sim = placed_sim()
     rad = r.player_radius_px(0.3)
     x, y = sim.pos[2]
@@ -162,7 +166,7 @@ def test_body_direction_tick_is_drawn_in_front():
 
 
 def test_pitch_markings():
-    r = R.Renderer(1680)
+    r = render.Renderer(1680)
     sim = make_sim(0, 0)
     sim.pos[0] = (0.0, -60.0)  # ball off the picture
     img = r.frame(sim)
@@ -181,13 +185,13 @@ def test_pitch_markings():
     ]:
         assert close_to(pixel(img, r, x, y), white, 50), (x, y, pixel(img, r, x, y))
     # the goal net behind the goal line, grass beside it
-    assert close_to(pixel(img, r, -53.7, 0.0), R.GOAL_NET_COLOUR, 20)
-    assert close_to(pixel(img, r, 53.7, 0.0), R.GOAL_NET_COLOUR, 20)
-    assert close_to(pixel(img, r, 53.7, 12.0), R.MARGIN_COLOUR, 10)
+    assert close_to(pixel(img, r, -53.7, 0.0), render.GOAL_NET_COLOUR, 20)
+    assert close_to(pixel(img, r, 53.7, 0.0), render.GOAL_NET_COLOUR, 20)
+    assert close_to(pixel(img, r, 53.7, 12.0), render.MARGIN_COLOUR, 10)
 
 
 def test_header_shows_score_mode_and_clock():
-    r = R.Renderer(840)
+    r = render.Renderer(840)
     sim = placed_sim()
     sim.time = 3000
     a = r.frame(sim, score=(0, 0))
@@ -198,7 +202,7 @@ def test_header_shows_score_mode_and_clock():
     d = r.frame(sim, score=(3, 2), team_names=("HELIOS", "Cyrus"))
     h = r.header_px
     header = a[:h]
-    assert close_to(header[1, 1], R.HEADER_COLOUR, 5)
+    assert close_to(header[1, 1], render.HEADER_COLOUR, 5)
     assert len(np.unique(header.reshape(-1, 3), axis=0)) > 10  # text is drawn
     for x, y in ((a, b), (b, c), (c, d)):
         assert not np.array_equal(x[:h], y[:h])
@@ -211,8 +215,10 @@ def test_header_shows_score_mode_and_clock():
 def test_frames_in_other_play_modes(mode):
     sim = make_sim(11, 11)
     sim.play_mode = mode
-    img = R.Renderer(640).frame(sim, score=(10, 12), team_names=("a" * 30, "b" * 30))
-    assert img.shape == R.Renderer(640).shape
+    img = render.Renderer(640).frame(
+        sim, score=(10, 12), team_names=("a" * 30, "b" * 30)
+    )
+    assert img.shape == render.Renderer(640).shape
 
 
 def test_full_teams_and_odd_states_render():
@@ -224,32 +230,34 @@ def test_full_teams_and_odd_states_render():
     sim.pos[3] = (np.nan, 0.0)
     sim.pos[0] = (0.0, 0.0)
     sim.pos[1] = (0.3, 0.2)  # overlaps the ball: the ball stays on top
-    r = R.Renderer(840)
+    r = render.Renderer(840)
     img = r.frame(sim)
     assert np.all(pixel(img, r, 0.0, 0.0) >= 220)
 
 
 def test_clock_format():
-    assert R.format_clock(0) == "00:00"
-    assert R.format_clock(9) == "00:00"
-    assert R.format_clock(10) == "00:01"
-    assert R.format_clock(3000) == "05:00"
-    assert R.format_clock(6599) == "10:59"
+    assert render.format_clock(0) == "00:00"
+    assert render.format_clock(9) == "00:00"
+    assert render.format_clock(10) == "00:01"
+    assert render.format_clock(3000) == "05:00"
+    assert render.format_clock(6599) == "10:59"
 
 
 def test_renderer_arguments_are_checked():
     with pytest.raises(ValueError, match="width"):
-        R.Renderer(10)
+        render.Renderer(10)
     with pytest.raises(ValueError, match="height"):
-        R.Renderer(840, 20)
+        render.Renderer(840, 20)
     with pytest.raises(ValueError, match="margin_m"):
-        R.Renderer(840, margin_m=-1.0)
+        render.Renderer(840, margin_m=-1.0)
 
 
 def test_missing_pillow_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "PIL", None)
-    with pytest.raises(R.RenderDependencyError, match=r"soccer-env\[render\]") as e:
-        R.Renderer(320).frame(placed_sim())
+    with pytest.raises(
+        render.RenderDependencyError, match=r"soccer-env\[render\]"
+    ) as e:
+        render.Renderer(320).frame(placed_sim())
     assert isinstance(e.value, ImportError)
     assert isinstance(e.value, DependencyNotInstalled)
     assert "pillow" in str(e.value)
@@ -258,11 +266,11 @@ def test_missing_pillow_names_the_extra(monkeypatch):
 def test_missing_pygame_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "pygame", None)
     with pytest.raises(ImportError, match="pygame-ce"):
-        R.HumanWindow()
+        render.HumanWindow()
 
 
 # --- videos ---------------------------------------------------------------------------------
-def moving_frames(renderer: R.Renderer, n: int) -> list[np.ndarray]:
+def moving_frames(renderer: render.Renderer, n: int) -> list[np.ndarray]:
     sim = placed_sim()
     frames = []
     for k in range(n):
@@ -275,9 +283,9 @@ def moving_frames(renderer: R.Renderer, n: int) -> list[np.ndarray]:
 def test_write_gif(tmp_path):
     from PIL import Image
 
-    r = R.Renderer(320)
+    r = render.Renderer(320)
     frames = moving_frames(r, 5)
-    out = R.write_video(iter(frames), tmp_path / "clip.gif", fps=5)
+    out = render.write_video(iter(frames), tmp_path / "clip.gif", fps=5)
     assert out == tmp_path / "clip.gif" and out.stat().st_size > 0
     with Image.open(out) as im:
         assert im.n_frames == 5
@@ -294,9 +302,9 @@ def test_write_mp4(tmp_path, size):
 
     import imageio_ffmpeg
 
-    r = R.Renderer(*size)
+    r = render.Renderer(*size)
     frames = moving_frames(r, 6)
-    out = R.write_video(frames, str(tmp_path / "clip.mp4"), fps=10)
+    out = render.write_video(frames, str(tmp_path / "clip.mp4"), fps=10)
     cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-i", str(out)]
     cmd += ["-f", "rawvideo", "-pix_fmt", "rgb24", "-"]
     raw = subprocess.run(cmd, capture_output=True, check=True).stdout
@@ -309,15 +317,17 @@ def test_write_mp4(tmp_path, size):
 def test_write_video_rejects_bad_input(tmp_path):
     frame = np.zeros((10, 10, 3), np.uint8)
     with pytest.raises(ValueError, match="unsupported video format"):
-        R.write_video([frame], tmp_path / "clip.avi")
+        render.write_video([frame], tmp_path / "clip.avi")
     with pytest.raises(ValueError, match="no frames"):
-        R.write_video([], tmp_path / "clip.gif")
+        render.write_video([], tmp_path / "clip.gif")
     with pytest.raises(ValueError, match="shape"):
-        R.write_video([np.zeros((10, 10)), frame], tmp_path / "clip.gif")
+        render.write_video([np.zeros((10, 10)), frame], tmp_path / "clip.gif")
     with pytest.raises(ValueError, match="same shape"):
-        R.write_video([frame, np.zeros((12, 10, 3), np.uint8)], tmp_path / "clip.gif")
+        render.write_video(
+            [frame, np.zeros((12, 10, 3), np.uint8)], tmp_path / "clip.gif"
+        )
     with pytest.raises(ValueError, match="fps"):
-        R.write_video([frame], tmp_path / "clip.gif", fps=0)
+        render.write_video([frame], tmp_path / "clip.gif", fps=0)
 
 
 # --- the window -----------------------------------------------------------------------------
@@ -326,17 +336,22 @@ def test_human_window_dummy_driver(monkeypatch):
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
     import pygame
 
-    r = R.Renderer(320)
+    r = render.Renderer(320)
     frames = moving_frames(r, 3)
-    win = R.HumanWindow("test")
+    win = render.HumanWindow("test")
     try:
         for f in frames:
             win.show(f, fps=0)
         assert win.is_open
         shown = pygame.surfarray.array3d(pygame.display.get_surface()).swapaxes(0, 1)
         assert np.array_equal(shown, frames[-1])
-        win.show(R.Renderer(200).frame(placed_sim()), fps=100)  # a new size resizes
-        assert pygame.display.get_surface().get_size() == (200, R.Renderer(200).height)
+        win.show(
+            render.Renderer(200).frame(placed_sim()), fps=100
+        )  # a new size resizes
+        assert pygame.display.get_surface().get_size() == (
+            200,
+            render.Renderer(200).height,
+        )
         with pytest.raises(ValueError, match="shape"):
             win.show(np.zeros((5, 5), np.uint8))
     finally:

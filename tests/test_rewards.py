@@ -6,11 +6,16 @@ import numpy as np
 import pytest
 
 import soccer_env
-from soccer_env import commands as C
+from soccer_env import commands
 from soccer_env.rewards import REWARD_TERMS
 
-ALL_TERMS = {"scoring": 1.0, "ball_progress": 0.5, "possession": 0.01, "first_touch": 0.2,
-             "checkpoints": 1.0}  # fmt: skip
+ALL_TERMS = {
+    "scoring": 1.0,
+    "ball_progress": 0.5,
+    "possession": 0.01,
+    "first_touch": 0.2,
+    "checkpoints": 1.0,
+}
 
 
 def _shot(env, x=51.0, y=0.0, vx=2.0, vy=0.0):
@@ -32,7 +37,9 @@ def _run_until_goal(env, limit=10):
 
 @pytest.mark.parametrize("referee", [True, False])
 @pytest.mark.parametrize("side", [1, -1])
-def test_a_goal_gives_plus_one_to_the_scorers_and_minus_one_to_the_others(referee, side):
+def test_a_goal_gives_plus_one_to_the_scorers_and_minus_one_to_the_others(
+    referee, side
+):
     e = soccer_env.parallel_env("3v3", referee=referee, noise=False, max_cycles=100)
     e.reset(seed=0)
     _shot(e, x=51.0 * side, vx=2.0 * side)
@@ -64,7 +71,9 @@ def test_end_on_goal_terminates(referee):
 
 @pytest.mark.parametrize("referee", [True, False])
 def test_a_shot_wide_of_the_posts_is_no_goal(referee):
-    e = soccer_env.parallel_env("3v3", referee=referee, noise=False, end_on_out_of_play=True)
+    e = soccer_env.parallel_env(
+        "3v3", referee=referee, noise=False, end_on_out_of_play=True
+    )
     e.reset(seed=0)
     _shot(e, y=7.3)  # the posts' outer edges are at |y| = 7.01 + 0.06 ... plus the ball
     for _ in range(5):
@@ -91,8 +100,12 @@ def test_the_goal_line_test_is_the_servers():
 
 
 def test_ball_progress_is_zero_sum_and_points_at_the_opponent_goal():
-    e = soccer_env.parallel_env("3v3", referee=False, noise=False,
-                                rewards={"scoring": 0.0, "ball_progress": 1.0})  # fmt: skip
+    e = soccer_env.parallel_env(
+        "3v3",
+        referee=False,
+        noise=False,
+        rewards={"scoring": 0.0, "ball_progress": 1.0},
+    )
     e.reset(seed=0)
     _shot(e, x=0.0, vx=-1.0)
     before = e.sim.pos[0, 0]
@@ -106,13 +119,21 @@ def test_ball_progress_is_zero_sum_and_points_at_the_opponent_goal():
 
 
 def test_possession_and_first_touch():
-    start = {"mode": "play_on", "ball": [0.7, 0.0], "left": [[0.0, 0.0, 0.0]],
-             "right": [[-20.0, 0.0, 0.0]]}  # fmt: skip
-    e = soccer_env.parallel_env("1v1", referee=False, noise=False, start=start,
-                                rewards={"possession": 1.0, "first_touch": 1.0,
-                                         "scoring": 0.0})  # fmt: skip
+    start = {
+        "mode": "play_on",
+        "ball": [0.7, 0.0],
+        "left": [[0.0, 0.0, 0.0]],
+        "right": [[-20.0, 0.0, 0.0]],
+    }
+    e = soccer_env.parallel_env(
+        "1v1",
+        referee=False,
+        noise=False,
+        start=start,
+        rewards={"possession": 1.0, "first_touch": 1.0, "scoring": 0.0},
+    )
     e.reset(seed=0)
-    kick = e.action_kind.encode(C.Kick(50.0, 0.0))
+    kick = e.action_kind.encode(commands.Kick(50.0, 0.0))
     # left_1 starts with the ball at his feet: his team has it, nobody touched it yet
     *_, info = e.step({})
     assert info["left_1"]["reward_terms"] == {"possession": 1.0, "first_touch": 0.0}
@@ -130,16 +151,25 @@ def test_possession_and_first_touch():
 
 
 def test_checkpoints_are_collected_once_and_paid_out_on_a_goal():
-    start = {"mode": "play_on", "ball": [10.6, 0.0], "left": [[10.0, 0.0, 0.0]],
-             "right": [[-40.0, 20.0, 0.0]]}  # fmt: skip
-    e = soccer_env.parallel_env("1v1", referee=False, noise=False, start=start,
-                                rewards={"checkpoints": 1.0, "scoring": 1.0})  # fmt: skip
+    start = {
+        "mode": "play_on",
+        "ball": [10.6, 0.0],
+        "left": [[10.0, 0.0, 0.0]],
+        "right": [[-40.0, 20.0, 0.0]],
+    }
+    e = soccer_env.parallel_env(
+        "1v1",
+        referee=False,
+        noise=False,
+        start=start,
+        rewards={"checkpoints": 1.0, "scoring": 1.0},
+    )
     e.reset(seed=0)
     total = {a: 0.0 for a in e.possible_agents}
     terms = []
-    dribble = e.action_kind.encode(C.Kick(20.0, 0.0))
-    dash = e.action_kind.encode(C.Dash(100.0, 0.0))
-    shoot = e.action_kind.encode(C.Kick(100.0, 0.0))
+    dribble = e.action_kind.encode(commands.Kick(20.0, 0.0))
+    dash = e.action_kind.encode(commands.Dash(100.0, 0.0))
+    shoot = e.action_kind.encode(commands.Kick(100.0, 0.0))
     for t in range(200):
         view = e.decode_observation(e.observation_kind.observe(e.sim, e._match)[0])
         if view.kickable:
@@ -169,7 +199,10 @@ def test_the_reward_is_the_weighted_sum_of_the_reported_terms():
     rng = np.random.default_rng(0)
     seen = set()
     while e.agents:
-        acts = {a: chaser(e.decode_observation(obs[a]), e.action_kind, rng) for a in e.agents}
+        acts = {
+            a: chaser(e.decode_observation(obs[a]), e.action_kind, rng)
+            for a in e.agents
+        }
         obs, rew, _term, _trunc, info = e.step(acts)
         for a in rew:
             t = info[a]["reward_terms"]
@@ -177,7 +210,9 @@ def test_the_reward_is_the_weighted_sum_of_the_reported_terms():
             assert rew[a] == pytest.approx(sum(ALL_TERMS[k] * v for k, v in t.items()))
             seen |= {k for k, v in t.items() if v != 0}
         assert sum(info[a]["reward_terms"]["possession"] for a in rew) == 0.0
-        assert sum(info[a]["reward_terms"]["ball_progress"] for a in rew) == pytest.approx(0.0)
+        assert sum(
+            info[a]["reward_terms"]["ball_progress"] for a in rew
+        ) == pytest.approx(0.0)
     assert {"ball_progress", "possession", "first_touch", "checkpoints"} <= seen
 
 
@@ -189,8 +224,13 @@ def test_zero_weight_terms_are_not_computed_nor_reported():
 
 
 def test_unknown_term_or_bad_weight():
-    assert set(REWARD_TERMS) == {"scoring", "ball_progress", "possession", "first_touch",
-                                 "checkpoints"}  # fmt: skip
+    assert set(REWARD_TERMS) == {
+        "scoring",
+        "ball_progress",
+        "possession",
+        "first_touch",
+        "checkpoints",
+    }
     with pytest.raises(ValueError, match="goals_scored"):
         soccer_env.parallel_env("1v1", rewards={"goals_scored": 1.0})
     with pytest.raises(ValueError, match="rewards.scoring"):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import agents
-import agents.cli as CLI
+from agents import cli as agents_cli
 from agents.match import mean_ci95
 from agents.stats import ci_text
 from soccer_env.config import make_config, match_cycles
@@ -33,33 +33,63 @@ def test_the_video_scoreboard_names_the_two_policies(monkeypatch, tmp_path, caps
 
     monkeypatch.setattr(Renderer, "frame", spy)
     video = tmp_path / "m.gif"
-    assert CLI.rollout_main(["--scenario", "1v1", "--left", "action_map", "--right", "random",
-                             "--cycles", "3", "--quiet", "--video", str(video)]) == 0  # fmt: skip
+    assert (
+        agents_cli.rollout_main(
+            [
+                "--scenario",
+                "1v1",
+                "--left",
+                "action_map",
+                "--right",
+                "random",
+                "--cycles",
+                "3",
+                "--quiet",
+                "--video",
+                str(video),
+            ]
+        )
+        == 0
+    )
     assert seen and all(names == ("action_map", "random") for names in seen)
     out = capsys.readouterr().out
-    assert f"action_map ({TEAM_COLOUR_NAMES[0]}) 0 - 0 random ({TEAM_COLOUR_NAMES[1]})" in out
+    assert (
+        f"action_map ({TEAM_COLOUR_NAMES[0]}) 0 - 0 random ({TEAM_COLOUR_NAMES[1]})"
+        in out
+    )
     assert video.stat().st_size > 0
 
 
 def test_the_colour_names_are_the_drawn_colours():
     yellow, red = np.array(LEFT_COLOUR), np.array(RIGHT_COLOUR)
     assert TEAM_COLOUR_NAMES == ("yellow", "red")
-    assert yellow[0] > 200 and yellow[1] > 150 and yellow[2] < 100  # red + green, no blue
+    assert (
+        yellow[0] > 200 and yellow[1] > 150 and yellow[2] < 100
+    )  # red + green, no blue
     assert red[0] > 200 and red[1] < 100 and red[2] < 100
 
 
 def test_a_saved_model_is_shown_by_its_file_name():
-    assert CLI._short("sb3:checkpoints/1v1_options_maskable_ppo.zip") == "sb3:1v1_options_maskable_ppo"
-    assert CLI._short("action_map") == "action_map"
+    assert (
+        agents_cli._short("sb3:checkpoints/1v1_options_maskable_ppo.zip")
+        == "sb3:1v1_options_maskable_ppo"
+    )
+    assert agents_cli._short("action_map") == "action_map"
 
 
 def test_cycles_are_server_cycles_and_stand_after_a_goal():
     """3v3, seed 0: action_map scores early; while play stands after the goal the clock
     stands, so server cycles and steps part; goals and progress are told in cycles."""
     clocks, progress = [], []
-    res = agents.play_match("action_map", "random", scenario="3v3", seed=0, max_cycles=160,
-                            render=lambda env: clocks.append(int(env.sim.time)),
-                            progress=lambda c, s: progress.append(c))  # fmt: skip
+    res = agents.play_match(
+        "action_map",
+        "random",
+        scenario="3v3",
+        seed=0,
+        max_cycles=160,
+        render=lambda env: clocks.append(int(env.sim.time)),
+        progress=lambda c, s: progress.append(c),
+    )
     assert res["goals"], "the test needs a goal"
     assert progress == clocks and res["clock"] == clocks[-1]
     assert res["cycles"] == len(clocks) == 160
@@ -69,10 +99,26 @@ def test_cycles_are_server_cycles_and_stand_after_a_goal():
 
 
 def test_rollout_prints_server_cycles(capsys):
-    assert CLI.rollout_main(["--scenario", "3v3", "--left", "action_map", "--right", "random",
-                             "--cycles", "160", "--quiet"]) == 0  # fmt: skip
+    assert (
+        agents_cli.rollout_main(
+            [
+                "--scenario",
+                "3v3",
+                "--left",
+                "action_map",
+                "--right",
+                "random",
+                "--cycles",
+                "160",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
-    clock, steps = map(int, re.search(r"\((\d+) server cycles, (\d+) steps", out).groups())
+    clock, steps = map(
+        int, re.search(r"\((\d+) server cycles, (\d+) steps", out).groups()
+    )
     assert steps == 160 and clock < steps
     goals = [int(c) for c in re.findall(r"goal \w+ at cycle (\d+)", out)]
     assert goals and all(g <= clock for g in goals)
@@ -88,13 +134,21 @@ def test_the_progress_bar_total_is_the_match_length(monkeypatch):
         return (lambda c, s: None), (lambda: None)
 
     def fake_match(left, right, **kw):  # the bar's total is known before the match
-        return {"score": (0, 0), "goals": [], "cycles": 0, "clock": 0, "left": left,
-                "right": right, "seed": 0, "seconds": 0.0}  # fmt: skip
+        return {
+            "score": (0, 0),
+            "goals": [],
+            "cycles": 0,
+            "clock": 0,
+            "left": left,
+            "right": right,
+            "seed": 0,
+            "seconds": 0.0,
+        }
 
-    monkeypatch.setattr(CLI, "_progress", fake_progress)
+    monkeypatch.setattr(agents_cli, "_progress", fake_progress)
     monkeypatch.setattr(agents, "play_match", fake_match)
-    assert CLI.rollout_main(["--scenario", "3v3"]) == 0
-    assert CLI.rollout_main(["--scenario", "3v3", "--cycles", "500"]) == 0
+    assert agents_cli.rollout_main(["--scenario", "3v3"]) == 0
+    assert agents_cli.rollout_main(["--scenario", "3v3", "--cycles", "500"]) == 0
     cfg = make_config("3v3")
     p = cfg.params()
     length = p.half_time_cycles * p.nr_normal_halfs
@@ -123,8 +177,23 @@ def test_a_single_match_has_no_interval():
 def test_soccer_eval_says_n_a_for_one_match(capsys):
     from training.evaluate import main
 
-    assert main(["--left", "chaser", "--right", "random", "--scenario", "1v1",
-                 "--episodes", "1", "--max-cycles", "5"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "--left",
+                "chaser",
+                "--right",
+                "random",
+                "--scenario",
+                "1v1",
+                "--episodes",
+                "1",
+                "--max-cycles",
+                "5",
+            ]
+        )
+        == 0
+    )
     assert "95% CI n/a" in capsys.readouterr().out
 
 

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import soccer_env
-from soccer_env import commands as C
+from soccer_env import commands
 from soccer_env.config import ENV_KEYS, EnvConfig, StartConfig, make_config, read_toml
 from soccer_env.params import ServerParams
 from soccer_env.scenarios import CONFIG_DIR, formation, list_scenarios, scenario_path
@@ -23,9 +23,17 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-SCENARIOS = ["11v11", "5v5", "3v3", "1v1", "academy_empty_goal", "academy_run_to_score",
-             "academy_run_to_score_with_keeper", "academy_3_vs_1_with_keeper",
-             "academy_penalty"]  # fmt: skip
+SCENARIOS = [
+    "11v11",
+    "5v5",
+    "3v3",
+    "1v1",
+    "academy_empty_goal",
+    "academy_run_to_score",
+    "academy_run_to_score_with_keeper",
+    "academy_3_vs_1_with_keeper",
+    "academy_penalty",
+]
 
 
 def test_the_scenarios_are_all_there_and_documented():
@@ -46,17 +54,25 @@ def test_default_toml_lists_the_defaults():
     assert data["env"] == {k: getattr(d, k) for k in listed}
     assert data["server"] == dict(d.server) == {}
     assert data["rewards"] == dict(d.rewards)
-    start = {k: (list(v) if isinstance(v, tuple) else v)
-             for k, v in dataclasses.asdict(StartConfig()).items() if v is not None}  # fmt: skip
+    start = {
+        k: (list(v) if isinstance(v, tuple) else v)
+        for k, v in dataclasses.asdict(StartConfig()).items()
+        if v is not None
+    }
     assert data["start"] == start
-    assert make_config(CONFIG_DIR / "env" / "default.toml").replace(scenario="default") == d
+    assert (
+        make_config(CONFIG_DIR / "env" / "default.toml").replace(scenario="default")
+        == d
+    )
 
 
 def test_full_match_scenario():
     cfg = make_config("11v11")
     p = cfg.params()
     assert (cfg.team_size_left, cfg.team_size_right, cfg.goalies) == (11, 11, (1, 1))
-    assert p.half_time_cycles == 3000 and p.nr_normal_halfs == 2 and p.nr_extra_halfs == 0
+    assert (
+        p.half_time_cycles == 3000 and p.nr_normal_halfs == 2 and p.nr_extra_halfs == 0
+    )
     assert cfg.referee and cfg.start.mode == "kick_off"
 
 
@@ -102,13 +118,15 @@ def test_drills_end_on_possession_change_and_out_of_play():
     e.reset(seed=0)
     # the defender takes the ball (and kicks it away to his side): the episode ends
     e.sim.pos[5] = e.sim.pos[0] + (0.6, 0.0)
-    kick = e.action_kind.encode(C.Kick(50.0, 90.0))
+    kick = e.action_kind.encode(commands.Kick(50.0, 90.0))
     out = e.step({"right_2": kick})
     assert all(out[2].values()) and e.agents == []
     e.reset(seed=0)
     e.sim.pos[1] = (32.0, 25.0)  # left_1 near the touch line, the ball at his feet
     e.sim.pos[0] = (32.5, 25.0)
-    back = e.action_kind.encode(C.Kick(100.0, 90.0))  # he kicks it over the touch line
+    back = e.action_kind.encode(
+        commands.Kick(100.0, 90.0)
+    )  # he kicks it over the touch line
     for _ in range(60):
         out = e.step({"left_1": back} if e.sim.cycle == 0 else {})
         if not e.agents:
@@ -117,9 +135,13 @@ def test_drills_end_on_possession_change_and_out_of_play():
 
 
 def test_no_referee_out_of_play_ends_the_episode():
-    e = soccer_env.parallel_env("1v1", referee=False, end_on_out_of_play=True, noise=False,
-                                start={"mode": "play_on", "ball": [0.0, 33.0],
-                                       "ball_vel": [0.0, 2.0]})  # fmt: skip
+    e = soccer_env.parallel_env(
+        "1v1",
+        referee=False,
+        end_on_out_of_play=True,
+        noise=False,
+        start={"mode": "play_on", "ball": [0.0, 33.0], "ball_vel": [0.0, 2.0]},
+    )
     e.reset(seed=0)
     out = e.step({})
     assert all(out[2].values()) and e.sim.play_mode == "play_on"
@@ -127,7 +149,9 @@ def test_no_referee_out_of_play_ends_the_episode():
 
 def test_half_time_and_time_over_with_the_referee():
     """A short two-half match: the right team kicks off the second half, then time over."""
-    e = soccer_env.parallel_env("3v3", half_time=10.0, nr_normal_halfs=2, max_cycles=1000)
+    e = soccer_env.parallel_env(
+        "3v3", half_time=10.0, nr_normal_halfs=2, max_cycles=1000
+    )
     e.reset(seed=0)
     rng = np.random.default_rng(0)
     modes, at_second_half = [], None
@@ -147,9 +171,15 @@ def test_half_time_and_time_over_with_the_referee():
 
 
 def test_overrides_reach_the_simulator():
-    e = soccer_env.parallel_env("3v3", use_offside=True, back_passes=False,
-                                collision_model="pymunk", drop_ball_time=50,
-                                team_size=4, goalies=False)  # fmt: skip
+    e = soccer_env.parallel_env(
+        "3v3",
+        use_offside=True,
+        back_passes=False,
+        collision_model="pymunk",
+        drop_ball_time=50,
+        team_size=4,
+        goalies=False,
+    )
     e.reset(seed=0)
     p = e.sim.params
     assert p.use_offside and not p.back_passes and p.drop_ball_time == 50
@@ -160,8 +190,13 @@ def test_overrides_reach_the_simulator():
     e = soccer_env.parallel_env("1v1", team_size_left=3, goalie_right=True)
     assert e.config.team_size_left == 3 and e.config.team_size_right == 1
     assert e.config.goalies == (None, 1)
-    e = soccer_env.parallel_env("1v1", server={"ball_decay": 0.9}, rewards={"possession": 0.1})
-    assert e.params.ball_decay == 0.9 and e.config.rewards == {"scoring": 1.0, "possession": 0.1}
+    e = soccer_env.parallel_env(
+        "1v1", server={"ball_decay": 0.9}, rewards={"possession": 0.1}
+    )
+    assert e.params.ball_decay == 0.9 and e.config.rewards == {
+        "scoring": 1.0,
+        "possession": 0.1,
+    }
 
 
 @pytest.mark.parametrize(
@@ -211,7 +246,9 @@ def test_unknown_scenario_and_scenario_files(tmp_path: Path):
     with pytest.raises(ValueError, match="does not exist"):
         soccer_env.parallel_env(str(tmp_path / "none.toml"))
     f = tmp_path / "mine.toml"
-    f.write_text('description = "mine"\n[env]\nteam_size = 2\n[server]\nuse_offside = false\n')
+    f.write_text(
+        'description = "mine"\n[env]\nteam_size = 2\n[server]\nuse_offside = false\n'
+    )
     e = soccer_env.parallel_env(str(f), max_cycles=9)
     assert e.config.scenario == "mine" and e.config.team_size_left == 2
     assert e.max_cycles == 9 and not e.params.use_offside
@@ -243,14 +280,26 @@ def test_formations():
 
 
 _VALUES = st.one_of(
-    st.none(), st.booleans(), st.integers(-3, 20), st.floats(allow_nan=True),
-    st.text(max_size=6), st.lists(st.floats(-60, 60), max_size=3),
+    st.none(),
+    st.booleans(),
+    st.integers(-3, 20),
+    st.floats(allow_nan=True),
+    st.text(max_size=6),
+    st.lists(st.floats(-60, 60), max_size=3),
 )
 _KEYS = st.sampled_from(
     [k for k in ENV_KEYS if k != "scenario"]
-    + ["team_size", "goalies", "use_offside", "half_time", "ball_decay", "collision_model",
-       "drop_ball_time", "kickable_margin"]
-)  # fmt: skip
+    + [
+        "team_size",
+        "goalies",
+        "use_offside",
+        "half_time",
+        "ball_decay",
+        "collision_model",
+        "drop_ball_time",
+        "kickable_margin",
+    ]
+)
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -282,7 +331,12 @@ def test_server_param_names_all_pass_through():
 def test_to_dict_round_trips_through_the_overrides(name):
     cfg = make_config(name)
     d = cfg.to_dict()
-    flat = {**d["env"], "server": d["server"], "rewards": d["rewards"], "start": d["start"]}
+    flat = {
+        **d["env"],
+        "server": d["server"],
+        "rewards": d["rewards"],
+        "start": d["start"],
+    }
     assert make_config(None, **flat) == cfg
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from soccer_env import LEFT, RIGHT, ServerParams, Simulator
-from soccer_env import commands as C
+from soccer_env import commands
 from soccer_env.simulator import DASH, KICK, NOOP, TURN
 
 QUIET = ServerParams().noise_off()
@@ -15,7 +15,9 @@ QUIET = ServerParams().noise_off()
 def sim1(params: ServerParams = QUIET, **kw) -> Simulator:
     kw.setdefault("play_mode", "play_on")
     sim = Simulator(params, n_left=1, n_right=1, goalies=(None, None), rng=0, **kw)
-    sim.trainer("(move (ball) 0 -20)")  # first, or the player would collide with it at (0, 0)
+    sim.trainer(
+        "(move (ball) 0 -20)"
+    )  # first, or the player would collide with it at (0, 0)
     sim.trainer("(move (player left 1) 0 0 0 0 0)")
     sim.trainer("(move (player right 1) 30 20 180 0 0)")
     return sim
@@ -42,7 +44,7 @@ def test_kick_is_capped_at_ball_speed_max():
 
 def test_dash_accelerates_from_the_next_step_and_uses_stamina():
     sim = sim1()
-    sim.command(0, C.Dash(100))
+    sim.command(0, commands.Dash(100))
     assert sim.player_vel[0, 0] == 0.0  # nothing before the step
     sim.step()
     assert sim.player_vel[0, 0] == pytest.approx(0.6 * 0.4)
@@ -67,8 +69,12 @@ def test_second_main_command_is_dropped_turn_neck_beside_it_is_taken():
         ("(turn_neck 200)", lambda s: s.neck_deg[0] == pytest.approx(90.0)),
         ("(dash 150)", lambda s: s.player_vel[0, 0] == pytest.approx(0.6 * 0.4)),
         ("(dash -50)", lambda s: s.stamina[0] == 8000 and s.player_vel[0, 0] == 0.0),
-        ("(dash 100 33.4)", lambda s: math.degrees(math.atan2(*s.player_vel[0][::-1])) ==
-         pytest.approx(33.0)),
+        (
+            "(dash 100 33.4)",
+            lambda s: (
+                math.degrees(math.atan2(*s.player_vel[0][::-1])) == pytest.approx(33.0)
+            ),
+        ),
     ],
 )
 def test_values_are_clipped_as_the_server_clips_them(cmd, check):
@@ -111,7 +117,9 @@ def test_before_kick_off_dashes_use_stamina_but_do_not_move():
 
 
 def test_goalie_catch_geometry_ban_and_refusals():
-    sim = Simulator(QUIET, n_left=1, n_right=1, goalies=(1, None), rng=0, play_mode="play_on")
+    sim = Simulator(
+        QUIET, n_left=1, n_right=1, goalies=(1, None), rng=0, play_mode="play_on"
+    )
     sim.trainer("(move (player left 1) -40 0 0 0 0)")
     sim.trainer("(move (player right 1) 40 0 180 0 0)")
     sim.trainer("(move (ball) -39 0.45)")
@@ -130,12 +138,15 @@ def test_goalie_catch_geometry_ban_and_refusals():
 
 
 def test_ball_is_held_in_front_of_the_goalie_in_free_kick():
-    sim = Simulator(QUIET, n_left=1, n_right=0, goalies=(1, None), rng=0, play_mode="free_kick_l")
+    sim = Simulator(
+        QUIET, n_left=1, n_right=0, goalies=(1, None), rng=0, play_mode="free_kick_l"
+    )
     sim.trainer("(move (player left 1) -45 0 30 0 0)")
     sim.ball_holder = 0
     sim.step()
-    expect = sim.player_pos[0] + 0.385 * np.array([math.cos(math.radians(30)),
-                                                    math.sin(math.radians(30))])
+    expect = sim.player_pos[0] + 0.385 * np.array(
+        [math.cos(math.radians(30)), math.sin(math.radians(30))]
+    )
     assert sim.ball_pos == pytest.approx(expect)
     sim.command(0, "(move -40 5)")
     sim.step()
@@ -150,7 +161,7 @@ def test_bad_commands_raise_valueerror_quoting_them():
     with pytest.raises(ValueError, match=r"\(dash abc\)"):
         sim.command(0, "(dash abc)")
     with pytest.raises(ValueError, match="power"):
-        C.Dash(float("nan"))
+        commands.Dash(float("nan"))
     with pytest.raises(ValueError, match="player index 7"):
         sim.command(7, "(dash 10)")
     with pytest.raises(ValueError, match="no player 3"):
@@ -190,7 +201,9 @@ def test_noise_is_on_by_default_seeded_and_off_when_rand_is_zero():
 def test_ball_noise_spreads_a_roll():
     ends = []
     for seed in range(20):
-        sim = Simulator(ServerParams(), n_left=0, n_right=0, rng=seed, play_mode="play_on")
+        sim = Simulator(
+            ServerParams(), n_left=0, n_right=0, rng=seed, play_mode="play_on"
+        )
         sim.trainer("(move (ball) 0 0 0 2 0)")
         for _ in range(10):
             sim.step()
@@ -227,8 +240,14 @@ def test_pymunk_a_fast_ball_never_passes_through(target):
     radius = 0.085 + (0.3 if target == "player" else 0.06)
     centre = np.array([0.0, 0.0]) if target == "player" else np.array([52.44, 7.07])
     for offset in np.linspace(-radius, radius, 49)[1:-1]:
-        sim = Simulator(PYMUNK, n_left=1, n_right=0, goalies=(None, None), rng=0,
-                        play_mode="play_on")
+        sim = Simulator(
+            PYMUNK,
+            n_left=1,
+            n_right=0,
+            goalies=(None, None),
+            rng=0,
+            play_mode="play_on",
+        )
         sim.pos[1] = (0.0, -30.0) if target == "post" else centre
         start = centre + (-4.4, offset)
         sim.trainer(f"(move (ball) {start[0]} {start[1]} 0 3.0 0)")
@@ -242,8 +261,9 @@ def test_pymunk_a_fast_ball_never_passes_through(target):
 
 
 def test_pymunk_respects_masses():
-    sim = Simulator(PYMUNK, n_left=1, n_right=0, goalies=(None, None), rng=0,
-                    play_mode="play_on")
+    sim = Simulator(
+        PYMUNK, n_left=1, n_right=0, goalies=(None, None), rng=0, play_mode="play_on"
+    )
     sim.pos[1] = (0.0, 0.0)
     sim.trainer("(move (ball) -2 0 0 2.0 0)")
     for _ in range(3):
@@ -253,8 +273,12 @@ def test_pymunk_respects_masses():
 
 
 def test_pymunk_without_contact_moves_exactly_like_rcss():
-    sim_r = Simulator(QUIET, n_left=1, n_right=0, goalies=(None, None), play_mode="play_on")
-    sim_p = Simulator(PYMUNK, n_left=1, n_right=0, goalies=(None, None), play_mode="play_on")
+    sim_r = Simulator(
+        QUIET, n_left=1, n_right=0, goalies=(None, None), play_mode="play_on"
+    )
+    sim_p = Simulator(
+        PYMUNK, n_left=1, n_right=0, goalies=(None, None), play_mode="play_on"
+    )
     for s in (sim_r, sim_p):
         s.trainer("(move (player left 1) -10 0 30)")
         s.trainer("(move (ball) 10 0 0 1.5 0.5)")
@@ -275,7 +299,9 @@ def test_pymunk_conformance_of_contact_free_scenarios(physics_files):
 
 def test_sides_and_indexing():
     sim = Simulator(QUIET, n_left=2, n_right=3)
-    assert sim.index(LEFT, 2) == 1 and sim.index(RIGHT, 1) == 2 and sim.index("r", 3) == 4
+    assert (
+        sim.index(LEFT, 2) == 1 and sim.index(RIGHT, 1) == 2 and sim.index("r", 3) == 4
+    )
     with pytest.raises(ValueError, match="side"):
         sim.index("middle", 1)
     with pytest.raises(ValueError, match="n_left"):
@@ -286,8 +312,14 @@ def test_snapshot_restores_and_continues_bitwise():
     sim = _random_play(5, ServerParams(), cycles=50)
     snap = sim.get_state()
     rng = np.random.default_rng(9)
-    cmds = [(rng.choice([NOOP, DASH, TURN, KICK], size=6), rng.uniform(-100, 100, 6),
-             rng.uniform(-180, 180, 6)) for _ in range(100)]
+    cmds = [
+        (
+            rng.choice([NOOP, DASH, TURN, KICK], size=6),
+            rng.uniform(-100, 100, 6),
+            rng.uniform(-180, 180, 6),
+        )
+        for _ in range(100)
+    ]
 
     def run():
         for kind, a0, a1 in cmds:
@@ -307,11 +339,19 @@ def test_snapshot_restores_and_continues_bitwise():
 
 def test_pymunk_snapshot_restores_and_continues_bitwise():
     sim = Simulator(PYMUNK, n_left=3, n_right=3, rng=0, play_mode="play_on")
-    sim.pos[1:] = np.array([[0, 0], [0.5, 0.2], [1.0, -0.3], [0.3, 0.6], [-0.4, 0.1], [2, 2]])
+    sim.pos[1:] = np.array(
+        [[0, 0], [0.5, 0.2], [1.0, -0.3], [0.3, 0.6], [-0.4, 0.1], [2, 2]]
+    )
     sim.pos[0] = (0.0, -0.5)
     rng = np.random.default_rng(4)
-    cmds = [(rng.choice([DASH, TURN, KICK], size=6), rng.uniform(0, 100, 6),
-             rng.uniform(-180, 180, 6)) for _ in range(60)]
+    cmds = [
+        (
+            rng.choice([DASH, TURN, KICK], size=6),
+            rng.uniform(0, 100, 6),
+            rng.uniform(-180, 180, 6),
+        )
+        for _ in range(60)
+    ]
     for kind, a0, a1 in cmds[:20]:
         sim.act(kind, a0, a1)
         sim.step()
@@ -340,4 +380,6 @@ def test_a_snapshot_keeps_the_player_types():
     assert sim.player_type[1] == 0 and sim.inertia[1] == sim.inertia[0]
     assert sim.psize[1] == sim.params.player_size
     sim.set_state(typed)
-    assert sim.player_type[1] == 7 and sim.inertia[1] == inertia and sim.psize[1] == size
+    assert (
+        sim.player_type[1] == 7 and sim.inertia[1] == inertia and sim.psize[1] == size
+    )

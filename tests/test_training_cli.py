@@ -8,18 +8,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from training import evaluate as EV
+from training import evaluate
 
 CONFIGS = sorted(  # the SB3 configs (rllib_*.toml are --engine rllib's: test_rllib.py)
     p
-    for p in (Path(__file__).resolve().parent.parent / "configs" / "train").glob("*.toml")
+    for p in (Path(__file__).resolve().parent.parent / "configs" / "train").glob(
+        "*.toml"
+    )
     if not p.name.startswith("rllib_")
 )
 
 
 def test_eval_json_and_text(capsys):
     assert (
-        EV.main(
+        evaluate.main(
             [
                 "--left",
                 "chaser",
@@ -42,7 +44,7 @@ def test_eval_json_and_text(capsys):
     lo, hi = out["goal_diff_ci95"]
     assert lo <= out["goal_diff_mean"] <= hi
     assert (
-        EV.main(
+        evaluate.main(
             [
                 "--left",
                 "chaser",
@@ -61,7 +63,7 @@ def test_eval_json_and_text(capsys):
 
 def test_league_table(capsys):
     assert (
-        EV.main(
+        evaluate.main(
             [
                 "--league",
                 "chaser",
@@ -77,19 +79,21 @@ def test_league_table(capsys):
     )
     out = capsys.readouterr().out
     assert out.splitlines()[0].split()[:2] == ["policy", "elo"]
-    rows = EV.league(["chaser", "random"], episodes=2, max_cycles=20)
+    rows = evaluate.league(["chaser", "random"], episodes=2, max_cycles=20)
     assert sum(r["elo"] for r in rows) == pytest.approx(3000.0)
 
 
 def test_eval_errors_say_what_to_do(capsys):
-    assert EV.main(["--left", "nobody", "--right", "random", "--episodes", "1"]) == 2
+    assert (
+        evaluate.main(["--left", "nobody", "--right", "random", "--episodes", "1"]) == 2
+    )
     assert "unknown policy" in capsys.readouterr().err
-    assert EV.main(["--left", "sb3:/does/not/exist", "--right", "random"]) == 2
+    assert evaluate.main(["--left", "sb3:/does/not/exist", "--right", "random"]) == 2
     assert "soccer train" in capsys.readouterr().err
 
 
 def test_mean_ci95():
-    m, (lo, hi) = EV.mean_ci95(np.array([1, -1, 1, -1]))
+    m, (lo, hi) = evaluate.mean_ci95(np.array([1, -1, 1, -1]))
     assert m == 0 and lo < 0 < hi
 
 
@@ -118,10 +122,12 @@ def test_smoke_train_save_reload_evaluate_resume(tmp_path, capsys):
     """A few thousand steps of MaskablePPO with self-play snapshots, checkpoints and
     evaluation; then the saved model plays in ``soccer eval`` and the run resumes."""
     pytest.importorskip("sb3_contrib")
-    from training import train as TR
+    from training import train
 
     cfg_path = str(CONFIGS[0].parent / "smoke.toml")
-    assert TR.main(["--config", cfg_path, "--out", str(tmp_path), "--no-progress"]) == 0
+    assert (
+        train.main(["--config", cfg_path, "--out", str(tmp_path), "--no-progress"]) == 0
+    )
     run = tmp_path / "smoke__s0"
     for name in (
         "final.zip",
@@ -136,7 +142,7 @@ def test_smoke_train_save_reload_evaluate_resume(tmp_path, capsys):
     assert list((run / "tb").iterdir())
     capsys.readouterr()
     assert (
-        EV.main(
+        evaluate.main(
             [
                 "--left",
                 f"sb3:{run / 'final.zip'}",
@@ -155,7 +161,7 @@ def test_smoke_train_save_reload_evaluate_resume(tmp_path, capsys):
     )
     assert json.loads(capsys.readouterr().out)["episodes"] == 2
     assert (
-        TR.main(
+        train.main(
             [
                 "--config",
                 cfg_path,
@@ -178,7 +184,7 @@ def test_smoke_train_save_reload_evaluate_resume(tmp_path, capsys):
 
 def test_ctrl_c_saves_a_resumable_model(tmp_path, monkeypatch):
     pytest.importorskip("sb3_contrib")
-    from training import train as TR
+    from training import train
 
     calls = {"n": 0}
 
@@ -188,10 +194,11 @@ def test_ctrl_c_saves_a_resumable_model(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return True
 
-    monkeypatch.setattr(TR.TeamStatsCallback, "_on_step", interrupt)
+    monkeypatch.setattr(train.TeamStatsCallback, "_on_step", interrupt)
     cfg_path = str(CONFIGS[0].parent / "smoke.toml")
     assert (
-        TR.main(["--config", cfg_path, "--out", str(tmp_path), "--no-progress"]) == 130
+        train.main(["--config", cfg_path, "--out", str(tmp_path), "--no-progress"])
+        == 130
     )
     saved = tmp_path / "smoke__s0" / "interrupted.zip"
     assert saved.is_file() and saved.with_suffix(".json").is_file()
@@ -209,10 +216,29 @@ def test_ctrl_c_saves_a_resumable_model(tmp_path, monkeypatch):
 
 def test_the_shipped_checkpoint_plays_against_the_action_map_team(capsys):
     pytest.importorskip("sb3_contrib")
-    ckpt = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1_options_maskable_ppo.zip"
+    ckpt = (
+        Path(__file__).resolve().parents[1]
+        / "checkpoints"
+        / "1v1_options_maskable_ppo.zip"
+    )
     assert ckpt.exists()
-    code = EV.main(["--left", "action_map", "--right", f"sb3:{ckpt}", "--scenario", "1v1",
-                    "--episodes", "2", "--seed", "0", "--max-cycles", "60", "--json"])
+    code = evaluate.main(
+        [
+            "--left",
+            "action_map",
+            "--right",
+            f"sb3:{ckpt}",
+            "--scenario",
+            "1v1",
+            "--episodes",
+            "2",
+            "--seed",
+            "0",
+            "--max-cycles",
+            "60",
+            "--json",
+        ]
+    )
     assert code == 0
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert result["episodes"] == 2 and len(result["matches"]) == 2
@@ -223,9 +249,24 @@ def test_soccer_rollout_plays_a_saved_model_through_the_sb3_prefix(capsys):
     pytest.importorskip("sb3_contrib")
     from agents.cli import rollout_main
 
-    ckpt = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1_options_maskable_ppo.zip"
-    code = rollout_main(["--scenario", "1v1", "--left", f"sb3:{ckpt}", "--right", "action_map",
-                         "--cycles", "40", "--quiet"])  # fmt: skip
+    ckpt = (
+        Path(__file__).resolve().parents[1]
+        / "checkpoints"
+        / "1v1_options_maskable_ppo.zip"
+    )
+    code = rollout_main(
+        [
+            "--scenario",
+            "1v1",
+            "--left",
+            f"sb3:{ckpt}",
+            "--right",
+            "action_map",
+            "--cycles",
+            "40",
+            "--quiet",
+        ]
+    )
     assert code == 0
     assert "sb3:1v1_options_maskable_ppo" in capsys.readouterr().out
 

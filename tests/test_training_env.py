@@ -21,7 +21,10 @@ def _env(prior: str = "raw", scenario: str = "1v1", **kw) -> SoccerGymEnv:
 
 def test_registered_with_gymnasium():
     env = gymnasium.make(
-        "soccer_env/SoccerSingleAgent-v0", scenario="1v1", opponents="chaser", max_cycles=5
+        "soccer_env/SoccerSingleAgent-v0",
+        scenario="1v1",
+        opponents="chaser",
+        max_cycles=5,
     )
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)

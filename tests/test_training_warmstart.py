@@ -18,10 +18,22 @@ CLONE = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1.zip"
 
 
 def _cfg(tmp_path: Path, **kw) -> TR.TrainConfig:
-    base = dict(name="ws", scenario="1v1", prior="options", n_envs=2, n_steps=64,
-                batch_size=64, n_epochs=2, total_timesteps=256, eval_every=0,
-                checkpoint_every=0, out=str(tmp_path), init_policy=str(CLONE),
-                env={"max_cycles": 100}, learning_rate=1e-3)  # fmt: skip
+    base = dict(
+        name="ws",
+        scenario="1v1",
+        prior="options",
+        n_envs=2,
+        n_steps=64,
+        batch_size=64,
+        n_epochs=2,
+        total_timesteps=256,
+        eval_every=0,
+        checkpoint_every=0,
+        out=str(tmp_path),
+        init_policy=str(CLONE),
+        env={"max_cycles": 100},
+        learning_rate=1e-3,
+    )
     cfg = TR.TrainConfig(**(base | kw))
     cfg.check()
     return cfg
@@ -38,9 +50,14 @@ def _changed(a: dict[str, torch.Tensor], b: dict[str, torch.Tensor]) -> set[str]
     return {k for k in a if not torch.equal(a[k], b[k])}
 
 
-ACTOR = {"mlp_extractor.policy_net.0.weight", "mlp_extractor.policy_net.0.bias",
-         "mlp_extractor.policy_net.2.weight", "mlp_extractor.policy_net.2.bias",
-         "action_net.weight", "action_net.bias"}  # fmt: skip
+ACTOR = {
+    "mlp_extractor.policy_net.0.weight",
+    "mlp_extractor.policy_net.0.bias",
+    "mlp_extractor.policy_net.2.weight",
+    "mlp_extractor.policy_net.2.bias",
+    "action_net.weight",
+    "action_net.bias",
+}
 
 
 def test_critic_warmup_freezes_the_actor_and_trains_the_critic(tmp_path):

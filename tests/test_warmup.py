@@ -11,7 +11,7 @@ import numba
 import pytest
 from numba.core import event
 
-from soccer_env import warmup as W
+from soccer_env import warmup
 
 
 def _writable_except(*blocked: Path):
@@ -23,13 +23,14 @@ def _writable_except(*blocked: Path):
 
 def test_numba_default_when_the_sources_are_writable(tmp_path):
     env = {"HOME": str(tmp_path)}
-    assert W.cache_dir(env, tmp_path / "pkg", _writable_except()) is None
+    assert warmup.cache_dir(env, tmp_path / "pkg", _writable_except()) is None
 
 
 def test_numba_cache_dir_variable_wins(tmp_path):
     env = {"NUMBA_CACHE_DIR": str(tmp_path / "mine"), "HOME": str(tmp_path)}
     assert (
-        W.cache_dir(env, tmp_path / "pkg", _writable_except(tmp_path / "pkg")) is None
+        warmup.cache_dir(env, tmp_path / "pkg", _writable_except(tmp_path / "pkg"))
+        is None
     )
 
 
@@ -38,11 +39,11 @@ def test_system_wide_install_caches_in_the_users_cache_dir(tmp_path):
     pkg = tmp_path / "site-packages" / "soccer_env"
     writable = _writable_except(tmp_path / "site-packages")
     env = {"HOME": str(tmp_path / "home"), "XDG_CACHE_HOME": str(tmp_path / "xdg")}
-    assert W.cache_dir(env, pkg, writable) == str(
+    assert warmup.cache_dir(env, pkg, writable) == str(
         tmp_path / "xdg" / "soccer_env" / "numba"
     )
     env = {"HOME": str(tmp_path / "home")}
-    assert W.cache_dir(env, pkg, writable) == str(
+    assert warmup.cache_dir(env, pkg, writable) == str(
         tmp_path / "home" / ".cache" / "soccer_env" / "numba"
     )
 
@@ -50,26 +51,28 @@ def test_system_wide_install_caches_in_the_users_cache_dir(tmp_path):
 def test_no_writable_home_falls_back_to_the_temp_dir(tmp_path):
     pkg = tmp_path / "site-packages" / "soccer_env"
     writable = _writable_except(tmp_path / "site-packages", tmp_path / "home")
-    got = W.cache_dir({"HOME": str(tmp_path / "home")}, pkg, writable)
+    got = warmup.cache_dir({"HOME": str(tmp_path / "home")}, pkg, writable)
     assert got is not None and Path(got).name.startswith("soccer_env-numba-")
     assert str(tmp_path / "home") not in got
 
 
 def test_writable_dir_probe(tmp_path):
-    assert W._writable_dir(tmp_path / "a" / "b")  # creatable below a writable folder
+    assert warmup._writable_dir(
+        tmp_path / "a" / "b"
+    )  # creatable below a writable folder
     f = tmp_path / "file"
     f.write_text("x")
-    assert not W._writable_dir(f / "sub")  # below a file: never
+    assert not warmup._writable_dir(f / "sub")  # below a file: never
 
 
 def test_configure_cache_sets_numba_config(monkeypatch, tmp_path):
     from numba.core import config
 
     target = str(tmp_path / "cache")
-    monkeypatch.setattr(W, "cache_dir", lambda: target)
+    monkeypatch.setattr(warmup, "cache_dir", lambda: target)
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     monkeypatch.setattr(config, "CACHE_DIR", config.CACHE_DIR)
-    assert W.configure_cache() == target
+    assert warmup.configure_cache() == target
     assert os.environ["NUMBA_CACHE_DIR"] == target and config.CACHE_DIR == target
     monkeypatch.delenv("NUMBA_CACHE_DIR")
 
@@ -84,36 +87,36 @@ def _kernel(module: str):
 
 def test_the_first_compilation_of_a_project_kernel_is_announced_once():
     out = io.StringIO()
-    with event.install_listener("numba:compile", W.compile_notice(stream=out)):
+    with event.install_listener("numba:compile", warmup.compile_notice(stream=out)):
         _kernel("elsewhere.module")(1)  # someone else's function: nothing said
         assert out.getvalue() == ""
         k = _kernel("soccer_env.kernels_under_test")
         k(1)
         k(1.5)  # a second compilation (another signature)
         _kernel("agents.kernels_under_test")(2)
-    assert out.getvalue() == W.COMPILING + "\n"
+    assert out.getvalue() == warmup.COMPILING + "\n"
 
 
 def test_cache_hits_are_not_announced():
     out = io.StringIO()
     k = _kernel("soccer_env.kernels_under_test")
     k(1)
-    with event.install_listener("numba:compile", W.compile_notice(stream=out)):
+    with event.install_listener("numba:compile", warmup.compile_notice(stream=out)):
         k(2)  # compiled already: no compilation event
     assert out.getvalue() == ""
 
 
 def test_the_env_kernels_are_cached_and_located():
     """After the suite's first matches every env kernel module has a cache."""
-    W.compile_env_kernels(cycles=5)
-    dirs = W.where()
+    warmup.compile_env_kernels(cycles=5)
+    dirs = warmup.where()
     assert dirs and all(Path(d).is_dir() for d in dirs)
-    assert W.cold_kernels([]) == []
+    assert warmup.cold_kernels([]) == []
 
 
 @pytest.mark.parametrize("argv", [["--help"]])
 def test_warmup_help(argv, capsys):
     with pytest.raises(SystemExit) as exc:
-        W.main(argv)
+        warmup.main(argv)
     assert exc.value.code == 0
     assert "soccer warmup" in capsys.readouterr().out

@@ -53,11 +53,16 @@ from training.priors import OptionsPrior, Prior, make_prior
 
 BC_PRIORS = ("raw", "options", "maps_obs")
 TASK_TO_OPTION = {
-    "MakeGoal": "MakeGoal", "Dribble": "Dribble", "CatchBall": "CatchBall",
-    "MovetoDefloc": "MovetoDefloc", "TurntoBall": "TurntoBall",
-    "SpecialSituation": "TurntoBall", "LookAround": "TurntoBall",
-    "Catch": "CatchBall", "Clear": "Dribble",
-}  # fmt: skip
+    "MakeGoal": "MakeGoal",
+    "Dribble": "Dribble",
+    "CatchBall": "CatchBall",
+    "MovetoDefloc": "MovetoDefloc",
+    "TurntoBall": "TurntoBall",
+    "SpecialSituation": "TurntoBall",
+    "LookAround": "TurntoBall",
+    "Catch": "CatchBall",
+    "Clear": "Dribble",
+}
 
 
 @dataclass
@@ -84,12 +89,20 @@ class Demos:
     def tensors(self, idx: np.ndarray) -> dict[str, torch.Tensor | None]:
         act = np.asarray([self.act[i] for i in idx])
         return {
-            "obs": torch.as_tensor(np.stack([self.obs[i] for i in idx]), dtype=torch.float32),
-            "act": torch.as_tensor(act, dtype=torch.long if act.dtype.kind in "iu"
-                                   else torch.float32),  # fmt: skip
-            "mask": (torch.as_tensor(np.stack([self.mask[i] for i in idx]))
-                     if self.mask else None),  # fmt: skip
-            "ret": torch.as_tensor(np.asarray([self.ret[i] for i in idx]), dtype=torch.float32),
+            "obs": torch.as_tensor(
+                np.stack([self.obs[i] for i in idx]), dtype=torch.float32
+            ),
+            "act": torch.as_tensor(
+                act, dtype=torch.long if act.dtype.kind in "iu" else torch.float32
+            ),
+            "mask": (
+                torch.as_tensor(np.stack([self.mask[i] for i in idx]))
+                if self.mask
+                else None
+            ),
+            "ret": torch.as_tensor(
+                np.asarray([self.ret[i] for i in idx]), dtype=torch.float32
+            ),
         }
 
 
@@ -105,7 +118,9 @@ class Expert:
                 f"{list(BC_PRIORS)} or set bc_matches = 0"
             )
         # the map priors run their own action-map team in begin(); raw needs one
-        self.team: ActionMapPolicy = getattr(prior, "team", None) or ActionMapPolicy(env, side)
+        self.team: ActionMapPolicy = getattr(prior, "team", None) or ActionMapPolicy(
+            env, side
+        )
         self.own_team = not hasattr(prior, "team")
         self._raw: dict[str, Any] = {}
 
@@ -151,22 +166,39 @@ class Expert:
             c = best_action(pr._pass_map(s, j))
             if c is None:
                 continue
-            dist = 0.0 if d.cell is None else math.hypot(
-                math.remainder(c.direction - d.cell.direction, 2 * math.pi), c.value - d.cell.value)
+            dist = (
+                0.0
+                if d.cell is None
+                else math.hypot(
+                    math.remainder(c.direction - d.cell.direction, 2 * math.pi),
+                    c.value - d.cell.value,
+                )
+            )
             if dist < best_d:
                 best, best_d = 1 + j, dist
         return best if best is not None else pr.options.index("Dribble")
 
 
 # ------------------------------------------------------------------------------ matches
-def play_demo(cfg: Any, match_id: int, seed: int, opponent: str,
-              policy: Any = None, beta: float = 1.0,
-              rng: np.random.Generator | None = None) -> Demos:  # fmt: skip
+def play_demo(
+    cfg: Any,
+    match_id: int,
+    seed: int,
+    opponent: str,
+    policy: Any = None,
+    beta: float = 1.0,
+    rng: np.random.Generator | None = None,
+) -> Demos:
     """One match of the expert (or, with ``policy``, a mixture) on the learner's side
     against ``opponent``, every learning player's states labelled by the expert."""
     side = "left"
-    env = soccer_env.parallel_env(cfg.scenario, **(dict(cfg.env) | (
-        {"max_cycles": cfg.bc_max_cycles} if cfg.bc_max_cycles else {})))  # fmt: skip
+    env = soccer_env.parallel_env(
+        cfg.scenario,
+        **(
+            dict(cfg.env)
+            | ({"max_cycles": cfg.bc_max_cycles} if cfg.bc_max_cycles else {})
+        ),
+    )
     prior = make_prior(cfg.prior, env, side)
     expert = Expert(prior, env, side)
     opp = make_team_policy(opponent, env=env, side="right")
@@ -228,7 +260,9 @@ def _returns(r: list[float], gamma: float) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------ training
-def _loss(policy: Any, batch: dict[str, Any], value: bool, masked: bool) -> tuple[Any, Any, Any]:
+def _loss(
+    policy: Any, batch: dict[str, Any], value: bool, masked: bool
+) -> tuple[Any, Any, Any]:
     kw = {"action_masks": batch["mask"]} if masked else {}
     values, logp, _ = policy.evaluate_actions(batch["obs"], batch["act"], **kw)
     nll = -logp.mean()
@@ -236,7 +270,9 @@ def _loss(policy: Any, batch: dict[str, Any], value: bool, masked: bool) -> tupl
     return nll + (0.5 * v_loss if value else 0.0), nll, v_loss
 
 
-def agreement(model: Any, demos: Demos, idx: np.ndarray, masked: bool) -> dict[str, float]:
+def agreement(
+    model: Any, demos: Demos, idx: np.ndarray, masked: bool
+) -> dict[str, float]:
     """How often the deterministic policy reproduces the labels on ``idx``: discrete
     actions: the fraction equal (all states, and states with a real choice); Box
     actions: the mean absolute error."""
@@ -251,14 +287,23 @@ def agreement(model: Any, demos: Demos, idx: np.ndarray, masked: bool) -> dict[s
     if lab.dtype.kind in "iu":
         eq = np.asarray(pred).reshape(-1) == lab.reshape(-1)
         multi = np.asarray([demos.multi[i] for i in idx])
-        return {"accuracy": float(eq.mean()),
-                "accuracy_choice": float(eq[multi].mean()) if multi.any() else float("nan"),
-                "choice_states": int(multi.sum())}  # fmt: skip
+        return {
+            "accuracy": float(eq.mean()),
+            "accuracy_choice": float(eq[multi].mean()) if multi.any() else float("nan"),
+            "choice_states": int(multi.sum()),
+        }
     return {"mae": float(np.abs(np.asarray(pred) - lab).mean())}
 
 
-def fit(model: Any, demos: Demos, holdout: set[int], cfg: Any, round_: int,
-        log: list[dict[str, Any]], bar: Any = None) -> None:  # fmt: skip
+def fit(
+    model: Any,
+    demos: Demos,
+    holdout: set[int],
+    cfg: Any,
+    round_: int,
+    log: list[dict[str, Any]],
+    bar: Any = None,
+) -> None:
     """``bc_epochs`` epochs of cloning on the matches not in ``holdout``."""
     policy = model.policy
     masked = bool(demos.mask)
@@ -282,21 +327,32 @@ def fit(model: Any, demos: Demos, holdout: set[int], cfg: Any, round_: int,
             tot += float(nll.detach()) * len(b["obs"])
             n += len(b["obs"])
         policy.set_training_mode(False)
-        row: dict[str, Any] = {"round": round_, "epoch": epoch + 1, "states": int(len(train_idx)),
-                               "train_nll": tot / max(n, 1)}  # fmt: skip
+        row: dict[str, Any] = {
+            "round": round_,
+            "epoch": epoch + 1,
+            "states": int(len(train_idx)),
+            "train_nll": tot / max(n, 1),
+        }
         if test is not None:
             with torch.no_grad():
                 _, nll, v = _loss(policy, test, cfg.bc_value, masked)
             row["holdout_nll"] = float(nll)
             row["holdout_value_mse"] = float(v)
-            row.update({f"holdout_{k}": v for k, v in agreement(model, demos, test_idx, masked).items()})
+            row.update(
+                {
+                    f"holdout_{k}": v
+                    for k, v in agreement(model, demos, test_idx, masked).items()
+                }
+            )
         log.append(row)
         if bar is not None:
             bar.set_postfix(nll=f"{row['train_nll']:.3f}")
             bar.update(1)
 
 
-def pretrain(model: Any, cfg: Any, run_dir: Path, progress: bool = True) -> dict[str, Any]:
+def pretrain(
+    model: Any, cfg: Any, run_dir: Path, progress: bool = True
+) -> dict[str, Any]:
     """Generate demonstrations, clone them into ``model``'s policy (module docs) and
     write ``imitation.jsonl`` and ``imitation_loss.png`` into ``run_dir``. Returns the
     last log row plus ``label_fallbacks`` and ``states``."""
@@ -306,7 +362,9 @@ def pretrain(model: Any, cfg: Any, run_dir: Path, progress: bool = True) -> dict
             f"{cfg.prior!r}; set bc_matches = 0"
         )
     if cfg.learners != "left":
-        raise ValueError("bc_matches: the warm start clones the left team (learners = 'left')")
+        raise ValueError(
+            "bc_matches: the warm start clones the left team (learners = 'left')"
+        )
     pool = list(cfg.bc_opponents or cfg.opponents)
     if any(p.startswith("sb3:") for p in pool):
         pool = [p for p in pool if not p.startswith("sb3:")] or ["action_map"]
@@ -324,14 +382,28 @@ def pretrain(model: Any, cfg: Any, run_dir: Path, progress: bool = True) -> dict
     bar_e = None
     if bar_m is not None:
         bar_m.close()
-        bar_e = _bar(cfg.bc_epochs * (1 + cfg.bc_dagger_rounds), progress, "imitation: epochs", "epoch")
+        bar_e = _bar(
+            cfg.bc_epochs * (1 + cfg.bc_dagger_rounds),
+            progress,
+            "imitation: epochs",
+            "epoch",
+        )
     fit(model, demos, holdout, cfg, 0, log, bar_e)
     rng = np.random.default_rng(base)
     for r in range(1, cfg.bc_dagger_rounds + 1):
         for k in range(cfg.bc_dagger_matches):
             mid = cfg.bc_matches + (r - 1) * cfg.bc_dagger_matches + k
-            demos.extend(play_demo(cfg, mid, base + mid, pool[mid % len(pool)],
-                                   policy=model, beta=0.5**r, rng=rng))  # fmt: skip
+            demos.extend(
+                play_demo(
+                    cfg,
+                    mid,
+                    base + mid,
+                    pool[mid % len(pool)],
+                    policy=model,
+                    beta=0.5**r,
+                    rng=rng,
+                )
+            )
         fit(model, demos, holdout, cfg, r, log, bar_e)
     if bar_e is not None:
         bar_e.close()
@@ -361,7 +433,13 @@ def plot_loss(log: list[dict[str, Any]], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ax.plot(x, [r["train_nll"] for r in log], marker="o", ms=3, label="train")
     if "holdout_nll" in log[0]:
-        ax.plot(x, [r["holdout_nll"] for r in log], marker="o", ms=3, label="held-out match(es)")
+        ax.plot(
+            x,
+            [r["holdout_nll"] for r in log],
+            marker="o",
+            ms=3,
+            label="held-out match(es)",
+        )
     for i in range(1, len(log)):
         if log[i]["round"] != log[i - 1]["round"]:
             ax.axvline(i + 0.5, color="grey", lw=0.8, ls="--")

@@ -391,10 +391,12 @@ def _loop(
                 f.write(json.dumps(row) + "\n")
             if progress:
                 wr = row["win_rate"]
-                print(f"iter {row['iteration']:>4}  timesteps {t:>9}  matches "
-                      f"{row['episodes']:>3}  win rate "
-                      f"{'-' if wr is None else f'{wr:.2f}'}  {row['seconds']:.0f} s",
-                      file=sys.stderr)  # fmt: skip
+                print(
+                    f"iter {row['iteration']:>4}  timesteps {t:>9}  matches "
+                    f"{row['episodes']:>3}  win rate "
+                    f"{'-' if wr is None else f'{wr:.2f}'}  {row['seconds']:.0f} s",
+                    file=sys.stderr,
+                )
             if next_snap is not None and t >= next_snap:
                 next_snap = _next(t, cfg.snapshot_every)
                 name = f"snap_{t}"

@@ -274,8 +274,14 @@ def check_types(cfg: Any) -> None:
         default = f.default if f.default is not dataclasses.MISSING else factory()
         value = getattr(cfg, f.name)
         if not _type_ok(value, default):
-            want = {bool: "true or false", int: "an integer", float: "a number",
-                    str: "a string", list: "a list", dict: "a table"}[type(default)]  # fmt: skip
+            want = {
+                bool: "true or false",
+                int: "an integer",
+                float: "a number",
+                str: "a string",
+                list: "a list",
+                dict: "a table",
+            }[type(default)]
             raise ValueError(f"{f.name} = {value!r}: must be {want}")
         if isinstance(default, float) and not math.isfinite(float(value)):
             raise ValueError(f"{f.name} = {value!r}: must be a finite number")
