@@ -112,11 +112,11 @@ class BatchedSoccerVecEnv(VecEnv):
         self.opponent_spec: list[str | None] = [None] * n_envs
         self._policies: list[dict[str, Any]] = [{} for _ in range(n_envs)]
         self._rngs = [np.random.default_rng() for _ in range(n_envs)]
-        self._obs = np.zeros(self.venv.observation_space.shape, dtype=np.float32)
+        obs_space, act_space = self.venv.observation_space, self.venv.action_space
+        assert obs_space.shape is not None and act_space.shape is not None  # Box, MD
+        self._obs = np.zeros(obs_space.shape, dtype=np.float32)
         self._actions: np.ndarray | None = None
-        self._act_buf = np.zeros(
-            self.venv.action_space.shape, self.venv.action_space.dtype
-        )
+        self._act_buf = np.zeros(act_space.shape, act_space.dtype)
         super().__init__(
             n_envs * self.n_learners,
             self.venv.single_observation_space,
@@ -204,6 +204,8 @@ class BatchedSoccerVecEnv(VecEnv):
             for i, decided in enumerate(decide_many(self.opponent, views)):
                 for a, v in decided.items():
                     acts[i, index[a]] = v
+        if self._actions is None:
+            raise RuntimeError("step_wait() without step_async(actions) first")
         acts[:, self._lidx] = self._actions.reshape((n, L) + acts.shape[2:])
         self._actions = None
         obs, rew, term, trunc, info = self.venv.step(acts)
@@ -214,7 +216,7 @@ class BatchedSoccerVecEnv(VecEnv):
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         if done.any():
             lobs = obs[:, self._lidx]
-            for i in np.flatnonzero(done):
+            for i in np.flatnonzero(done).tolist():
                 left, right = (int(v) for v in info["score"][i])
                 for j in range(L):
                     ours, theirs = (left, right) if self._left[j] else (right, left)

@@ -181,7 +181,7 @@ def league(
         raise ValueError(
             f"a league needs at least two different policies, got {policies}"
         )
-    rows = {
+    rows: dict[str, dict[str, Any]] = {
         p: {
             "policy": p,
             "elo": 1500.0,

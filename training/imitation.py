@@ -139,7 +139,10 @@ class Expert:
         d = self.team.last.get(agent)
         if not isinstance(self.prior, OptionsPrior):
             cmd = d.command if d is not None else None
-            return np.asarray(self.prior.encode(cmd), dtype=np.float32), False
+            # a map prior other than options (maps_obs): raw commands, encoded by
+            # its team (raw itself returned above, from its own team)
+            encoded = self.prior.encode(cmd)  # type: ignore[attr-defined]
+            return np.asarray(encoded, dtype=np.float32), False
         mask = self.prior.mask(agent)
         names = self.prior.options
         turn = names.index("TurntoBall")
@@ -180,6 +183,14 @@ class Expert:
 
 
 # ------------------------------------------------------------------------------ matches
+def _legal(prior: Prior, agent: str) -> np.ndarray:
+    """The maskable prior's legal actions of ``agent`` (an error if it masks none)."""
+    mask = prior.mask(agent)
+    if mask is None:
+        raise ValueError(f"prior {prior.name!r} gives no action mask for {agent}")
+    return mask
+
+
 def play_demo(
     cfg: Any,
     match_id: int,
@@ -218,14 +229,14 @@ def play_demo(
         acts: dict[str, Any] = dict(opp.act(obs))
         present = [a for a in learners if a in obs]
         o = np.stack([prior.observe(a, obs[a]) for a in present])
-        masks = [prior.mask(a) for a in present] if masked else []
+        masks = [_legal(prior, a) for a in present] if masked else []
         labels = []
         for a in present:
             lab, fell = expert.label(a)
             labels.append(lab)
             out.fallbacks += int(fell)
         if policy is not None and rng.random() >= beta:
-            kw = {"deterministic": True}
+            kw: dict[str, Any] = {"deterministic": True}
             if masked:
                 kw["action_masks"] = np.stack(masks)
             chosen, _ = policy.predict(o, **kw)
@@ -279,7 +290,7 @@ def agreement(
     if len(idx) == 0:
         return {}
     o = np.stack([demos.obs[i] for i in idx])
-    kw = {"deterministic": True}
+    kw: dict[str, Any] = {"deterministic": True}
     if masked:
         kw["action_masks"] = np.stack([demos.mask[i] for i in idx])
     pred, _ = model.predict(o, **kw)
@@ -324,8 +335,9 @@ def fit(
             loss.backward()
             torch.nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)
             opt.step()
-            tot += float(nll.detach()) * len(b["obs"])
-            n += len(b["obs"])
+            size = len(b["obs"])  # type: ignore[arg-type]  # obs is never None
+            tot += float(nll.detach()) * size
+            n += size
         policy.set_training_mode(False)
         row: dict[str, Any] = {
             "round": round_,

@@ -68,9 +68,9 @@ from training.priors import PRIOR_NAMES
 from training.batched_vec_env import BATCHED_MIN_ENVS, BatchedSoccerVecEnv
 from training.vec_env import SoccerVecEnv
 
-try:
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # Python 3.10
+else:  # pragma: no cover
     import tomli as tomllib
 
 MASKED_PRIORS = ("options", "grid")
@@ -299,7 +299,9 @@ def check_types(cfg: Any) -> None:
         )
 
 
-def algo_class(name: str) -> type:
+def algo_class(name: str) -> Any:
+    """SB3's ``PPO`` or sb3-contrib's ``MaskablePPO``: the same constructor and
+    ``load`` (typed ``Any``: MaskablePPO is no subclass of PPO)."""
     if name == "MaskablePPO":
         from sb3_contrib import MaskablePPO
 
@@ -558,7 +560,9 @@ def load_policy(model: Any, path: str) -> None:
 
     meta = load_model_meta(path) or {}
     name = meta.get("algo") or type(model).__name__
-    order = [MaskablePPO, PPO] if name == "MaskablePPO" else [PPO, MaskablePPO]
+    order: list[Any] = (
+        [MaskablePPO, PPO] if name == "MaskablePPO" else [PPO, MaskablePPO]
+    )
     try:
         src = order[0].load(path, device="cpu")
     except ValueError:  # a zip without a sidecar, saved by the other algorithm
