@@ -83,7 +83,7 @@ that ends in a step is reset in that step (its generator continues, as a single 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from gymnasium.vector import AutoresetMode
@@ -111,6 +111,7 @@ from soccer_env.params import (
     HALF_WIDTH,
     PITCH_MARGIN,
 )
+from soccer_env.referee import Referee
 from soccer_env.simulator import (
     CATCH,
     CATCH_ALLOWED_MODES,
@@ -351,6 +352,8 @@ class SoccerVectorEnv:
         self._ready = False
         self.autoreset = bool(autoreset)
         self._ended = np.zeros(n_envs, dtype=bool)
+        # match m's Simulator, bound by _bind (reset() replaces a match's Simulator)
+        self._sims: dict[int, Simulator] = {}
 
     # ------------------------------------------------------------------------------------
     def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
@@ -358,6 +361,10 @@ class SoccerVectorEnv:
             return [None] * self.num_envs
         if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             return [int(seed) + m for m in range(self.num_envs)]
+        if isinstance(seed, bool):
+            raise TypeError(
+                "reset(seed=...) takes an int, a sequence of seeds or None, not a bool"
+            )
         seeds = list(seed)
         if len(seeds) != self.num_envs:
             raise ValueError(
@@ -368,6 +375,9 @@ class SoccerVectorEnv:
     def _bind(self, m: int) -> None:
         """Match m's new Simulator onto row m of the batched arrays (its arrays become views)."""
         sim = self.envs[m].sim
+        if sim is None:
+            raise RuntimeError(f"match {m} has no Simulator; call reset() first")
+        self._sims[m] = sim
         if vector_kernels.next_double_address(sim.rng) != self._next_double:
             raise ValueError("vector_env needs PCG64 generators in its matches")
         for name, arr in self.state.items():
@@ -393,9 +403,10 @@ class SoccerVectorEnv:
         Python state (the offside candidates)."""
         cand = self._cand[m]
         cand[:] = False
-        ref = self.envs[m].sim.referee
+        ref = self._sims[m].referee
         if ref is not None:
-            for c, _, _ in ref.offside_ref.candidates:
+            # the env attaches soccer_env.referee.Referee
+            for c, _, _ in cast(Referee, ref).offside_ref.candidates:
                 cand[c] = True
 
     def reset(
@@ -507,6 +518,7 @@ class SoccerVectorEnv:
             )
         self._decode(actions)
         envs = self.envs
+        sims = self._sims
         n_envs = self.num_envs
         cls, play_on, holder = self._cls, self._play_on, self._holder
         st, pr, ints, tb = self.state, self._probe, self._ints, self._tables
@@ -599,7 +611,7 @@ class SoccerVectorEnv:
         for m in np.flatnonzero(
             slow
         ).tolist():  # the rest of Simulator.act, its own code
-            sim = envs[m].sim
+            sim = sims[m]
             if slow[m] == vector_kernels.SLOW_KICK:
                 sim._after_kicks()
                 if self._extra[m]:
@@ -706,7 +718,7 @@ class SoccerVectorEnv:
         self.fallbacks += np.bincount(slow, minlength=4)
         slow_matches = np.flatnonzero(slow).tolist()
         for m in slow_matches:  # the held ball, the referee and the clock, its own code
-            sim = envs[m].sim
+            sim = sims[m]
             ref = sim.referee
             c = cls[m]
             if overlap[m] and ref is not None:
@@ -755,7 +767,7 @@ class SoccerVectorEnv:
             self._fast_rewards(fast, prev_ball, rewards, terms)
         for m in slow_matches:  # the env's bookkeeping and rewards, its own code
             e = envs[m]
-            sim = e.sim
+            sim = sims[m]
             kicked = sim.kicked_by
             sim.kicked_by = frozenset()
             sim.recorded_tackles.clear()
@@ -786,7 +798,7 @@ class SoccerVectorEnv:
         infos: dict[str, Any] = {"score": self._score.copy(), "reward_terms": terms_out}
         if done.any() and not self.autoreset:
             self._ended |= done
-            for m in np.flatnonzero(done):
+            for m in np.flatnonzero(done).tolist():
                 envs[m].agents = []
         elif done.any():
             infos["final_obs"] = np.where(done[:, None, None], obs, 0.0).astype(
@@ -794,11 +806,11 @@ class SoccerVectorEnv:
             )
             infos["_final_obs"] = done.copy()
             agents = self.agents
-            for m in np.flatnonzero(done):
+            for m in np.flatnonzero(done).tolist():
                 e = envs[m]
                 e.agents = []
                 o, _ = e.reset()
-                self._bind(int(m))
+                self._bind(m)
                 obs[m] = np.stack([o[a] for a in agents])
         return obs, rewards, terminated, truncated, infos
 
@@ -815,7 +827,7 @@ class SoccerVectorEnv:
         ints = self._ints
         for m in fast:
             e = self.envs[m]
-            sim = e.sim
+            sim = self._sims[m]
             ev = e._events
             bx, by = sim.pos[0].tolist()
             pbx, pby = float(prev_ball[m, 0]), float(prev_ball[m, 1])
