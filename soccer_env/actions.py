@@ -308,7 +308,9 @@ class DiscreteAction:
 
     def __init__(self, roster: Roster, params: ServerParams) -> None:
         self.roster = roster
-        self.space = gymnasium.spaces.Discrete(len(DISCRETE_TABLE))
+        self.space: gymnasium.spaces.Discrete = gymnasium.spaces.Discrete(
+            len(DISCRETE_TABLE)
+        )
         self.t_kind = np.array([e[0] for e in DISCRETE_TABLE], dtype=np.int64)
         self.t_a0 = np.array([e[1] for e in DISCRETE_TABLE])
         self.t_a1 = np.array([e[2] for e in DISCRETE_TABLE])
