@@ -63,22 +63,7 @@ def soccer_model(config: str, workers: int | None) -> tuple[Any, Any, int]:
         cfg.workers = workers
     venv = make_vec_env(cfg)
     model = algo_class(cfg.resolved_algo)(
-        "MlpPolicy",
-        venv,
-        learning_rate=cfg.learning_rate,
-        n_steps=cfg.n_steps,
-        batch_size=cfg.batch_size,
-        n_epochs=cfg.n_epochs,
-        gamma=cfg.gamma,
-        gae_lambda=cfg.gae_lambda,
-        clip_range=cfg.clip_range,
-        ent_coef=cfg.ent_coef,
-        vf_coef=cfg.vf_coef,
-        max_grad_norm=cfg.max_grad_norm,
-        policy_kwargs={"net_arch": list(cfg.net_arch)},
-        seed=cfg.seed,
-        device="cpu",
-        verbose=0,
+        "MlpPolicy", venv, **cfg.ppo_kwargs(), verbose=0
     )
     return model, cfg, venv.num_envs * cfg.n_steps
 
@@ -89,24 +74,7 @@ def cartpole_model(cfg: Any) -> tuple[Any, int]:
     from stable_baselines3.common.env_util import make_vec_env
 
     env = make_vec_env("CartPole-v1", n_envs=cfg.n_envs, seed=cfg.seed)
-    model = PPO(
-        "MlpPolicy",
-        env,
-        learning_rate=cfg.learning_rate,
-        n_steps=cfg.n_steps,
-        batch_size=cfg.batch_size,
-        n_epochs=cfg.n_epochs,
-        gamma=cfg.gamma,
-        gae_lambda=cfg.gae_lambda,
-        clip_range=cfg.clip_range,
-        ent_coef=cfg.ent_coef,
-        vf_coef=cfg.vf_coef,
-        max_grad_norm=cfg.max_grad_norm,
-        policy_kwargs={"net_arch": list(cfg.net_arch)},
-        seed=cfg.seed,
-        device="cpu",
-        verbose=0,
-    )
+    model = PPO("MlpPolicy", env, **cfg.ppo_kwargs(), verbose=0)
     return model, cfg.n_envs * cfg.n_steps
 
 

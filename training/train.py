@@ -246,6 +246,26 @@ class TrainConfig:
     def run_dir(self) -> Path:
         return Path(self.out) / f"{self.name}__s{self.seed}"
 
+    def ppo_kwargs(self) -> dict[str, Any]:
+        """The PPO settings of this run as keyword arguments of SB3's ``PPO`` /
+        sb3-contrib's ``MaskablePPO`` (the policy, env and logging aside)."""
+        return {
+            "learning_rate": self.learning_rate,
+            "n_steps": self.n_steps,
+            "batch_size": self.batch_size,
+            "n_epochs": self.n_epochs,
+            "gamma": self.gamma,
+            "gae_lambda": self.gae_lambda,
+            "clip_range": self.clip_range,
+            "ent_coef": self.ent_coef,
+            "vf_coef": self.vf_coef,
+            "max_grad_norm": self.max_grad_norm,
+            "target_kl": self.target_kl or None,
+            "policy_kwargs": {"net_arch": list(self.net_arch)},
+            "seed": self.seed,
+            "device": "cpu",
+        }
+
 
 POSITIVE = ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs",
             "learning_rate", "eval_episodes", "torch_threads", "max_snapshots",
@@ -659,20 +679,7 @@ def train(
         model = Algo(
             "MlpPolicy",
             venv,
-            learning_rate=cfg.learning_rate,
-            n_steps=cfg.n_steps,
-            batch_size=cfg.batch_size,
-            n_epochs=cfg.n_epochs,
-            gamma=cfg.gamma,
-            gae_lambda=cfg.gae_lambda,
-            clip_range=cfg.clip_range,
-            ent_coef=cfg.ent_coef,
-            vf_coef=cfg.vf_coef,
-            max_grad_norm=cfg.max_grad_norm,
-            target_kl=cfg.target_kl or None,
-            policy_kwargs={"net_arch": list(cfg.net_arch)},
-            seed=cfg.seed,
-            device="cpu",
+            **cfg.ppo_kwargs(),
             tensorboard_log=str(run_dir / "tb"),
             verbose=0,
         )
