@@ -50,6 +50,7 @@ PRIOR_LABELS = {
     "options": "options",
     "grid": "masked grid",
     "maps_obs": "maps as obs.",
+    "bc_options": "options, warm-started (cloning)",
 }
 
 
