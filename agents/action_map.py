@@ -41,6 +41,7 @@ from agents.motion import make_model
 from agents.primitives import MapConfig, MapContext
 from agents.world import World, build_world, build_worlds, layout_key, world_constants
 from soccer_env import commands
+from soccer_env.observations import RelativeMode
 
 TOUCH_NOISE = 0.06  # ball velocity change beyond ball_rand·|v| that counts as a touch
 
@@ -81,7 +82,7 @@ class ActionMapPolicy(TeamPolicy):
         self.prev_task: list[str | None] = [None] * n
         self.effort = np.full(n, self.model.effort_max)
         self.last_stamina = np.full(n, self.model.stamina_max)
-        self.mode = ""
+        self.mode: RelativeMode | None = None  # the mode of the last perceived cycle
         self.mode_cycles = 0
         self.taker_lock = -1
         self.last_touch_us = False
@@ -180,7 +181,9 @@ class ActionMapPolicy(TeamPolicy):
         k = self.index[agent]
         if isinstance(cmd, commands.Kick) and w is not None and w.us_kickable[k]:
             self.kicked.add(k)
-            if w.mode in OUR_SET_PLAYS or (w.mode == "free_kick_us" and w.held_us):
+            if w.mode in OUR_SET_PLAYS or (
+                w.mode == RelativeMode.FREE_KICK_US and w.held_us
+            ):
                 self.taker_lock = k
         if isinstance(cmd, commands.Catch):
             self.catch_ban = int(self.params.catch_ban_cycle) + 1
@@ -241,7 +244,7 @@ class ActionMapPolicy(TeamPolicy):
         if w.mode != self.mode:
             self.mode = w.mode
             self.mode_cycles = 0
-            if w.mode != "play_on":
+            if w.mode != RelativeMode.PLAY_ON:
                 self.taker_lock = -1
                 self.last_touch_us = False
         else:
@@ -253,7 +256,10 @@ class ActionMapPolicy(TeamPolicy):
         p = self.params
         bx, by = w.ball.tolist()
         sx, sy = self.stuck_ref.tolist()
-        if w.mode != "play_on" or math.hypot(bx - sx, by - sy) > p.ball_stuck_area:
+        if (
+            w.mode != RelativeMode.PLAY_ON
+            or math.hypot(bx - sx, by - sy) > p.ball_stuck_area
+        ):
             self.stuck_ref, self.stuck_count = w.ball.copy(), 0
         else:
             self.stuck_count += 1
@@ -301,7 +307,7 @@ class ActionMapPolicy(TeamPolicy):
         goalie = w.us_goalie.tolist()
         if self.formation is None or self.formation.goalie.tolist() != goalie:
             self.formation = Formation(w.us_goalie, self.model.goal_half_width)
-        focus = w.focus_point() if w.mode == "play_on" else w.ball
+        focus = w.focus_point() if w.mode == RelativeMode.PLAY_ON else w.ball
         t = w.intercepts().tolist()
         we_own = bool(min(t[: w.n_us]) < (min(t[w.n_us :]) if w.n_them else math.inf))
         deflocs = self.formation.locations(focus, w.offside_line(), we_own)
@@ -389,7 +395,7 @@ def designated_kicker(w: World) -> int:
     field player nearest the ball (lowest uniform number on a tie)."""
     goalie = w.us_goalie.tolist()
     goalies = [k for k, g in enumerate(goalie) if g]
-    if goalies and (w.mode == "goal_kick_us" or w.held_us):
+    if goalies and (w.mode == RelativeMode.GOAL_KICK_US or w.held_us):
         return goalies[0]
     d = w.ball_dists()[0].tolist()
     field = [k for k, g in enumerate(goalie) if not g]

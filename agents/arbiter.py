@@ -32,6 +32,7 @@ from agents.motion import in_penalty_area
 from agents.primitives import MapContext
 from agents.world import World
 from soccer_env.commands import PlayerCommand
+from soccer_env.observations import RelativeMode
 from soccer_env.params import HALF_LENGTH, HALF_WIDTH, KICK_OFF_CLEAR_DISTANCE
 
 TASKS = (
@@ -59,65 +60,59 @@ SPECIAL_TASKS = ("SetPieceKick", "MovetoSpecloc", "MovetoDefloc", "TurntoBall")
 # set plays we take (team frame); indirect ones cannot score directly
 OUR_SET_PLAYS = frozenset(
     {
-        "kick_off_us",
-        "kick_in_us",
-        "free_kick_us",
-        "corner_kick_us",
-        "goal_kick_us",
-        "indirect_free_kick_us",
+        RelativeMode.KICK_OFF_US,
+        RelativeMode.KICK_IN_US,
+        RelativeMode.FREE_KICK_US,
+        RelativeMode.CORNER_KICK_US,
+        RelativeMode.GOAL_KICK_US,
+        RelativeMode.INDIRECT_FREE_KICK_US,
     }
 )
-NO_DIRECT_GOAL = frozenset({"indirect_free_kick_us", "kick_off_us"})
+NO_DIRECT_GOAL = frozenset(
+    {RelativeMode.INDIRECT_FREE_KICK_US, RelativeMode.KICK_OFF_US}
+)
 # stoppages after which we take a free kick (the offender is "them")
 OUR_NEXT = frozenset(
     {
-        f"{m}_them"
-        for m in (
-            "offside",
-            "foul_charge",
-            "foul_push",
-            "back_pass",
-            "free_kick_fault",
-            "catch_fault",
-            "foul_multiple_attack",
-            "foul_ballout",
-            "illegal_defense",
-        )
+        RelativeMode.OFFSIDE_THEM,
+        RelativeMode.FOUL_CHARGE_THEM,
+        RelativeMode.FOUL_PUSH_THEM,
+        RelativeMode.BACK_PASS_THEM,
+        RelativeMode.FREE_KICK_FAULT_THEM,
+        RelativeMode.CATCH_FAULT_THEM,
+        RelativeMode.FOUL_MULTIPLE_ATTACK_THEM,
+        RelativeMode.FOUL_BALLOUT_THEM,
+        RelativeMode.ILLEGAL_DEFENSE_THEM,
     }
 )
+# their set plays, and the stoppages after which they take a free kick (we offended)
 THEIR_SET_PLAYS = frozenset(
     {
-        "kick_off_them",
-        "kick_in_them",
-        "free_kick_them",
-        "corner_kick_them",
-        "goal_kick_them",
-        "indirect_free_kick_them",
-    }
-) | frozenset(
-    {
-        f"{m}_us"
-        for m in (
-            "offside",
-            "foul_charge",
-            "foul_push",
-            "back_pass",
-            "free_kick_fault",
-            "catch_fault",
-            "foul_multiple_attack",
-            "foul_ballout",
-            "illegal_defense",
-        )
+        RelativeMode.KICK_OFF_THEM,
+        RelativeMode.KICK_IN_THEM,
+        RelativeMode.FREE_KICK_THEM,
+        RelativeMode.CORNER_KICK_THEM,
+        RelativeMode.GOAL_KICK_THEM,
+        RelativeMode.INDIRECT_FREE_KICK_THEM,
+        RelativeMode.OFFSIDE_US,
+        RelativeMode.FOUL_CHARGE_US,
+        RelativeMode.FOUL_PUSH_US,
+        RelativeMode.BACK_PASS_US,
+        RelativeMode.FREE_KICK_FAULT_US,
+        RelativeMode.CATCH_FAULT_US,
+        RelativeMode.FOUL_MULTIPLE_ATTACK_US,
+        RelativeMode.FOUL_BALLOUT_US,
+        RelativeMode.ILLEGAL_DEFENSE_US,
     }
 )
 KICK_OFF_MODES = frozenset(
     {
-        "before_kick_off",
-        "goal_us",
-        "goal_them",
-        "kick_off_us",
-        "kick_off_them",
-        "first_half_over",
+        RelativeMode.BEFORE_KICK_OFF,
+        RelativeMode.GOAL_US,
+        RelativeMode.GOAL_THEM,
+        RelativeMode.KICK_OFF_US,
+        RelativeMode.KICK_OFF_THEM,
+        RelativeMode.FIRST_HALF_OVER,
     }
 )
 CLEAR_DISTANCE = KICK_OFF_CLEAR_DISTANCE + 0.5  # a margin [design]
@@ -302,7 +297,7 @@ def _valid_kick(s: Situation, name: str, threshold: float) -> bool:
 
 
 def enter_special(s: Situation) -> bool:
-    return s.world.mode != "play_on"
+    return s.world.mode != RelativeMode.PLAY_ON
 
 
 def enter_lookaround(s: Situation) -> bool:
@@ -464,7 +459,7 @@ def _catch_geometry(s: Situation) -> float | None:
 
 def enter_catch(s: Situation) -> bool:
     w = s.world
-    if w.mode != "play_on" or s.team.catch_ban > 0 or s.team.last_touch_us:
+    if w.mode != RelativeMode.PLAY_ON or s.team.catch_ban > 0 or s.team.last_touch_us:
         return False
     if not bool(in_penalty_area(w.ball, own=True, margin=-w.model.ball_size)):
         return False
@@ -525,7 +520,7 @@ def run_special(s: Situation) -> Decision:
     TurntoBall."""
     w, team = s.world, s.team
     mode = w.mode
-    ours = mode in OUR_SET_PLAYS or (mode == "free_kick_us" and w.held_us)
+    ours = mode in OUR_SET_PLAYS or (mode == RelativeMode.FREE_KICK_US and w.held_us)
     kicker = team.kicker == s.k
     if ours and kicker and s.kickable:
         d = _set_piece_kick(s)
@@ -581,13 +576,15 @@ def special_defloc(s: Situation) -> np.ndarray:
         loc = s.team.formation.location(s.k, np.zeros(2), 0.0)
         loc = loc.copy()
         loc[0] = min(loc[0], -1.0)
-        if mode != "kick_off_us" or s.team.kicker != s.k:
+        if mode != RelativeMode.KICK_OFF_US or s.team.kicker != s.k:
             loc = _outside(
-                loc, np.zeros(2), CLEAR_DISTANCE if mode != "kick_off_us" else 0.0
+                loc,
+                np.zeros(2),
+                CLEAR_DISTANCE if mode != RelativeMode.KICK_OFF_US else 0.0,
             )
         return loc
     loc = s.defloc.copy()
-    if mode in THEIR_SET_PLAYS or (mode == "free_kick_them" and w.held_them):
+    if mode in THEIR_SET_PLAYS or (mode == RelativeMode.FREE_KICK_THEM and w.held_them):
         loc = _outside(loc, w.ball, CLEAR_DISTANCE)
     return loc
 

@@ -18,12 +18,12 @@ import numpy as np
 
 from agents import kernels
 from agents.motion import Model, ball_path, coast_steps, in_penalty_area
-from soccer_env.observations import REL_MODES, FullView
+from soccer_env.observations import REL_MODES, FullView, RelativeMode
 from soccer_env.params import HALF_LENGTH, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH
 
 BALL_HORIZON = 100
-# the play-mode names of the observation's one-hot block, as build_world names them
-_MODE_NAMES = [str(m) for m in REL_MODES]
+# the play modes of the observation's one-hot block, by index (as build_worlds reads it)
+_MODE_NAMES = list(REL_MODES)
 # the own penalty area as in_penalty_area tests one point: x_hi, x_lo, |y| max
 _AREA = np.array(
     [
@@ -44,7 +44,7 @@ class World:
     """
 
     model: Model
-    mode: str
+    mode: RelativeMode  # text (a decoded view's, a test's) is parsed on construction
     ball: np.ndarray
     ball_vel: np.ndarray
     us_pos: np.ndarray
@@ -65,6 +65,10 @@ class World:
     ball_pos_count: int = 0  # cycles since the ball was seen ("full": always 0)
     self_pos_count: int = 0
     _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        if type(self.mode) is not RelativeMode:  # text: a member's name or an error
+            self.mode = RelativeMode.parse(self.mode)
 
     # ----------------------------------------------------------------------- basics
     @property
@@ -239,7 +243,7 @@ def build_world(
     present = np.asarray(view.opps_present[b])
     return World(
         model=model,
-        mode=str(view.play_mode[b]),
+        mode=RelativeMode.parse(str(view.play_mode[b])),
         ball=np.array(view.ball_pos[b], dtype=np.float64),
         ball_vel=np.array(view.ball_vel[b], dtype=np.float64),
         us_pos=us_pos,
@@ -411,7 +415,7 @@ def make_world(
     us: Sequence[tuple[float, ...]],
     them: Sequence[tuple[float, ...]] = (),
     ball_vel: tuple[float, float] = (0.0, 0.0),
-    mode: str = "play_on",
+    mode: RelativeMode | str = RelativeMode.PLAY_ON,
     us_goalie: int | None = None,
     them_goalie: int | None = None,
     stamina: float | None = None,
@@ -443,7 +447,7 @@ def make_world(
     st = np.full(len(up), model.stamina_max if stamina is None else stamina)
     return World(
         model=model,
-        mode=mode,
+        mode=RelativeMode.parse(mode),
         ball=b,
         ball_vel=np.asarray(ball_vel, float),
         us_pos=up,

@@ -50,6 +50,7 @@ from agents.formation import Formation
 from agents.primitives import MapContext
 from agents.world import World
 from soccer_env.obs_see import MAX_AGE, SeeObservation, SeeView
+from soccer_env.observations import RelativeMode
 from soccer_env.sensors import Draws
 
 LOST = MAX_AGE + 1  # the age of something forgotten or never seen
@@ -160,7 +161,7 @@ def player_world(
     opp = np.asarray(v.opps_known[row])
     return World(
         model=model,
-        mode=str(v.play_mode[row]),
+        mode=RelativeMode.parse(str(v.play_mode[row])),
         ball=ball,
         ball_vel=ball_vel,
         us_pos=us_pos,

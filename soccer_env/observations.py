@@ -35,14 +35,15 @@ Kind ``"full"`` (:class:`FullObservation`), the layout of one agent's vector, wi
                                 match time (server clock / regulation time)      [0,4]
 
 ``v_p`` = ``player_speed_max``, ``v_b`` = ``ball_speed_max``. Empty slots are all zero.
-Play modes are renamed to the team's frame: ``_l``/``_r`` become ``_us``/``_them``, so
-``kick_in_l`` reads ``kick_in_us`` for the left team and ``kick_in_them`` for the right
-(``goal_us``: we scored; ``offside_us``: we were offside).
+Play modes are renamed to the team's frame (:class:`RelativeMode`): ``_l``/``_r`` become
+``_us``/``_them``, so ``kick_in_l`` reads ``kick_in_us`` for the left team and
+``kick_in_them`` for the right (``goal_us``: we scored; ``offside_us``: we were offside).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import Enum
 from typing import Any, ClassVar, Protocol
 
 import gymnasium
@@ -52,6 +53,7 @@ from soccer_env import obs_kernels
 from soccer_env.commands import PLAY_MODES
 from soccer_env.config import Roster
 from soccer_env.params import HALF_LENGTH, HALF_WIDTH, ServerParams
+from soccer_env.play_modes import PlayMode
 
 # --- play modes in a team's frame ------------------------------------------------------
 MODE_CODE: dict[str, int] = {m: k for k, m in enumerate(PLAY_MODES)}
@@ -64,19 +66,111 @@ def _relative(mode: str, side: int) -> str:
     return mode
 
 
-REL_MODES: tuple[str, ...] = tuple(dict.fromkeys(_relative(m, 1) for m in PLAY_MODES))
-_REL_INDEX = {m: k for k, m in enumerate(REL_MODES)}
+class RelativeMode(str, Enum):
+    """The play modes in a team's own frame, in the server's order: ``_l``/``_r`` read
+    ``_us``/``_them`` (:func:`relative_mode`), the modes of no side keep their name.
+
+    A string enum like :class:`~soccer_env.play_modes.PlayMode` (written out so that
+    Python 3.10 has it too): each member *is* its name (``RelativeMode.KICK_IN_US ==
+    "kick_in_us"``; ``str()``, f-strings and JSON give the name, and a neutral member
+    equals its ``PlayMode``), so logs keep their text while code names a mode by
+    attribute — a misspelt one is an ``AttributeError``, an unknown name given as text a
+    ``ValueError`` (:meth:`RelativeMode.parse`).
+    """
+
+    def __str__(self) -> str:
+        return str.__str__(self)
+
+    def __format__(self, format_spec: str) -> str:
+        return str.__format__(self, format_spec)
+
+    BEFORE_KICK_OFF = PlayMode.BEFORE_KICK_OFF.value
+    TIME_OVER = PlayMode.TIME_OVER.value
+    PLAY_ON = PlayMode.PLAY_ON.value
+    KICK_OFF_US = "kick_off_us"
+    KICK_OFF_THEM = "kick_off_them"
+    KICK_IN_US = "kick_in_us"
+    KICK_IN_THEM = "kick_in_them"
+    FREE_KICK_US = "free_kick_us"
+    FREE_KICK_THEM = "free_kick_them"
+    CORNER_KICK_US = "corner_kick_us"
+    CORNER_KICK_THEM = "corner_kick_them"
+    GOAL_KICK_US = "goal_kick_us"
+    GOAL_KICK_THEM = "goal_kick_them"
+    GOAL_US = "goal_us"
+    GOAL_THEM = "goal_them"
+    DROP_BALL = PlayMode.DROP_BALL.value
+    OFFSIDE_US = "offside_us"
+    OFFSIDE_THEM = "offside_them"
+    PENALTY_KICK_US = "penalty_kick_us"
+    PENALTY_KICK_THEM = "penalty_kick_them"
+    FIRST_HALF_OVER = PlayMode.FIRST_HALF_OVER.value
+    PAUSE = PlayMode.PAUSE.value
+    HUMAN_JUDGE = PlayMode.HUMAN_JUDGE.value
+    FOUL_CHARGE_US = "foul_charge_us"
+    FOUL_CHARGE_THEM = "foul_charge_them"
+    FOUL_PUSH_US = "foul_push_us"
+    FOUL_PUSH_THEM = "foul_push_them"
+    FOUL_MULTIPLE_ATTACK_US = "foul_multiple_attack_us"
+    FOUL_MULTIPLE_ATTACK_THEM = "foul_multiple_attack_them"
+    FOUL_BALLOUT_US = "foul_ballout_us"
+    FOUL_BALLOUT_THEM = "foul_ballout_them"
+    BACK_PASS_US = "back_pass_us"
+    BACK_PASS_THEM = "back_pass_them"
+    FREE_KICK_FAULT_US = "free_kick_fault_us"
+    FREE_KICK_FAULT_THEM = "free_kick_fault_them"
+    CATCH_FAULT_US = "catch_fault_us"
+    CATCH_FAULT_THEM = "catch_fault_them"
+    INDIRECT_FREE_KICK_US = "indirect_free_kick_us"
+    INDIRECT_FREE_KICK_THEM = "indirect_free_kick_them"
+    PENALTY_SETUP_US = "penalty_setup_us"
+    PENALTY_SETUP_THEM = "penalty_setup_them"
+    PENALTY_READY_US = "penalty_ready_us"
+    PENALTY_READY_THEM = "penalty_ready_them"
+    PENALTY_TAKEN_US = "penalty_taken_us"
+    PENALTY_TAKEN_THEM = "penalty_taken_them"
+    PENALTY_MISS_US = "penalty_miss_us"
+    PENALTY_MISS_THEM = "penalty_miss_them"
+    PENALTY_SCORE_US = "penalty_score_us"
+    PENALTY_SCORE_THEM = "penalty_score_them"
+    ILLEGAL_DEFENSE_US = "illegal_defense_us"
+    ILLEGAL_DEFENSE_THEM = "illegal_defense_them"
+    PENALTY_ONFIELD_US = "penalty_onfield_us"
+    PENALTY_ONFIELD_THEM = "penalty_onfield_them"
+    PENALTY_FOUL_US = "penalty_foul_us"
+    PENALTY_FOUL_THEM = "penalty_foul_them"
+    GOALIE_CATCH_BALL_US = "goalie_catch_ball_us"
+    GOALIE_CATCH_BALL_THEM = "goalie_catch_ball_them"
+
+    @classmethod
+    def parse(cls, name: str) -> RelativeMode:
+        """The team-frame mode named ``name`` (a member or its text).
+
+        Raises:
+            ValueError: ``name`` is no team-frame play mode (the message lists them).
+        """
+        try:
+            return cls(name)
+        except ValueError:
+            raise ValueError(
+                f"unknown team-frame play mode {name!r}; they are: {', '.join(cls)}"
+            ) from None
+
+
+#: the team-frame modes in the order of the observation's one-hot block
+REL_MODES: tuple[RelativeMode, ...] = tuple(RelativeMode)
+_REL_INDEX: dict[str, int] = {m.value: k for k, m in enumerate(REL_MODES)}
 #: MODE_REL[0 (left) / 1 (right), code of the global mode] → index in REL_MODES
 MODE_REL = np.array(
     [[_REL_INDEX[_relative(m, s)] for m in PLAY_MODES] for s in (1, -1)], dtype=np.int64
 )
 
 
-def relative_mode(mode: str, side: int) -> str:
-    """The name of the global play mode ``mode`` in the frame of team ``side`` (±1)."""
+def relative_mode(mode: str, side: int) -> RelativeMode:
+    """The global play mode ``mode`` in the frame of team ``side`` (±1)."""
     if mode not in MODE_CODE:
         raise ValueError(f"unknown play mode {mode!r}")
-    return _relative(mode, side)
+    return RelativeMode(_relative(mode, side))
 
 
 # --- scales and bounds ---------------------------------------------------------------------
@@ -481,6 +575,7 @@ __all__ = [
     "MODE_REL",
     "OBSERVATION_KINDS",
     "REL_MODES",
+    "RelativeMode",
     "FullObservation",
     "FullView",
     "MatchView",
