@@ -165,6 +165,7 @@ def test_report_states_seeds_cis_tests_and_partial_results(tmp_path):
         f"| options | 3 | 4 | s0 +0.00, s1 +1.00, s2 +2.00 | +1.00 [{1 - h:+.2f}"
         in text
     )
+    assert "| +1.00 [-1.48, +3.48] | 0.67 [0.00, 1.00] | 8/4/0 |" in text  # clipped
     assert "| options, warm-started (cloning) | 1 | 4 | s0 +1.00 | +1.00 n/a |" in text
     assert "| masked grid | 0 | – |" in text
     assert (

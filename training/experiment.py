@@ -680,6 +680,8 @@ def _plot_bands(
         drawn = True
         for ax, key in zip(axes, ("win", "gd")):
             m, lo, hi = band(c[key])
+            if key == "win":  # a rate: its band clipped to [0, 1]
+                lo, hi = np.clip(lo, 0.0, 1.0), np.clip(hi, 0.0, 1.0)
             n = len(c["seeds"])
             line = ax.plot(
                 c["steps"],
@@ -737,7 +739,8 @@ def _finals_section(
     lines = [
         (
             "| arm | seeds | matches per seed | per-seed GD per match | mean GD "
-            "[95% CI across seeds] | mean win rate [95% CI] | W/D/L (all seeds) |"
+            "[95% CI across seeds] | mean win rate [95% CI, clipped to 0–1] "
+            "| W/D/L (all seeds) |"
         ),
         "|---|---|---|---|---|---|---|",
     ]
@@ -750,6 +753,7 @@ def _finals_section(
             continue
         scores[prior] = [f["gd"] for f in fin]
         g, w = seed_stats(scores[prior]), seed_stats([f["win"] for f in fin])
+        w["ci"] = tuple(float(np.clip(x, 0.0, 1.0)) for x in w["ci"])  # NaN stays
         eps = sorted({f["episodes"] for f in fin})
         per_seed = ", ".join(f"s{f['seed']} {f['gd']:+.2f}" for f in fin)
         lines.append(
