@@ -171,6 +171,7 @@ def test_report_states_seeds_cis_tests_and_partial_results(tmp_path):
     assert (
         "options, warm-started (cloning) has 1" in text and "masked grid has 0" in text
     )
+    assert "Started but not finished (not counted): 1v1_bc_options__s1." in text
     # only options vs raw has >= 2 seeds a side: Holm over one test = its p
     assert "over the 1 test made" in text
     row = next(x for x in text.splitlines() if x.startswith("| options vs raw"))

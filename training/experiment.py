@@ -772,10 +772,22 @@ def _finals_section(
     short = [p for p in cfg.priors if len(scores.get(p, [])) < len(cfg.seeds)]
     lines.append("")
     if short:
+        unfinished = [
+            cfg.run_dir(scenario, p, k).name
+            for p in cfg.priors
+            for k in cfg.seeds
+            if cfg.run_dir(scenario, p, k).is_dir()
+            and not (cfg.run_dir(scenario, p, k) / "final_eval.json").is_file()
+        ]
         lines.append(
             f"Partial results: {len(cfg.seeds)} seeds planned; "
             + ", ".join(f"{_label(p)} has {len(scores.get(p, []))}" for p in short)
             + ". A CI needs at least 2 seeds (n/a otherwise)."
+            + (
+                f" Started but not finished (not counted): {', '.join(unfinished)}."
+                if unfinished
+                else ""
+            )
         )
         lines.append("")
     if scenario == "1v1":
