@@ -214,15 +214,15 @@ def test_report_sample_efficiency_against_the_posthoc_opponent(tmp_path):
     assert "`random` can be beaten: `action_map` against it scores +3.50" in text
     assert "played 2 matches against `random`" in text
     assert (
-        "| raw commands | 2 | ≤ 1,000 | 6,000 | +1.00 [+1.00, +1.00] at 10,000 | (baseline) |"
-        in (text)
+        "| raw commands | 2 | ≤ 1,000 | 6,000 | s0 6,000, s1 4,000 | +1.00 [+1.00, +1.00] "
+        "at 10,000 | (baseline) |" in (text)
     )
-    assert "| options | 2 | ≤ 1,000 | ≤ 1,000 | +1.25 " in text
+    assert "| options | 2 | ≤ 1,000 | ≤ 1,000 | s0 ≤ 1,000, s1 ≤ 1,000 | +1.25 " in text
     line = next(x for x in text.splitlines() if x.startswith("| options | 2 | ≤"))
     assert line.endswith("| yes |")
     assert (
-        "| masked grid | 2 | 4,000 | not within budget | +0.00 [+0.00, +0.00] at 10,000 | no |"
-        in (text)
+        "| masked grid | 2 | 4,000 | not within budget | s0 –, s1 – | +0.00 [+0.00, +0.00] "
+        "at 10,000 | no |" in (text)
     )
 
 

@@ -647,10 +647,10 @@ def _num(x: float, spec: str = "+.2f") -> str:
     return f"{x:{spec}}" if math.isfinite(x) else "n/a"
 
 
-def _reach(s: float | None, first: float) -> str:
+def _reach(s: float | None, first: float, never: str = "not within budget") -> str:
     """A first-reach step ("≤": by the first checkpoint, so maybe earlier)."""
     if s is None:
-        return "not within budget"
+        return never
     return f"{'≤ ' if s == first else ''}{s:,.0f}"
 
 
@@ -894,20 +894,27 @@ def _posthoc_section(cfg: ExperimentConfig, scenario: str, fig: Path) -> list[st
         "",
         "| arm | seeds | "
         + " | ".join(f"GD ≥ {lv:+g} first at" for lv in levels)
-        + " | final seed-mean GD [95% CI] | target met |",
-        "|---|---|" + "---|" * len(levels) + "---|---|",
+        + f" | per seed, GD ≥ {levels[-1]:+g} first at | final seed-mean GD [95% CI] "
+        "| target met |",
+        "|---|---|" + "---|" * len(levels) + "---|---|---|",
     ]
     raw = cs.get("raw") or {}
     s_raw = first_reach(raw["steps"], raw["gd"].mean(0), levels[-1]) if raw else None
     for prior in cfg.priors:
         c = cs[prior]
         if not c:
-            lines.append(f"| {_label(prior)} | 0 | " + "– | " * len(levels) + "– | – |")
+            lines.append(
+                f"| {_label(prior)} | 0 | " + "– | " * len(levels) + "– | – | – |"
+            )
             continue
         m = c["gd"].mean(0)
         first = float(c["steps"][0])
         reach = [first_reach(c["steps"], m, lv) for lv in levels]
         last = seed_stats(c["gd"][:, -1])
+        each = ", ".join(
+            f"s{k} {_reach(first_reach(c['steps'], y, levels[-1]), first, '–')}"
+            for k, y in zip(c["seeds"], c["gd"])
+        )
         if prior == "raw":
             met = "(baseline)"
         elif not raw:
@@ -917,7 +924,7 @@ def _posthoc_section(cfg: ExperimentConfig, scenario: str, fig: Path) -> list[st
         lines.append(
             f"| {_label(prior)} | {len(c['seeds'])} | "
             + " | ".join(_reach(s, first) for s in reach)
-            + f" | {last['mean']:+.2f} {ci_text(last['ci'])} at {c['steps'][-1]:,.0f} "
+            + f" | {each} | {last['mean']:+.2f} {ci_text(last['ci'])} at {c['steps'][-1]:,.0f} "
             f"| {met} |"
         )
     return lines + [""]
