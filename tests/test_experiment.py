@@ -261,6 +261,22 @@ def test_posthoc_plays_each_checkpoint_once_and_redoes_changed_settings(
 
     monkeypatch.setattr(ex, "_play", fake_play)
     assert [t for t, _ in ex.checkpoints(d)] == [1000, 2000, 2048]
+    tie = _fake_run(cfg, "options", 0, [0], zips=(1000, 2000))
+    (tie / "final.zip").write_bytes(b"")
+    (tie / "final.json").write_text(json.dumps({"timesteps": 2000}))
+    assert [p.name for _, p in ex.checkpoints(tie)] == ["step_1000.zip", "final.zip"]
+    ex._posthoc_one(cfg, "1v1", "options", 0)
+    (tie / "checkpoints" / "step_1000.zip").unlink()
+    (tie / "checkpoints" / "step_2000.zip").unlink()
+    row = json.loads(
+        (cfg.posthoc_dir("1v1", "options", 0) / "step_2000.json").read_text()
+    )
+    row["checkpoint"] = "checkpoints/step_2000.zip"  # an older file of the other zip
+    ex._write_json(cfg.posthoc_dir("1v1", "options", 0) / "step_2000.json", row)
+    assert "0 checkpoints on disk, 1 played" in ex._posthoc_one(
+        cfg, "1v1", "options", 0
+    )
+    played.clear()
     ex._posthoc_one(cfg, "1v1", "raw", 0)
     assert played == ["step_1000.zip", "step_2000.zip", "final.zip"]
     files = sorted(p.name for p in cfg.posthoc_dir("1v1", "raw", 0).iterdir())

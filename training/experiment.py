@@ -297,7 +297,9 @@ def zip_timesteps(path: Path) -> int:
 
 def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
     """The run's saved models by env steps: ``checkpoints/step_N.zip`` and
-    ``final.zip`` (dropped when a checkpoint has its step)."""
+    ``final.zip``. A checkpoint with final.zip's step is dropped: it was saved while
+    the last rollout was collected, before the last update, so final.zip (the model
+    of ``final_eval.json``) stands for that step."""
     out: dict[int, Path] = {}
     for p in sorted((run_dir / "checkpoints").glob("step_*.zip")):
         m = re.fullmatch(r"step_(\d+)\.zip", p.name)
@@ -305,7 +307,7 @@ def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
             out[int(m.group(1))] = p
     final = run_dir / "final.zip"
     if final.is_file():
-        out.setdefault(zip_timesteps(final), final)
+        out[zip_timesteps(final)] = final
     return sorted(out.items())
 
 
@@ -318,10 +320,15 @@ def _posthoc_key(cfg: ExperimentConfig) -> dict[str, Any]:
     }
 
 
-def _posthoc_done(path: Path, key: dict[str, Any]) -> bool:
+def _posthoc_done(
+    path: Path, key: dict[str, Any], checkpoint: str | None = None
+) -> bool:
+    """``path`` holds the matches of these settings (and of ``checkpoint``, if given)."""
     if not path.is_file():
         return False
     row = json.loads(path.read_text())
+    if checkpoint is not None and row.get("checkpoint") != checkpoint:
+        return False
     return all(row.get("posthoc", {}).get(k) == v for k, v in key.items())
 
 
@@ -382,14 +389,14 @@ def _posthoc_one(cfg: ExperimentConfig, scenario: str, prior: str, seed: int) ->
     key, out_dir = _posthoc_key(cfg), cfg.posthoc_dir(scenario, prior, seed)
     new, kept, t0 = [], 0, time.perf_counter()
     for steps, path in checkpoints(run_dir):
-        out = out_dir / f"step_{steps}.json"
-        if _posthoc_done(out, key):
+        out, name = out_dir / f"step_{steps}.json", str(path.relative_to(run_dir))
+        if _posthoc_done(out, key, name):
             kept += 1
             continue
         s = _play(cfg, path, scenario)
         row = {
             "timesteps": steps,
-            "checkpoint": str(path.relative_to(run_dir)),
+            "checkpoint": name,
             "posthoc": key,
             **s,
         }
