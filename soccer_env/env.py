@@ -284,6 +284,9 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self._max_ball_step2 = self._judge.max_ball_step2  # read by the batched env
         self._human = render_mode == "human"
         self.sim: Simulator | None = None
+        # the compiled quiet cycle (soccer_env.vector_env.QuietCycle), made at the first
+        # step where the configuration allows it; False: it does not
+        self._quiet: Any = None
         self._score = [0, 0]
         self._possession = 0
         self._renderer: Any = None
@@ -390,7 +393,10 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
 
         In order: the actions become commands (:meth:`_act`), the simulator runs its
         cycle, the judge rules on it and possession is updated (:meth:`_settle`), then the
-        observations, the rewards and the infos.
+        rewards, the observations and the infos. Where the configuration allows, the
+        batched env's compiled cycle runs the commands to the rewards
+        (``soccer_env.vector_env.QuietCycle``): bitwise these phases, in Python only from
+        where something happens in the cycle.
 
         Raises:
             RuntimeError: before :meth:`reset`, or after the episode ended.
@@ -400,18 +406,21 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         sim = self._running_sim(actions)
         self.action_kind.fill(actions, self._buf)
         self.action_kind.to_sim(self._buf, self._kind, self._a0, self._a1)
-        before = self._act()
-        sim.step()
-        score, terminated, truncated = self._settle(*before)
+        quiet = self._bound_quiet_cycle(sim)  # None: the Python phases below
+        if quiet is not None:
+            score, terminated, truncated, total, terms = quiet.step(self, sim)
+        else:
+            before = self._act()
+            sim.step()
+            score, terminated, truncated = self._settle(*before)
+            total, terms = self._rewards.compute(sim, self._events)
         obs = self.observation_kind.observe(sim, self._match)
-        total, terms = self._rewards.compute(sim, self._events)
-        agents = self.agents
-        infos = self._infos(agents, score, terms, truncated)
+        infos = self._infos(self.agents, score, terms, truncated)
         out = (
-            dict(zip(agents, obs)),
-            dict(zip(agents, total)),
-            dict.fromkeys(agents, terminated),
-            dict.fromkeys(agents, truncated),
+            dict(zip(self.agents, obs)),
+            dict(zip(self.agents, total)),
+            dict.fromkeys(self.agents, terminated),
+            dict.fromkeys(self.agents, truncated),
             infos,
         )
         if terminated or truncated:
@@ -419,6 +428,29 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         if self._human:
             self.render()
         return out
+
+    def _bound_quiet_cycle(self, sim: Simulator) -> Any:
+        """The compiled cycle (``soccer_env.vector_env.QuietCycle``) bound to ``sim``,
+        or None where this configuration or match needs the Python cycle throughout."""
+        quiet = self._quiet
+        if quiet is None:
+            quiet = self._quiet_cycle()
+        if not quiet:
+            return None
+        if (quiet.sim is not sim or quiet.rng is not sim.rng) and not quiet.bind(
+            self, sim
+        ):  # a new match (reset, set_state) it cannot run
+            self._quiet = False
+            return None
+        return quiet
+
+    def _quiet_cycle(self) -> Any:
+        """The compiled quiet cycle of this env (``soccer_env.vector_env.QuietCycle``,
+        made once); False where the configuration needs the Python cycle throughout."""
+        from soccer_env.vector_env import QuietCycle  # it imports this module
+
+        self._quiet = QuietCycle(self) if QuietCycle.supports(self) else False
+        return self._quiet
 
     # ------------------------------------------------------------------------------------
     # the phases of step() (the batched env, soccer_env.vector_env, runs _act and _settle

@@ -133,6 +133,9 @@ __all__ = ["SoccerVectorEnv", "vector_env"]
 #: Simulator arrays held batched (``Simulator._STATE_ARRAYS``)
 STATE_ARRAYS: tuple[str, ...] = Simulator._STATE_ARRAYS
 
+#: the address of PCG64's ``next_double`` (what the kernels call to draw)
+_PCG64_NEXT_DOUBLE = vector_kernels.next_double_address(np.random.default_rng(0))
+
 _MODE_CLASS: dict[str, int] = {
     **dict.fromkeys(STOPPAGE_MODES, vector_kernels.STOPPAGE),
     PlayMode.BEFORE_KICK_OFF: vector_kernels.BEFORE_KICK_OFF,
@@ -876,3 +879,442 @@ class SoccerVectorEnv:
 
     def __repr__(self) -> str:
         return f"SoccerVectorEnv(num_envs={self.num_envs}, agents={len(self.agents)})"
+
+
+class QuietCycle:
+    """The single env's compiled cycle: the batched env's kernels on a batch of one.
+
+    ``SoccerParallelEnv.step`` hands its match here when the configuration is one the
+    batched env runs (:meth:`supports`). A quiet cycle (module docs: no event, the
+    referee only counts) runs wholly in the kernels — the commands, the physics, the
+    referee's counters, the env's bookkeeping and the reward terms — and the rest in the
+    single env's own Python code from the first point where the cycle stops being
+    quiet, exactly as the batched env runs a match that leaves its compiled cycle; so
+    the step is bitwise the Python one (``tests/test_env_quiet_cycle.py``).
+
+    The match's objects stay as the single env builds them (no attribute becomes a
+    property): the kernels work on (1, ...) views of the simulator's arrays, and the
+    scalars they read and write (the play mode, the clock, the ball holder, the
+    referee's per-cycle counters, the env's step count and possession:
+    :mod:`soccer_env.vector_match`'s columns) are copied into a one-row table before the
+    cycle and, where the kernels ran it, back after it.
+    """
+
+    def __init__(self, env: SoccerParallelEnv) -> None:
+        self.tables = _Tables(env)
+        n = env.roster.n
+        self.n = n
+        self.ints = np.zeros((1, vector_match.N_INTS), dtype=np.int64)
+        self.flts = np.zeros((1, vector_match.N_FLOATS))
+        self.catch_touched = np.zeros((1, 2), dtype=bool)
+        self.cand = np.zeros((1, n), dtype=bool)
+        self._cand_set = False
+        self.kind, self.a0, self.a1 = env._kind[None], env._a0[None], env._a1[None]
+        self.prev_ball = np.zeros((1, 2))
+        self.kick_allowed = np.zeros(1, dtype=bool)
+        self.kicks = np.zeros(1, dtype=bool)
+        self.extra = np.zeros(1, dtype=bool)
+        self.slow = np.zeros(1, dtype=np.int64)
+        self.resume = np.zeros(1, dtype=np.int64)
+        self.cls = np.zeros(1, dtype=np.int64)
+        self.play_on = np.zeros(1, dtype=bool)
+        self.holder = np.zeros(1, dtype=np.int64)
+        self.touched = np.zeros((1, n), dtype=np.int64)
+        self.overlap = np.zeros(1, dtype=bool)
+        self.active = np.ones(1, dtype=bool)
+        self.rewards = np.zeros((1, n))
+        self.terms = np.zeros((len(env._rewards.weights), 1, n))
+        self.truncated = np.zeros(1, dtype=bool)
+        self.addr = np.zeros(1, dtype=np.uint64)
+        self.reward_names = tuple(env._rewards.weights)
+        self.sim: Simulator | None = None
+        self.rng: np.random.Generator | None = None
+        self._max_cycles = -1
+        #: cycles by the path they took (``vector_kernels.FAST``, ``SLOW_KICK``,
+        #: ``SLOW_COMMAND``, ``SLOW_REFEREE``: where the Python code took over)
+        self.paths = [0, 0, 0, 0]
+
+    @staticmethod
+    def supports(env: SoccerParallelEnv) -> bool:
+        """Whether the kernels run this env's cycles: they are compiled (without numba
+        they would run as slow Python), and the configuration is one the batched env
+        runs (rcss collisions, the full observation, default player types; wind:
+        :meth:`bind`), the referee on and one they know (no illegal defence), no game
+        log, no sensor commands."""
+        cfg, p = env.config, env.params
+        return (
+            hasattr(vector_kernels.cycle_motion, "py_func")  # compiled by numba
+            and bool(cfg.referee)
+            and p.illegal_defense_number == 0
+            and p.collision_model == "rcss"
+            and cfg.obs_kind == "full"
+            and type(env.observation_kind).__name__ == "FullObservation"
+            and env._type_ids is None
+            and env._rcg is None
+            and env._to_senses is None
+        )
+
+    def bind(self, env: SoccerParallelEnv, sim: Simulator) -> bool:
+        """Point the kernels' arguments at ``sim`` (a new match, or one restored by
+        ``set_state``); False: this match cannot run here (wind, a generator that is
+        not PCG64)."""
+        self.sim = None
+        if (
+            sim._wind_rand >= EPS
+            or sim.referee is None
+            or vector_kernels.next_double_address(sim.rng) != _PCG64_NEXT_DOUBLE
+        ):
+            return False
+        self.rng = sim.rng
+        self.addr[0] = vector_kernels.state_address(sim.rng)
+        st = {name: getattr(sim, name)[None] for name in STATE_ARRAYS}
+        self.pos = st["pos"]
+        tb, p, pr = self.tables, sim.params, sim
+        kinds, a0, a1 = self.kind, self.a0, self.a1
+        self._basic = (
+            kinds,
+            a0,
+            a1,
+            self.kick_allowed,
+            self.addr,
+            st["command_done"],
+            st["leg_on"],
+            st["leg_busy"],
+            st["leg_power"],
+            st["leg_dir"],
+            st["leg_rate"],
+            st["dash_cycles"],
+            st["pos"],
+            st["vel"],
+            st["acc"],
+            st["body"],
+            st["body_c"],
+            sim._kick_accel[None],
+            sim._kick_state[None],
+            self.kicks,
+            self.extra,
+            pr.inertia,
+            pr.rand,
+            pr.kickable_area,
+            pr.psize,
+            pr.kick_power_rate,
+            pr.kickable_margin,
+            pr.kick_rand,
+            pr._dash_limits,
+            pr._turn_limits,
+            pr._kick_limits,
+            p.ball_size,
+            p.ball_speed_max,
+            p.ball_decay,
+            p.side_dash_rate,
+            p.back_dash_rate,
+            pr._player_rand,
+            pr._kick_rand,
+            TURN,
+            KICK,
+            DASH,
+            TACKLE,
+        )
+        self._extra = (
+            kinds,
+            a0,
+            self.kicks,
+            sim._kick_state[None],
+            self.cand,
+            self.ints,
+            tb.catch_mode_ok,
+            tb.move_allowed,
+            tb.free_kick,
+            st["command_done"],
+            st["leg_busy"],
+            st["tackle_cycles"],
+            st["catch_ban"],
+            st["pos"],
+            st["body_c"],
+            pr.goalie,
+            pr.catch_stretch,
+            p.use_offside,
+            p.offside_active_area_size,
+            p.tackle_dist,
+            p.tackle_back_dist,
+            p.tackle_width,
+            p.tackle_exponent,
+            p.tackle_cycles,
+            p.catch_ban_cycle,
+            p.min_catch_angle,
+            p.max_catch_angle,
+            p.catchable_area_l,
+            p.catchable_area_w,
+            TACKLE,
+            CATCH,
+            MOVE,
+            self.slow,
+            self.resume,
+        )
+        self._motion = (
+            self.cls,
+            self.play_on,
+            self.holder,
+            self.addr,
+            st["pos"],
+            st["vel"],
+            st["acc"],
+            st["body"],
+            st["body_c"],
+            st["neck"],
+            st["neck_c"],
+            st["stamina"],
+            st["effort"],
+            st["leg_on"],
+            st["leg_power"],
+            st["leg_dir"],
+            st["leg_rate"],
+            st["leg_busy"],
+            st["turn_neck_done"],
+            st["dash_cycles"],
+            st["tackle_cycles"],
+            st["foul_cycles"],
+            st["command_done"],
+            st["dash_count"],
+            st["collided"],
+            st["post_collided"],
+            self.touched,
+            self.overlap,
+            pr.extra_stamina,
+            pr.dash_power_rate,
+            pr.psize,
+            pr.slowness,
+            pr.rand,
+            pr.accel_max,
+            pr.speed_max,
+            pr.size,
+            pr.decay,
+            GOAL_POST_RADIUS,
+            pr._post_x,
+            pr._post_y,
+            p.min_dash_power,
+            p.max_dash_power,
+            pr._player_rand,
+            pr._any_rand,
+        )
+        self._settle_head = (
+            self.slow,
+            self.cls,
+            self.ints,
+            self.flts,
+            self.catch_touched,
+            self.overlap,
+            self.touched,
+            st["collided"],
+            st["pos"],
+            st["vel"],
+            self.prev_ball,
+            env._match.kickable[None],
+            self.cand,
+            env._area2,
+            tb.quiet_kind,
+            True,  # the referee is one the kernels know (supports())
+            tb.half_time,
+            tb.normal_time,
+            tb.out_x,
+            tb.out_y,
+            tb.stuck_on,
+            tb.stuck_area2,
+            p.drop_ball_time,
+            tb.field_x,
+            tb.field_y,
+            p.use_offside,
+            p.forbid_kick_off_offside,
+            pr.psize,
+            pr.side,
+            env._max_ball_step2,
+        )
+        self._max_cycles = -1  # _settle is built at the first step
+        self._stamina = (
+            self.active,
+            st["stamina"],
+            st["effort"],
+            st["recovery"],
+            st["capacity"],
+            st["catch_ban"],
+            pr.effort_min,
+            pr.effort_max,
+            pr.stamina_inc_max,
+            p.stamina_max,
+            p.recover_dec_thr,
+            p.recover_dec,
+            p.recover_min,
+            p.effort_dec_thr,
+            p.effort_dec,
+            p.effort_inc_thr,
+            p.effort_inc,
+            p.stamina_capacity,
+        )
+        self.sim = sim
+        return True
+
+    def step(
+        self, env: SoccerParallelEnv, sim: Simulator
+    ) -> tuple[tuple[int, int], bool, bool, list[float], dict[str, list[float]]]:
+        """One cycle of the env's match with its commands filled (``env._kind`` ...):
+        returns (score, terminated, truncated, rewards, reward terms), as
+        ``SoccerParallelEnv.step`` computes them."""
+        ref = cast(Referee, sim.referee)
+        tr, bs, fk = ref.time_ref, ref.ball_stuck_ref, ref.free_kick_ref
+        tc, cr = ref.touch_ref, ref.catch_ref
+        tb = self.tables
+        prev_mode = sim.play_mode
+        code = MODE_CODE[prev_mode]
+        ints = self.ints
+        # the scalars the kernels read (vector_match's column order)
+        ints[0] = (
+            code,
+            sim.ball_holder,
+            sim.time,
+            sim.stoppage,
+            sim.cycle,
+            env._cycle,
+            env._possession,
+            tr.half_time_count,
+            bs.counter,
+            ref.kick_off_side,
+            fk.timer,
+            tc.after_goal_time,
+            fk.after_fault_time,
+        )
+        self.flts[0] = bs.last + tc.prev_ball
+        self.catch_touched[0] = cr.touched
+        cands = ref.offside_ref.candidates
+        if cands or self._cand_set:
+            cand = self.cand[0]
+            cand[:] = False
+            for c, _, _ in cands:
+                cand[c] = True
+            self._cand_set = bool(cands)
+        self.kick_allowed[0] = not tb.kick_refused[code]
+        pos = sim.pos
+        pbx, pby = pos[0].tolist()
+        # Simulator.act
+        vector_kernels.act_basic(*self._basic)
+        vector_kernels.act_extra(*self._extra)
+        slow = int(self.slow[0])
+        if slow != vector_kernels.FAST:  # the rest of Simulator.act, its own code
+            self.paths[slow] += 1
+            if slow == vector_kernels.SLOW_KICK:
+                sim._after_kicks()
+                if self.extra[0]:
+                    _act_rest(sim, env._kind, env._a0, env._a1, 0)
+            else:
+                _act_rest(sim, env._kind, env._a0, env._a1, int(self.resume[0]))
+            kicked = sim.kicked_by  # successful kicks and tackles (step() forgets them)
+            sim.step()
+            return self._python_end(env, sim, prev_mode, pbx, pby, kicked)
+        # Simulator.step: the moving, then the referee's analysis and the env's
+        # bookkeeping of a quiet cycle
+        c = int(tb.mode_class[code])
+        self.cls[0] = c
+        if c == vector_kernels.STOPPAGE:
+            ints[0, vector_match.HOLDER] = -1  # Simulator.release_ball
+        self.play_on[0] = code == tb.play_on
+        self.holder[0] = ints[0, vector_match.HOLDER]
+        vector_kernels.cycle_motion(*self._motion)
+        if self._max_cycles != env.max_cycles:
+            self._max_cycles = env.max_cycles
+            self._settle = self._settle_head + (
+                env.max_cycles,
+                tb.side,
+                tb.term_codes,
+                tb.weights,
+                tb.kernel_rewards,
+                self.rewards,
+                self.terms,
+                self.truncated,
+            )
+        self.prev_ball[0] = pbx, pby
+        vector_kernels.settle_fast(*self._settle)
+        if self.slow[0] != vector_kernels.FAST:
+            self.paths[vector_kernels.SLOW_REFEREE] += 1
+            # the held ball, the referee and the clock, their own code (as the batched
+            # env runs a match that leaves its compiled cycle here)
+            if c == vector_kernels.STOPPAGE:
+                sim.ball_holder = -1
+            if self.overlap[0]:
+                for i in np.flatnonzero(self.touched[0]).tolist():
+                    ref.ball_touched(i)
+            if c == vector_kernels.PLAYING:
+                if sim.ball_holder >= 0:
+                    sim._place_held_ball()
+                sim.time += 1
+                sim.stoppage = 0
+                ref.analyse()
+            elif c == vector_kernels.STOPPAGE:
+                if sim.ball_holder >= 0:
+                    sim._place_held_ball()
+                sim.stoppage += 1
+                if ref.analyse():
+                    sim.time += 1
+                    sim.stoppage = 0
+            else:
+                sim.stoppage += 1
+                if c == vector_kernels.BEFORE_KICK_OFF:
+                    ref.analyse()
+            vector_kernels.cycle_stamina(*self._stamina)
+            kicked = sim.kicked_by
+            sim.kicked_by = frozenset()
+            sim.recorded_tackles.clear()
+            sim.cycle += 1
+            return self._python_end(env, sim, prev_mode, pbx, pby, kicked)
+        vector_kernels.cycle_stamina(*self._stamina)
+        self.paths[vector_kernels.FAST] += 1
+        # the kernels' scalars back into the objects
+        (
+            _,
+            sim.ball_holder,
+            sim.time,
+            sim.stoppage,
+            sim.cycle,
+            cycle,
+            possession,
+            _,
+            bs.counter,
+            _,
+            fk.timer,
+            tc.after_goal_time,
+            fk.after_fault_time,
+        ) = ints[0].tolist()
+        sx, sy, px, py = self.flts[0].tolist()
+        bs.last, tc.prev_ball = (sx, sy), (px, py)
+        touched = cr.touched
+        touched[0] = touched[1] = False
+        # SoccerParallelEnv._settle of a quiet cycle: no goal, no touch, no end but
+        # truncation; the kickable flags are the kernel's
+        env._cycle = cycle
+        m = env._match
+        m.cycle = cycle
+        bx, by = pos[0].tolist()
+        dx, dy = bx - pbx, by - pby
+        ev = env._events
+        ev.goal, ev.prev_ball, ev.ball = 0, (pbx, pby), (bx, by)
+        ev.restarted = dx * dx + dy * dy > env._max_ball_step2
+        ev.toucher, ev.possessor, ev.kicked = -1, m.possessor, frozenset()
+        ev.possession = ev.prev_possession = possession
+        truncated = bool(self.truncated[0])
+        if self.tables.kernel_rewards:
+            total = self.rewards[0].tolist()
+            values = dict(zip(self.reward_names, self.terms[:, 0].tolist()))
+        else:
+            total, values = env._rewards.compute(sim, ev)
+        return m.score, False, truncated, total, values
+
+    @staticmethod
+    def _python_end(
+        env: SoccerParallelEnv,
+        sim: Simulator,
+        prev_mode: PlayMode,
+        pbx: float,
+        pby: float,
+        kicked: frozenset[int],
+    ) -> tuple[tuple[int, int], bool, bool, list[float], dict[str, list[float]]]:
+        score, terminated, truncated = env._settle(prev_mode, pbx, pby, kicked)
+        total, values = env._rewards.compute(sim, env._events)
+        return score, terminated, truncated, total, values
