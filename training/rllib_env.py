@@ -28,17 +28,26 @@ generator of the later episodes' seeds, the opponent draws and the opponents' se
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from typing import Any
 
 import gymnasium
 import numpy as np
 from ray.rllib.env.multi_agent_env import MultiAgentEnv
+from ray.rllib.utils.typing import MultiAgentDict
 
 import soccer_env
 from training.opponents import make_team_policy
 from training.priors import Prior, make_prior
-from training.rllib_module import MASK_KEY, OBS_KEY, masked_space, module_spec
+from training.rllib_module import (
+    MASK_KEY,
+    OBS_KEY,
+    legal_actions,
+    mask_width,
+    masked_space,
+    module_spec,
+    torch_module,
+)
 from training.rllib_policy import RLlibTeamPolicy
 
 SNAPSHOT_PREFIX = "snapshot:"
@@ -56,7 +65,7 @@ ENV_CONFIG_KEYS = (
 )
 
 
-def policy_mapping_fn(agent_id: str, episode: Any = None, **kwargs: Any) -> str:
+def policy_mapping_fn(agent_id: Hashable, episode: Any = None, **kwargs: Any) -> str:
     """The module of an agent: its side (``left_3`` → ``"left"``)."""
     return str(agent_id).split("_", 1)[0]
 
@@ -101,15 +110,17 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
             s: make_prior(self.prior_name, self.env, s) for s in self.sides
         }
         self.hiddens = list(cfg.get("hiddens", [128, 128]))
-        self.possible_agents = [
+        # the learning agents (RLlib's agents: all of them take part every step)
+        self.learners: list[str] = [
             a for a in self.env.possible_agents if policy_mapping_fn(a) in self.sides
         ]
-        self.agents = list(self.possible_agents)
+        self.possible_agents = list(self.learners)
+        self.agents = list(self.learners)
         self.observation_spaces = {
-            a: self.team_observation_space(policy_mapping_fn(a)) for a in self.agents
+            a: self.team_observation_space(policy_mapping_fn(a)) for a in self.learners
         }
         self.action_spaces = {
-            a: self.priors[policy_mapping_fn(a)].action_space for a in self.agents
+            a: self.priors[policy_mapping_fn(a)].action_space for a in self.learners
         }
         self.pool: list[str] = []
         self.pool_weights: list[float] = []
@@ -130,7 +141,7 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
         """What side's module observes (a ``Dict`` with the mask for masked priors)."""
         pr = self.priors[side]
         if pr.maskable:
-            return masked_space(pr.observation_space, int(pr.action_space.n))
+            return masked_space(pr.observation_space, mask_width(pr.action_space))
         return pr.observation_space
 
     # ------------------------------------------------------------------ opponent pool
@@ -177,11 +188,14 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
         # the learner's module, rebuilt for the opponent's side (same spaces: own frame)
         prior = make_prior(self.prior_name, self.env, side)
         space = (
-            masked_space(prior.observation_space, int(prior.action_space.n))
+            masked_space(prior.observation_space, mask_width(prior.action_space))
             if prior.maskable
             else prior.observation_space
         )
-        module = module_spec(space, prior.action_space, self.hiddens).build()
+        module = torch_module(
+            module_spec(space, prior.action_space, self.hiddens).build(),
+            f"the self-play snapshot {name!r}",
+        )
         module.set_state(self._snapshots[name])
         module.eval()
         return RLlibTeamPolicy(
@@ -199,20 +213,23 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
         self.opponent.reset(int(self._rng.integers(0, 2**31 - 1)))
 
     # ------------------------------------------------------------------ episodes
-    def _observe(self, obs: Mapping[str, np.ndarray]) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for a in self.agents:
+    def _observe(self, obs: Mapping[str, np.ndarray]) -> MultiAgentDict:
+        out: MultiAgentDict = {}
+        for a in self.learners:
             pr = self.priors[policy_mapping_fn(a)]
             o = pr.observe(a, obs[a])
             if pr.maskable:
-                out[a] = {OBS_KEY: o, MASK_KEY: pr.mask(a).astype(np.float32)}
+                out[a] = {OBS_KEY: o, MASK_KEY: legal_actions(pr, a).astype(np.float32)}
             else:
                 out[a] = o
         return out
 
-    def reset(
+    # reset and step: gymnasium.Env's signatures are a single agent's; RLlib's
+    # MultiAgentEnv, our base, replaces them with per-agent dicts (and ignores the
+    # override error in its own source), which mypy reports against gymnasium.Env
+    def reset(  # type: ignore[override]
         self, *, seed: int | None = None, options: dict | None = None
-    ) -> tuple[dict[str, Any], dict[str, Any]]:
+    ) -> tuple[MultiAgentDict, MultiAgentDict]:
         """Start a match (module docs for the seeding)."""
         if seed is not None:
             self._rng = np.random.default_rng(seed)
@@ -225,44 +242,44 @@ class SoccerMultiAgentEnv(MultiAgentEnv):
             pr.reset()
             pr.begin(obs)
         self._obs = obs
-        self.agents = list(self.possible_agents)
-        return self._observe(obs), {a: {} for a in self.agents}
+        self.agents = list(self.learners)
+        return self._observe(obs), {a: {} for a in self.learners}
 
-    def step(
-        self, action_dict: Mapping[str, Any]
+    def step(  # type: ignore[override]  # gymnasium.Env's signature: see reset
+        self, action_dict: MultiAgentDict
     ) -> tuple[
-        dict[str, Any], dict[str, float], dict[str, bool], dict[str, bool], dict
+        MultiAgentDict, MultiAgentDict, MultiAgentDict, MultiAgentDict, MultiAgentDict
     ]:
         """One cycle: the learners' actions (through their priors) and the opponent's."""
-        missing = [a for a in self.agents if a not in action_dict]
+        missing = [a for a in self.learners if a not in action_dict]
         if missing:
             raise ValueError(f"no action for the learning agents {missing}")
         actions: dict[str, Any] = {}
         if self.opponent is not None:
             actions.update(self.opponent.act(self._obs))
-        for a in self.agents:
+        for a in self.learners:
             actions[a] = self.priors[policy_mapping_fn(a)].to_env(a, action_dict[a])
         obs, rewards, terms, truncs, env_infos = self.env.step(actions)
-        first = self.agents[0]
+        first = self.learners[0]
         terminated = bool(terms[first])
         truncated = bool(truncs[first]) and not terminated
         for pr in self.priors.values():  # also at the end: the terminal observation
             pr.begin(obs)
         out = self._observe(obs)
         self._obs = obs
-        rew = {a: float(rewards[a]) for a in self.agents}
-        infos: dict[str, Any] = {a: {} for a in self.agents}
+        rew: MultiAgentDict = {a: float(rewards[a]) for a in self.learners}
+        infos: MultiAgentDict = {a: {} for a in self.learners}
         if terminated or truncated:
             score = tuple(int(x) for x in env_infos[first]["score"])
-            for a in self.agents:
+            for a in self.learners:
                 ours, theirs = score if a.startswith("left") else score[::-1]
                 infos[a] = {
                     "score": (ours, theirs),
                     "outcome": int(np.sign(ours - theirs)),
                     "opponent": self.opponent_spec,
                 }
-        terminateds = {a: terminated for a in self.agents}
-        truncateds = {a: truncated for a in self.agents}
+        terminateds: MultiAgentDict = {a: terminated for a in self.learners}
+        truncateds: MultiAgentDict = {a: truncated for a in self.learners}
         terminateds["__all__"], truncateds["__all__"] = terminated, truncated
         return out, rew, terminateds, truncateds, infos
 

@@ -17,7 +17,7 @@ snapshots) and from a checkpoint (:mod:`training.rllib_policy`).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium
 import numpy as np
@@ -27,11 +27,62 @@ from ray.rllib.algorithms.ppo.torch.default_ppo_torch_rl_module import (
 )
 from ray.rllib.core.columns import Columns
 from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
-from ray.rllib.core.rl_module.rl_module import RLModuleSpec
+from ray.rllib.core.rl_module.rl_module import RLModule, RLModuleSpec
+from ray.rllib.core.rl_module.torch.torch_rl_module import TorchRLModule
 from ray.rllib.utils.torch_utils import FLOAT_MIN
+
+if TYPE_CHECKING:
+    from training.priors import Prior
 
 OBS_KEY = "observations"
 MASK_KEY = "action_mask"
+
+
+def mask_width(space: gymnasium.spaces.Space) -> int:
+    """The width of a masked prior's mask: the number of actions of its space.
+
+    Raises:
+        TypeError: ``space`` is not ``Discrete`` (a mask needs a list of actions).
+    """
+    if not isinstance(space, gymnasium.spaces.Discrete):
+        raise TypeError(
+            f"a masked prior needs a Discrete action space to mask, got {space}"
+        )
+    return int(space.n)
+
+
+def legal_actions(prior: Prior, agent: str) -> np.ndarray:
+    """The mask of ``agent``'s legal actions from a masked ``prior``.
+
+    Raises:
+        ValueError: the prior says it is maskable but gives no mask.
+    """
+    mask = prior.mask(agent)
+    if mask is None:
+        raise ValueError(
+            f"the {prior.name!r} prior says it is maskable but gave no mask for "
+            f"{agent}; give its class a mask() that returns the legal actions, or "
+            "maskable = False"
+        )
+    return mask
+
+
+def torch_module(module: RLModule | None, what: str) -> TorchRLModule:
+    """``module`` as the torch module every module of this engine is (``what`` names
+    where it came from in the error).
+
+    Raises:
+        ValueError: there is no module (``None``).
+        TypeError: it is not a torch module (its weights are read as torch tensors).
+    """
+    if module is None:
+        raise ValueError(f"{what}: no such RLModule")
+    if not isinstance(module, TorchRLModule):
+        raise TypeError(
+            f"{what}: a {type(module).__name__}, not a torch RLModule; the RLlib engine "
+            "trains and plays torch modules (framework='torch')"
+        )
+    return module
 
 
 def masked_space(
@@ -125,6 +176,9 @@ __all__ = [
     "MASK_KEY",
     "OBS_KEY",
     "MaskedPPOTorchRLModule",
+    "legal_actions",
+    "mask_width",
     "masked_space",
     "module_spec",
+    "torch_module",
 ]

@@ -27,10 +27,11 @@ import numpy as np
 import torch
 from ray.rllib.core.columns import Columns
 from ray.rllib.core.rl_module.rl_module import RLModule
+from ray.rllib.core.rl_module.torch.torch_rl_module import TorchRLModule
 
 import agents
 from training.priors import make_prior
-from training.rllib_module import MASK_KEY, OBS_KEY
+from training.rllib_module import MASK_KEY, OBS_KEY, legal_actions, torch_module
 
 SIDECAR = "soccer_policy.json"
 """the sidecar file inside a checkpoint folder"""
@@ -60,10 +61,10 @@ def resolve_checkpoint(path: str | Path) -> tuple[Path, dict[str, Any]]:
     )
 
 
-_MODULES: dict[tuple[str, int], RLModule] = {}
+_MODULES: dict[tuple[str, int], TorchRLModule] = {}
 
 
-def load_module(checkpoint: Path, meta: Mapping[str, Any], side: str) -> RLModule:
+def load_module(checkpoint: Path, meta: Mapping[str, Any], side: str) -> TorchRLModule:
     """The module that plays ``side`` (module docs), loaded once per folder and mtime."""
     modules: dict[str, str] = dict(meta["modules"])
     module_id = side if side in modules else sorted(modules)[0]
@@ -74,7 +75,7 @@ def load_module(checkpoint: Path, meta: Mapping[str, Any], side: str) -> RLModul
         )
     key = (str(folder.resolve()), folder.stat().st_mtime_ns)
     if key not in _MODULES:
-        module = RLModule.from_checkpoint(folder)
+        module = torch_module(RLModule.from_checkpoint(folder), str(folder))
         module.eval()
         _MODULES[key] = module
     return _MODULES[key]
@@ -113,6 +114,11 @@ def actions_from_module(
                 act = dist.sample()
     finally:
         torch.set_num_threads(threads)
+    if not isinstance(act, torch.Tensor):  # Ray types a sample as any framework's array
+        raise TypeError(
+            f"the module's action distribution sampled a {type(act).__name__}, "
+            "not a torch tensor; the RLlib engine plays torch modules"
+        )
     a = act.cpu().numpy()
     if isinstance(action_space, gymnasium.spaces.Box):
         a = np.clip(a, action_space.low, action_space.high).astype(np.float32)
@@ -164,6 +170,8 @@ class RLlibTeamPolicy:
         self.deterministic = deterministic
         self._rng = np.random.default_rng(seed)
         inner = module.observation_space
+        if inner is None:
+            raise ValueError(f"{self.name}: the module has no observation space")
         if isinstance(inner, gymnasium.spaces.Dict):
             inner = inner[OBS_KEY]
         if inner.shape != self.prior.observation_space.shape:
@@ -188,7 +196,9 @@ class RLlibTeamPolicy:
         self.prior.begin(observations)
         obs = np.stack([self.prior.observe(a, observations[a]) for a in own])
         mask = (
-            np.stack([self.prior.mask(a) for a in own]) if self.prior.maskable else None
+            np.stack([legal_actions(self.prior, a) for a in own])
+            if self.prior.maskable
+            else None
         )
         acts = actions_from_module(
             self.module,

@@ -51,6 +51,7 @@ from ray.rllib.algorithms.algorithm import Algorithm
 from ray.rllib.algorithms.ppo import PPOConfig
 from ray.rllib.callbacks.callbacks import RLlibCallback
 from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
+from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 from ray.rllib.utils.metrics import (
     ENV_RUNNER_RESULTS,
     LEARNER_RESULTS,
@@ -62,7 +63,7 @@ from ray.tune.registry import register_env
 from training.evaluate import evaluate
 from training.rllib_config import RLlibTrainConfig, apply_overrides
 from training.rllib_env import SoccerMultiAgentEnv, make_env, policy_mapping_fn
-from training.rllib_module import module_spec
+from training.rllib_module import module_spec, torch_module
 from training.rllib_policy import (
     RLlibTeamPolicy,
     load_module,
@@ -106,11 +107,12 @@ def module_ids(cfg: RLlibTrainConfig) -> list[str]:
 def build_config(cfg: RLlibTrainConfig) -> PPOConfig:
     """The ``PPOConfig`` of a run (new API stack, module docs)."""
     probe = SoccerMultiAgentEnv(cfg.env_config())  # the spaces of each side's module
-    specs = {}
+    specs: dict[str, RLModuleSpec] = {}
     for mid in module_ids(cfg):
-        agent = next(a for a in probe.possible_agents if policy_mapping_fn(a) == mid)
         specs[mid] = module_spec(
-            probe.observation_spaces[agent], probe.action_spaces[agent], cfg.net_arch
+            probe.team_observation_space(mid),
+            probe.priors[mid].action_space,
+            cfg.net_arch,
         )
     probe.close()
     return (
@@ -201,7 +203,7 @@ def save_snapshot(
 ) -> dict[str, Any]:
     """Save the learner's module (a playable folder) and return its weights."""
     mid = module_ids(cfg)[0]
-    module = algo.get_module(mid)
+    module = torch_module(algo.get_module(mid), f"the learner's module {mid!r}")
     path.mkdir(parents=True, exist_ok=True)
     module.save_to_path(str((path / "module").resolve()))
     write_sidecar(
@@ -249,7 +251,10 @@ def push_snapshots(
             n += 1
         return n
 
-    algo.env_runner_group.foreach_env_runner(update, local_env_runner=True)
+    runners = algo.env_runner_group
+    if runners is None:
+        raise RuntimeError("the algorithm has no env runners to send the snapshots to")
+    runners.foreach_env_runner(update, local_env_runner=True)
 
 
 # ---------------------------------------------------------------------------- evaluation
@@ -260,8 +265,9 @@ def run_eval(algo: Algorithm, cfg: RLlibTrainConfig, timesteps: int) -> dict[str
 
     def learner(env: Any, side: str) -> RLlibTeamPolicy:
         mid = side if side in mids else mids[0]
+        module = torch_module(algo.get_module(mid), f"the learner's module {mid!r}")
         return RLlibTeamPolicy(
-            env, side, module=algo.get_module(mid), prior=cfg.prior, name="learner"
+            env, side, module=module, prior=cfg.prior, name="learner"
         )
 
     overrides = dict(cfg.env)
