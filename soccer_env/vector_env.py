@@ -43,9 +43,12 @@ Also every cycle of a configuration the compiled referee does not know (``refere
 actions 1–5 % of match-steps leave the compiled cycle.
 
 A match's ``get_state``/``set_state`` are not supported inside a vector env (a restored
-simulator would leave the batched arrays and tables). The kernels that draw random numbers are
-compiled once per process (a few seconds at
-the first step: the generator's C function is a constant of the compiled code).
+simulator would leave the batched arrays and tables). The kernels are compiled once per
+installation (numba's cache), those that draw random numbers included (the generator's C
+function is their argument, not a constant of their code).
+
+The single env runs its quiet cycles with the same kernels, on a batch of one
+(:class:`QuietCycle`).
 
 Refused clearly: ``collision_model="pymunk"`` (not batched: use ``parallel_env``), wind,
 ``obs_kind`` other than ``"full"``, heterogeneous ``player_types``, rendering and
@@ -536,6 +539,7 @@ class SoccerVectorEnv:
             a1,
             self._kick_allowed,
             self._addr,
+            vector_kernels.NEXT_DOUBLE_ADDRESS,
             st["command_done"],
             st["leg_on"],
             st["leg_busy"],
@@ -631,6 +635,7 @@ class SoccerVectorEnv:
             play_on,
             holder,
             self._addr,
+            vector_kernels.NEXT_DOUBLE_ADDRESS,
             st["pos"],
             st["vel"],
             st["acc"],
@@ -977,6 +982,7 @@ class QuietCycle:
             a1,
             self.kick_allowed,
             self.addr,
+            vector_kernels.NEXT_DOUBLE_ADDRESS,
             st["command_done"],
             st["leg_on"],
             st["leg_busy"],
@@ -1056,6 +1062,7 @@ class QuietCycle:
             self.play_on,
             self.holder,
             self.addr,
+            vector_kernels.NEXT_DOUBLE_ADDRESS,
             st["pos"],
             st["vel"],
             st["acc"],

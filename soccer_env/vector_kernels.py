@@ -13,8 +13,9 @@ the single env seeds it. The kernels draw from it through the bit generator's C
 ``next_double`` (``bit_generator.ctypes``), called with the address of that match's
 state: it is the very function ``Generator.random()`` calls, so the draws are the ones
 the single simulator makes, in the same order, and Python-side draws (tackles, catches)
-continue the same stream. The kernels that draw are compiled per process (no
-``cache``): the function's address is a constant of the compiled code.
+continue the same stream. The function's address is an argument of the kernels that
+draw (``next_double``: :data:`NEXT_DOUBLE_ADDRESS`, called through a pointer by
+:func:`_next`), not a constant of their code, so they are cached like the others.
 """
 
 from __future__ import annotations
@@ -72,7 +73,38 @@ def state_address(rng: np.random.Generator) -> int:
     return int(rng.bit_generator.ctypes.state_address)
 
 
-_next = NEXT_DOUBLE
+#: the address of :data:`NEXT_DOUBLE` (the ``next_double`` argument of the kernels)
+NEXT_DOUBLE_ADDRESS: int = ctypes.cast(NEXT_DOUBLE, ctypes.c_void_p).value or 0
+
+try:  # pragma: no cover - exercised implicitly
+    from llvmlite import ir  # type: ignore[import-untyped]
+    from numba.core import cgutils
+    from numba.core import types as nb_types
+    from numba.extending import intrinsic
+except ImportError:  # pragma: no cover - without numba the kernels run as Python
+
+    def _next(fn: int, state: int) -> float:
+        """PCG64's ``next_double`` on the bit generator state at ``state``."""
+        return float(NEXT_DOUBLE(int(state)))
+
+else:
+
+    @intrinsic
+    def _next(typingctx, fn, state):  # type: ignore[no-untyped-def]
+        """``double fn(void *state)``: the ``next_double`` at address ``fn`` (an
+        integer) on the bit generator state at address ``state``."""
+        if not isinstance(fn, nb_types.Integer) or not isinstance(
+            state, nb_types.Integer
+        ):
+            return None
+        sig = nb_types.float64(fn, state)
+
+        def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+            fnty = ir.FunctionType(ir.DoubleType(), [cgutils.voidptr_t])
+            f = builder.inttoptr(args[0], fnty.as_pointer())
+            return builder.call(f, [builder.inttoptr(args[1], cgutils.voidptr_t)])
+
+        return sig, codegen
 
 
 @njit(cache=True)
@@ -103,12 +135,13 @@ def decode_table(buf, goalie, t_kind, t_a0, t_a1, catch_kind, noop_kind, kind, a
         )
 
 
-@njit
+@njit(cache=True)
 def cycle_motion(
     cls,
     play_on,
     holder,
     addr,
+    next_double,
     pos,
     vel,
     acc,
@@ -177,7 +210,7 @@ def cycle_motion(
         if any_on:
             if player_rand:
                 for i in range(n):
-                    u_dash[i] = _next(a)
+                    u_dash[i] = _next(next_double, a)
                 u = u_dash
             else:
                 u = zeros_n
@@ -230,8 +263,8 @@ def cycle_motion(
                 neck_c[m, i] = neck[m, i]
             if any_rand:
                 for o in range(n + 1):
-                    u_noise[o, 0] = _next(a)
-                    u_noise[o, 1] = _next(a)
+                    u_noise[o, 0] = _next(next_double, a)
+                    u_noise[o, 1] = _next(next_double, a)
                 kernels.add_noise(vel[m], rand, u_noise)
             for o in range(n + 1):
                 collided[m, o] = False
@@ -244,7 +277,7 @@ def cycle_motion(
                 post_x,
                 post_y,
                 post_collided[m],
-                _next(a),
+                _next(next_double, a),
             )
             kernels.decay(vel[m], acc[m], decays)
             if kernels.any_overlap(pos[m], size, holder[m]):
@@ -252,7 +285,7 @@ def cycle_motion(
                 for i in range(n):
                     touched[m, i] = 0
                 for k in range(8):
-                    u8[k] = _next(a)
+                    u8[k] = _next(next_double, a)
                 kernels.collisions_rcss(
                     pos[m],
                     vel[m],
@@ -265,13 +298,14 @@ def cycle_motion(
                 )
 
 
-@njit
+@njit(cache=True)
 def act_basic(
     kind,
     a0,
     a1,
     kick_allowed,
     addr,
+    next_double,
     command_done,
     leg_on,
     leg_busy,
@@ -341,14 +375,14 @@ def act_basic(
         a = addr[m]
         if player_rand and turns:
             for i in range(n):
-                rand_t[i] = _next(a)
+                rand_t[i] = _next(next_double, a)
             rt = rand_t
         else:
             rt = zeros_n
         if has_kick and any_kick_rand:
             for i in range(n):
-                u_kick[i, 0] = _next(a)
-                u_kick[i, 1] = _next(a)
+                u_kick[i, 0] = _next(next_double, a)
+                u_kick[i, 1] = _next(next_double, a)
             uk = u_kick
         else:
             uk = zeros_n2
