@@ -10,6 +10,7 @@ import soccer_env
 from agents.base import TeamPolicy, nearest_discrete
 from agents.motion import make_model
 from agents.world import build_world
+from soccer_env.observations import RelativeMode
 
 
 def test_registry_resolves_names():
@@ -82,7 +83,9 @@ def test_world_from_observations_matches_the_simulator():
         others = [i for i in range(6) if i not in idx]
         assert np.allclose(w.them_pos, sign * env.sim.pos[1:][others], atol=1e-4)
         assert w.us_goalie.tolist() == [True, False, False]
-        assert w.mode == ("kick_off_us" if side == "left" else "kick_off_them")
+        assert w.mode is (
+            RelativeMode.KICK_OFF_US if side == "left" else RelativeMode.KICK_OFF_THEM
+        )
 
 
 def test_nearest_discrete_command():

@@ -14,6 +14,7 @@ from agents.motion import make_model
 from agents.primitives import MapContext
 from agents.world import make_world
 from soccer_env import commands
+from soccer_env.observations import RelativeMode
 
 MODEL = make_model()
 
@@ -84,7 +85,7 @@ def test_set_piece_kicker_goes_behind_the_ball_others_clear_off():
     w = make_world(
         MODEL,
         ball=(10.0, -34.0),
-        mode="kick_in_us",
+        mode=RelativeMode.KICK_IN_US,
         us=[(0.0, -20.0, 0.0), (-10.0, 0.0, 0.0)],
         them=[(12.0, -30.0, 0.0)],
     )
@@ -97,7 +98,7 @@ def test_set_piece_kicker_goes_behind_the_ball_others_clear_off():
     w2 = make_world(
         MODEL,
         ball=(-10.0, -34.0),
-        mode="kick_in_them",
+        mode=RelativeMode.KICK_IN_THEM,
         us=[(-10.0, -30.0, 0.0)],
         them=[(-12.0, -33.0, 0.0)],
     )
@@ -109,7 +110,7 @@ def test_set_piece_kick_when_at_the_ball():
     w = make_world(
         MODEL,
         ball=(0.0, 0.0),
-        mode="kick_off_us",
+        mode=RelativeMode.KICK_OFF_US,
         us=[(-0.6, 0.0, 0.0), (-10.0, 8.0, 0.0)],
         them=[(10.0, 0.0, 180.0)],
     )
