@@ -254,14 +254,16 @@ def test_configurations_it_does_not_run_take_the_python_cycle(overrides):
 @pytest.mark.slow
 def test_busy_11v11_bitwise_over_thousands_of_cycles():
     events: set[str] = set()
-    compare(
-        "11v11",
-        3000,
-        policy=busy_actions,
-        events=events,
-        max_cycles=1300,
-        half_time=60,
-    )
+    for seed in (7, 9):  # 9: offsides
+        compare(
+            "11v11",
+            3000,
+            seed=seed,
+            policy=busy_actions,
+            events=events,
+            max_cycles=1300,
+            half_time=60,
+        )
     seen = {e.removesuffix("_l").removesuffix("_r") for e in events}
     need = {"goal", "kick_in", "corner_kick", "goal_kick", "offside", "free_kick"}
     assert need <= seen, need - seen
