@@ -213,16 +213,17 @@ def test_report_sample_efficiency_against_the_posthoc_opponent(tmp_path):
     assert (tmp_path / "doc" / "results" / "priors_1v1_random.png").is_file()
     assert "`random` can be beaten: `action_map` against it scores +3.50" in text
     assert "played 2 matches against `random`" in text
+    assert "`random` scored 8 goals in these 60 matches." in text  # grid's -1s
     assert (
         "| raw commands | 2 | ≤ 1,000 | 6,000 | s0 6,000, s1 4,000 | +1.00 [+1.00, +1.00] "
-        "at 10,000 | (baseline) |" in (text)
+        "at 10,000 | 1.00:0.00 | (baseline) |" in (text)
     )
     assert "| options | 2 | ≤ 1,000 | ≤ 1,000 | s0 ≤ 1,000, s1 ≤ 1,000 | +1.25 " in text
     line = next(x for x in text.splitlines() if x.startswith("| options | 2 | ≤"))
-    assert line.endswith("| yes |")
+    assert line.endswith("| 1.25:0.00 | yes |")
     assert (
         "| masked grid | 2 | 4,000 | not within budget | s0 –, s1 – | +0.00 [+0.00, +0.00] "
-        "at 10,000 | no |" in (text)
+        "at 10,000 | 0.00:0.00 | no |" in (text)
     )
 
 

@@ -542,7 +542,9 @@ def curves(cfg: ExperimentConfig, scenario: str, prior: str) -> dict[str, Any]:
 
 def posthoc_curves(cfg: ExperimentConfig, scenario: str, prior: str) -> dict[str, Any]:
     """The post-hoc evaluations of an arm's finished runs on the checkpoint steps all of
-    them have: ``steps``, ``seeds``, ``episodes``, ``win`` and ``gd`` (seeds, T)."""
+    them have: ``steps``, ``seeds``, ``episodes``, ``win``, ``gd`` and the goals for
+    and against, ``gf`` and ``ga`` (totals of the ``n`` matches of a point), each
+    (seeds, T)."""
     per_seed: dict[int, dict[int, dict[str, Any]]] = {}
     for k in cfg.seeds:
         d = cfg.posthoc_dir(scenario, prior, k)
@@ -555,9 +557,12 @@ def posthoc_curves(cfg: ExperimentConfig, scenario: str, prior: str) -> dict[str
                 **r,
                 "gd": r["goal_diff_mean"],
                 "win": r["win_rate"],
+                "gf": r["goals_for"],
+                "ga": r["goals_against"],
+                "n": r["episodes"],
             }
         per_seed[k] = rows
-    return _align(per_seed, ("win", "gd"))
+    return _align(per_seed, ("win", "gd", "gf", "ga", "n"))
 
 
 # -------------------------------------------------------------------------- statistics
@@ -888,6 +893,8 @@ def _posthoc_section(cfg: ExperimentConfig, scenario: str, fig: Path) -> list[st
         lines += [f"![{scenario} against {opp}](results/{fig.name})", ""]
     levels = cfg.posthoc_levels
     eps = [c["episodes"] for c in cs.values() if c]
+    conceded = int(sum(c["ga"].sum() for c in cs.values() if c))
+    played = int(sum(c["n"].sum() for c in cs.values() if c))
     lines += [
         (
             f"Every saved checkpoint (every {_ov(cfg, scenario, 'checkpoint_every'):,} "
@@ -896,14 +903,15 @@ def _posthoc_section(cfg: ExperimentConfig, scenario: str, fig: Path) -> list[st
             "checkpoint). Per arm the first checkpoint at which the seed-mean goal "
             "difference per match reaches each level (≤: already at the first "
             f"checkpoint); the target: the last level in ≤ {cfg.fifth:g} × the raw "
-            "baseline's steps to it."
+            f"baseline's steps to it. `{opp}` scored {conceded} goal"
+            f"{'s' if conceded != 1 else ''} in these {played} matches."
         ),
         "",
         "| arm | seeds | "
         + " | ".join(f"GD ≥ {lv:+g} first at" for lv in levels)
         + f" | per seed, GD ≥ {levels[-1]:+g} first at | final seed-mean GD [95% CI] "
-        "| target met |",
-        "|---|---|" + "---|" * len(levels) + "---|---|---|",
+        "| final goals per match (for:against) | target met |",
+        "|---|---|" + "---|" * len(levels) + "---|---|---|---|",
     ]
     raw = cs.get("raw") or {}
     s_raw = first_reach(raw["steps"], raw["gd"].mean(0), levels[-1]) if raw else None
@@ -911,7 +919,7 @@ def _posthoc_section(cfg: ExperimentConfig, scenario: str, fig: Path) -> list[st
         c = cs[prior]
         if not c:
             lines.append(
-                f"| {_label(prior)} | 0 | " + "– | " * len(levels) + "– | – | – |"
+                f"| {_label(prior)} | 0 | " + "– | " * len(levels) + "– | – | – | – |"
             )
             continue
         m = c["gd"].mean(0)
@@ -931,8 +939,9 @@ def _posthoc_section(cfg: ExperimentConfig, scenario: str, fig: Path) -> list[st
         lines.append(
             f"| {_label(prior)} | {len(c['seeds'])} | "
             + " | ".join(_reach(s, first) for s in reach)
-            + f" | {each} | {last['mean']:+.2f} {ci_text(last['ci'])} at {c['steps'][-1]:,.0f} "
-            f"| {met} |"
+            + f" | {each} | {last['mean']:+.2f} {ci_text(last['ci'])} at "
+            f"{c['steps'][-1]:,.0f} | {c['gf'][:, -1].sum() / c['n'][:, -1].sum():.2f}:"
+            f"{c['ga'][:, -1].sum() / c['n'][:, -1].sum():.2f} | {met} |"
         )
     return lines + [""]
 
