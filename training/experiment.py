@@ -710,6 +710,7 @@ def _plot_bands(
         plt.close(fig)
         return False
     axes[0].set_ylabel(f"win rate vs {opponent}")
+    axes[0].set_ylim(-0.03, 1.03)
     axes[1].set_ylabel(f"goal difference per match vs {opponent}")
     axes[1].axhline(0.0, color="grey", lw=0.8)
     for lv in levels or []:
