@@ -973,32 +973,66 @@ class QuietCycle:
         self.rng = sim.rng
         self.addr[0] = vector_kernels.state_address(sim.rng)
         st = {name: getattr(sim, name)[None] for name in STATE_ARRAYS}
-        self.pos = st["pos"]
         tb, p, pr = self.tables, sim.params, sim
-        kinds, a0, a1 = self.kind, self.a0, self.a1
-        self._basic = (
-            kinds,
-            a0,
-            a1,
+        # vector_kernels.quiet_cycle's arguments, in its order
+        head = (
+            self.kind,
+            self.a0,
+            self.a1,
+            self.ints,
+            self.flts,
+            self.catch_touched,
+            self.cand,
+            self.prev_ball,
             self.kick_allowed,
-            self.addr,
-            vector_kernels.NEXT_DOUBLE_ADDRESS,
-            st["command_done"],
-            st["leg_on"],
-            st["leg_busy"],
-            st["leg_power"],
-            st["leg_dir"],
-            st["leg_rate"],
-            st["dash_cycles"],
-            st["pos"],
-            st["vel"],
-            st["acc"],
-            st["body"],
-            st["body_c"],
-            sim._kick_accel[None],
-            sim._kick_state[None],
             self.kicks,
             self.extra,
+            self.slow,
+            self.resume,
+            self.cls,
+            self.play_on,
+            self.holder,
+            self.touched,
+            self.overlap,
+            self.active,
+            self.rewards,
+            self.terms,
+            self.truncated,
+            env._match.kickable[None],
+            self.addr,
+            vector_kernels.NEXT_DOUBLE_ADDRESS,
+            *(
+                st[name]
+                for name in (
+                    "pos",
+                    "vel",
+                    "acc",
+                    "body",
+                    "body_c",
+                    "neck",
+                    "neck_c",
+                    "stamina",
+                    "effort",
+                    "recovery",
+                    "capacity",
+                    "leg_on",
+                    "leg_busy",
+                    "leg_power",
+                    "leg_dir",
+                    "leg_rate",
+                    "dash_cycles",
+                    "tackle_cycles",
+                    "foul_cycles",
+                    "command_done",
+                    "dash_count",
+                    "collided",
+                    "post_collided",
+                    "turn_neck_done",
+                    "catch_ban",
+                )
+            ),
+            sim._kick_accel[None],
+            sim._kick_state[None],
             pr.inertia,
             pr.rand,
             pr.kickable_area,
@@ -1009,36 +1043,41 @@ class QuietCycle:
             pr._dash_limits,
             pr._turn_limits,
             pr._kick_limits,
+            pr.goalie,
+            pr.catch_stretch,
+            pr.extra_stamina,
+            pr.dash_power_rate,
+            pr.slowness,
+            pr.accel_max,
+            pr.speed_max,
+            pr.size,
+            pr.decay,
+            pr._post_x,
+            pr._post_y,
+            pr.side,
+            pr.effort_min,
+            pr.effort_max,
+            pr.stamina_inc_max,
+            env._area2,
+            pr._player_rand,
+            pr._kick_rand,
+            pr._any_rand,
+            tb.kick_refused,
+            tb.mode_class,
+            tb.play_on,
+            tb.catch_mode_ok,
+            tb.move_allowed,
+            tb.free_kick,
+            tb.quiet_kind,
+            tb.side,
+            tb.term_codes,
+            tb.weights,
+            tb.kernel_rewards,
             p.ball_size,
             p.ball_speed_max,
             p.ball_decay,
             p.side_dash_rate,
             p.back_dash_rate,
-            pr._player_rand,
-            pr._kick_rand,
-            TURN,
-            KICK,
-            DASH,
-            TACKLE,
-        )
-        self._extra = (
-            kinds,
-            a0,
-            self.kicks,
-            sim._kick_state[None],
-            self.cand,
-            self.ints,
-            tb.catch_mode_ok,
-            tb.move_allowed,
-            tb.free_kick,
-            st["command_done"],
-            st["leg_busy"],
-            st["tackle_cycles"],
-            st["catch_ban"],
-            st["pos"],
-            st["body_c"],
-            pr.goalie,
-            pr.catch_stretch,
             p.use_offside,
             p.offside_active_area_size,
             p.tackle_dist,
@@ -1051,76 +1090,9 @@ class QuietCycle:
             p.max_catch_angle,
             p.catchable_area_l,
             p.catchable_area_w,
-            TACKLE,
-            CATCH,
-            MOVE,
-            self.slow,
-            self.resume,
-        )
-        self._motion = (
-            self.cls,
-            self.play_on,
-            self.holder,
-            self.addr,
-            vector_kernels.NEXT_DOUBLE_ADDRESS,
-            st["pos"],
-            st["vel"],
-            st["acc"],
-            st["body"],
-            st["body_c"],
-            st["neck"],
-            st["neck_c"],
-            st["stamina"],
-            st["effort"],
-            st["leg_on"],
-            st["leg_power"],
-            st["leg_dir"],
-            st["leg_rate"],
-            st["leg_busy"],
-            st["turn_neck_done"],
-            st["dash_cycles"],
-            st["tackle_cycles"],
-            st["foul_cycles"],
-            st["command_done"],
-            st["dash_count"],
-            st["collided"],
-            st["post_collided"],
-            self.touched,
-            self.overlap,
-            pr.extra_stamina,
-            pr.dash_power_rate,
-            pr.psize,
-            pr.slowness,
-            pr.rand,
-            pr.accel_max,
-            pr.speed_max,
-            pr.size,
-            pr.decay,
             GOAL_POST_RADIUS,
-            pr._post_x,
-            pr._post_y,
             p.min_dash_power,
             p.max_dash_power,
-            pr._player_rand,
-            pr._any_rand,
-        )
-        self._settle_head = (
-            self.slow,
-            self.cls,
-            self.ints,
-            self.flts,
-            self.catch_touched,
-            self.overlap,
-            self.touched,
-            st["collided"],
-            st["pos"],
-            st["vel"],
-            self.prev_ball,
-            env._match.kickable[None],
-            self.cand,
-            env._area2,
-            tb.quiet_kind,
-            True,  # the referee is one the kernels know (supports())
             tb.half_time,
             tb.normal_time,
             tb.out_x,
@@ -1130,13 +1102,28 @@ class QuietCycle:
             p.drop_ball_time,
             tb.field_x,
             tb.field_y,
-            p.use_offside,
             p.forbid_kick_off_offside,
-            pr.psize,
-            pr.side,
             env._max_ball_step2,
         )
-        self._max_cycles = -1  # _settle is built at the first step
+        self._tail = (
+            p.stamina_max,
+            p.recover_dec_thr,
+            p.recover_dec,
+            p.recover_min,
+            p.effort_dec_thr,
+            p.effort_dec,
+            p.effort_inc_thr,
+            p.effort_inc,
+            p.stamina_capacity,
+            TURN,
+            KICK,
+            DASH,
+            TACKLE,
+            CATCH,
+            MOVE,
+        )
+        self._head = head
+        self._max_cycles = -1  # the arguments are completed at the first step
         self._stamina = (
             self.active,
             st["stamina"],
@@ -1169,13 +1156,11 @@ class QuietCycle:
         ref = cast(Referee, sim.referee)
         tr, bs, fk = ref.time_ref, ref.ball_stuck_ref, ref.free_kick_ref
         tc, cr = ref.touch_ref, ref.catch_ref
-        tb = self.tables
         prev_mode = sim.play_mode
-        code = MODE_CODE[prev_mode]
         ints = self.ints
         # the scalars the kernels read (vector_match's column order)
         ints[0] = (
-            code,
+            MODE_CODE[prev_mode],
             sim.ball_holder,
             sim.time,
             sim.stoppage,
@@ -1198,15 +1183,17 @@ class QuietCycle:
             for c, _, _ in cands:
                 cand[c] = True
             self._cand_set = bool(cands)
-        self.kick_allowed[0] = not tb.kick_refused[code]
-        pos = sim.pos
-        pbx, pby = pos[0].tolist()
-        # Simulator.act
-        vector_kernels.act_basic(*self._basic)
-        vector_kernels.act_extra(*self._extra)
-        slow = int(self.slow[0])
-        if slow != vector_kernels.FAST:  # the rest of Simulator.act, its own code
-            self.paths[slow] += 1
+        if self._max_cycles != env.max_cycles:
+            self._max_cycles = env.max_cycles
+            self._args = (*self._head, env.max_cycles, *self._tail)
+        slow = vector_kernels.quiet_cycle(*self._args)
+        self.paths[slow] += 1
+        if slow == vector_kernels.FAST:
+            return self._quiet_end(env, sim, ref)
+        pbx, pby = self.prev_ball[0].tolist()
+        if (
+            slow != vector_kernels.SLOW_REFEREE
+        ):  # the rest of Simulator.act, its own code
             if slow == vector_kernels.SLOW_KICK:
                 sim._after_kicks()
                 if self.extra[0]:
@@ -1216,64 +1203,45 @@ class QuietCycle:
             kicked = sim.kicked_by  # successful kicks and tackles (step() forgets them)
             sim.step()
             return self._python_end(env, sim, prev_mode, pbx, pby, kicked)
-        # Simulator.step: the moving, then the referee's analysis and the env's
-        # bookkeeping of a quiet cycle
-        c = int(tb.mode_class[code])
-        self.cls[0] = c
+        # moved; the held ball, the referee and the clock, their own code (as the
+        # batched env runs a match that leaves its compiled cycle here)
+        c = int(self.cls[0])
         if c == vector_kernels.STOPPAGE:
-            ints[0, vector_match.HOLDER] = -1  # Simulator.release_ball
-        self.play_on[0] = code == tb.play_on
-        self.holder[0] = ints[0, vector_match.HOLDER]
-        vector_kernels.cycle_motion(*self._motion)
-        if self._max_cycles != env.max_cycles:
-            self._max_cycles = env.max_cycles
-            self._settle = self._settle_head + (
-                env.max_cycles,
-                tb.side,
-                tb.term_codes,
-                tb.weights,
-                tb.kernel_rewards,
-                self.rewards,
-                self.terms,
-                self.truncated,
-            )
-        self.prev_ball[0] = pbx, pby
-        vector_kernels.settle_fast(*self._settle)
-        if self.slow[0] != vector_kernels.FAST:
-            self.paths[vector_kernels.SLOW_REFEREE] += 1
-            # the held ball, the referee and the clock, their own code (as the batched
-            # env runs a match that leaves its compiled cycle here)
-            if c == vector_kernels.STOPPAGE:
-                sim.ball_holder = -1
-            if self.overlap[0]:
-                for i in np.flatnonzero(self.touched[0]).tolist():
-                    ref.ball_touched(i)
-            if c == vector_kernels.PLAYING:
-                if sim.ball_holder >= 0:
-                    sim._place_held_ball()
+            sim.ball_holder = -1
+        if self.overlap[0]:
+            for i in np.flatnonzero(self.touched[0]).tolist():
+                ref.ball_touched(i)
+        if c == vector_kernels.PLAYING:
+            if sim.ball_holder >= 0:
+                sim._place_held_ball()
+            sim.time += 1
+            sim.stoppage = 0
+            ref.analyse()
+        elif c == vector_kernels.STOPPAGE:
+            if sim.ball_holder >= 0:
+                sim._place_held_ball()
+            sim.stoppage += 1
+            if ref.analyse():
                 sim.time += 1
                 sim.stoppage = 0
+        else:
+            sim.stoppage += 1
+            if c == vector_kernels.BEFORE_KICK_OFF:
                 ref.analyse()
-            elif c == vector_kernels.STOPPAGE:
-                if sim.ball_holder >= 0:
-                    sim._place_held_ball()
-                sim.stoppage += 1
-                if ref.analyse():
-                    sim.time += 1
-                    sim.stoppage = 0
-            else:
-                sim.stoppage += 1
-                if c == vector_kernels.BEFORE_KICK_OFF:
-                    ref.analyse()
-            vector_kernels.cycle_stamina(*self._stamina)
-            kicked = sim.kicked_by
-            sim.kicked_by = frozenset()
-            sim.recorded_tackles.clear()
-            sim.cycle += 1
-            return self._python_end(env, sim, prev_mode, pbx, pby, kicked)
         vector_kernels.cycle_stamina(*self._stamina)
-        self.paths[vector_kernels.FAST] += 1
-        # the kernels' scalars back into the objects
+        kicked = sim.kicked_by
+        sim.kicked_by = frozenset()
+        sim.recorded_tackles.clear()
+        sim.cycle += 1
+        return self._python_end(env, sim, prev_mode, pbx, pby, kicked)
+
+    def _quiet_end(
+        self, env: SoccerParallelEnv, sim: Simulator, ref: Referee
+    ) -> tuple[tuple[int, int], bool, bool, list[float], dict[str, list[float]]]:
+        """After a cycle the kernels ran whole: their scalars back into the objects,
+        ``SoccerParallelEnv._settle`` of a quiet cycle (no goal, no touch, no end but
+        truncation; the kickable flags are the kernel's) and the rewards."""
+        bs, fk, tc = ref.ball_stuck_ref, ref.free_kick_ref, ref.touch_ref
         (
             _,
             sim.ball_holder,
@@ -1288,30 +1256,28 @@ class QuietCycle:
             fk.timer,
             tc.after_goal_time,
             fk.after_fault_time,
-        ) = ints[0].tolist()
+        ) = self.ints[0].tolist()
         sx, sy, px, py = self.flts[0].tolist()
         bs.last, tc.prev_ball = (sx, sy), (px, py)
-        touched = cr.touched
+        touched = ref.catch_ref.touched
         touched[0] = touched[1] = False
-        # SoccerParallelEnv._settle of a quiet cycle: no goal, no touch, no end but
-        # truncation; the kickable flags are the kernel's
         env._cycle = cycle
         m = env._match
         m.cycle = cycle
-        bx, by = pos[0].tolist()
+        pbx, pby = self.prev_ball[0].tolist()
+        bx, by = sim.pos[0].tolist()
         dx, dy = bx - pbx, by - pby
         ev = env._events
         ev.goal, ev.prev_ball, ev.ball = 0, (pbx, pby), (bx, by)
         ev.restarted = dx * dx + dy * dy > env._max_ball_step2
         ev.toucher, ev.possessor, ev.kicked = -1, m.possessor, frozenset()
         ev.possession = ev.prev_possession = possession
-        truncated = bool(self.truncated[0])
         if self.tables.kernel_rewards:
             total = self.rewards[0].tolist()
             values = dict(zip(self.reward_names, self.terms[:, 0].tolist()))
         else:
             total, values = env._rewards.compute(sim, ev)
-        return m.score, False, truncated, total, values
+        return m.score, False, bool(self.truncated[0]), total, values
 
     @staticmethod
     def _python_end(
