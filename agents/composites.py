@@ -58,9 +58,7 @@ def _velocity(
 
 
 def _impulse(ctx: MapContext, m: ActionMap, name: str) -> ActionMap:
-    fs = ctx.forbidden_sector() if ctx.cfg.use_forbidden_sector else 1.0
-    mask = fs * ctx.feasible() * ctx.own_goal_mask()
-    return filter_mask(m, mask, name)
+    return filter_mask(m, ctx.impulse_mask(), name)
 
 
 def moveto_specloc(ctx: MapContext, loc: np.ndarray, fused: bool = True) -> ActionMap:

@@ -576,7 +576,12 @@ class MapContext:
         """0 for impulses whose free ball would cross our own goal line between the
         posts (widened by ``own_goal_margin``) within the impulse horizon [design: a
         failed reception there is a goal]."""
-        return np.isinf(self.impulse()["own_goal"]).astype(np.float64)
+        out = self._cache.get("own_goal_mask")
+        if out is None:
+            out = self._cache["own_goal_mask"] = np.isinf(
+                self.impulse()["own_goal"]
+            ).astype(np.float64)
+        return out
 
     def m_eff(self) -> float:
         """The largest impulse the kick can give now."""
@@ -584,10 +589,26 @@ class MapContext:
         return max(0.0, m.maxpower * m.kick_power_rate * self.kick_factor())
 
     def feasible(self) -> np.ndarray:
-        """Impulse cells the kick can give (``m_k ≤ m_eff``), 0/1."""
-        return (self.igrid.mags[None, :] <= self.m_eff() + 1e-9) * np.ones(
-            self.igrid.shape
-        )
+        """Impulse cells the kick can give (``m_k ≤ m_eff``), 0/1 (kept for the cycle:
+        callers do not write into it)."""
+        out = self._cache.get("feasible")
+        if out is None:
+            out = self._cache["feasible"] = (
+                self.igrid.mags[None, :] <= self.m_eff() + 1e-9
+            ) * np.ones(self.igrid.shape)
+        return out
+
+    def impulse_mask(self) -> np.ndarray:
+        """The impulse composites' mask ``ForbiddenSector · Feasible · own-goal``
+        (``ForbiddenSector`` left out with ``use_forbidden_sector=False``), once per
+        cycle."""
+        out = self._cache.get("impulse_mask")
+        if out is None:
+            fs = self.forbidden_sector() if self.cfg.use_forbidden_sector else 1.0
+            out = self._cache["impulse_mask"] = (
+                fs * self.feasible() * self.own_goal_mask()
+            )
+        return out
 
     exact_opponents = (
         False  # per-opponent impulse reach times (inspection) or only their min
@@ -809,20 +830,28 @@ class MapContext:
         return self._imap(t, "KicktoTeam_all")
 
     def dont_kickto_team_all(self) -> ActionMap:
-        """MAV of DontKicktoTeam_j (reach times of the teammates, no reception checks)."""
-        reach = self.impulse()["reach"]
-        idx = [j for j in range(self.world.n_us) if j != self.k]
-        t = reach[idx].min(axis=0) if idx else np.full(self.igrid.shape, np.inf)
-        return ActionMap(
-            -weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoTeam_all"
-        )
+        """MAV of DontKicktoTeam_j (reach times of the teammates, no reception checks);
+        once per cycle (the composites share it and do not write into it)."""
+        out = self._cache.get("dont_team_all")
+        if out is None:
+            reach = self.impulse()["reach"]
+            idx = [j for j in range(self.world.n_us) if j != self.k]
+            t = reach[idx].min(axis=0) if idx else np.full(self.igrid.shape, np.inf)
+            out = self._cache["dont_team_all"] = ActionMap(
+                -weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoTeam_all"
+            )
+        return out
 
     def dont_kickto_opp_all(self) -> ActionMap:
-        reach = self.impulse()["reach"][self.world.n_us :]
-        t = reach.min(axis=0) if len(reach) else np.full(self.igrid.shape, np.inf)
-        return ActionMap(
-            -weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoOpp_all"
-        )
+        """MAV of DontKicktoOpp_k; once per cycle, as :meth:`dont_kickto_team_all`."""
+        out = self._cache.get("dont_opp_all")
+        if out is None:
+            reach = self.impulse()["reach"][self.world.n_us :]
+            t = reach.min(axis=0) if len(reach) else np.full(self.igrid.shape, np.inf)
+            out = self._cache["dont_opp_all"] = ActionMap(
+                -weights_from_times(t, self.cfg.tau), self.igrid, "DontKicktoOpp_all"
+            )
+        return out
 
 
 __all__ = ["MAX_TURN_CYCLES", "MapConfig", "MapContext"]
