@@ -43,6 +43,7 @@ from agents.world import World, build_world, build_worlds, layout_key, world_con
 from soccer_env import commands
 from soccer_env.observations import RelativeMode
 
+_hypot = np.hypot
 TOUCH_NOISE = 0.06  # ball velocity change beyond ball_rand·|v| that counts as a touch
 
 
@@ -289,13 +290,15 @@ class ActionMapPolicy(TeamPolicy):
         """Players (ours, theirs) who may have touched the ball in the last cycle: near
         it while its velocity changed beyond the ball noise."""
         m = self.model
-        if prev is None:
+        if prev is None or w.held_us or w.held_them or prev.n_them != w.n_them:
             return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
-        expected = prev.ball_vel * m.ball_decay
-        change = float(np.hypot(*(w.ball_vel - expected)))
-        speed = float(np.hypot(*prev.ball_vel))
-        moved = change > TOUCH_NOISE * speed + 0.03 and not (w.held_us or w.held_them)
-        if not moved or prev.n_them != w.n_them:
+        # the same float operations as on the arrays (hypot: numpy's, on floats)
+        pvx, pvy = prev.ball_vel.tolist()
+        wvx, wvy = w.ball_vel.tolist()
+        decay = m.ball_decay
+        change = float(_hypot(wvx - pvx * decay, wvy - pvy * decay))
+        speed = float(_hypot(pvx, pvy))
+        if not change > TOUCH_NOISE * speed + 0.03:
             return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
         reach = m.kickable_area + 0.2
         d_us, d_them = prev.ball_dists()

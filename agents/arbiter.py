@@ -197,12 +197,12 @@ class Situation:
     def mate_kickable(self) -> bool:
         """A teammate has the ball in its kickable area."""
         w = self.world
-        if "mates_kick" not in w._cache:
-            w._cache["mates_kick"] = (
-                w.ball_dists()[0] <= w.model.kickable_area
-            ) | w.us_kickable
-        kick = w._cache["mates_kick"]
-        return bool(kick.sum() - kick[self.k] > 0)
+        kick = w._cache.get("mates_kick_list")
+        if kick is None:
+            kick = w._cache["mates_kick_list"] = (
+                (w.ball_dists()[0] <= w.model.kickable_area) | w.us_kickable
+            ).tolist()
+        return sum(kick) - kick[self.k] > 0
 
     @property
     def self_min(self) -> float:
@@ -211,11 +211,11 @@ class Situation:
     @property
     def mate_min(self) -> float:
         """Fastest teammate to the ball, the locked set-piece taker left out."""
-        t = self.world.intercepts()[: self.world.n_us].copy()
+        t = self.world.intercepts()[: self.world.n_us].tolist()
         t[self.k] = math.inf
         if self.team.taker_lock >= 0:
             t[self.team.taker_lock] = math.inf
-        return float(t.min()) if t.size else math.inf
+        return float(min(t)) if t else math.inf
 
     @property
     def opp_min(self) -> float:
@@ -227,7 +227,8 @@ class Situation:
 
     @property
     def defloc_dist(self) -> float:
-        return float(math.hypot(*(self.defloc - self.ctx.p)))
+        (dx, dy), (px, py) = self.defloc.tolist(), self.ctx.p.tolist()
+        return float(math.hypot(dx - px, dy - py))
 
     def composite(self, name: str, *args) -> ActionMap:
         key = (name,) + tuple(

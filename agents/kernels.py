@@ -565,7 +565,15 @@ def impulse_table(
     n_groups = 0
     for q in range(n):
         n_groups = max(n_groups, group[q])
-    best = np.empty(n_groups + 1)
+    # the scans of one direction's K cells run interleaved (lane by lane, each lane
+    # exactly the scan of its cell), so that their latencies overlap
+    best = np.empty((n_groups + 1, K))
+    cvx = np.empty(K)
+    cvy = np.empty(K)
+    csp = np.empty(K)
+    lane_t = np.empty(K, dtype=np.int64)
+    lane_limit = np.empty(K, dtype=np.int64)
+    lanes = np.empty(K, dtype=np.int64)  # the cells still scanning, in cell order
     for i in range(D):
         ex = math.cos(body + dirs[i])
         ey = math.sin(body + dirs[i])
@@ -579,6 +587,9 @@ def impulse_table(
                 sp = ball_speed_max
             vel_out[i, k, 0] = vx
             vel_out[i, k, 1] = vy
+            cvx[k] = vx
+            cvy[k] = vy
+            csp[k] = sp
             # goal crossing (closed form on the straight, decaying path)
             goal_out[i, k] = INF
             if vx > 1e-9 and bx < goal_x:
@@ -600,37 +611,48 @@ def impulse_table(
                     if abs(yg) <= own_half and tg <= T:
                         own_out[i, k] = tg
             for g in range(n_groups + 1):
-                best[g] = INF
-            for oi in range(n):
-                q = order[oi]
+                best[g, k] = INF
+        for oi in range(n):
+            q = order[oi]
+            g = group[q]
+            # the player's constants (the same values as indexed in the scan)
+            real_q = realistic[q]
+            rad_q = radius[q]
+            shift_q = bonus[q] - delay[q]
+            cb_q, sb_q = cbs[q], sbs[q]
+            c1_q, s1_q, c2_q, s2_q = cap1[q], sin1[q], cap2[q], sin2[q]
+            half_speed_q = 0.5 * speeds[q]
+            active = 0
+            for k in range(K):
                 reach_out[q, i, k] = INF
-                g = group[q]
                 limit = T
-                if g > 0 and best[g] < INF:
-                    limit = int(best[g]) - 1
-                t = 1
-                while t <= limit:
+                if g > 0 and best[g, k] < INF:
+                    limit = int(best[g, k]) - 1
+                lane_limit[k] = limit
+                lane_t[k] = 1
+                if 1 <= limit:
+                    lanes[active] = k
+                    active += 1
+            while active > 0:
+                kept = 0
+                for li in range(active):
+                    k = lanes[li]
+                    t = lane_t[k]
+                    vx = cvx[k]
+                    vy = cvy[k]
                     qx = XP[q, t, 0]
                     qy = XP[q, t, 1]
-                    dx = bx + vx * fac[t] - qx
-                    dy = by + vy * fac[t] - qy
+                    ft = fac[t]
+                    dx = bx + vx * ft - qx
+                    dy = by + vy * ft - qy
                     dist = math.sqrt(dx * dx + dy * dy)
                     nt = 0
-                    if realistic[q]:
+                    if real_q:
                         nt = _turns_needed(
-                            dx,
-                            dy,
-                            dist,
-                            cbs[q],
-                            sbs[q],
-                            radius[q],
-                            cap1[q],
-                            sin1[q],
-                            cap2[q],
-                            sin2[q],
+                            dx, dy, dist, cb_q, sb_q, rad_q, c1_q, s1_q, c2_q, s2_q
                         )
-                    kk = t + bonus[q] - delay[q] - nt
-                    reach = radius[q] + (
+                    kk = t + shift_q - nt
+                    reach = rad_q + (
                         dd[kk]
                         if 0 < kk <= T + 1
                         else (0.0 if kk <= 0 else _dash_dist(table, kk, v_max))
@@ -638,16 +660,19 @@ def impulse_table(
                     f = dist - reach
                     if f <= 0.0:
                         reach_out[q, i, k] = t
-                        if g > 0 and t < best[g]:
-                            best[g] = t
-                        break
+                        if g > 0 and t < best[g, k]:
+                            best[g, k] = t
+                        continue
                     bound = (
-                        sp * (fac[min(t + 1, T)] - fac[t])
-                        + 2.0 * v_max
-                        + 0.5 * speeds[q]
+                        csp[k] * (fac[min(t + 1, T)] - ft) + 2.0 * v_max + half_speed_q
                     )
                     jump = int(f / max(bound, 1e-6))
                     t += max(1, jump)
+                    if t <= lane_limit[k]:
+                        lane_t[k] = t
+                        lanes[kept] = k
+                        kept += 1
+                active = kept
 
 
 @njit(cache=True)

@@ -146,6 +146,15 @@ def _igrid(n_dir: int, n_mag: int, m_max: float) -> ImpulseGrid:
     return ImpulseGrid(n_dir, n_mag, m_max)
 
 
+@functools.lru_cache(maxsize=16)
+def _impulse_fac(decay: float, T: int) -> np.ndarray:
+    """The impulse table's coasting factors ``(1 − decay^t)/(1 − decay)``, t = 0..T
+    (read-only, shared)."""
+    fac = (1.0 - decay ** np.arange(T + 1)) / (1.0 - decay)
+    fac.flags.writeable = False
+    return fac
+
+
 _VC_CONSTANTS: dict[tuple[int, int, int], tuple] = {}
 
 
@@ -206,7 +215,11 @@ class MapContext:
     # ----------------------------------------------------------------------- helpers
     @property
     def d_ball(self) -> float:
-        return float(math.hypot(*(self.world.ball - self.p)))
+        d = self._cache.get("d_ball")
+        if d is None:
+            (bx, by), (px, py) = self.world.ball.tolist(), self.p.tolist()
+            d = self._cache["d_ball"] = float(math.hypot(bx - px, by - py))
+        return d
 
     @property
     def kickable(self) -> bool:
@@ -684,7 +697,7 @@ class MapContext:
             own_goal,
             vel,
         )
-        fac = (1.0 - m.ball_decay ** np.arange(T + 1)) / (1.0 - m.ball_decay)
+        fac = _impulse_fac(m.ball_decay, T)
         self._cache["impulse"] = out = {
             "vel": vel,
             "reach": reach,

@@ -24,6 +24,7 @@ from soccer_env.params import HALF_LENGTH, PENALTY_AREA_LENGTH, PENALTY_AREA_WID
 BALL_HORIZON = 100
 # the play modes of the observation's one-hot block, by index (as build_worlds reads it)
 _MODE_NAMES = list(REL_MODES)
+_MODE_MEMBERS = [RelativeMode.parse(name) for name in _MODE_NAMES]
 # the own penalty area as in_penalty_area tests one point: x_hi, x_lo, |y| max
 _AREA = np.array(
     [
@@ -385,7 +386,7 @@ def build_worlds(
         out.append(
             World(
                 model=model,
-                mode=_MODE_NAMES[mode_l[t]],
+                mode=_MODE_MEMBERS[mode_l[t]],
                 ball=ball[t],
                 ball_vel=ball_vel[t],
                 us_pos=us_pos[t, :n],
