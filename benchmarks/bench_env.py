@@ -4,7 +4,10 @@ For the 1v1, 3v3 and 11v11 scenarios (referee on, as the scenarios ship) this pr
 steps per second of ``SoccerParallelEnv.step`` driven by random actions (uniform in the
 action space, drawn before the timed loop; no rendering), and in the same run the cycles
 per second of a bare ``Simulator`` of the same size (``act`` + ``step`` with random
-commands of the same mix, no referee, no observations). Episodes that end are reset
+commands of the same mix, no referee, no observations). The env runs its quiet cycles
+with the batched env's compiled kernels (``soccer_env.vector_env.QuietCycle``; with
+``referee=False`` it runs the Python cycle throughout); the bare simulator is the Python
+``Simulator`` as it ships, so the env can pass it. Episodes that end are reset
 inside the timed loop (the reset time counts). The three are timed interleaved (env,
 env without referee, bare sim, repeated seven times, ``steps / 7`` steps each) and each
 figure is the best of its seven runs, timed by this thread's CPU time
@@ -161,8 +164,9 @@ def main() -> None:
         )
         print(f"{sc:<10}{rate:>14,.0f}{rate_nr:>18,.0f}{sim:>15,.0f}{rate / sim:>9.0%}")
     print(
-        "(env: SoccerParallelEnv.step with the scenario's referee; bare sim: "
-        "Simulator.act + step with the same commands, no referee, no observations)"
+        "(env: SoccerParallelEnv.step with the scenario's referee, quiet cycles "
+        "compiled; bare sim: Simulator.act + step with the same commands, no referee, "
+        "no observations)"
     )
 
 
