@@ -1086,6 +1086,20 @@ def obstacle_paths(P, U, t, f, decay, speed_max, out):
 
 
 @njit(cache=True)
+def vc_shared(
+    P, U, t, f, decay, speed_max, v_max, h, obs_r, cull_margin, paths_out, cull_out
+):
+    """What every velocity composite of one world shares: the players' obstacle paths
+    (:func:`obstacle_paths`, into ``paths_out``) and their cull distances
+    ``(v_max + |u|/decay)·h + obs_r + cull_margin`` (``cull_out``; the same arithmetic
+    as the numpy form, hypot included)."""
+    obstacle_paths(P, U, t, f, decay, speed_max, paths_out)
+    for q in range(P.shape[0]):
+        cull_out[q] = (v_max + np.hypot(U[q, 0], U[q, 1]) / decay) * h + obs_r
+        cull_out[q] = cull_out[q] + cull_margin
+
+
+@njit(cache=True)
 def team_worlds(O, teams, uidx, layout, consts, table, f_ball):
     """The world models of several teams from their stacked "full" observations, in one
     pass: the arithmetic of ``FullObservation.decode`` + :func:`agents.world.build_world`

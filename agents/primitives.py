@@ -489,14 +489,36 @@ class MapContext:
         h = c.avoid_horizon + MAX_TURN_CYCLES
         shared = w._cache.get(("vc_shared", h))
         if shared is None:
-            paths = np.ascontiguousarray(self.player_paths(h))
-            vel = w.all_vel
             obs_r = 2.0 * m.player_size + c.player_radius_margin
-            cull = (
-                (m.v_max + np.hypot(vel[:, 0], vel[:, 1]) / m.player_decay) * h
-                + obs_r
-                + c.cull_margin
-            )
+            vel = np.ascontiguousarray(w.all_vel)
+            n = len(vel)
+            paths = w._cache.get(("ppaths", h))
+            if paths is None:  # the paths and the culls in one compiled call
+                paths = np.empty((n, h + 1, 2))
+                cull = np.empty(n)
+                t, f = coast_steps(h, m.player_decay)
+                kernels.vc_shared(
+                    np.ascontiguousarray(w.all_pos),
+                    vel,
+                    t,
+                    f,
+                    m.player_decay,
+                    m.player_speed_max,
+                    m.v_max,
+                    h,
+                    obs_r,
+                    c.cull_margin,
+                    paths,
+                    cull,
+                )
+                w._cache[("ppaths", h)] = paths
+            else:
+                paths = np.ascontiguousarray(paths)
+                cull = (
+                    (m.v_max + np.hypot(vel[:, 0], vel[:, 1]) / m.player_decay) * h
+                    + obs_r
+                    + c.cull_margin
+                )
             use_opp = np.zeros(len(paths), dtype=bool)
             use_opp[w.n_us :] = True
             bpath = np.ascontiguousarray(
@@ -763,8 +785,11 @@ class MapContext:
     def kickto_goal(self) -> ActionMap:
         return self._imap(self.impulse()["goal"], "KicktoGoal")
 
-    def _reception_ok(self, t: np.ndarray) -> np.ndarray:
-        at = self.ball_at(t)
+    def _reception_ok(self, t: np.ndarray, at: np.ndarray | None = None) -> np.ndarray:
+        """Kicked balls received inside the pitch at times ``t`` (``at``: their
+        positions then, :meth:`ball_at` of ``t``, if already known)."""
+        if at is None:
+            at = self.ball_at(t)
         return (np.abs(at[..., 0]) <= HALF_LENGTH) & (np.abs(at[..., 1]) <= HALF_WIDTH)
 
     def kickto_team(self, j: int) -> ActionMap:
@@ -802,7 +827,7 @@ class MapContext:
         ok = (
             (progress >= c.near_min_progress)
             & (t <= c.near_max_time)
-            & self._reception_ok(t)
+            & self._reception_ok(t, at)
         )
         return self._imap(np.where(ok, t, np.inf), "KickNear")
 
