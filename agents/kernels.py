@@ -1100,6 +1100,25 @@ def vc_shared(
 
 
 @njit(cache=True)
+def far_times(bx, by, vel, fac, goal_x, goal_y, d0, progress, out):
+    """KickFar's times: per impulse cell the first step t at which the kicked ball
+    ``b + v'·fac[t]`` is ``progress`` m nearer the goal ``(goal_x, goal_y)`` than the
+    ball now (``d0`` away), ``inf`` if never within ``fac``; the same arithmetic as the
+    numpy form of :meth:`agents.primitives.MapContext.kick_far`."""
+    for i in range(vel.shape[0]):
+        for k in range(vel.shape[1]):
+            vx = vel[i, k, 0]
+            vy = vel[i, k, 1]
+            out[i, k] = INF
+            for t in range(fac.shape[0]):
+                x = bx + vx * fac[t]
+                y = by + vy * fac[t]
+                if d0 - np.hypot(x - goal_x, y - goal_y) >= progress:
+                    out[i, k] = t
+                    break
+
+
+@njit(cache=True)
 def team_worlds(O, teams, uidx, layout, consts, table, f_ball):
     """The world models of several teams from their stacked "full" observations, in one
     pass: the arithmetic of ``FullObservation.decode`` + :func:`agents.world.build_world`

@@ -835,13 +835,21 @@ class MapContext:
         """KickFar: the time at which the ball has made ``far_progress`` m towards the goal."""
         c = self.cfg
         imp = self.impulse()
-        fac = imp["fac"]
         goal = np.array([HALF_LENGTH, 0.0])
         d0 = float(np.hypot(*(self.world.ball - goal)))
-        B = self.world.ball + imp["vel"][:, :, None, :] * fac[None, None, :, None]
-        prog = d0 - np.hypot(B[..., 0] - goal[0], B[..., 1] - goal[1])
-        ok = prog >= c.far_progress
-        t = np.where(ok.any(-1), ok.argmax(-1).astype(np.float64), np.inf)
+        bx, by = self.world.ball.tolist()
+        t = np.empty(self.igrid.shape)
+        kernels.far_times(
+            bx,
+            by,
+            imp["vel"],
+            imp["fac"],
+            HALF_LENGTH,
+            0.0,
+            d0,
+            float(c.far_progress),
+            t,
+        )
         return self._imap(t, "KickFar")
 
     def dont_kickto_goal(self) -> ActionMap:
