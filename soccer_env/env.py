@@ -452,6 +452,14 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self._quiet = QuietCycle(self) if QuietCycle.supports(self) else False
         return self._quiet
 
+    def _python_cycle(self) -> SoccerParallelEnv:
+        """Make every later step of this env run the Python phases, never the compiled
+        quiet cycle (for good: ``reset`` and ``set_state`` keep it so; a pickled copy
+        does not). The reference the compiled paths, the single env's and the batched
+        env's, are tested against (``tests/test_vector_env.py``). Returns the env."""
+        self._quiet = False
+        return self
+
     # ------------------------------------------------------------------------------------
     # the phases of step() (the batched env, soccer_env.vector_env, runs _act and _settle
     # per match around its own batched simulator step)

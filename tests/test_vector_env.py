@@ -14,6 +14,16 @@ import soccer_env
 from soccer_env.vector_env import STATE_ARRAYS, vector_env
 
 
+def reference_env(scenario: str, **overrides):
+    """A single env that steps by its Python phases throughout: the reference. (A plain
+    ``parallel_env`` runs its quiet cycles through the batched env's compiled kernels,
+    so a comparison with it would not see a kernel that breaks a rule of the Python
+    code.)"""
+    env = soccer_env.parallel_env(scenario, **overrides)._python_cycle()
+    assert env._quiet is False
+    return env
+
+
 def compare(
     scenario: str,
     n_envs: int,
@@ -28,7 +38,7 @@ def compare(
     bitwise at every cycle. Returns the play modes seen; ``events`` gets the kinds of
     the single envs' referee messages (``kick_in_l``, ``goal_l``, ``drop_ball``, ...)."""
     venv = vector_env(scenario, num_envs=n_envs, **overrides)
-    singles = [soccer_env.parallel_env(scenario, **overrides) for _ in range(n_envs)]
+    singles = [reference_env(scenario, **overrides) for _ in range(n_envs)]
     agents = venv.agents
     obs, info = venv.reset(seed=seed)
     for m, e in enumerate(singles):
@@ -86,6 +96,7 @@ def compare(
     assert ends > 0 or "max_cycles" not in overrides
     for e in singles:
         _messages(e, events)
+        assert e._quiet is False  # the reference stayed on the Python phases
     return modes
 
 
@@ -149,7 +160,7 @@ def test_per_match_seeds():
     assert np.array_equal(a[0], a[1])
     b, _ = venv.reset(seed=7)  # seeds 7 and 8
     assert np.array_equal(b[0], a[0])
-    one = soccer_env.parallel_env("1v1")
+    one = reference_env("1v1")
     o, _ = one.reset(seed=8)
     assert np.array_equal(b[1], np.stack([o[x] for x in one.possible_agents]))
 
