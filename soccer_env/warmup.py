@@ -1,9 +1,10 @@
 """numba's cache: where it goes, whether it is filled, and ``soccer warmup`` filling it.
 
 The kernels (:mod:`soccer_env.kernels`, :mod:`soccer_env.obs_kernels`,
-:mod:`soccer_env.see_kernels`, and the modules
-of packages built on this one) are compiled with ``cache=True``: the first run compiles
-them (about 30 s), every later one loads machine code from the cache.
+:mod:`soccer_env.see_kernels`, :mod:`soccer_env.vector_kernels` — the batched env's cycle,
+which the single env runs its quiet cycles through too — and the modules of packages
+built on this one) are compiled with ``cache=True``: the first run compiles them (about
+a minute), every later one loads machine code from the cache.
 
 Where the cache goes (:func:`cache_dir`, applied by :func:`configure_cache` when
 ``soccer_env`` is imported, before numba compiles anything):
@@ -19,9 +20,10 @@ Where the cache goes (:func:`cache_dir`, applied by :func:`configure_cache` when
 print :data:`COMPILING` once (the ``soccer`` command line turns it on: a command that
 finds the cache empty says what it is doing instead of a progress bar stuck at 0 %).
 :func:`cold_kernels` names the compiled functions of some modules whose cache holds no
-machine code for the current sources; :func:`compile_env_kernels` plays short matches
-with random commands (referee on and off) so that the env's kernels get compiled;
-:func:`main` is ``soccer warmup``'s engine (the CLI adds the teams' kernels).
+machine code for the current sources; :func:`compile_env_kernels` plays short single
+and batched matches with random commands (referee on and off, both action kinds, both
+collision models) so that the env's kernels get compiled for the argument types they
+are called with; :func:`main` is ``soccer warmup``'s engine (the CLI adds the teams' kernels).
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ ENV_KERNEL_MODULES = (
     "soccer_env.kernels",
     "soccer_env.obs_kernels",
     "soccer_env.see_kernels",
+    "soccer_env.vector_kernels",
 )
 #: what the CLI prints before compiling
 COMPILING = "compiling kernels, once per install (~30 s)…"
@@ -185,23 +188,45 @@ def where(module_names: Iterable[str] = ENV_KERNEL_MODULES) -> list[str]:
     return sorted(dirs)
 
 
+#: the single-env matches :func:`compile_env_kernels` plays (3v3, overrides): the
+#: compiled quiet cycle (referee on, full observation), the Python cycle (referee off),
+#: the see observation, discrete actions, the pymunk collision model
+WARMUP_SINGLE: tuple[dict[str, Any], ...] = (
+    {"referee": True, "obs_kind": "full"},
+    {"referee": False, "obs_kind": "full"},
+    {"referee": True, "obs_kind": "see"},
+    {"action_kind": "discrete"},
+    {"collision_model": "pymunk"},
+)
+#: the batched-env runs (3v3, two matches, overrides): both action kinds (the batched
+#: env calls the cycle's kernels with its own array types, apart from the single env's)
+WARMUP_BATCHED: tuple[dict[str, Any], ...] = ({}, {"action_kind": "discrete"})
+
+
 def compile_env_kernels(cycles: int = 60) -> None:
-    """Play short 3v3 matches (referee on and off, and with the see observation kind)
-    with random commands, seed 0."""
+    """Play short 3v3 matches with random commands, seed 0: single envs
+    (:data:`WARMUP_SINGLE`, each to its end at ``cycles``) and batched envs of two
+    matches (:data:`WARMUP_BATCHED`, ``cycles`` steps through an automatic reset)."""
     import numpy as np
 
     import soccer_env
+    from soccer_env.vector_env import vector_env
 
-    for referee, obs_kind in ((True, "full"), (False, "full"), (True, "see")):
-        env = soccer_env.parallel_env(
-            "3v3", max_cycles=cycles, referee=referee, obs_kind=obs_kind
-        )
+    for overrides in WARMUP_SINGLE:
+        env = soccer_env.parallel_env("3v3", max_cycles=cycles, **overrides)
         env.reset(seed=0)
         rng = np.random.default_rng(0)
         while env.agents:
             env.action_space(env.agents[0]).seed(int(rng.integers(1 << 31)))
             env.step({a: env.action_space(a).sample() for a in env.agents})
         env.close()
+    for overrides in WARMUP_BATCHED:
+        venv = vector_env("3v3", num_envs=2, max_cycles=cycles // 2, **overrides)
+        venv.reset(seed=0)
+        venv.action_space.seed(0)
+        for _ in range(cycles):
+            venv.step(venv.action_space.sample())
+        venv.close()
 
 
 def main(
@@ -244,6 +269,8 @@ __all__ = [
     "COMPILING",
     "ENV_KERNEL_MODULES",
     "OWN_PACKAGES",
+    "WARMUP_BATCHED",
+    "WARMUP_SINGLE",
     "announce_compilation",
     "cache_dir",
     "cold_kernels",

@@ -3,8 +3,11 @@ the sources, the first compilation announced once, ``soccer warmup``."""
 
 from __future__ import annotations
 
+import functools
 import io
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numba
@@ -107,11 +110,23 @@ def test_cache_hits_are_not_announced():
 
 
 def test_the_env_kernels_are_cached_and_located():
-    """After the suite's first matches every env kernel module has a cache."""
+    """After the warm-up matches every env kernel has machine code in its cache, the
+    batched env's (which the single env's quiet cycle runs) among them."""
+    assert "soccer_env.vector_kernels" in warmup.ENV_KERNEL_MODULES
     warmup.compile_env_kernels(cycles=5)
     dirs = warmup.where()
     assert dirs and all(Path(d).is_dir() for d in dirs)
     assert warmup.cold_kernels([]) == []
+    assert warmup.cold_kernels() == []
+
+
+#: a fresh process: the warm-up matches, then the env kernels still cold, one a line
+WARM_UP = """
+from soccer_env import warmup
+
+warmup.compile_env_kernels(cycles=20)
+print("\\n".join(warmup.cold_kernels()))
+"""
 
 
 @pytest.mark.parametrize("argv", [["--help"]])
@@ -120,3 +135,58 @@ def test_warmup_help(argv, capsys):
         warmup.main(argv)
     assert exc.value.code == 0
     assert "soccer warmup" in capsys.readouterr().out
+
+
+#: a fresh process: the env kernels that compile (not load from the cache) while single
+#: and batched envs play, printed one a line
+_COMPILED_IN_PLAY = """
+from numba.core import event
+
+compiled = []
+
+
+class Seen(event.Listener):
+    def on_start(self, ev):
+        f = getattr((ev.data or {}).get("dispatcher"), "py_func", None)
+        if f is not None and f.__module__.startswith("soccer_env."):
+            compiled.append(f"{f.__module__}.{f.__name__}")
+
+    def on_end(self, ev):
+        pass
+
+
+event.register("numba:compile", Seen())
+import soccer_env
+from soccer_env.vector_env import vector_env
+
+for scenario in ("1v1", "11v11"):
+    for kind in ("commands", "discrete"):
+        env = soccer_env.parallel_env(scenario, action_kind=kind, max_cycles=20)
+        env.reset(seed=1)
+        while env.agents:
+            env.step({a: env.action_space(a).sample() for a in env.agents})
+        assert kind == "discrete" or env._quiet, "the compiled quiet cycle did not run"
+        venv = vector_env(scenario, num_envs=3, action_kind=kind, max_cycles=10)
+        venv.reset(seed=1)
+        for _ in range(25):
+            venv.step(venv.action_space.sample())
+print("\\n".join(sorted(set(compiled))))
+"""
+
+
+@pytest.mark.slow
+def test_after_warmup_no_env_kernel_compiles_in_play(tmp_path):
+    """In an empty cache, :func:`warmup.compile_env_kernels` compiles every env kernel
+    for the argument types play uses: afterwards a fresh process playing 1v1 and 11v11,
+    single (the compiled quiet cycle) and batched, both action kinds, compiles none.
+    (About a minute of compilation.)"""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    run = functools.partial(
+        subprocess.run, capture_output=True, text=True, env=env, timeout=900
+    )
+    warm = run([sys.executable, "-c", WARM_UP])
+    assert warm.returncode == 0, warm.stderr
+    assert warm.stdout.split() == [], f"still cold after warm-up: {warm.stdout}"
+    play = run([sys.executable, "-c", _COMPILED_IN_PLAY])
+    assert play.returncode == 0, play.stderr
+    assert play.stdout.split() == [], f"compiled in play after warm-up: {play.stdout}"
