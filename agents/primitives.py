@@ -663,22 +663,24 @@ class MapContext:
         w, m, c, g = self.world, self.model, self.cfg, self.igrid
         n_us, n_them = w.n_us, w.n_them
         n = n_us + n_them
-        own = np.concatenate([np.ones(n_us, bool), np.zeros(n_them, bool)])
+        own = np.zeros(n, bool)
+        own[:n_us] = True
         pos = np.ascontiguousarray(w.all_pos)
-        goalie = np.concatenate([w.us_goalie, w.them_goalie])
-        in_area = (
-            np.where(
-                own, in_penalty_area(pos, own=True), in_penalty_area(pos, own=False)
-            )
-            & goalie
-        )
+        # per player (ours, then theirs): the reach radius — a goalie in its own
+        # penalty area (the one-point test, the same floats as the array test) reaches
+        # the catch distance —, the bonus cycles and the group
         catch = max(m.catch_reach, m.kickable_area)
-        radius = np.where(own, m.kickable_area - c.mate_radius_margin, m.kickable_area)
-        radius = np.where(in_area, catch, radius).astype(np.float64)
-        bonus = np.where(own, 0, c.opp_bonus).astype(np.int64)
+        mate_r = m.kickable_area - c.mate_radius_margin
+        goalie = w.us_goalie.tolist() + w.them_goalie.tolist()
+        radius_l = [mate_r] * n_us + [m.kickable_area] * n_them
+        for q in range(n):
+            if goalie[q] and in_penalty_area(pos[q], own=q < n_us):
+                radius_l[q] = catch
+        radius = np.array(radius_l, dtype=np.float64)
+        bonus = np.array([0] * n_us + [c.opp_bonus] * n_them, dtype=np.int64)
         delay = np.zeros(n, dtype=np.int64)
         delay[self.k] = 1
-        group = np.where(own, 0, 0 if exact else 1).astype(np.int64)
+        group = np.array([0] * n_us + [0 if exact else 1] * n_them, dtype=np.int64)
         T = c.impulse_horizon
         reach = np.empty((n,) + g.shape)
         goal = np.empty(g.shape)
