@@ -1,6 +1,6 @@
 """The single env's compiled quiet cycle (``soccer_env.vector_env.QuietCycle``) is bitwise
-its Python cycle: the same env with the compiled path switched off (``env._quiet =
-False``) gives the same observations, rewards, reward terms, ends, infos, simulator
+its Python cycle: the same env with the compiled path switched off (``env._python_cycle()``)
+gives the same observations, rewards, reward terms, ends, infos, simulator
 state, referee state and random stream at every cycle, through resets, set plays,
 stoppages, goals and half time; snapshots restore into it; configurations it does not
 run take the Python cycle. The long comparisons are marked slow."""
@@ -84,8 +84,7 @@ def compare(
     ``policy(batch_of_one, rng)[0]``) and assert they agree bitwise at every cycle.
     Returns the cycles by path (``QuietCycle.paths``) and the play modes seen."""
     fast = soccer_env.parallel_env(scenario, **overrides)
-    slow = soccer_env.parallel_env(scenario, **overrides)
-    slow._quiet = False  # the Python cycle throughout
+    slow = soccer_env.parallel_env(scenario, **overrides)._python_cycle()
     agents = fast.possible_agents
     _same_step(fast.reset(seed=seed), slow.reset(seed=seed), "reset")
     discrete = fast.config.action_kind == "discrete"
@@ -209,8 +208,7 @@ def test_snapshots_restore_into_the_compiled_cycle():
     """``set_state`` gives the env a new Simulator: the compiled cycle follows it, and
     the restored run is the Python run restored from the same snapshot."""
     env = soccer_env.parallel_env("1v1", max_cycles=1000)
-    twin = soccer_env.parallel_env("1v1", max_cycles=1000)
-    twin._quiet = False
+    twin = soccer_env.parallel_env("1v1", max_cycles=1000)._python_cycle()
     agents = env.possible_agents
     rng = np.random.default_rng(5)
     acts = [
