@@ -28,19 +28,26 @@ What is batched:
   ``scoring``, ``ball_progress``, ``possession``, ``first_touch`` (``settle_fast``) of a
   cycle in which the referee only counts — play_on, a set play waiting for its kick
   (kick-off, kick-in, free kick, corner kick, indirect free kick), the waits after a goal
-  and after a free-kick fault.
+  and after a free-kick fault;
+* one referee event, compiled: the stuck ball's drop ball in play_on (``BallStuckRef``:
+  the ball still for ``drop_ball_time`` cycles; ``vector_kernels._drop_ball``: the ball
+  placed, the players cleared from it, the modes' hooks), unless its clearing leaves
+  players overlapping. Such a match-step stays ``FAST``; what the referee's Python state
+  keeps of it (its messages, the hooks' attributes) is set after the kernel
+  (``venv.compiled_events`` counts them). Under random actions these were 76 % (1v1) and
+  over 99 % (11v11) of the match-steps that left the compiled cycle.
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
 a kick taken, a tackle with a chance, a catch within reach, an allowed move, the ball
-touching a player or leaving the field, half time or time over, a stuck ball's drop, a
-set play's clearing, kick or timeout, a player beyond the field's margin, and every other
+touching a player or leaving the field, half time or time over, a stuck ball's drop
+whose clearing has collisions to resolve, a set play's clearing, kick or timeout, a player beyond the field's margin, and every other
 play mode (goal kicks, offside, catch faults, fouls, back passes, before the kick-off) — from
 the first point where it differs from the quiet cycle, so the result is the single env's.
 Also every cycle of a configuration the compiled referee does not know (``referee=False``,
 ``illegal_defense_number > 0``), and the reward terms other than those four
 (``checkpoints``). ``venv.fallbacks`` counts the match-steps by the path they took
-(``vector_kernels.FAST``, ``SLOW_KICK``, ``SLOW_COMMAND``, ``SLOW_REFEREE``); under random
-actions 1–5 % of match-steps leave the compiled cycle.
+(``vector_kernels.FAST``, ``SLOW_KICK``, ``SLOW_COMMAND``, ``SLOW_REFEREE``);
+``benchmarks/vector_env_events.py`` sorts them by the referee's event.
 
 A match's ``get_state``/``set_state`` are not supported inside a vector env (a restored
 simulator would leave the batched arrays and tables). The kernels are compiled once per
@@ -161,6 +168,26 @@ def _act_rest(
             sim._catch(int(i), float(a0[i]))
         elif k == MOVE:
             sim._move(int(i), float(a0[i]), float(a1[i]))
+
+
+_DROP_MESSAGES = (str(PlayMode.DROP_BALL), str(PlayMode.PLAY_ON))
+
+
+def _dropped(ref: Referee) -> None:
+    """After the kernel's drop ball (``vector_kernels.EV_DROP_BALL``): what
+    ``Referee.award_drop_ball`` changes of the referee's Python state — the hooks of the
+    drop_ball and play_on modes (no offside candidates, no set-play taker, no goal
+    kicks, no last toucher, no passers) and the two messages; the kernel did the rest
+    (the ball, the clearing, the timer, the kick-off side, the stuck counter)."""
+    ref.offside_ref.candidates = []
+    fk = ref.free_kick_ref
+    fk.kick_taken_flag = False
+    fk.goal_kick_count = 0
+    ref.touch_ref.last_touched = -1
+    cr = ref.catch_ref
+    cr.last_passer = cr.before_last_passer = -1
+    t = ref.sim.time
+    ref.messages.extend((t, msg) for msg in _DROP_MESSAGES)
 
 
 class _Tables:
@@ -326,6 +353,10 @@ class SoccerVectorEnv:
             e._kind, e._a0, e._a1 = self._kind[m], self._a0[m], self._a1[m]
             vector_match.attach_env(e, self._ints[m], self._kickable[m])
         self._slow = np.zeros(n_envs, dtype=np.int64)
+        self._events = np.zeros(n_envs, dtype=np.int64)
+        #: the referee's events the compiled cycle ran (match-steps that stayed ``FAST``),
+        #: by kind, summed over the steps so far
+        self.compiled_events: dict[str, int] = {"drop_ball": 0}
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
         self._referee_fast = bool(cfg.referee and p.illegal_defense_number == 0)
@@ -694,6 +725,8 @@ class SoccerVectorEnv:
             st["collided"],
             st["pos"],
             st["vel"],
+            st["acc"],
+            pr.size,
             prev_ball,
             self._kickable,
             self._cand,
@@ -722,8 +755,14 @@ class SoccerVectorEnv:
             rewards,
             terms,
             truncated,
+            self._events,
         )
         self.fallbacks += np.bincount(slow, minlength=4)
+        if self._events.any():  # events the kernel ran: the referee's Python state
+            dropped = np.flatnonzero(self._events == vector_kernels.EV_DROP_BALL)
+            self.compiled_events["drop_ball"] += len(dropped)
+            for m in dropped.tolist():
+                _dropped(cast(Referee, sims[m].referee))
         slow_matches = np.flatnonzero(slow).tolist()
         for m in slow_matches:  # the held ball, the referee and the clock, its own code
             sim = sims[m]
@@ -930,6 +969,7 @@ class QuietCycle:
         self.rewards = np.zeros((1, n))
         self.terms = np.zeros((len(env._rewards.weights), 1, n))
         self.truncated = np.zeros(1, dtype=bool)
+        self.events = np.zeros(1, dtype=np.int64)
         self.addr = np.zeros(1, dtype=np.uint64)
         self.reward_names = tuple(env._rewards.weights)
         self.sim: Simulator | None = None
@@ -938,6 +978,8 @@ class QuietCycle:
         #: cycles by the path they took (``vector_kernels.FAST``, ``SLOW_KICK``,
         #: ``SLOW_COMMAND``, ``SLOW_REFEREE``: where the Python code took over)
         self.paths = [0, 0, 0, 0]
+        #: of the ``FAST`` cycles, those with a drop ball the kernels ran
+        self.events_run = 0
 
     @staticmethod
     def supports(env: SoccerParallelEnv) -> bool:
@@ -998,6 +1040,7 @@ class QuietCycle:
             self.rewards,
             self.terms,
             self.truncated,
+            self.events,
             env._match.kickable[None],
             self.addr,
             vector_kernels.NEXT_DOUBLE_ADDRESS,
@@ -1252,7 +1295,7 @@ class QuietCycle:
             possession,
             _,
             bs.counter,
-            _,
+            ref.kick_off_side,
             fk.timer,
             tc.after_goal_time,
             fk.after_fault_time,
@@ -1261,6 +1304,9 @@ class QuietCycle:
         bs.last, tc.prev_ball = (sx, sy), (px, py)
         touched = ref.catch_ref.touched
         touched[0] = touched[1] = False
+        if self.events[0] == vector_kernels.EV_DROP_BALL:
+            self.events_run += 1
+            _dropped(ref)
         env._cycle = cycle
         m = env._match
         m.cycle = cycle

@@ -29,7 +29,14 @@ from soccer_env import kernels
 from soccer_env import obs_kernels
 from soccer_env.geometry import DEG2RAD
 from soccer_env.kernels import njit
-from soccer_env.params import CENTER_CIRCLE_R, HALF_LENGTH
+from soccer_env.params import (
+    CENTER_CIRCLE_R,
+    EPS,
+    HALF_LENGTH,
+    HALF_WIDTH,
+    PENALTY_AREA_LENGTH,
+    PENALTY_AREA_WIDTH,
+)
 from soccer_env import vector_match
 
 #: the C function behind ``Generator.random()`` for PCG64 (the same for every instance)
@@ -59,6 +66,12 @@ AFTER_FREE_KICK_FAULT_WAIT = 30  # referee.AFTER_FREE_KICK_FAULT_WAIT
 CLEAR_PLAYER_TIME = (
     5  # referee.CLEAR_PLAYER_TIME: clearing in the last cycles of a wait
 )
+PEN_X = HALF_LENGTH - PENALTY_AREA_LENGTH  # referee.PEN_X
+PEN_Y = PENALTY_AREA_WIDTH / 2  # referee.PEN_Y
+CLEAR_TRIES = 10  # Referee.clear_players_from_ball: rounds of moving and collisions
+# the referee's events the compiled cycle ran itself (``events[m]`` after settle_fast):
+# none, the stuck ball's drop ball (BallStuckRef: drop_ball, play_on)
+NO_EVENT, EV_DROP_BALL = range(2)
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
@@ -582,6 +595,92 @@ def _place_in_field(pos, max_x, max_y):
 
 
 @njit(cache=True)
+def _circle_edge(cx, cy, r, x, y):
+    """``areas.circle_edge`` (``CArea::nearestEdge``)."""
+    dx, dy = x - cx, y - cy
+    if dx == 0.0 and dy == 0.0:
+        dx, dy = EPS, EPS
+    k = r / math.sqrt(dx * dx + dy * dy)
+    return cx + dx * k, cy + dy * k
+
+
+@njit(cache=True)
+def _drop_ball(pos, vel, acc, collided, size, psize, max_x, max_y):
+    """``Referee.award_drop_ball`` at the ball's position in a play_on cycle whose ball is
+    free (``BallStuckRef``), if its clearing resolves no collision; False (nothing
+    changed) if it would: the caller runs the referee's own code then.
+
+    In the referee's order: the ball truncated to the pitch and moved out of both penalty
+    areas, put there at rest (``place_ball``); the drop_ball mode's
+    ``clearPlayersFromBall(NEUTRAL)`` — every player within the centre-circle radius (+
+    his size) of the ball onto that circle (+ 1e-5), at rest, kept in the field
+    (``max_x``, ``max_y``: the pitch + its margin), in up to ``CLEAR_TRIES`` rounds, each
+    followed by ``Simulator.collisions``, which, with nothing overlapping, only clears the
+    collision flags (an overlap would draw random numbers and may touch the ball: refused
+    here); then ``placePlayersInField``. The mode changes, the referee's hooks and
+    messages are the caller's (``NEUTRAL`` kick-off side, timer −1, no offside
+    candidates)."""
+    n = psize.shape[0]
+    x = min(max(pos[0, 0], -HALF_LENGTH), HALF_LENGTH)  # truncate_to_pitch
+    y = min(max(pos[0, 1], -HALF_WIDTH), HALF_WIDTH)
+    if x <= -PEN_X and abs(y) <= PEN_Y:  # move_out_of_penalty(NEUTRAL)
+        x = -PEN_X + EPS
+        y = PEN_Y + EPS if y > 0 else -(PEN_Y + EPS)
+    if x >= PEN_X and abs(y) <= PEN_Y:
+        x = PEN_X - EPS
+        y = PEN_Y + EPS if y > 0 else -(PEN_Y + EPS)
+    p = pos.copy()
+    p[0, 0] = x
+    p[0, 1] = y
+    bx, by = x, y
+    clear = CENTER_CIRCLE_R
+    at_corner = abs(bx) > max_x - clear and abs(by) > max_y - clear
+    placed = np.zeros(n, dtype=np.bool_)
+    cleared = False
+    for _ in range(CLEAR_TRIES):
+        moved = False
+        for j in range(n):
+            px, py = p[1 + j, 0], p[1 + j, 1]
+            r = clear + psize[j]
+            dx, dy = bx - px, by - py
+            if math.sqrt(dx * dx + dy * dy) > r:
+                continue
+            nx, ny = _circle_edge(bx, by, r + 1.0e-5, px, py)
+            if at_corner and abs(nx) > HALF_LENGTH and abs(ny) > HALF_WIDTH:
+                nx, ny = 2 * bx - nx, 2 * by - ny
+            if abs(nx) > max_x:
+                ty = abs(r * math.sin(math.acos(min(1.0, (max_x - abs(bx)) / r))))
+                nx = -max_x if nx < 0 else max_x
+                ny = by + (-ty - 1.0e-5 if ny < by else ty + 1.0e-5)
+            if abs(ny) > max_y:
+                tx = abs(r * math.sin(math.acos(min(1.0, (max_y - abs(by)) / r))))
+                nx = bx + (-tx - 1.0e-5 if nx < bx else tx + 1.0e-5)
+                ny = -max_y if ny < 0 else max_y
+            if abs(nx) > max_x or abs(ny) > max_y:
+                nx, ny = 2 * bx - nx, 2 * by - ny
+            p[1 + j, 0] = nx
+            p[1 + j, 1] = ny
+            placed[j] = True
+            moved = True
+        if not moved:
+            break
+        if kernels.any_overlap(p, size, -1):  # collisions to resolve: the referee's
+            return False
+        cleared = True
+    pos[:, :] = p
+    vel[0, 0] = vel[0, 1] = 0.0
+    acc[0, 0] = acc[0, 1] = 0.0
+    for j in range(n):
+        if placed[j]:
+            vel[1 + j, 0] = vel[1 + j, 1] = 0.0
+            acc[1 + j, 0] = acc[1 + j, 1] = 0.0
+    if cleared:
+        collided[:] = False
+    _place_in_field(pos, max_x, max_y)
+    return True
+
+
+@njit(cache=True)
 def _set_play_quiet(
     q, pos, vel, cand, kick_off_side, timer, use_offside, kick_off_offside, psize, pside
 ):
@@ -632,6 +731,8 @@ def settle_fast(
     collided,
     pos,
     vel,
+    acc,
+    size,
     prev_ball,
     kickable,
     cand,
@@ -660,6 +761,7 @@ def settle_fast(
     rewards,
     terms,
     truncated,
+    events,
 ):
     """The referee's analysis and the env's bookkeeping of a quiet cycle, for every
     match still ``FAST`` after the moving (:func:`cycle_motion`).
@@ -684,9 +786,16 @@ def settle_fast(
     test; no goal, no touch, no end but truncation), and the reward terms ``term_codes``
     (all of them when ``kernel_rewards``). Any other match gets ``slow[m] =
     SLOW_REFEREE``; the caller runs the single env's code for it.
+
+    One event runs here too: in play_on, the stuck ball's drop ball (``BallStuckRef``'s
+    counter reaching ``drop_time``; :func:`_drop_ball`, unless its clearing has
+    collisions to resolve), with ``events[m] = EV_DROP_BALL``: the caller adds what the
+    referee's Python state keeps of it (its messages, the hooks' attributes). Every
+    other match gets ``events[m] = NO_EVENT``.
     """
     n = side.shape[0]
     for m in range(pos.shape[0]):
+        events[m] = NO_EVENT
         if slow[m] != FAST:
             continue
         q = quiet_kind[ints[m, vector_match.MODE]]
@@ -753,12 +862,13 @@ def settle_fast(
         if abs(bx) > out_x or abs(by) > out_y:
             quiet = False
         near = False
+        drop = False
         if quiet and q == QUIET_PLAY_ON and stuck_on:
             dx = bx - flts[m, vector_match.STUCK_X]
             dy = by - flts[m, vector_match.STUCK_Y]
             near = dx * dx + dy * dy <= stuck_area2
             if near and ints[m, vector_match.STUCK_COUNT] + 1 >= drop_time:
-                quiet = False
+                drop = True  # BallStuckRef: award_drop_ball
         if quiet and q != QUIET_PLAY_ON:
             quiet = _set_play_quiet(
                 q,
@@ -777,19 +887,32 @@ def settle_fast(
             slow[m] = SLOW_REFEREE
             continue
         # Simulator.step: the clock; Referee.analyse: the parts that act in the cycle
-        if outside:  # FreeKickRef: placePlayersInField
+        if drop:  # BallStuckRef: the drop ball (its own placePlayersInField)
+            if not _drop_ball(
+                pos[m], vel[m], acc[m], collided[m], size, psize, field_x, field_y
+            ):
+                slow[m] = SLOW_REFEREE
+                continue
+        elif outside:  # FreeKickRef: placePlayersInField
             _place_in_field(pos[m], field_x, field_y)
         ints[m, vector_match.TIME] = t
         ints[m, vector_match.STOPPAGE] = 0
         if q != QUIET_PLAY_ON and ints[m, vector_match.KICK_TIMER] > -1:
             ints[m, vector_match.KICK_TIMER] -= 1
         if stuck_on:
-            if near:
+            if near and not drop:
                 ints[m, vector_match.STUCK_COUNT] += 1
-            else:
+            else:  # moved, or dropped where it stuck
                 flts[m, vector_match.STUCK_X] = bx
                 flts[m, vector_match.STUCK_Y] = by
                 ints[m, vector_match.STUCK_COUNT] = 0
+        if drop:  # the drop_ball and play_on modes' hooks
+            ints[m, vector_match.KICK_TIMER] = -1
+            ints[m, vector_match.KICK_OFF_SIDE] = 0  # NEUTRAL
+            for j in range(n):
+                cand[m, j] = False
+            events[m] = EV_DROP_BALL
+            bx, by = pos[m, 0, 0], pos[m, 0, 1]
         flts[m, vector_match.PREV_X] = bx
         flts[m, vector_match.PREV_Y] = by
         catch_touched[m, 0] = False
@@ -1097,6 +1220,7 @@ def quiet_cycle(
     rewards,
     terms,
     truncated,
+    events,
     kickable,
     addr,
     next_double,
@@ -1374,6 +1498,8 @@ def quiet_cycle(
         collided,
         pos,
         vel,
+        acc,
+        size,
         prev_ball,
         kickable,
         cand,
@@ -1402,6 +1528,7 @@ def quiet_cycle(
         rewards,
         terms,
         truncated,
+        events,
     )
     if slow[0] != FAST:
         return slow[0]

@@ -6,11 +6,13 @@ tests/test_vector_env.py``)."""
 from __future__ import annotations
 
 import functools
+from collections import Counter
 
 import numpy as np
 import pytest
 
 import soccer_env
+from soccer_env import referee, vector_kernels
 from soccer_env.vector_env import STATE_ARRAYS, vector_env
 
 
@@ -31,13 +33,17 @@ def compare(
     seed: int = 100,
     policy=None,
     events: set[str] | None = None,
+    venvs: list | None = None,
     **overrides,
 ) -> set[str]:
     """Step a vector env and ``n_envs`` single envs with the same actions (uniform random,
     or ``policy(venv, rng)``); assert every output and the whole simulator state agree
     bitwise at every cycle. Returns the play modes seen; ``events`` gets the kinds of
-    the single envs' referee messages (``kick_in_l``, ``goal_l``, ``drop_ball``, ...)."""
+    the single envs' referee messages (``kick_in_l``, ``goal_l``, ``drop_ball``, ...;
+    a ``Counter`` counts them), ``venvs`` the vector env."""
     venv = vector_env(scenario, num_envs=n_envs, **overrides)
+    if venvs is not None:
+        venvs.append(venv)
     singles = [reference_env(scenario, **overrides) for _ in range(n_envs)]
     agents = venv.agents
     obs, info = venv.reset(seed=seed)
@@ -89,6 +95,7 @@ def compare(
                 ss.ball_holder,
             ), where
             assert vs.rng.bit_generator.state == ss.rng.bit_generator.state, where
+            _same_referee(vs.referee, ss.referee, where)
             assert np.shares_memory(
                 vs.pos, venv.state["pos"]
             )  # the state is the batch's
@@ -98,6 +105,24 @@ def compare(
         _messages(e, events)
         assert e._quiet is False  # the reference stayed on the Python phases
     return modes
+
+
+def _same_referee(a, b, where: str) -> None:
+    """The batched match's referee (its counters partly in the batch's tables) is the
+    single env's: score, goals, messages, kick-off side and every attribute of every
+    part."""
+    if b is None:
+        assert a is None, where
+        return
+    assert list(a.score) == list(b.score) and a.goals == b.goals, where
+    assert a.messages == b.messages, where
+    assert a.kick_off_side == b.kick_off_side, where
+    for pa, pb in zip(a.parts, b.parts, strict=True):
+        for k, v in vars(pb).items():
+            if k not in ("ref", "sim"):
+                va = getattr(pa, k)
+                va = va.tolist() if isinstance(va, np.ndarray) else va  # a table's row
+                assert repr(va) == repr(v), f"{where}: {type(pb).__name__}.{k}"
 
 
 def _messages(env, events: set[str] | None) -> None:
@@ -336,6 +361,83 @@ def test_set_play_timeout_bitwise():
     assert "drop_ball" in events, events
     compare("1v1", 2, 200, policy=idle, events=events, max_cycles=100, start=GOAL_START)
     assert {"goal_l", "kick_off_r"} <= events, events
+
+
+def _idle(venv, rng):
+    return np.zeros(venv.action_space.shape, np.float32)
+
+
+#: a stuck ball in a corner, players around it: the drop ball clears them onto the
+#: centre-circle radius, mirrored at the corner, kept in the field's margin
+CORNER_DROP_START = {
+    "mode": "play_on",
+    "ball": [50.0, 32.0],
+    "left": [[52.0, 33.6, 0.0], [56.0, 30.0, 0.0], [44.0, 31.0, 90.0]],
+    "right": [[-50.0, -26.0, 180.0], [-47.5, -35.5, 180.0], [30.0, 0.0, 180.0]],
+}
+
+
+def test_stuck_ball_drop_balls_run_compiled():
+    """The stuck ball's drop ball (``BallStuckRef``, every ``drop_ball_time`` cycles of
+    a still ball) runs in the compiled cycle, bitwise the referee's: the ball placed,
+    players cleared from it (at the corner: mirrored, kept in the margin), the modes'
+    hooks and messages. Every match-step stays on the fast path."""
+    drops: Counter[str] = Counter()
+    venvs: list = []
+    kw = {"start": CORNER_DROP_START, "drop_ball_time": 20, "max_cycles": 100}
+    compare("3v3", 2, 150, policy=_idle, events=drops, venvs=venvs, **kw)
+    venv = venvs[0]
+    assert drops["drop_ball"] == 12, drops  # cycles 21, 41, 61, 81 of each episode
+    assert venv.compiled_events["drop_ball"] == drops["drop_ball"]
+    assert venv.fallbacks[0] == venv.fallbacks.sum() == 300, venv.fallbacks
+    # the clearing moved players: beyond the corner, mirrored; beyond the margin, kept
+    venv.reset(seed=100)
+    for _ in range(21):
+        venv.step(_idle(venv, None))
+    pos = venv.state["pos"][0]
+    r = 9.15 + 0.3
+    assert np.allclose(np.hypot(*(pos[1:6] - pos[0]).T), r, atol=1e-4), pos
+    assert pos[2, 0] == 52.5 + 5.0  # on the margin's edge
+    assert (venv.state["vel"][0, 1:6] == 0.0).all()
+    # the kernel's constants are the referee's
+    assert (vector_kernels.PEN_X, vector_kernels.PEN_Y) == (
+        referee.PEN_X,
+        referee.PEN_Y,
+    )
+
+
+def test_drop_ball_with_collisions_takes_the_referee_code():
+    """A drop ball whose clearing puts two players on the same spot (collisions, random
+    draws) is left to the referee's code; later drop balls run compiled again."""
+    start = {
+        **CORNER_DROP_START,
+        "ball": [0.0, 0.0],
+        "left": [[0.0, -3.0, 0.0], [0.0, -5.0, 0.0], [-20.0, 0.0, 0.0]],
+        "right": [[-20.0, 5.0, 180.0], [-30.0, 0.0, 180.0], [30.0, 0.0, 180.0]],
+    }
+    drops: Counter[str] = Counter()
+    venvs: list = []
+    kw = {"start": start, "drop_ball_time": 20, "max_cycles": 100}
+    compare("3v3", 2, 100, policy=_idle, events=drops, venvs=venvs, **kw)
+    venv = venvs[0]
+    assert drops["drop_ball"] == 10, drops  # cycles 20, 40, 60, 80, 100
+    assert venv.compiled_events["drop_ball"] == 8, venv.compiled_events
+    assert venv.fallbacks[vector_kernels.SLOW_REFEREE] >= 2, venv.fallbacks
+
+
+def test_random_play_drop_balls_run_compiled():
+    """Under random actions most match-steps that left the compiled cycle were the stuck
+    ball's drop balls; they run compiled now, bitwise, 1v1 and 11v11 (players cleared
+    around the ball)."""
+    for scenario, n, cycles in (("1v1", 4, 600), ("11v11", 2, 400)):
+        drops: Counter[str] = Counter()
+        venvs: list = []
+        compare(scenario, n, cycles, events=drops, venvs=venvs, max_cycles=cycles)
+        venv = venvs[0]
+        done = venv.compiled_events["drop_ball"]
+        assert done >= 0.7 * drops["drop_ball"] > 0, (scenario, done, drops)
+        if scenario == "1v1":  # they were most of the Python path; now under half
+            assert venv.fallbacks[1:].sum() < done, (venv.fallbacks, done)
 
 
 def test_players_beyond_the_field_bitwise():

@@ -1,0 +1,105 @@
+"""Which events send the batched env's match-steps to Python, under random actions.
+
+Drives ``soccer_env.vector_env`` as ``bench_vector_env.py`` does (its ``vector_runner``:
+N matches spread over the first cycles of an episode, pre-drawn uniform random action
+arrays) and sorts every match-step by the path it took (``venv.fallbacks``'s codes, read
+per step from ``venv._slow``) and, for those that left the compiled cycle, by what
+happened in it: the first referee message of the step (``drop_ball``, ``kick_in_l``,
+``play_on`` after a kick-off, ``goal_l_1`` ...), else ``episode end`` where the match
+ended, else ``(no message)``. Also counts the automatic resets and the events the
+compiled cycle ran itself (``venv.compiled_events``, when the env has it). Usage::
+
+    python benchmarks/vector_env_events.py [--n 512] [--steps 2000] [--scenarios 1v1 11v11]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_vector_env import vector_runner  # noqa: E402
+
+PATHS = ("FAST", "SLOW_KICK", "SLOW_COMMAND", "SLOW_REFEREE")
+
+
+def count_events(scenario: str, n: int, steps: int, seed: int) -> None:
+    run = vector_runner(scenario, n, seed, time.perf_counter)
+    venv = run.venv  # type: ignore[attr-defined]
+    before = venv.fallbacks.copy()
+    compiled0 = dict(getattr(venv, "compiled_events", {}))
+    by_event: Counter[str] = Counter()
+    by_path_event: Counter[tuple[str, str]] = Counter()
+    paths = np.zeros(4, dtype=np.int64)
+    resets = 0
+    for _ in range(steps):
+        refs = [venv._sims[m].referee for m in range(n)]
+        marks = [len(r.messages) for r in refs]
+        f0 = venv.fallbacks.copy()
+        run(n)  # one vector step
+        slow = venv._slow
+        paths += venv.fallbacks - f0
+        ended = [e.sim.referee is not refs[m] for m, e in enumerate(venv.envs)]
+        resets += sum(ended)
+        for m in np.flatnonzero(slow).tolist():
+            new = refs[m].messages[marks[m] :]
+            if new:
+                ev = new[0][1]
+                ev = ev.rstrip("0123456789").rstrip("_")  # goal_l_2: goal_l
+            elif ended[m]:
+                ev = "episode end"
+            else:
+                ev = "(no message)"
+            by_event[ev] += 1
+            by_path_event[(PATHS[int(slow[m])], ev)] += 1
+    total = int(paths.sum())
+    n_slow = total - int(paths[0])
+    print(
+        f"\n{scenario}, N = {n}, {steps} steps: {total} match-steps, "
+        f"{n_slow} ({100 * n_slow / total:.2f} %) in Python; "
+        + ", ".join(f"{PATHS[k]} {int(paths[k])}" for k in range(4))
+        + f"; {resets} automatic resets ({100 * resets / total:.3f} % of match-steps)"
+    )
+    compiled = {
+        k: v - compiled0.get(k, 0)
+        for k, v in getattr(venv, "compiled_events", {}).items()
+    }
+    if compiled:
+        print(
+            "  compiled events: "
+            + ", ".join(
+                f"{k} {v} ({100 * v / total:.3f} %)" for k, v in compiled.items()
+            )
+        )
+    print(
+        f"  {'event':<24}{'match-steps':>12}{'% of Python':>13}{'% of all':>10}   paths"
+    )
+    for ev, c in by_event.most_common():
+        where = ", ".join(
+            f"{p} {k}" for (p, e), k in sorted(by_path_event.items()) if e == ev
+        )
+        print(
+            f"  {ev:<24}{c:>12}{100 * c / max(n_slow, 1):>12.1f}%"
+            f"{100 * c / total:>9.3f}%   {where}"
+        )
+    assert (venv.fallbacks - before == paths).all()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=512)
+    ap.add_argument("--steps", type=int, default=2000, help="vector steps per scenario")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--scenarios", nargs="+", default=["1v1", "11v11"])
+    args = ap.parse_args()
+    for sc in args.scenarios:
+        count_events(sc, args.n, args.steps, args.seed)
+
+
+if __name__ == "__main__":
+    main()
