@@ -9,8 +9,8 @@ side; its *labels* are, per learning player and cycle,
   MovetoDefloc, TurntoBall; SpecialSituation and LookAround map to TurntoBall (the
   prior's "defer"), the goalie's Catch to CatchBall and Clear to Dribble. A label the
   prior's mask forbids becomes TurntoBall (always legal); ``label_fallbacks`` in the
-  log counts them. The expert is the prior's own action-map team (the fast grids that
-  the mask and the options use).
+  log counts them. The expert is the prior's own action-map team (the grids that the
+  mask and the options use: fast, or with ``prior_maps = "team"`` the team's own).
 * ``"raw"`` and ``"maps_obs"`` — the env action the team sends (a raw command in the
   env's action kind: a ``Box`` vector or, with the discrete kind, the table id). For
   ``"raw"`` the expert is a full ``action_map`` team.
@@ -210,7 +210,7 @@ def play_demo(
             | ({"max_cycles": cfg.bc_max_cycles} if cfg.bc_max_cycles else {})
         ),
     )
-    prior = make_prior(cfg.prior, env, side)
+    prior = make_prior(cfg.prior, env, side, **cfg.prior_kwargs())
     expert = Expert(prior, env, side)
     opp = make_team_policy(opponent, env=env, side="right")
     learners = list(prior.agents)

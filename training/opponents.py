@@ -5,8 +5,10 @@
 learned ones are interchangeable as opponents, teammates and in ``soccer eval``.
 
 A model saved by ``soccer train`` is a zip (``model.zip``) with a sidecar
-``model.json`` (:func:`save_model_meta`) naming the algorithm and the prior; without a
-sidecar the algorithm is guessed (MaskablePPO, then PPO) and the prior is ``"raw"``.
+``model.json`` (:func:`save_model_meta`) naming the algorithm and the prior (with its
+settings ``prior_maps`` and ``prior_goalie_hands``, defaults ``"fast"`` and ``false``
+where the sidecar has none); without a sidecar the algorithm is guessed (MaskablePPO,
+then PPO) and the prior is ``"raw"``.
 SB3 is imported only for ``sb3:`` specs.
 """
 
@@ -20,7 +22,7 @@ from typing import Any
 import numpy as np
 
 import agents
-from training.priors import make_prior
+from training.priors import make_prior, prior_kwargs
 
 
 def meta_path(model_path: str | Path) -> Path:
@@ -98,8 +100,12 @@ class SB3TeamPolicy:
         seed: kept for the interface (the model acts deterministically unless
             ``deterministic=False``, then it samples from torch's generator).
         deterministic: take the most likely action.
-        model: an already loaded model (``path`` then only names it).
+        model: an already loaded model (``path`` then only names it, but where it is
+            a saved zip with a sidecar, the sidecar's prior settings apply).
         prior: the prior, if the sidecar is missing or to override it.
+        prior_maps, prior_goalie_hands: the prior's settings
+            (:func:`training.priors.prior_kwargs`); ``None``: the sidecar's where it
+            names the same prior, else the defaults (``"fast"``, ``False``).
     """
 
     def __init__(
@@ -111,13 +117,31 @@ class SB3TeamPolicy:
         deterministic: bool = True,
         model: Any = None,
         prior: str | None = None,
+        prior_maps: str | None = None,
+        prior_goalie_hands: bool | None = None,
     ) -> None:
         self.path = str(path)
-        meta = {} if model is not None else load_model_meta(resolve_model_path(path))
+        if model is None:
+            meta = load_model_meta(resolve_model_path(path))
+        else:
+            meta = load_model_meta(path) if Path(path).is_file() else {}
         self.model = (
             model if model is not None else load_sb3_model(path, meta.get("algo"))
         )
-        self.prior = make_prior(prior or meta.get("prior", "raw"), env, side)
+        name = prior or meta.get("prior", "raw")
+        # the sidecar's settings belong to the sidecar's prior
+        own = meta if meta.get("prior", "raw") == name else {}
+        try:
+            kwargs = prior_kwargs(
+                name,
+                prior_maps if prior_maps is not None else own.get("prior_maps", "fast"),
+                prior_goalie_hands
+                if prior_goalie_hands is not None
+                else own.get("prior_goalie_hands", False),
+            )
+        except ValueError as exc:
+            raise ValueError(f"{self.path}: {exc}") from None
+        self.prior = make_prior(name, env, side, **kwargs)
         self.side = side
         self.agents = list(self.prior.agents)
         self.name = f"sb3:{Path(self.path).stem}"

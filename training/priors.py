@@ -34,6 +34,13 @@ effort and the team memory): :meth:`Prior.begin` runs only its perception
 memory of kicks and catches (the set-piece taker, the back-pass rule, the catch ban)
 follows the commands the learner sends. The arbiter's own decisions (``team.last``) are
 computed only where they are read: in special situations, and by the imitation expert.
+
+The map priors run the fast grids unless told otherwise: ``maps="team"`` (a train
+config's ``prior_maps``, kept in a saved model's sidecar) runs the action-map team's own
+``MapConfig`` (its full grids; the grid prior's action space grows with them), and the
+options prior's ``goalie_hands`` (``prior_goalie_hands``) gives the goalie its hand Catch
+and Clear (:class:`OptionsPrior`). :func:`prior_kwargs` turns these settings into
+:func:`make_prior`'s arguments.
 """
 
 from __future__ import annotations
@@ -53,7 +60,65 @@ from agents.maps import ActionMap, Cell, best_action, filter_mask, filter_time, 
 from agents.primitives import MapConfig, MapContext
 
 PRIOR_NAMES = ("raw", "options", "grid", "maps_obs")
+MAP_PRIORS = ("options", "grid", "maps_obs")
+PRIOR_MAPS = ("fast", "team")
+"""The map configurations a map prior can run (``prior_maps``): ``"fast"``, the reduced
+grids of :meth:`MapConfig.fast` (the default); ``"team"``, the action-map team's own
+(``MapConfig()``, the full grids that ``action_map`` plays with)."""
 TASK_OPTIONS = ("MakeGoal", "Dribble", "CatchBall", "MovetoDefloc", "TurntoBall")
+
+
+def prior_map_config(maps: str | MapConfig | None) -> MapConfig:
+    """The :class:`MapConfig` of ``maps``: one of :data:`PRIOR_MAPS`, a ``MapConfig``,
+    or ``None`` (``"fast"``).
+
+    Raises:
+        ValueError: an unknown name (the message names the key ``prior_maps``).
+    """
+    if maps is None or maps == "fast":
+        return MapConfig.fast()
+    if maps == "team":
+        return MapConfig()
+    if isinstance(maps, MapConfig):
+        return maps
+    raise ValueError(
+        f"prior_maps = {maps!r}: use one of {list(PRIOR_MAPS)} (fast: the reduced "
+        "grids; team: the action-map team's own MapConfig)"
+    )
+
+
+def prior_kwargs(
+    prior: str, maps: str = "fast", goalie_hands: bool = False
+) -> dict[str, Any]:
+    """The keyword arguments of :func:`make_prior` for ``prior`` with the settings
+    ``prior_maps = maps`` and ``prior_goalie_hands = goalie_hands`` (of a train config
+    or a saved model's sidecar); ``{}`` for the defaults of a prior without them.
+
+    Raises:
+        ValueError: a bad value, or a setting the prior does not have (the message
+            names the key).
+    """
+    prior_map_config(maps)  # the name is checked even where it is the default
+    if not isinstance(goalie_hands, bool):
+        raise ValueError(
+            f"prior_goalie_hands = {goalie_hands!r}: must be true or false"
+        )
+    out: dict[str, Any] = {}
+    if maps != "fast":
+        if prior not in MAP_PRIORS:
+            raise ValueError(
+                f"prior_maps = {maps!r}: the {prior!r} prior runs no maps; use it with "
+                f"a map prior {list(MAP_PRIORS)} or leave prior_maps = 'fast'"
+            )
+        out["maps"] = maps
+    if goalie_hands:
+        if prior != "options":
+            raise ValueError(
+                f"prior_goalie_hands = true: only the 'options' prior has it, not "
+                f"{prior!r}; set prior_goalie_hands = false"
+            )
+        out["goalie_hands"] = True
+    return out
 
 
 def option_names(team_size: int) -> list[str]:
@@ -119,11 +184,13 @@ class Prior:
 class _MapPrior(Prior):
     """Common part of the map priors: the team's world model and map contexts."""
 
-    def __init__(self, env: Any, side: str, maps: MapConfig | None = None) -> None:
+    def __init__(
+        self, env: Any, side: str, maps: MapConfig | str | None = None
+    ) -> None:
         super().__init__(env, side)
         if getattr(self.env.observation_kind, "name", "full") != "full":
             raise ValueError(f"the {self.name!r} prior needs obs_kind='full'")
-        self.map_cfg = maps or MapConfig.fast()
+        self.map_cfg = prior_map_config(maps)
         self.team = ActionMapPolicy(self.env, side, maps=self.map_cfg)
         self.index = {a: k for k, a in enumerate(self.agents)}
         self._shared: arbiter.TeamShared | None = None
@@ -191,13 +258,32 @@ def _kick_decision(s: arbiter.Situation, m: ActionMap) -> Any:
 
 
 class OptionsPrior(_MapPrior):
-    """R1: a ``Discrete`` over the composite tasks, with a valid-task mask (module docs)."""
+    """R1: a ``Discrete`` over the composite tasks, with a valid-task mask (module docs).
+
+    Args:
+        env, side: as :class:`Prior`.
+        maps: the map configuration (a :data:`PRIOR_MAPS` name or a ``MapConfig``;
+            default: fast).
+        goalie_hands: the goalie's options run the goalie's own tasks: CatchBall is
+            the hand Catch wherever the arbiter's Catch may run (``enter_catch``) and
+            moving to the ball elsewhere (legal where either may run); Dribble is
+            Clear (the goalie has no Dribble). The imitation labels (Catch →
+            CatchBall, Clear → Dribble) then run what the goalie of the action-map
+            team runs. Default off: the field players' tasks.
+    """
 
     name = "options"
     maskable = True
 
-    def __init__(self, env: Any, side: str, maps: MapConfig | None = None) -> None:
+    def __init__(
+        self,
+        env: Any,
+        side: str,
+        maps: MapConfig | str | None = None,
+        goalie_hands: bool = False,
+    ) -> None:
         super().__init__(env, side, maps)
+        self.goalie_hands = bool(goalie_hands)
         self.options = option_names(len(self.agents))
         self.action_space = gymnasium.spaces.Discrete(len(self.options))
         self._turn = len(self.options) - 1
@@ -233,7 +319,9 @@ class OptionsPrior(_MapPrior):
             arbiter.enter_goalie_catch_ball if goalie else arbiter.enter_catch_ball
         )
         defloc = arbiter.enter_goalie_defloc if goalie else arbiter.enter_defloc
-        out[2 + n] = catch_ball(s)
+        out[2 + n] = catch_ball(s) or (
+            goalie and self.goalie_hands and arbiter.enter_catch(s)
+        )
         out[3 + n] = defloc(s)
         return out
 
@@ -257,9 +345,17 @@ class OptionsPrior(_MapPrior):
                 else None
             )
         elif name == "Dribble":
-            cmd = arbiter.run_dribble(s).command if s.kickable else None
+            if not s.kickable:
+                cmd = None
+            elif self.goalie_hands and s.goalie:
+                cmd = arbiter.run_clear(s).command
+            else:
+                cmd = arbiter.run_dribble(s).command
         elif name == "CatchBall":
-            cmd = arbiter.run_catch_ball(s).command
+            if self.goalie_hands and s.goalie and arbiter.enter_catch(s):
+                cmd = arbiter.run_catch(s).command
+            else:
+                cmd = arbiter.run_catch_ball(s).command
         elif name == "MovetoDefloc":
             cmd = arbiter.run_defloc(s).command
         else:
@@ -283,7 +379,7 @@ class GridPrior(_MapPrior):
         self,
         env: Any,
         side: str,
-        maps: MapConfig | None = None,
+        maps: MapConfig | str | None = None,
         dont_kick_horizon: float = 10.0,
     ) -> None:
         super().__init__(env, side, maps)
@@ -353,7 +449,9 @@ class MapsObsPrior(_MapPrior):
     VELOCITY_MAPS = ("CatchBall", "MovetoDefloc")
     IMPULSE_MAPS = ("MakeGoal", "Pass", "Dribble")
 
-    def __init__(self, env: Any, side: str, maps: MapConfig | None = None) -> None:
+    def __init__(
+        self, env: Any, side: str, maps: MapConfig | str | None = None
+    ) -> None:
         super().__init__(env, side, maps)
         vg, ig = self.map_cfg.vgrid, self.map_cfg.igrid
         self.n_vel = vg.n_dir * vg.n_speed
@@ -428,7 +526,9 @@ def make_prior(name: str, env: Any, side: str, **kwargs: Any) -> Prior:
 
 
 __all__ = [
+    "MAP_PRIORS",
     "PRIORS",
+    "PRIOR_MAPS",
     "PRIOR_NAMES",
     "GridPrior",
     "MapsObsPrior",
@@ -437,4 +537,6 @@ __all__ = [
     "begin_many",
     "make_prior",
     "option_names",
+    "prior_kwargs",
+    "prior_map_config",
 ]

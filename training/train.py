@@ -64,7 +64,7 @@ from agents.stats import ci_text, mean_ci_t
 from training.evaluate import evaluate
 from training.imitation import BC_PRIORS, pretrain
 from training.opponents import SB3TeamPolicy, load_model_meta, save_model_meta
-from training.priors import PRIOR_NAMES
+from training.priors import PRIOR_NAMES, prior_kwargs
 from training.batched_vec_env import BATCHED_MIN_ENVS, BatchedSoccerVecEnv
 from training.vec_env import SoccerVecEnv
 
@@ -87,6 +87,13 @@ class TrainConfig:
     """env scenario (``configs/scenarios``)"""
     prior: str = "raw"
     """action-map prior: raw, options, grid, maps_obs"""
+    prior_maps: str = "fast"
+    """the map priors' grids: fast (the reduced grids) or team (the action-map team's
+    own MapConfig, its full grids); kept in every saved model's sidecar"""
+    prior_goalie_hands: bool = False
+    """options prior: the goalie's CatchBall option catches with the hands where the
+    arbiter's Catch may run, its Dribble option is Clear (the action-map goalie's tasks);
+    kept in every saved model's sidecar"""
     algo: str = ""
     """PPO or MaskablePPO; empty: MaskablePPO for options/grid, else PPO"""
     learners: str = "left"
@@ -219,6 +226,7 @@ class TrainConfig:
             )
         if self.prior not in PRIOR_NAMES:
             raise ValueError(f"prior {self.prior!r}: use one of {list(PRIOR_NAMES)}")
+        self.prior_kwargs()  # prior_maps, prior_goalie_hands: a one-line error
         if self.algo not in ("", "PPO", "MaskablePPO"):
             raise ValueError(
                 f"algo {self.algo!r}: use PPO or MaskablePPO (or leave it empty)"
@@ -238,6 +246,11 @@ class TrainConfig:
             raise ValueError(
                 "self_play snapshots need one learning side (learners = 'left')"
             )
+
+    def prior_kwargs(self) -> dict[str, Any]:
+        """The prior's settings (``prior_maps``, ``prior_goalie_hands``) as keyword
+        arguments of :func:`training.priors.make_prior`."""
+        return prior_kwargs(self.prior, self.prior_maps, self.prior_goalie_hands)
 
     @property
     def resolved_algo(self) -> str:
@@ -355,6 +368,7 @@ def make_vec_env(cfg: TrainConfig) -> VecMonitor:
         opponents=cfg.opponents,
         opponent_weights=cfg.opponent_weights or None,
         prior=cfg.prior,
+        prior_kwargs=cfg.prior_kwargs(),
         workers=cfg.workers,
         **cfg.env,
     )
@@ -370,6 +384,8 @@ def save(model: Any, path: Path, cfg: TrainConfig) -> Path:
         zip_path,
         algo=cfg.resolved_algo,
         prior=cfg.prior,
+        prior_maps=cfg.prior_maps,
+        prior_goalie_hands=cfg.prior_goalie_hands,
         scenario=cfg.scenario,
         timesteps=int(model.num_timesteps),
         seed=cfg.seed,
@@ -440,7 +456,15 @@ class MatchEvalCallback(BaseCallback):
         model = self.model
 
         def learner(env: Any, side: str) -> SB3TeamPolicy:
-            return SB3TeamPolicy(env, side, "current", model=model, prior=cfg.prior)
+            return SB3TeamPolicy(
+                env,
+                side,
+                "current",
+                model=model,
+                prior=cfg.prior,
+                prior_maps=cfg.prior_maps,
+                prior_goalie_hands=cfg.prior_goalie_hands,
+            )
 
         overrides = dict(cfg.env)
         if cfg.eval_max_cycles:
@@ -670,6 +694,13 @@ def train(
                 f"{meta.get('algo')}, the config says {cfg.prior!r} / "
                 f"{cfg.resolved_algo}; resume with the run's own config"
             )
+        for key, default in (("prior_maps", "fast"), ("prior_goalie_hands", False)):
+            if meta and meta.get(key, default) != getattr(cfg, key):
+                raise ValueError(
+                    f"{resume} was trained with {key} = {meta.get(key, default)!r}, "
+                    f"the config says {getattr(cfg, key)!r}; resume with the run's own "
+                    "config"
+                )
         model = Algo.load(
             resume, env=venv, device="cpu", tensorboard_log=str(run_dir / "tb")
         )
