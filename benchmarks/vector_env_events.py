@@ -38,16 +38,16 @@ def count_events(scenario: str, n: int, steps: int, seed: int) -> None:
     paths = np.zeros(4, dtype=np.int64)
     resets = 0
     for _ in range(steps):
-        refs = [venv._sims[m].referee for m in range(n)]
-        marks = [len(r.messages) for r in refs]
+        logs = [venv._sims[m].referee.messages for m in range(n)]  # a list per episode
+        marks = [len(log) for log in logs]
         f0 = venv.fallbacks.copy()
         run(n)  # one vector step
         slow = venv._slow
         paths += venv.fallbacks - f0
-        ended = [e.sim.referee is not refs[m] for m, e in enumerate(venv.envs)]
+        ended = [e.sim.referee.messages is not logs[m] for m, e in enumerate(venv.envs)]
         resets += sum(ended)
         for m in np.flatnonzero(slow).tolist():
-            new = refs[m].messages[marks[m] :]
+            new = logs[m][marks[m] :]
             if new:
                 ev = new[0][1]
                 ev = ev.rstrip("0123456789").rstrip("_")  # goal_l_2: goal_l

@@ -87,18 +87,24 @@ Gymnasium's ``AutoresetMode.SAME_STEP`` (``venv.metadata["autoreset_mode"]``): a
 that ends in a step is reset in that step (its generator continues, as a single env's
 ``reset()`` without a seed); ``obs[m]`` is then the new episode's first observation,
 ``infos["final_obs"][m]`` the last one of the ended episode, and ``score`` /
-``reward_terms`` / ``rewards`` those of the ended episode's last step.
+``reward_terms`` / ``rewards`` those of the ended episode's last step. The automatic
+reset (and ``reset_match`` without options) renews the match's Simulator and Referee in
+place (``SoccerVectorEnv._autoreset``: bitwise ``reset()``, without building and binding
+new objects), so an ended episode's objects are not kept; ``reset()`` builds new ones.
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from typing import Any, cast
 
 import numpy as np
+from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
+from soccer_env import obs_kernels
 from soccer_env import vector_kernels
 from soccer_env import vector_match
 from soccer_env.actions import _SELECT_KIND, SELECT
@@ -122,6 +128,7 @@ from soccer_env.params import (
     PITCH_MARGIN,
 )
 from soccer_env.referee import Referee
+from soccer_env.scenarios import put_ball, put_players
 from soccer_env.simulator import (
     CATCH,
     CATCH_ALLOWED_MODES,
@@ -168,6 +175,89 @@ def _act_rest(
             sim._catch(int(i), float(a0[i]))
         elif k == MOVE:
             sim._move(int(i), float(a0[i]), float(a1[i]))
+
+
+#: a Simulator's attributes that ``_autoreset`` keeps: never changed after it is built,
+#: equal in every Simulator of a configuration (the env's params; the type constants'
+#: defaults, only read), its referee (made new in place), its generator (a new one)
+_SIM_KEEP = frozenset({"params", "_default_types", "rng", "referee"})
+#: the attributes of the batched objects' rows (``vector_match``), not of a new object
+_ROW_KEYS = frozenset({"_vi", "_vf", "_vmode", "_vscore", "_vtouched"})
+
+
+class _Template:
+    """A Simulator and its Referee as ``SoccerParallelEnv.reset`` builds them, before
+    the ball and the players are placed (never stepped): their attributes, sorted for
+    ``SoccerVectorEnv._autoreset`` — arrays; other values (containers: copied at each
+    use); the attribute names of a new object."""
+
+    def __init__(self, env: SoccerParallelEnv) -> None:
+        cfg = env.config
+        sim = Simulator(
+            env.params,
+            n_left=cfg.team_size_left,
+            n_right=cfg.team_size_right,
+            goalies=cfg.goalies,
+            team_names=("left", "right"),
+            rng=0,
+            play_mode=PlayMode.BEFORE_KICK_OFF if cfg.referee else PlayMode.PLAY_ON,
+        )
+        attrs = {k: v for k, v in vars(sim).items() if k not in _SIM_KEEP}
+        self.sim_arrays = [(k, v) for k, v in attrs.items() if type(v) is np.ndarray]
+        self.sim_values = self._values(attrs)
+        self.sim_keys = frozenset(vars(sim)) | _ROW_KEYS
+        ref = Referee(sim)
+        parts = {id(part) for part in ref.parts}
+        keep = {"sim", "parts", "_on"}
+        attrs = {
+            k: v for k, v in vars(ref).items() if k not in keep and id(v) not in parts
+        }
+        self.ref_values = self._values(attrs)
+        self.ref_keys = frozenset(vars(ref)) | _ROW_KEYS
+        self.part_values = [
+            (
+                self._values(
+                    {k: v for k, v in vars(part).items() if k not in ("ref", "sim")}
+                ),
+                frozenset(vars(part)) | _ROW_KEYS,
+            )
+            for part in ref.parts
+        ]
+
+    @staticmethod
+    def _values(attrs: dict[str, Any]) -> list[tuple[str, Any, bool]]:
+        """(name, value, is a container) of the attributes that are not arrays."""
+        out = []
+        for k, v in attrs.items():
+            if type(v) is np.ndarray:
+                continue
+            if isinstance(v, np.ndarray):
+                raise TypeError(f"_autoreset cannot copy {k}: an ndarray subclass")
+            out.append((k, v, isinstance(v, (dict, list, set))))
+        return out
+
+    @staticmethod
+    def renew(
+        obj: Any,
+        arrays: Sequence[tuple[str, np.ndarray]],
+        values: Sequence[tuple[str, Any, bool]],
+        keys: frozenset[str],
+    ) -> None:
+        """``obj`` as the template's: arrays copied in place (a row of the batch stays
+        one), the other values set (through the batched objects' properties), a new
+        container each; attributes a new object lacks deleted."""
+        d = obj.__dict__
+        for k, v in arrays:
+            cur = d.get(k)
+            if type(cur) is np.ndarray and cur.shape == v.shape:
+                cur[...] = v
+            else:
+                d[k] = v.copy()
+        for k, v, container in values:
+            setattr(obj, k, copy.copy(v) if container else v)
+        if not keys.issuperset(d):
+            for k in [k for k in d if k not in keys]:
+                del d[k]  # set later in an episode: a new object lacks it
 
 
 _DROP_MESSAGES = (str(PlayMode.DROP_BALL), str(PlayMode.PLAY_ON))
@@ -337,6 +427,7 @@ class SoccerVectorEnv:
             for name in STATE_ARRAYS
         }
         self._probe = probe
+        self._template = _Template(e0)
         self._kind = np.zeros((n_envs, n), dtype=np.int64)
         self._a0 = np.zeros((n_envs, n))
         self._a1 = np.zeros((n_envs, n))
@@ -435,6 +526,56 @@ class SoccerVectorEnv:
             )
         self._pull(m)
 
+    def _autoreset(self, m: int) -> np.ndarray:
+        """Match m's next episode in the step its last one ended: bitwise
+        ``SoccerParallelEnv.reset()`` without a seed or options (its generator continues),
+        which builds a new Simulator and Referee; here the match's own, bound to row m,
+        are made new in place (no allocation, no re-binding): every attribute of a
+        Simulator and a Referee just built for this configuration (``_Template``) is
+        copied into them — arrays in place, those in the batch's tables through their
+        properties, a new container for each (empty) container — and what an episode
+        added is deleted; then the rest of ``SoccerParallelEnv.reset`` in its order (the
+        ball, the players, the kick-off, the env's bookkeeping). Returns the observations
+        (A, D). ``tests/test_vector_env.py`` compares every attribute with the single
+        env's reset."""
+        e = self.envs[m]
+        sim = self._sims[m]
+        cfg = e.config
+        tp = self._template
+        rng = np.random.default_rng(int(e.np_random.integers(0, 2**63 - 1)))
+        tp.renew(sim, tp.sim_arrays, tp.sim_values, tp.sim_keys)
+        sim.rng = rng
+        self._addr[m] = vector_kernels.state_address(rng)
+        ref = sim.referee
+        if ref is not None:
+            ref = cast(Referee, ref)
+            tp.renew(ref, (), tp.ref_values, tp.ref_keys)
+            for part, (values, keys) in zip(ref.parts, tp.part_values, strict=True):
+                tp.renew(part, (), values, keys)
+        kick_off = cfg.start.mode == "kick_off"
+        put_ball(sim, cfg, e.np_random)
+        put_players(sim, cfg, e.np_random, kick_off_side=1 if kick_off else 0)
+        if ref is not None:
+            if kick_off:
+                sim.kick_off()
+            else:
+                sim.change_mode(PlayMode.PLAY_ON)
+        e._episode_config = cfg
+        e._score = [0, 0]
+        e._cycle = 0
+        mv = e._match
+        mv.score, mv.cycle, mv.max_cycles = e._current_score(), 0, e.max_cycles
+        mv.possessor = obs_kernels.kickable(
+            sim.pos, e._area2, sim.ball_holder, mv.kickable
+        )
+        e._possession = int(e._side[mv.possessor]) if mv.possessor >= 0 else 0
+        e._rewards.reset(sim)
+        e.observation_kind.reset(sim, e.np_random)
+        e.agents = e.possible_agents[:]
+        self._score[m] = mv.score
+        self._pull(m)
+        return np.stack(e.observation_kind.observe(sim, mv))
+
     def _pull(self, m: int) -> None:
         """After the single env's code ran on match m: what the kernels read of its
         Python state (the offside candidates)."""
@@ -470,14 +611,19 @@ class SoccerVectorEnv:
         self, m: int, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> np.ndarray:
         """Reset match ``m`` alone (``seed``: its env's ``reset(seed=)``); returns its
-        observations (A, D)."""
+        observations (A, D). Without ``options`` the match's objects are renewed in
+        place, as at an automatic reset (``_autoreset``)."""
         if not self._ready:
             raise RuntimeError("reset_match() before reset(); call reset() first")
         e = self.envs[m]
+        self._ended[m] = False
+        if options is None:  # SoccerParallelEnv.reset's seeding, then the match renewed
+            if seed is not None:
+                e.np_random, e.np_random_seed = seeding.np_random(seed)
+            return self._autoreset(m)
         o, _ = e.reset(seed=seed, options=options)
         self._bind(m)
         self._score[m] = e._match.score
-        self._ended[m] = False
         return np.stack([o[a] for a in self.agents])
 
     def _decode(self, actions: Any) -> None:
@@ -852,13 +998,9 @@ class SoccerVectorEnv:
                 np.float32
             )
             infos["_final_obs"] = done.copy()
-            agents = self.agents
             for m in np.flatnonzero(done).tolist():
-                e = envs[m]
-                e.agents = []
-                o, _ = e.reset()
-                self._bind(m)
-                obs[m] = np.stack([o[a] for a in agents])
+                envs[m].agents = []
+                obs[m] = self._autoreset(m)
         return obs, rewards, terminated, truncated, infos
 
     def _fast_rewards(

@@ -83,6 +83,7 @@ def compare(
                 _messages(e, events)
                 o, _ = e.reset()
                 assert np.array_equal(obs[m], np.stack([o[a] for a in agents])), where
+                _same_new_match(venv.envs[m], e, f"reset at {where}")
             vs, ss = venv.envs[m].sim, e.sim
             for name in STATE_ARRAYS:
                 assert np.array_equal(getattr(vs, name), getattr(ss, name)), (
@@ -105,6 +106,34 @@ def compare(
         _messages(e, events)
         assert e._quiet is False  # the reference stayed on the Python phases
     return modes
+
+
+def _same_new_match(a, b, where: str) -> None:
+    """The batched match just reset (``SoccerVectorEnv._autoreset``) is the single
+    env's new match: every attribute of its Simulator, and the env's bookkeeping."""
+    va, vb = a.sim, b.sim
+    for k, v in vars(vb).items():
+        x = getattr(va, k)
+        if isinstance(v, np.ndarray):
+            assert x.dtype == v.dtype and x.tobytes() == v.tobytes(), f"{where}: {k}"
+        elif k == "rng":
+            assert x.bit_generator.state == v.bit_generator.state, where
+        elif k == "_default_types":
+            assert x.keys() == v.keys(), where
+            assert all(np.array_equal(x[t], v[t]) for t in v), where
+        elif k not in ("referee", "params"):
+            assert repr(x) == repr(v), f"{where}: {k}"
+    assert set(vars(va)) - {"_vi", "_vmode"} <= set(vars(vb)), where
+    assert (a._cycle, a._possession, a._match.possessor, a._score) == (
+        b._cycle,
+        b._possession,
+        b._match.possessor,
+        b._score,
+    ), where
+    assert a._episode_config is b._episode_config or (
+        a._episode_config == b._episode_config
+    ), where
+    assert a.agents == b.agents, where
 
 
 def _same_referee(a, b, where: str) -> None:
@@ -157,6 +186,35 @@ def test_1v1_bitwise_over_thousands_of_cycles():
 def test_11v11_bitwise_over_thousands_of_cycles():
     modes = compare("11v11", 2, 3000, max_cycles=1300, half_time=60)  # 600-cycle halves
     assert {"kick_off_l", "kick_off_r", "play_on"} <= modes, modes
+
+
+def test_reset_match_bitwise():
+    """``reset_match`` (how the SB3 wrapper resets, ``autoreset=False``) renews a match
+    in place: with a seed or without, it is the single env's ``reset``, and play goes on
+    bitwise."""
+    venv = vector_env("1v1", num_envs=2, autoreset=False, max_cycles=60)
+    singles = [reference_env("1v1", max_cycles=60) for _ in range(2)]
+    agents = venv.agents
+    venv.reset(seed=5)
+    for m, e in enumerate(singles):
+        e.reset(seed=5 + m)
+    rng = np.random.default_rng(5)
+    for episode, seed in enumerate((11, None, 12)):
+        for t in range(60):
+            act = rng.uniform(-1, 1, size=(2, len(agents), 13)).astype(np.float32)
+            obs, rew, term, trunc, info = venv.step(act)
+            for m, e in enumerate(singles):
+                o, r, *_ = e.step(dict(zip(agents, act[m])))
+                where = f"episode {episode}, cycle {t}, match {m}"
+                assert np.array_equal(obs[m], np.stack([o[a] for a in agents])), where
+                assert np.array_equal(rew[m], [r[a] for a in agents]), where
+                _same_referee(venv.envs[m].sim.referee, e.sim.referee, where)
+        assert (trunc | term).all()
+        for m, e in enumerate(singles):
+            o = venv.reset_match(m, seed=None if seed is None else seed + m)
+            so, _ = e.reset(seed=None if seed is None else seed + m)
+            assert np.array_equal(o, np.stack([so[a] for a in agents]))
+            _same_new_match(venv.envs[m], e, f"reset_match after episode {episode}")
 
 
 def test_spaces_and_shapes():
