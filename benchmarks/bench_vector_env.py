@@ -56,6 +56,8 @@ def vector_runner(scenario: str, n_envs: int, seed: int, clock, spread: int = 10
                 venv.reset_match(m)
         venv.step(actions[t % 16])
     venv.fallbacks[:] = 0
+    for k in getattr(venv, "compiled_events", {}):
+        venv.compiled_events[k] = 0
     state = {"t": 0}
 
     def run(env_steps: int) -> float:
@@ -74,9 +76,14 @@ def fallback_share(venv) -> str:
     """The share of match-steps that ran the single env's Python code, by reason."""
     f = venv.fallbacks
     total = max(int(f.sum()), 1)
+    compiled = "".join(  # the referee's events the compiled cycle ran
+        f", {k} compiled {100 * v / total:.1f}"
+        for k, v in getattr(venv, "compiled_events", {}).items()
+    )
     return (
         f"{100 * (total - f[0]) / total:.1f} % (kick {100 * f[1] / total:.1f}, "
-        f"command {100 * f[2] / total:.1f}, referee/mode {100 * f[3] / total:.1f})"
+        f"command {100 * f[2] / total:.1f}, referee/mode {100 * f[3] / total:.1f}"
+        f"{compiled})"
     )
 
 
