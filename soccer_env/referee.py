@@ -27,6 +27,7 @@ Positions and geometry are the server's global frame (+x towards the right goal)
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -1076,15 +1077,23 @@ _HOOKS = (
 )
 
 
-def _overriding(parts: tuple[_Part, ...], hook: str) -> tuple[_Part, ...]:
-    """The parts, in order, whose ``hook`` is not ``_Part``'s no-op (``tackle_taken``
-    defaults to ``kick_taken``, so a part overriding either one counts for it)."""
-    names = (hook, "kick_taken") if hook == "tackle_taken" else (hook,)
-    return tuple(
-        p
-        for p in parts
-        if any(getattr(type(p), h) is not getattr(_Part, h) for h in names)
-    )
+@functools.cache
+def _overriding_index(
+    types: tuple[type[_Part], ...],
+) -> dict[str, tuple[int, ...]]:
+    """Per hook, the indices of the part types, in order, whose hook is not ``_Part``'s
+    no-op (``tackle_taken`` defaults to ``kick_taken``, so a part overriding either one
+    counts for it). A function of the classes alone: computed once, not for every new
+    :class:`Referee` (every reset)."""
+    out = {}
+    for hook in _HOOKS:
+        names = (hook, "kick_taken") if hook == "tackle_taken" else (hook,)
+        out[hook] = tuple(
+            i
+            for i, t in enumerate(types)
+            if any(getattr(t, h) is not getattr(_Part, h) for h in names)
+        )
+    return out
 
 
 class Referee:
@@ -1122,7 +1131,8 @@ class Referee:
             self.illegal_defense_ref,
         )
         # per hook, only the parts that override it (the others' hooks are no-ops)
-        self._on = {h: _overriding(self.parts, h) for h in _HOOKS}
+        index = _overriding_index(tuple(map(type, self.parts)))
+        self._on = {h: tuple(self.parts[i] for i in ix) for h, ix in index.items()}
         sim.attach_referee(self)
 
     # --- hooks called by the simulator ---------------------------------------------------
