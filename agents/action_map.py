@@ -75,6 +75,7 @@ class ActionMapPolicy(TeamPolicy):
         self.formation: Formation | None = None  # built from the observed goalie flags
         self.index = {a: k for k, a in enumerate(self.agents)}
         self._world_constants: tuple[np.ndarray, np.ndarray] | None = None
+        self._mem_consts: tuple | None = None
         self.reset(seed)
 
     def reset(self, seed: int | None = None) -> None:
@@ -224,28 +225,52 @@ class ActionMapPolicy(TeamPolicy):
         return MapContext(self.world, k, self.map_cfg, float(self.effort[k]))
 
     # ----------------------------------------------------------------------- memory
+    def _memory_constants(self) -> tuple:
+        """The model's constants of :meth:`_update_memory` (computed once per model)."""
+        c = self._mem_consts
+        if c is None or c[0] is not self.model or c[1] is not self.params:
+            m, p = self.model, self.params
+            c = self._mem_consts = (
+                m,
+                p,
+                m.effort_dec_thr * m.stamina_max,
+                m.effort_inc_thr * m.stamina_max,
+                m.effort_min,
+                m.effort_dec,
+                m.effort_max,
+                m.effort_inc,
+                m.stamina_inc_max,
+                p.ball_stuck_area,
+                p.drop_ball_time,
+                m.ball_decay,
+                m.kickable_area + 0.2,
+            )
+        return c
+
     def _update_memory(self, w: World) -> None:
-        m = self.model
+        (_, _, low, high, e_min, e_dec, e_max, e_inc, inc_max, stuck_area, drop_time,
+         _, _) = self._memory_constants()  # fmt: skip
         # effort from the stamina (Player::updateStamina), recovery at half time
         st = w.us_stamina
-        low, high = m.effort_dec_thr * m.stamina_max, m.effort_inc_thr * m.stamina_max
         effort = self.effort.tolist()
         for k, (s, last) in enumerate(zip(st.tolist(), self.last_stamina.tolist())):
             e = effort[k]
             if s <= low:
-                e = max(m.effort_min, e - m.effort_dec)
+                e = max(e_min, e - e_dec)
             if s >= high:
-                e = min(m.effort_max, e + m.effort_inc)
-            if s > last + m.stamina_inc_max + 1.0:
-                e = m.effort_max
+                e = min(e_max, e + e_inc)
+            if s > last + inc_max + 1.0:
+                e = e_max
             effort[k] = e
         self.effort = np.array(effort, dtype=np.float64)
         self.last_stamina = st.copy()
         # play mode clock
-        if w.mode != self.mode:
-            self.mode = w.mode
+        mode = w.mode
+        play_on = mode == RelativeMode.PLAY_ON
+        if mode != self.mode:
+            self.mode = mode
             self.mode_cycles = 0
-            if w.mode != RelativeMode.PLAY_ON:
+            if not play_on:
                 self.taker_lock = -1
                 self.last_touch_us = False
         else:
@@ -254,56 +279,53 @@ class ActionMapPolicy(TeamPolicy):
         # BallStuckRef: a ball kept within ball_stuck_area for drop_ball_time cycles is
         # dropped (play goes on at once, so the mode never shows it): that resets the
         # referee's memory of the set-piece taker and of the last passer
-        p = self.params
         bx, by = w.ball.tolist()
         sx, sy = self.stuck_ref.tolist()
-        if (
-            w.mode != RelativeMode.PLAY_ON
-            or math.hypot(bx - sx, by - sy) > p.ball_stuck_area
-        ):
+        if not play_on or math.hypot(bx - sx, by - sy) > stuck_area:
             self.stuck_ref, self.stuck_count = w.ball.copy(), 0
         else:
             self.stuck_count += 1
-            if p.drop_ball_time > 0 and self.stuck_count >= p.drop_ball_time:
+            if drop_time > 0 and self.stuck_count >= drop_time:
                 self.stuck_ref, self.stuck_count = w.ball.copy(), 0
                 self.taker_lock = -1
                 self.last_touch_us = False
         # who played the ball last: our kicks are known, other touches are inferred from
         # a ball velocity the free-ball model does not explain
-        prev = self.prev_world
-        touch_us, touch_them = self._touches(prev, w)
-        ours_kicked = set(self.kicked)
-        if ours_kicked or touch_us.any():
+        touch_us, touch_them = self._touches(self.prev_world, w)
+        ours_kicked = self.kicked
+        any_us, any_them = any(touch_us), any(touch_them)
+        if ours_kicked or any_us:
             self.last_touch_us = True
-        if touch_them.any() and not ours_kicked:
+        if any_them and not ours_kicked:
             self.last_touch_us = False
         if w.held_them:
             self.last_touch_us = False
         # the set-piece taker is free once somebody else has played the ball
-        if self.taker_lock >= 0:
-            others = ours_kicked - {self.taker_lock}
-            touch_us[self.taker_lock] = False
-            if others or touch_us.any() or touch_them.any():
+        lock = self.taker_lock
+        if lock >= 0:
+            others = ours_kicked - {lock}
+            if touch_us:
+                touch_us[lock] = False
+            if others or any(touch_us) or any_them:
                 self.taker_lock = -1
 
-    def _touches(self, prev: World | None, w: World) -> tuple[np.ndarray, np.ndarray]:
+    def _touches(self, prev: World | None, w: World) -> tuple[list[bool], list[bool]]:
         """Players (ours, theirs) who may have touched the ball in the last cycle: near
-        it while its velocity changed beyond the ball noise."""
-        m = self.model
+        it while its velocity changed beyond the ball noise (``[]``: nobody)."""
         if prev is None or w.held_us or w.held_them or prev.n_them != w.n_them:
-            return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
+            return [], []
+        c = self._memory_constants()
+        decay, reach = c[11], c[12]
         # the same float operations as on the arrays (hypot: numpy's, on floats)
         pvx, pvy = prev.ball_vel.tolist()
         wvx, wvy = w.ball_vel.tolist()
-        decay = m.ball_decay
         change = float(_hypot(wvx - pvx * decay, wvy - pvy * decay))
         speed = float(_hypot(pvx, pvy))
         if not change > TOUCH_NOISE * speed + 0.03:
-            return np.zeros(w.n_us, bool), np.zeros(w.n_them, bool)
-        reach = m.kickable_area + 0.2
+            return [], []
         d_us, d_them = prev.ball_dists()
-        near_us = d_us <= reach
-        near_them = d_them <= reach if prev.n_them else np.zeros(0, bool)
+        near_us = (d_us <= reach).tolist()
+        near_them = (d_them <= reach).tolist() if prev.n_them else []
         return near_us, near_them
 
     def _team(self, w: World) -> TeamShared:
