@@ -39,8 +39,11 @@ from soccer_env.vector_env import vector_env
 from training.opponents import make_team_policy
 
 #: ``soccer train`` uses this env when ``n_envs`` is at least this (and the prior is raw
-#: and there are no workers)
-BATCHED_MIN_ENVS = 16
+#: and there are no workers). Env steps per CPU second of the two vec envs against a
+#: random opponent (so that the env's cost shows; 1v1, load 3.6-4.7): 2 matches about
+#: alike (SoccerVecEnv 5.8k-8.2k, this one 7.6k-8.9k), 4 matches 1.4x (8.5k-9.2k v
+#: 11.0k-14.6k), 8 matches 2x (5.8k-9.5k v 11.8k-21.9k)
+BATCHED_MIN_ENVS = 4
 
 
 class BatchedSoccerVecEnv(VecEnv):
