@@ -231,9 +231,13 @@ class Situation:
         return float(math.hypot(dx - px, dy - py))
 
     def composite(self, name: str, *args) -> ActionMap:
-        key = (name,) + tuple(
-            tuple(np.round(a, 6)) if isinstance(a, np.ndarray) else a for a in args
-        )
+        key = (
+            (name,) + tuple(
+                tuple(np.round(a, 6)) if isinstance(a, np.ndarray) else a for a in args
+            )
+            if args
+            else (name,)
+        )  # fmt: skip
         if key not in self._memo:
             self._memo[key] = composites.COMPOSITES[name](self.ctx, *args)
         return self._memo[key]

@@ -82,16 +82,28 @@ class World:
 
     @property
     def all_pos(self) -> np.ndarray:
-        """(n_us + n_them, 2): our players, then theirs."""
-        return np.concatenate([self.us_pos, self.them_pos])
+        """(n_us + n_them, 2): our players, then theirs (built once per world, as
+        all_vel and all_body; the callers only read them)."""
+        out = self._cache.get("all_pos")
+        if out is None:
+            out = self._cache["all_pos"] = np.concatenate([self.us_pos, self.them_pos])
+        return out
 
     @property
     def all_vel(self) -> np.ndarray:
-        return np.concatenate([self.us_vel, self.them_vel])
+        out = self._cache.get("all_vel")
+        if out is None:
+            out = self._cache["all_vel"] = np.concatenate([self.us_vel, self.them_vel])
+        return out
 
     @property
     def all_body(self) -> np.ndarray:
-        return np.concatenate([self.us_body, self.them_body])
+        out = self._cache.get("all_body")
+        if out is None:
+            out = self._cache["all_body"] = np.concatenate(
+                [self.us_body, self.them_body]
+            )
+        return out
 
     def ball_dists(self) -> tuple[np.ndarray, np.ndarray]:
         """Distances of our players and of theirs to the ball, ``(n_us,)``, ``(n_them,)``."""
