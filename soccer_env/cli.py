@@ -303,4 +303,9 @@ def _one_line(exc: BaseException) -> str:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    # ``python -m soccer_env.cli``: run the imported module's main, whose Command class
+    # is the one the subcommands' entry points build (this file's copy, ``__main__``,
+    # has its own class, and every plugged-in subcommand would be refused)
+    from soccer_env.cli import main as _main
+
+    sys.exit(_main())

@@ -98,3 +98,21 @@ def test_a_bad_target_is_one_line(monkeypatch, capsys):
     )
     assert main(["broken"]) == 2
     assert "'module:function'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("module", ["soccer_env", "soccer_env.cli"])
+def test_python_dash_m_runs_plugged_in_subcommands(module):
+    """``python -m soccer_env`` and ``python -m soccer_env.cli`` dispatch the entry-point
+    subcommands like the ``soccer`` script (run as ``__main__``, cli.py's own Command
+    class would not be the one the plugins build)."""
+    import subprocess
+
+    out = subprocess.run(
+        [sys.executable, "-m", module, "eval", "--help"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("usage: soccer eval"), out.stdout[:200]
