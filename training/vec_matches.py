@@ -12,6 +12,13 @@ The scripted opponents of all matches of a group are decided together
 (:func:`agents.action_map.decide_many`): the action-map team's observations of all its matches
 are decoded in one batched call.
 
+Where the batched env runs the configuration (``batched=True``, the default: "full"
+observations, "rcss" collisions, no wind; :func:`soccer_env.vector_env`), the group's
+matches are stepped by one ``SoccerVectorEnv`` (``autoreset=False``; a match is reset
+with ``reset_match``) instead of one ``parallel_env`` each: the same observations,
+rewards and ends (the batched env is bitwise N single envs), in about half the env's
+time at 8 matches. ``envs`` are then the batched env's per-match envs.
+
 This module imports neither torch nor SB3 (a worker starts fast).
 """
 
@@ -26,6 +33,7 @@ import numpy as np
 
 import soccer_env
 from agents.action_map import decide_many
+from soccer_env.vector_env import vector_env
 from training.opponents import make_team_policy
 from training.priors import Prior, begin_many, make_prior
 
@@ -39,6 +47,8 @@ class MatchGroup:
         learners: ``"left"``, ``"right"`` or ``"both"``.
         prior: the learners' prior; ``prior_kwargs`` its extra arguments.
         overrides: env configuration.
+        batched: step the matches with one batched env where it runs the configuration
+            (module docs); ``False``: one ``parallel_env`` per match.
 
     Raises:
         ValueError: the scenario has no players on the learning side, or an unknown
@@ -53,8 +63,26 @@ class MatchGroup:
         prior: str,
         prior_kwargs: dict[str, Any] | None,
         overrides: dict[str, Any],
+        batched: bool = True,
     ) -> None:
-        self.envs = [soccer_env.parallel_env(scenario, **overrides) for _ in range(n)]
+        self._venv: Any = None
+        if batched:
+            try:
+                self._venv = vector_env(
+                    scenario, num_envs=n, autoreset=False, **overrides
+                )
+            except ValueError:  # not batched (pymunk, see, wind): one env per match
+                self._venv = None
+        if self._venv is not None:
+            self.envs = list(self._venv.envs)
+            self._agents = list(self._venv.agents)
+            self._aidx = {a: k for k, a in enumerate(self._agents)}
+            space = self._venv.action_space
+            self._act_buf = np.zeros(space.shape, space.dtype)
+        else:
+            self.envs = [
+                soccer_env.parallel_env(scenario, **overrides) for _ in range(n)
+            ]
         sides = ("left", "right") if learners == "both" else (learners,)
         self.sides = sides
         self.opponent_side = (
@@ -110,7 +138,14 @@ class MatchGroup:
             env_seed = int(seed)
         else:
             env_seed = int(self._rngs[i].integers(0, 2**31 - 1))
-        obs, _ = self.envs[i].reset(seed=env_seed, options=options or None)
+        venv = self._venv
+        if venv is None:
+            obs, _ = self.envs[i].reset(seed=env_seed, options=options or None)
+        else:
+            if not venv._ready:
+                venv.reset()
+            rows = venv.reset_match(i, seed=env_seed, options=options or None)
+            obs = dict(zip(self._agents, rows))
         self._pick_opponent(i)
         for pr in self.priors[i].values():
             pr.reset()
@@ -156,26 +191,22 @@ class MatchGroup:
         infos: list[dict[str, Any]] = [{} for _ in range(n * L)]
         obs_out = []
         opp_actions = decide_many(self.opponent, self._obs)
-        first = self.learners[0]
-        stepped = []
-        for i, env in enumerate(self.envs):
-            pri = self.priors[i]
-            acts: dict[str, Any] = dict(opp_actions[i]) if opp_actions[i] else {}
-            for j, (a, s) in enumerate(zip(self.learners, self._learner_side)):
-                acts[a] = pri[s].to_env(a, actions[i * L + j])
-            stepped.append(env.step(acts))
+        # per match: observations, the learners' rewards, terminated, truncated, score
+        stepped = (
+            self._step_single(actions, opp_actions)
+            if self._venv is None
+            else self._step_batched(actions, opp_actions)
+        )
         # the priors of every match see the new observations (also at the end: the
         # terminal observation's maps), their world models built in one call
         begin_many(
             [pr for pri in self.priors for pr in pri.values()],
             [r[0] for r, pri in zip(stepped, self.priors) for _ in pri],
         )
-        for i, (obs, rewards, terms, truncs, env_infos) in enumerate(stepped):
-            terminated, truncated = bool(terms[first]), bool(truncs[first])
+        for i, (obs, rewards, terminated, truncated, score) in enumerate(stepped):
             done = terminated or truncated
             o = self._observe(i, obs)
             if done:
-                score = tuple(env_infos[first]["score"])
                 for j, a in enumerate(self.learners):
                     ours, theirs = score if a.startswith("left") else score[::-1]
                     infos[i * L + j] = {
@@ -188,12 +219,65 @@ class MatchGroup:
                 o = self._observe(i, self._reset_env(i, None, None))
             else:
                 self._obs[i] = obs
-            for j, a in enumerate(self.learners):
-                rew_out[i * L + j] = rewards[a]
+            for j in range(L):
+                rew_out[i * L + j] = rewards[j]
                 done_out[i * L + j] = done
             obs_out.append(o)
         obs_arr = np.concatenate(obs_out).astype(np.float32)
         return obs_arr, rew_out, done_out, infos, self.masks(), list(self.opponent_spec)
+
+    def _step_single(self, actions: np.ndarray, opp_actions: list) -> list[tuple]:
+        """One step of every match's own env (``step``'s per-match results)."""
+        L = self.n_learners
+        first = self.learners[0]
+        out = []
+        for i, env in enumerate(self.envs):
+            pri = self.priors[i]
+            acts: dict[str, Any] = dict(opp_actions[i]) if opp_actions[i] else {}
+            for j, (a, s) in enumerate(zip(self.learners, self._learner_side)):
+                acts[a] = pri[s].to_env(a, actions[i * L + j])
+            obs, rewards, terms, truncs, env_infos = env.step(acts)
+            out.append(
+                (
+                    obs,
+                    [rewards[a] for a in self.learners],
+                    bool(terms[first]),
+                    bool(truncs[first]),
+                    tuple(env_infos[first]["score"]),
+                )
+            )
+        return out
+
+    def _step_batched(self, actions: np.ndarray, opp_actions: list) -> list[tuple]:
+        """One step of the batched env (``step``'s per-match results); agents nobody
+        commands get the no-op (0), as a ``parallel_env`` step without their action."""
+        L = self.n_learners
+        idx = self._aidx
+        acts = self._act_buf
+        acts[...] = 0
+        for i in range(len(self.envs)):
+            pri = self.priors[i]
+            if opp_actions[i]:
+                for a, v in opp_actions[i].items():
+                    acts[i, idx[a]] = v
+            for j, (a, s) in enumerate(zip(self.learners, self._learner_side)):
+                acts[i, idx[a]] = pri[s].to_env(a, actions[i * L + j])
+        obs, rew, term, trunc, info = self._venv.step(acts)
+        obs = obs.copy()  # the rows outlive the next step (the matches' last views)
+        lidx = [idx[a] for a in self.learners]
+        rows = rew[:, lidx].tolist()
+        agents = self._agents
+        score = info["score"].tolist()
+        return [
+            (
+                dict(zip(agents, obs[i])),
+                rows[i],
+                bool(term[i]),
+                bool(trunc[i]),
+                tuple(score[i]),
+            )
+            for i in range(len(self.envs))
+        ]
 
     def masks(self) -> np.ndarray | None:
         """(n·L, n_actions) legal actions of every slot now (``None``: not masked)."""
@@ -229,6 +313,9 @@ class MatchGroup:
         return [env.render() for env in self.envs]
 
     def close(self) -> None:
+        if self._venv is not None:
+            self._venv.close()
+            return
         for env in self.envs:
             env.close()
 
