@@ -136,9 +136,13 @@ def main(argv: list[str] | None = None) -> int:
         first_cfg = first_cfg or cfg
         model.learn(per_rollout, reset_num_timesteps=False)  # warm-up rollout
         models[name] = (model, per_rollout)
+        venv = model.get_env()
+        inner = getattr(venv, "venv", venv)
+        batched = getattr(getattr(inner, "_local", None), "_venv", None) is not None
+        kind = type(inner).__name__ + (" (batched matches)" if batched else "")
         print(
             f"  {name}: prior {cfg.prior}, {cfg.resolved_algo}, {cfg.n_envs} envs, "
-            f"workers {cfg.workers}, vs {cfg.opponents}; set up + warm-up "
+            f"workers {cfg.workers}, {kind}, vs {cfg.opponents}; set up + warm-up "
             f"{time.perf_counter() - t0:.1f} s"
         )
     c = first_cfg
