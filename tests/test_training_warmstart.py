@@ -14,7 +14,7 @@ pytest.importorskip("sb3_contrib")
 
 from training import train as TR  # noqa: E402
 
-CLONE = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1.zip"
+CLONE = Path(__file__).resolve().parents[1] / "checkpoints" / "1v1_clone.zip"
 
 
 def _cfg(tmp_path: Path, **kw) -> TR.TrainConfig:
