@@ -350,7 +350,6 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         )
         if referee:
             Referee(sim)  # attaches itself to sim
-        kick_off = cfg.start.mode == "kick_off"
         if (
             self._type_ids is not None
         ):  # player_types: each player's type (soccer_env.hetero)
@@ -358,9 +357,22 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
             for i, t in enumerate(self._type_ids):
                 sim.change_player_type(i, t)
             self._area2[:] = sim.kickable_area**2
+        obs = self._start_episode(sim, cfg)
+        score = self._match.score
+        infos = {a: {"score": score} for a in self.agents}
+        if self._human:
+            self.render()
+        return dict(zip(self.agents, obs)), infos
+
+    def _start_episode(self, sim: Simulator, cfg: EnvConfig) -> list[np.ndarray]:
+        """The second half of :meth:`reset`, on a simulator just built for ``cfg``: the
+        ball, the players, the kick-off, the env's bookkeeping; returns the agents'
+        observations. ``SoccerVectorEnv``'s automatic resets renew a match's simulator in
+        place and then call this."""
+        kick_off = cfg.start.mode == "kick_off"
         put_ball(sim, cfg, self.np_random)  # first: placing players resolves collisions
         put_players(sim, cfg, self.np_random, kick_off_side=1 if kick_off else 0)
-        if referee:
+        if cfg.referee:
             if kick_off:
                 sim.kick_off()
             else:
@@ -381,12 +393,7 @@ class SoccerParallelEnv(ParallelEnv, EzPickle):
         self._rewards.reset(sim)
         self.observation_kind.reset(sim, self.np_random)
         self.agents = self.possible_agents[:]
-        obs = self.observation_kind.observe(sim, m)
-        score = m.score
-        infos = {a: {"score": score} for a in self.agents}
-        if self._human:
-            self.render()
-        return dict(zip(self.agents, obs)), infos
+        return self.observation_kind.observe(sim, m)
 
     def step(self, actions: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         """One server cycle for every agent (actions: agent → action; missing: no-op).

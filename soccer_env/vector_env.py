@@ -104,7 +104,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from soccer_env import obs_kernels
 from soccer_env import vector_kernels
 from soccer_env import vector_match
 from soccer_env.actions import _SELECT_KIND, SELECT
@@ -128,7 +127,6 @@ from soccer_env.params import (
     PITCH_MARGIN,
 )
 from soccer_env.referee import Referee
-from soccer_env.scenarios import put_ball, put_players
 from soccer_env.simulator import (
     CATCH,
     CATCH_ALLOWED_MODES,
@@ -534,8 +532,9 @@ class SoccerVectorEnv:
         Simulator and a Referee just built for this configuration (``_Template``) is
         copied into them — arrays in place, those in the batch's tables through their
         properties, a new container for each (empty) container — and what an episode
-        added is deleted; then the rest of ``SoccerParallelEnv.reset`` in its order (the
-        ball, the players, the kick-off, the env's bookkeeping). Returns the observations
+        added is deleted; then the rest of ``SoccerParallelEnv.reset``, its own code
+        (``_start_episode``: the ball, the players, the kick-off, the env's bookkeeping).
+        Returns the observations
         (A, D). ``tests/test_vector_env.py`` compares every attribute with the single
         env's reset."""
         e = self.envs[m]
@@ -552,29 +551,10 @@ class SoccerVectorEnv:
             tp.renew(ref, (), tp.ref_values, tp.ref_keys)
             for part, (values, keys) in zip(ref.parts, tp.part_values, strict=True):
                 tp.renew(part, (), values, keys)
-        kick_off = cfg.start.mode == "kick_off"
-        put_ball(sim, cfg, e.np_random)
-        put_players(sim, cfg, e.np_random, kick_off_side=1 if kick_off else 0)
-        if ref is not None:
-            if kick_off:
-                sim.kick_off()
-            else:
-                sim.change_mode(PlayMode.PLAY_ON)
-        e._episode_config = cfg
-        e._score = [0, 0]
-        e._cycle = 0
-        mv = e._match
-        mv.score, mv.cycle, mv.max_cycles = e._current_score(), 0, e.max_cycles
-        mv.possessor = obs_kernels.kickable(
-            sim.pos, e._area2, sim.ball_holder, mv.kickable
-        )
-        e._possession = int(e._side[mv.possessor]) if mv.possessor >= 0 else 0
-        e._rewards.reset(sim)
-        e.observation_kind.reset(sim, e.np_random)
-        e.agents = e.possible_agents[:]
-        self._score[m] = mv.score
+        obs = e._start_episode(sim, cfg)
+        self._score[m] = e._match.score
         self._pull(m)
-        return np.stack(e.observation_kind.observe(sim, mv))
+        return np.stack(obs)
 
     def _pull(self, m: int) -> None:
         """After the single env's code ran on match m: what the kernels read of its
