@@ -21,6 +21,28 @@ def _clip(v, lo, hi):
 
 
 @njit(cache=True)
+def _atan2_flat(y, x, out):
+    for i in range(out.shape[0]):
+        out[i] = math.atan2(y[i], x[i])
+
+
+def atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``np.arctan2(y, x)`` elementwise, in the inputs' float type, by the compiled
+    ``math.atan2`` (libm's ``atan2f`` for float32), the function the action-map team's
+    compiled world builder uses on the same numbers: numpy's own ``arctan2`` runs a SIMD
+    version on some CPUs (AVX-512) whose last bits differ, and decoded observations must
+    give the same angles as the batched decoding on every machine."""
+    dtype = np.result_type(y, x, np.float32)
+    yb, xb = np.broadcast_arrays(np.asarray(y, dtype), np.asarray(x, dtype))
+    out = np.empty(yb.shape, dtype)
+    flat = out.reshape(-1)  # a view: ``out`` is new and contiguous
+    _atan2_flat(
+        np.ascontiguousarray(yb).reshape(-1), np.ascontiguousarray(xb).reshape(-1), flat
+    )
+    return out
+
+
+@njit(cache=True)
 def kickable(pos, area2, holder, out):
     """``out[i]`` = the ball is in player i's kickable area; returns the nearest such
     player (the goalie holding the ball, if one does), or −1."""

@@ -46,7 +46,7 @@ from typing import Any, ClassVar
 import gymnasium
 import numpy as np
 
-from soccer_env import see_kernels
+from soccer_env import obs_kernels, see_kernels
 from soccer_env.config import Roster
 from soccer_env.observations import (
     LIM_MATCH,
@@ -412,7 +412,7 @@ class SeeObservation:
                 np.rint(x[..., 2] * MAX_AGE),
                 x[..., 3:5] * xy,
                 x[..., 5:7] * p.player_speed_max,
-                np.arctan2(x[..., 8], x[..., 7]) * known,
+                obs_kernels.atan2(x[..., 8], x[..., 7]) * known,
             )
 
         b = self.ball_off
@@ -423,8 +423,8 @@ class SeeObservation:
         k = self.dim - 4
         return SeeView(
             pos=o[..., 0:2] * xy,
-            head=np.arctan2(o[..., 3], o[..., 2]),
-            body=np.arctan2(o[..., 5], o[..., 4]),
+            head=obs_kernels.atan2(o[..., 3], o[..., 2]),
+            body=obs_kernels.atan2(o[..., 5], o[..., 4]),
             neck=o[..., 6] * 90.0 * DEG2RAD,
             vel=o[..., 7:9] * p.player_speed_max,
             stamina=o[..., 9] * p.stamina_max,

@@ -432,7 +432,7 @@ class FullObservation:
                 present,
                 b[..., 1:3] * xy,
                 b[..., 3:5] * pv,
-                np.arctan2(b[..., 6], b[..., 5]) * present,
+                obs_kernels.atan2(b[..., 6], b[..., 5]) * present,
                 b[..., 7] * smax,
                 b[..., 8] > 0.5,
             )
@@ -445,7 +445,7 @@ class FullObservation:
         return FullView(
             pos=o[..., 0:2] * xy,
             vel=o[..., 2:4] * pv,
-            body=np.arctan2(o[..., 5], o[..., 4]),
+            body=obs_kernels.atan2(o[..., 5], o[..., 4]),
             stamina=o[..., 6] * smax,
             goalie=o[..., 7] > 0.5,
             kickable=o[..., 8] > 0.5,

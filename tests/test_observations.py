@@ -217,3 +217,26 @@ def test_a_new_observation_kind_plugs_in_without_touching_the_env(monkeypatch):
 
 def test_full_observation_is_registered():
     assert OBSERVATION_KINDS["full"] is FullObservation
+
+
+def test_decoding_atan2_is_the_compiled_one():
+    """Decoded angles come from the compiled ``math.atan2`` (the action-map team's
+    world builder's), in the inputs' float type, broadcast like ``np.arctan2``; within
+    an ulp of numpy's (which runs a SIMD version with other last bits on AVX-512)."""
+    from soccer_env.kernels import njit
+    from soccer_env.obs_kernels import atan2
+
+    @njit
+    def scalar(y, x):
+        return math.atan2(y, x)
+
+    rng = np.random.default_rng(0)
+    a = rng.uniform(-math.pi, math.pi, 2000)
+    y, x = np.sin(a).astype(np.float32), np.cos(a).astype(np.float32)
+    got = atan2(y, x)
+    assert got.dtype == np.float32
+    assert all(got[i] == scalar(y[i], x[i]) for i in range(0, 2000, 7))
+    assert np.allclose(got, np.arctan2(y, x), rtol=0, atol=4e-7)
+    assert atan2(y.astype(np.float64), x.astype(np.float64)).dtype == np.float64
+    assert atan2(y[:6].reshape(2, 3), np.float32(1.0)).shape == (2, 3)
+    assert atan2(np.float32(0.0), np.float32(-1.0)) == np.float32(math.pi)
