@@ -7,9 +7,16 @@ per step from ``venv._slow``) and, for those that left the compiled cycle, by wh
 happened in it: the first referee message of the step (``drop_ball``, ``kick_in_l``,
 ``play_on`` after a kick-off, ``goal_l_1`` ...), else ``episode end`` where the match
 ended, else ``(no message)``. Also counts the automatic resets and the events the
-compiled cycle ran itself (``venv.compiled_events``, when the env has it). Usage::
+compiled cycle ran itself (``venv.compiled_events``, when the env has it).
+
+With ``--opponent SPEC`` the matches are those of ``soccer train``'s raw prior instead
+(``training.batched_vec_env.BatchedSoccerVecEnv``: the left players uniform random, as
+an untrained policy is, the right ones the opponent, e.g. ``action_map``, whose players
+chase, dribble and kick the ball, so kicks, touches and set plays come far more often
+than under random actions). Usage::
 
     python benchmarks/vector_env_events.py [--n 512] [--steps 2000] [--scenarios 1v1 11v11]
+    python benchmarks/vector_env_events.py --opponent action_map --n 32 --steps 512 --scenarios 1v1
 """
 
 from __future__ import annotations
@@ -19,6 +26,7 @@ import sys
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 
@@ -28,9 +36,39 @@ from bench_vector_env import vector_runner  # noqa: E402
 PATHS = ("FAST", "SLOW_KICK", "SLOW_COMMAND", "SLOW_REFEREE")
 
 
-def count_events(scenario: str, n: int, steps: int, seed: int) -> None:
+def random_matches(scenario: str, n: int, seed: int) -> tuple[Any, Callable[[], None]]:
+    """``bench_vector_env``'s runner: the batched env and one step of it."""
     run = vector_runner(scenario, n, seed, time.perf_counter)
-    venv = run.venv  # type: ignore[attr-defined]
+    return run.venv, lambda: run(n)  # type: ignore[attr-defined]
+
+
+def training_matches(
+    scenario: str, n: int, seed: int, opponent: str
+) -> tuple[Any, Callable[[], None]]:
+    """``soccer train``'s raw-prior matches: random learners (left) against
+    ``opponent``; the batched env and one step of the SB3 vec env."""
+    from training.batched_vec_env import BatchedSoccerVecEnv
+
+    vec = BatchedSoccerVecEnv(scenario, n, opponents=(opponent,))
+    vec.seed(seed)
+    vec.reset()
+    rng = np.random.default_rng(seed)
+    space = vec.action_space
+    shape = (vec.num_envs, *space.shape)
+
+    def step() -> None:
+        vec.step(rng.uniform(space.low, space.high, shape).astype(space.dtype))
+
+    return vec.venv, step
+
+
+def count_events(
+    scenario: str, n: int, steps: int, seed: int, opponent: str | None = None
+) -> None:
+    if opponent is None:
+        venv, step = random_matches(scenario, n, seed)
+    else:
+        venv, step = training_matches(scenario, n, seed, opponent)
     before = venv.fallbacks.copy()
     compiled0 = dict(getattr(venv, "compiled_events", {}))
     by_event: Counter[str] = Counter()
@@ -41,7 +79,7 @@ def count_events(scenario: str, n: int, steps: int, seed: int) -> None:
         logs = [venv._sims[m].referee.messages for m in range(n)]  # a list per episode
         marks = [len(log) for log in logs]
         f0 = venv.fallbacks.copy()
-        run(n)  # one vector step
+        step()  # one vector step
         slow = venv._slow
         paths += venv.fallbacks - f0
         ended = [e.sim.referee.messages is not logs[m] for m, e in enumerate(venv.envs)]
@@ -59,8 +97,9 @@ def count_events(scenario: str, n: int, steps: int, seed: int) -> None:
             by_path_event[(PATHS[int(slow[m])], ev)] += 1
     total = int(paths.sum())
     n_slow = total - int(paths[0])
+    who = "random actions" if opponent is None else f"random learners v {opponent}"
     print(
-        f"\n{scenario}, N = {n}, {steps} steps: {total} match-steps, "
+        f"\n{scenario} ({who}), N = {n}, {steps} steps: {total} match-steps, "
         f"{n_slow} ({100 * n_slow / total:.2f} %) in Python; "
         + ", ".join(f"{PATHS[k]} {int(paths[k])}" for k in range(4))
         + f"; {resets} automatic resets ({100 * resets / total:.3f} % of match-steps)"
@@ -96,9 +135,14 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=2000, help="vector steps per scenario")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scenarios", nargs="+", default=["1v1", "11v11"])
+    ap.add_argument(
+        "--opponent",
+        default=None,
+        help="soccer train's raw-prior matches against this policy (e.g. action_map)",
+    )
     args = ap.parse_args()
     for sc in args.scenarios:
-        count_events(sc, args.n, args.steps, args.seed)
+        count_events(sc, args.n, args.steps, args.seed, args.opponent)
 
 
 if __name__ == "__main__":

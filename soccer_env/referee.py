@@ -404,9 +404,11 @@ class OffsideRef(_Part):
                 if second > first:
                     first, second = second, first
         line = max(second, ball_x * side)
+        marks = []  # assigned whole: in the batched env the list is a table's row
         for j in np.flatnonzero(sim.side == side):
             if xs[j] > line and sim.unum[j] != sim.unum[i]:
-                self.candidates.append((int(j), line * side, float(sim.pos[1 + j, 1])))
+                marks.append((int(j), line * side, float(sim.pos[1 + j, 1])))
+        self.candidates = marks
 
     def _call(self) -> None:
         """``OffsideRef::callOffside``: the ball to the offence point, offside_x."""

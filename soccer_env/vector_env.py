@@ -26,22 +26,35 @@ What is batched:
   kick out of reach with no offside to call), and the referee's analysis, the env's
   bookkeeping (step count, kickable flags, restarts, truncation) and the reward terms
   ``scoring``, ``ball_progress``, ``possession``, ``first_touch`` (``settle_fast``) of a
-  cycle in which the referee only counts — play_on, a set play waiting for its kick
-  (kick-off, kick-in, free kick, corner kick, indirect free kick), the waits after a goal
-  and after a free-kick fault;
-* one referee event, compiled: the stuck ball's drop ball in play_on (``BallStuckRef``:
+  cycle in which the referee only counts or moves players — play_on, a set play waiting
+  for its kick (kick-off, its teams put into their halves and the other side out of the
+  centre circle; kick-in, free kick, corner kick, indirect free kick, the defending side
+  cleared from the ball unless that leaves players overlapping; a goal kick, the ball
+  in a penalty area and nobody of the other side in the taker's), the waits after a
+  goal and after a free-kick fault;
+* two referee events, compiled. The stuck ball's drop ball in play_on (``BallStuckRef``:
   the ball still for ``drop_ball_time`` cycles; ``vector_kernels._drop_ball``: the ball
   placed, the players cleared from it, the modes' hooks), unless its clearing leaves
-  players overlapping. Such a match-step stays ``FAST``; what the referee's Python state
-  keeps of it (its messages, the hooks' attributes) is set after the kernel
-  (``venv.compiled_events`` counts them). Under random actions these were 76 % (1v1) and
-  over 99 % (11v11) of the match-steps that left the compiled cycle.
+  players overlapping; what the referee's Python state keeps of it (its messages, the
+  hooks' attributes) is set after the kernel. Under random actions these were 76 % (1v1)
+  and over 99 % (11v11) of the match-steps that left the compiled cycle. And a kick
+  taken in play_on, the only kick of its cycle (``vector_kernels.take_kicks``: the
+  hooks of ``OffsideRef`` — its marks —, ``FreeKickRef``, ``TouchRef`` and
+  ``CatchRef``, the ball released; then the possession and the reward terms that read
+  it), unless the kicker is an offside candidate or a set-play taker's fault is due: in
+  training against the action-map team these were half of the match-steps that left
+  the compiled cycle. What those hooks keep lives in the batch's tables
+  (:mod:`soccer_env.vector_match`), so the Python code and the kernel share it. Such a
+  match-step stays ``FAST`` (``venv.compiled_events`` counts them).
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
-a kick taken, a tackle with a chance, a catch within reach, an allowed move, the ball
+a kick taken in a set play, beside another kick or by an offside candidate, a tackle
+with a chance, a catch within reach, an allowed move, the ball
 touching a player or leaving the field, half time or time over, a stuck ball's drop
-whose clearing has collisions to resolve, a set play's clearing, kick or timeout, a player beyond the field's margin, and every other
-play mode (goal kicks, offside, catch faults, fouls, back passes, before the kick-off) — from
+whose clearing has collisions to resolve, a set play's clearing with collisions, its
+kick or timeout, a goal kick's players to move out of the penalty area or its ball out
+of it, a player beyond the field's margin, and every other play mode (offside, catch
+faults, fouls, back passes, before the kick-off) — from
 the first point where it differs from the quiet cycle, so the result is the single env's.
 Also every cycle of a configuration the compiled referee does not know (``referee=False``,
 ``illegal_defense_number > 0``), and the reward terms other than those four
@@ -114,6 +127,7 @@ from soccer_env.play_modes import (
     FREE_KICK,
     FREE_KICK_FAULT,
     GOAL,
+    GOAL_KICK,
     INDIRECT_FREE_KICK,
     KICK_IN,
     KICK_OFF,
@@ -180,7 +194,9 @@ def _act_rest(
 #: defaults, only read), its referee (made new in place), its generator (a new one)
 _SIM_KEEP = frozenset({"params", "_default_types", "rng", "referee"})
 #: the attributes of the batched objects' rows (``vector_match``), not of a new object
-_ROW_KEYS = frozenset({"_vi", "_vf", "_vmode", "_vscore", "_vtouched"})
+_ROW_KEYS = frozenset(
+    {"_vi", "_vf", "_vmode", "_vscore", "_vtouched", "_vcand", "_vcx", "_vcy"}
+)
 
 
 class _Template:
@@ -305,6 +321,8 @@ class _Tables:
             **dict.fromkeys(GOAL, vector_kernels.QUIET_AFTER_GOAL),
             FREE_KICK_FAULT.left: vector_kernels.QUIET_FAULT_L,
             FREE_KICK_FAULT.right: vector_kernels.QUIET_FAULT_R,
+            GOAL_KICK.left: vector_kernels.QUIET_GOAL_KICK_L,
+            GOAL_KICK.right: vector_kernels.QUIET_GOAL_KICK_R,
         }
         self.quiet_kind = np.array(
             [quiet.get(m, vector_kernels.NOT_QUIET) for m in names], dtype=np.int64
@@ -435,7 +453,11 @@ class SoccerVectorEnv:
         self._flts = np.zeros((n_envs, vector_match.N_FLOATS))
         self._score = np.zeros((n_envs, 2), dtype=np.int64)
         self._catch_touched = np.zeros((n_envs, 2), dtype=bool)
-        self._cand = np.zeros((n_envs, n), dtype=bool)  # offside candidates
+        # the offside candidates (OffsideRef.candidates: flag, line x, player y)
+        self._cand = np.zeros((n_envs, n), dtype=bool)
+        self._cand_x = np.zeros((n_envs, n))
+        self._cand_y = np.zeros((n_envs, n))
+        self._kicked = np.zeros((n_envs, n), dtype=bool)  # kicks the kernel took
         for m, e in enumerate(
             self.envs
         ):  # the envs' command arrays and flags are views
@@ -445,7 +467,7 @@ class SoccerVectorEnv:
         self._events = np.zeros(n_envs, dtype=np.int64)
         #: the referee's events the compiled cycle ran (match-steps that stayed ``FAST``),
         #: by kind, summed over the steps so far
-        self.compiled_events: dict[str, int] = {"drop_ball": 0}
+        self.compiled_events: dict[str, int] = {"drop_ball": 0, "kick": 0}
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
         self._referee_fast = bool(cfg.referee and p.illegal_defense_number == 0)
@@ -514,6 +536,7 @@ class SoccerVectorEnv:
         self._addr[m] = vector_kernels.state_address(sim.rng)
         vector_match.attach_sim(sim, self._ints[m])
         ref = sim.referee
+        self._cand[m] = False
         if ref is not None:
             vector_match.attach_referee(
                 ref,
@@ -521,8 +544,10 @@ class SoccerVectorEnv:
                 self._flts[m],
                 self._score[m],
                 self._catch_touched[m],
+                self._cand[m],
+                self._cand_x[m],
+                self._cand_y[m],
             )
-        self._pull(m)
 
     def _autoreset(self, m: int) -> np.ndarray:
         """Match m's next episode in the step its last one ended: bitwise
@@ -553,19 +578,7 @@ class SoccerVectorEnv:
                 tp.renew(part, (), values, keys)
         obs = e._start_episode(sim, cfg)
         self._score[m] = e._match.score
-        self._pull(m)
         return np.stack(obs)
-
-    def _pull(self, m: int) -> None:
-        """After the single env's code ran on match m: what the kernels read of its
-        Python state (the offside candidates)."""
-        cand = self._cand[m]
-        cand[:] = False
-        ref = self._sims[m].referee
-        if ref is not None:
-            # the env attaches soccer_env.referee.Referee
-            for c, _, _ in cast(Referee, ref).offside_ref.candidates:
-                cand[c] = True
 
     def reset(
         self,
@@ -735,6 +748,28 @@ class SoccerVectorEnv:
             DASH,
             TACKLE,
         )
+        taken = self._kicked
+        vector_kernels.take_kicks(
+            self._kicks,
+            self._kick_state,
+            self._kick_accel,
+            ints,
+            self._flts,
+            self._cand,
+            self._cand_x,
+            self._cand_y,
+            self._catch_touched,
+            taken,
+            st["pos"],
+            st["dash_count"],
+            tb.side,
+            pr.unum,
+            tb.play_on,
+            self._referee_fast and tb.kernel_rewards,
+            p.use_offside,
+            p.free_kick_faults,
+            tb.out_x,
+        )
         slow, resume = self._slow, self._resume
         vector_kernels.act_extra(
             kinds,
@@ -781,6 +816,8 @@ class SoccerVectorEnv:
                 if self._extra[m]:
                     _act_rest(sim, kinds[m], a0[m], a1[m], 0)
             else:
+                if taken[m].any():  # the kick take_kicks took (_after_kicks)
+                    sim.kicked_by = frozenset(np.flatnonzero(taken[m]).tolist())
                 _act_rest(sim, kinds[m], a0[m], a1[m], int(resume[m]))
         code = ints[:, vector_match.MODE]  # the mode class (Simulator.step)
         np.take(tb.mode_class, code, out=cls)
@@ -848,6 +885,7 @@ class SoccerVectorEnv:
             self._catch_touched,
             overlap,
             touched,
+            taken,
             st["collided"],
             st["pos"],
             st["vel"],
@@ -870,6 +908,8 @@ class SoccerVectorEnv:
             tb.field_y,
             p.use_offside,
             p.forbid_kick_off_offside,
+            p.proper_goal_kicks,
+            p.ball_size,
             pr.psize,
             pr.side,
             envs[0]._max_ball_step2,
@@ -890,8 +930,12 @@ class SoccerVectorEnv:
             for m in dropped.tolist():
                 _dropped(cast(Referee, sims[m].referee))
         slow_matches = np.flatnonzero(slow).tolist()
+        kicks_taken: np.ndarray = np.any(taken, axis=1)
+        self.compiled_events["kick"] += int(np.count_nonzero(kicks_taken & (slow == 0)))
         for m in slow_matches:  # the held ball, the referee and the clock, its own code
             sim = sims[m]
+            if kicks_taken[m] and slow[m] == vector_kernels.SLOW_REFEREE:
+                sim.kicked_by = frozenset(np.flatnonzero(taken[m]).tolist())
             ref = sim.referee
             c = cls[m]
             if overlap[m] and ref is not None:
@@ -954,7 +998,6 @@ class SoccerVectorEnv:
             for k, v in enumerate(values.values()):
                 terms[k, m] = v
             self._score[m] = score
-            self._pull(m)
         code = ints[:, vector_match.MODE]
         holder[:] = ints[:, vector_match.HOLDER]
         np.take(self._obs_kind._mode_l, code, out=self._mode_l)
@@ -1268,6 +1311,7 @@ class QuietCycle:
             tb.field_x,
             tb.field_y,
             p.forbid_kick_off_offside,
+            p.proper_goal_kicks,
             env._max_ball_step2,
         )
         self._tail = (
@@ -1324,7 +1368,7 @@ class QuietCycle:
         prev_mode = sim.play_mode
         ints = self.ints
         # the scalars the kernels read (vector_match's column order)
-        ints[0] = (
+        ints[0, : vector_match.N_QUIET_INTS] = (
             MODE_CODE[prev_mode],
             sim.ball_holder,
             sim.time,
@@ -1339,7 +1383,8 @@ class QuietCycle:
             tc.after_goal_time,
             fk.after_fault_time,
         )
-        self.flts[0] = bs.last + tc.prev_ball
+        self.flts[0, : vector_match.N_QUIET_FLOATS] = bs.last + tc.prev_ball
+        ints[0, vector_match.FK_TAKEN] = fk.kick_taken_flag  # goal kicks read it
         self.catch_touched[0] = cr.touched
         cands = ref.offside_ref.candidates
         if cands or self._cand_set:
@@ -1421,8 +1466,8 @@ class QuietCycle:
             fk.timer,
             tc.after_goal_time,
             fk.after_fault_time,
-        ) = self.ints[0].tolist()
-        sx, sy, px, py = self.flts[0].tolist()
+        ) = self.ints[0, : vector_match.N_QUIET_INTS].tolist()
+        sx, sy, px, py = self.flts[0, : vector_match.N_QUIET_FLOATS].tolist()
         bs.last, tc.prev_ball = (sx, sy), (px, py)
         touched = ref.catch_ref.touched
         touched[0] = touched[1] = False

@@ -60,7 +60,9 @@ FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
     QUIET_AFTER_GOAL,
     QUIET_FAULT_L,
     QUIET_FAULT_R,
-) = range(8)
+    QUIET_GOAL_KICK_L,
+    QUIET_GOAL_KICK_R,
+) = range(10)
 AFTER_GOAL_WAIT = 50  # referee.AFTER_GOAL_WAIT
 AFTER_FREE_KICK_FAULT_WAIT = 30  # referee.AFTER_FREE_KICK_FAULT_WAIT
 CLEAR_PLAYER_TIME = (
@@ -444,6 +446,153 @@ def act_basic(
 
 
 @njit(cache=True)
+def take_kicks(
+    kicks,
+    kick_state,
+    kick_accel,
+    ints,
+    flts,
+    cand,
+    cand_x,
+    cand_y,
+    catch_touched,
+    kicked,
+    pos,
+    dash_count,
+    pside,
+    unum,
+    play_on_code,
+    referee_fast,
+    use_offside,
+    free_kick_faults,
+    out_x,
+):
+    """The referee's hooks of a kick taken in play_on (``Simulator._after_kicks``), for
+    every match where one player's kick took effect and nobody else kicked: what
+    ``OffsideRef``, ``FreeKickRef``, ``TouchRef`` and ``CatchRef`` keep of it
+    (``vector_match``'s columns; the offside candidates in ``cand``, ``cand_x``,
+    ``cand_y``), the ball released. Such a match gets ``kicked[m, i] = True`` (the
+    kicker: ``Simulator.kicked_by``) and ``kicks[m] = False``, so that
+    :func:`act_extra` does not hand it to the simulator's code. Left to that code
+    (``kicks[m]`` kept): a kick in another mode, two kicks or a failed one in the cycle,
+    a kicker who is an offside candidate (the offside is called), a set-play taker's
+    fault (``free_kick_faults``), or a referee this kernel does not know
+    (``referee_fast`` false)."""
+    n = kick_state.shape[1]
+    for m in range(kick_state.shape[0]):
+        for i in range(n):
+            kicked[m, i] = False
+        if not kicks[m] or not referee_fast:
+            continue
+        if ints[m, vector_match.MODE] != play_on_code:
+            continue
+        k = -1
+        alone = True
+        for i in range(n):
+            s = kick_state[m, i]
+            if s != 0:
+                if s == 1 and k < 0:
+                    k = i
+                else:
+                    alone = False
+        if k < 0 or not alone:
+            continue
+        if use_offside and cand[m, k]:
+            continue  # OffsideRef._mark: the offside is called
+        fk_taken = ints[m, vector_match.FK_TAKEN] != 0
+        taker = ints[m, vector_match.FK_TAKER]
+        if (
+            fk_taken
+            and taker == k
+            and free_kick_faults
+            and dash_count[m, k] > ints[m, vector_match.FK_TAKER_DASHES]
+        ):
+            continue  # FreeKickRef: the taker's fault
+        ax = kick_accel[m, k, 0]
+        ay = kick_accel[m, k, 1]
+        accel = math.sqrt(ax * ax + ay * ay)  # simulator._speed
+        t = ints[m, vector_match.TIME]
+        side = pside[k]
+        # OffsideRef.kick_taken: the marks
+        if use_offside:
+            if (
+                ints[m, vector_match.OFF_KICK_TIME] == t
+                and ints[m, vector_match.OFF_KICK_STOPPAGE]
+                == ints[m, vector_match.STOPPAGE]
+            ):
+                ints[m, vector_match.OFF_KICKER_SIDE] = 0  # NEUTRAL
+                for j in range(n):
+                    cand[m, j] = False
+            else:
+                if ints[m, vector_match.OFF_KICK_TIME] != t:
+                    flts[m, vector_match.OFF_KICK_ACCEL] = 0.0
+                ints[m, vector_match.OFF_KICK_TIME] = t
+                ints[m, vector_match.OFF_KICK_STOPPAGE] = ints[m, vector_match.STOPPAGE]
+                if flts[m, vector_match.OFF_KICK_ACCEL] < accel:
+                    ints[m, vector_match.OFF_KICKER_SIDE] = int(side)
+                    flts[m, vector_match.OFF_KICK_ACCEL] = accel
+                for j in range(n):
+                    cand[m, j] = False
+                first = 0.0
+                second = 0.0
+                for j in range(n):
+                    if pside[j] == -side:
+                        x = pos[m, 1 + j, 0] * side
+                        if x > second:
+                            second = x
+                            if second > first:
+                                first, second = second, first
+                line = second  # max(second, ball x), the first of equals
+                bxs = pos[m, 0, 0] * side
+                if bxs > line:
+                    line = bxs
+                for j in range(n):
+                    if (
+                        pside[j] == side
+                        and pos[m, 1 + j, 0] * side > line
+                        and unum[j] != unum[k]
+                    ):
+                        cand[m, j] = True
+                        cand_x[m, j] = line * side
+                        cand_y[m, j] = pos[m, 1 + j, 1]
+        # FreeKickRef.kick_taken in play_on
+        if fk_taken and not (taker == k and free_kick_faults):
+            ints[m, vector_match.FK_TAKEN] = 0
+        # TouchRef.kick_taken
+        if not abs(pos[m, 0, 0]) > out_x:
+            last_ind = ints[m, vector_match.LAST_INDIRECT]
+            if last_ind != -1 and last_ind != k:
+                ints[m, vector_match.LAST_INDIRECT] = -1
+                ints[m, vector_match.INDIRECT_MODE] = 0
+            if ints[m, vector_match.INDIRECT_MODE] != 0:
+                ints[m, vector_match.LAST_INDIRECT] = k
+            lt_time = ints[m, vector_match.LAST_TOUCHED_TIME]
+            if lt_time == t and flts[m, vector_match.LAST_TOUCHED_ACCEL] <= accel:
+                ints[m, vector_match.LAST_TOUCHED] = k
+                flts[m, vector_match.LAST_TOUCHED_ACCEL] = accel
+            elif lt_time < t:
+                ints[m, vector_match.LAST_TOUCHED] = k
+                ints[m, vector_match.LAST_TOUCHED_TIME] = t
+                flts[m, vector_match.LAST_TOUCHED_ACCEL] = accel
+        # CatchRef.kick_taken
+        catch_touched[m, 0 if side > 0.0 else 1] = True
+        if catch_touched[m, 0] and catch_touched[m, 1]:
+            ints[m, vector_match.LAST_PASSER] = -1
+            ints[m, vector_match.BEFORE_LAST_PASSER] = -1
+        else:
+            if ints[m, vector_match.LAST_PASSER] != k:
+                ints[m, vector_match.BEFORE_LAST_PASSER] = ints[
+                    m, vector_match.LAST_PASSER
+                ]
+                ints[m, vector_match.LAST_PASSER] = k
+            ints[m, vector_match.LAST_PASSER_TIME] = t
+        # Simulator._after_kicks
+        ints[m, vector_match.HOLDER] = -1
+        kicked[m, k] = True
+        kicks[m] = False
+
+
+@njit(cache=True)
 def _in_offside_reach(pos, i, area):
     """``OffsideRef._intentional``'s test: the ball within ``area`` of player i."""
     dx = pos[0, 0] - pos[1 + i, 0]
@@ -605,6 +754,63 @@ def _circle_edge(cx, cy, r, x, y):
 
 
 @njit(cache=True)
+def _clear_players(p, bx, by, side, indirect, pside, psize, size, max_x, max_y, placed):
+    """``Referee.clear_players_from_ball(side)`` on the positions ``p`` (the ball at
+    (bx, by), the centre-circle radius; ``side`` 0: everybody): every such player within
+    the radius (+ his size) of the ball onto that circle (+ 1e-5), kept in the field
+    (``max_x``, ``max_y``: the pitch + its margin), defenders on their goal line left
+    alone at an indirect kick (``indirect``), in up to ``CLEAR_TRIES`` rounds, each
+    followed by ``Simulator.collisions``, which, with nothing overlapping, only clears the
+    collision flags. ``placed[j]``: player j was moved (``Player::place``: at rest; the
+    caller stops him). Returns 1 if somebody was moved, 0 if nobody, −1 if a round left
+    objects overlapping (their collisions draw random numbers and may touch the ball:
+    the caller leaves the cycle to the referee's code, ``p`` is then spoiled)."""
+    n = psize.shape[0]
+    clear = CENTER_CIRCLE_R
+    at_corner = abs(bx) > max_x - clear and abs(by) > max_y - clear
+    cleared = 0
+    for _ in range(CLEAR_TRIES):
+        moved = False
+        for j in range(n):
+            if side != 0 and pside[j] != side:
+                continue
+            px, py = p[1 + j, 0], p[1 + j, 1]
+            if indirect and abs(px) >= HALF_LENGTH:
+                continue  # defenders may stand on their goal line
+            r = clear + psize[j]
+            dx, dy = bx - px, by - py
+            if math.sqrt(dx * dx + dy * dy) > r:
+                continue
+            nx, ny = _circle_edge(bx, by, r + 1.0e-5, px, py)
+            if at_corner and abs(nx) > HALF_LENGTH and abs(ny) > HALF_WIDTH:
+                nx, ny = 2 * bx - nx, 2 * by - ny
+            if indirect and abs(nx) > HALF_LENGTH:
+                t = (ny - by) / (nx - bx)
+                nx = HALF_LENGTH if nx > 0 else -HALF_LENGTH
+                ny = by + t * (nx - bx)
+            if abs(nx) > max_x:
+                ty = abs(r * math.sin(math.acos(min(1.0, (max_x - abs(bx)) / r))))
+                nx = -max_x if nx < 0 else max_x
+                ny = by + (-ty - 1.0e-5 if ny < by else ty + 1.0e-5)
+            if abs(ny) > max_y:
+                tx = abs(r * math.sin(math.acos(min(1.0, (max_y - abs(by)) / r))))
+                nx = bx + (-tx - 1.0e-5 if nx < bx else tx + 1.0e-5)
+                ny = -max_y if ny < 0 else max_y
+            if abs(nx) > max_x or abs(ny) > max_y:
+                nx, ny = 2 * bx - nx, 2 * by - ny
+            p[1 + j, 0] = nx
+            p[1 + j, 1] = ny
+            placed[j] = True
+            moved = True
+        if not moved:
+            break
+        if kernels.any_overlap(p, size, -1):  # collisions to resolve: the referee's
+            return -1
+        cleared = 1
+    return cleared
+
+
+@njit(cache=True)
 def _drop_ball(pos, vel, acc, collided, size, psize, max_x, max_y):
     """``Referee.award_drop_ball`` at the ball's position in a play_on cycle whose ball is
     free (``BallStuckRef``), if its clearing resolves no collision; False (nothing
@@ -632,41 +838,13 @@ def _drop_ball(pos, vel, acc, collided, size, psize, max_x, max_y):
     p = pos.copy()
     p[0, 0] = x
     p[0, 1] = y
-    bx, by = x, y
-    clear = CENTER_CIRCLE_R
-    at_corner = abs(bx) > max_x - clear and abs(by) > max_y - clear
     placed = np.zeros(n, dtype=np.bool_)
-    cleared = False
-    for _ in range(CLEAR_TRIES):
-        moved = False
-        for j in range(n):
-            px, py = p[1 + j, 0], p[1 + j, 1]
-            r = clear + psize[j]
-            dx, dy = bx - px, by - py
-            if math.sqrt(dx * dx + dy * dy) > r:
-                continue
-            nx, ny = _circle_edge(bx, by, r + 1.0e-5, px, py)
-            if at_corner and abs(nx) > HALF_LENGTH and abs(ny) > HALF_WIDTH:
-                nx, ny = 2 * bx - nx, 2 * by - ny
-            if abs(nx) > max_x:
-                ty = abs(r * math.sin(math.acos(min(1.0, (max_x - abs(bx)) / r))))
-                nx = -max_x if nx < 0 else max_x
-                ny = by + (-ty - 1.0e-5 if ny < by else ty + 1.0e-5)
-            if abs(ny) > max_y:
-                tx = abs(r * math.sin(math.acos(min(1.0, (max_y - abs(by)) / r))))
-                nx = bx + (-tx - 1.0e-5 if nx < bx else tx + 1.0e-5)
-                ny = -max_y if ny < 0 else max_y
-            if abs(nx) > max_x or abs(ny) > max_y:
-                nx, ny = 2 * bx - nx, 2 * by - ny
-            p[1 + j, 0] = nx
-            p[1 + j, 1] = ny
-            placed[j] = True
-            moved = True
-        if not moved:
-            break
-        if kernels.any_overlap(p, size, -1):  # collisions to resolve: the referee's
-            return False
-        cleared = True
+    # clearPlayersFromBall(NEUTRAL): nobody's side is read (psize stands for pside)
+    cleared = _clear_players(
+        p, x, y, 0, False, psize, psize, size, max_x, max_y, placed
+    )
+    if cleared < 0:
+        return False
     pos[:, :] = p
     vel[0, 0] = vel[0, 1] = 0.0
     acc[0, 0] = acc[0, 1] = 0.0
@@ -674,7 +852,7 @@ def _drop_ball(pos, vel, acc, collided, size, psize, max_x, max_y):
         if placed[j]:
             vel[1 + j, 0] = vel[1 + j, 1] = 0.0
             acc[1 + j, 0] = acc[1 + j, 1] = 0.0
-    if cleared:
+    if cleared > 0:
         collided[:] = False
     _place_in_field(pos, max_x, max_y)
     return True
@@ -682,40 +860,87 @@ def _drop_ball(pos, vel, acc, collided, size, psize, max_x, max_y):
 
 @njit(cache=True)
 def _set_play_quiet(
-    q, pos, vel, cand, kick_off_side, timer, use_offside, kick_off_offside, psize, pside
+    q,
+    pos,
+    vel,
+    cand,
+    kick_off_side,
+    timer,
+    use_offside,
+    kick_off_offside,
+    psize,
+    pside,
+    fk_taken,
+    proper_goal_kicks,
+    ball_size,
+    placed,
 ):
-    """Whether the referee does nothing but count in this cycle of a set play waiting
-    for its kick (:func:`settle_fast`)."""
-    if vel[0, 0] != 0.0 or vel[0, 1] != 0.0:  # FreeKickRef: the ball moves, play on
-        return False
+    """Whether the referee does nothing but count and place players in this cycle of
+    a set play waiting for its kick (:func:`settle_fast`): the ball at rest, the timer
+    not running out, no offside candidates to forget.
+
+    ``placed`` gets the players' positions after ``OffsideRef``'s placing: at a
+    kick-off with ``kick_off_offside``, ``placePlayersInTheirField`` (a player in the
+    other half to the halfway line, the other side out of the centre circle;
+    ``Simulator.move_player_to``: the position only); else the positions. The caller
+    clears the players from the ball (:func:`_clear_players`) and moves them only if
+    the whole cycle stays quiet.
+
+    Goal kicks (``FreeKickRef.analyse``): the ball inside a penalty area (else play
+    on), no kick taken (``proper_goal_kicks``), no opponent within the taker's penalty
+    area grown by his size (``_place_players_for_goal_kick`` would move him), the timer
+    not running out; no clearing, and the ball need not be at rest.
+    """
+    n = psize.shape[0]
+    for j in range(n):
+        placed[j, 0] = pos[1 + j, 0]
+        placed[j, 1] = pos[1 + j, 1]
     if timer > -1 and timer - 1 == 0:  # FreeKickRef._countdown: a drop ball
         return False
-    n = psize.shape[0]
-    if use_offside:
-        if q == QUIET_KICK_OFF:
-            if kick_off_offside:  # placePlayersInTheirField
-                for j in range(n):
-                    x, y = pos[1 + j, 0], pos[1 + j, 1]
-                    if pside[j] * x > 0:
-                        return False
-                    if pside[j] != kick_off_side:
-                        if math.sqrt(x * x + y * y) <= CENTER_CIRCLE_R + psize[j]:
-                            return False
-        else:
-            for j in range(n):  # OffsideRef: the candidates forgotten
-                if cand[j]:
-                    return False
-    clear = -kick_off_side  # clearPlayersFromBall(-kick_off_side): nobody to move
+    if use_offside and q != QUIET_KICK_OFF:
+        for j in range(n):  # OffsideRef: the candidates forgotten
+            if cand[j]:
+                return False
     bx, by = pos[0, 0], pos[0, 1]
-    for j in range(n):
-        if clear != 0 and pside[j] != clear:
-            continue
-        x, y = pos[1 + j, 0], pos[1 + j, 1]
-        if q == QUIET_INDIRECT and abs(x) >= HALF_LENGTH:
-            continue
-        dx, dy = bx - x, by - y
-        if not math.sqrt(dx * dx + dy * dy) > CENTER_CIRCLE_R + psize[j]:
+    if q == QUIET_GOAL_KICK_L or q == QUIET_GOAL_KICK_R:
+        if fk_taken and proper_goal_kicks:
             return False
+        # in_penalty_area(NEUTRAL, ...): either area grown by the ball size
+        sx = PENALTY_AREA_LENGTH + 2 * ball_size
+        sy = PENALTY_AREA_WIDTH + 2 * ball_size
+        cx = HALF_LENGTH - PENALTY_AREA_LENGTH / 2
+        in_y = -sy / 2 <= by <= sy / 2
+        in_l = -cx - sx / 2 <= bx <= -cx + sx / 2
+        in_r = cx - sx / 2 <= bx <= cx + sx / 2
+        if not (in_y and (in_l or in_r)):
+            return False  # play on
+        if q == QUIET_GOAL_KICK_L:
+            opp, left, right = -1.0, -HALF_LENGTH, -PEN_X
+        else:
+            opp, left, right = 1.0, PEN_X, HALF_LENGTH
+        for j in range(n):
+            if pside[j] != opp:
+                continue
+            sj = psize[j]
+            x, y = pos[1 + j, 0], pos[1 + j, 1]
+            if left - sj <= x <= right + sj and -PEN_Y - sj <= y <= PEN_Y + sj:
+                return False
+        return True
+    if vel[0, 0] != 0.0 or vel[0, 1] != 0.0:  # FreeKickRef: the ball moves, play on
+        return False
+    if use_offside and q == QUIET_KICK_OFF and kick_off_offside:
+        for j in range(n):  # placePlayersInTheirField
+            side = pside[j]
+            size = psize[j]
+            x, y = pos[1 + j, 0], pos[1 + j, 1]
+            if side * x > 0:
+                x = -size * side
+            if side != kick_off_side:
+                r = CENTER_CIRCLE_R + size
+                if math.sqrt(x * x + y * y) <= r:
+                    x, y = _circle_edge(0.0, 0.0, r, x, y)
+            placed[j, 0] = x
+            placed[j, 1] = y
     return True
 
 
@@ -728,6 +953,7 @@ def settle_fast(
     catch_touched,
     overlap,
     touched,
+    kicked,
     collided,
     pos,
     vel,
@@ -750,6 +976,8 @@ def settle_fast(
     field_y,
     use_offside,
     kick_off_offside,
+    proper_goal_kicks,
+    ball_size,
     psize,
     pside,
     max_ball_step2,
@@ -794,6 +1022,9 @@ def settle_fast(
     other match gets ``events[m] = NO_EVENT``.
     """
     n = side.shape[0]
+    placed = np.empty((n, 2))
+    scratch = np.empty((n + 1, 2))
+    moved = np.zeros(n, dtype=np.bool_)
     for m in range(pos.shape[0]):
         events[m] = NO_EVENT
         if slow[m] != FAST:
@@ -838,6 +1069,8 @@ def settle_fast(
                     pos[m, 0, 0] - pbx,
                     dx * dx + dy * dy > max_ball_step2,
                     ints[m, vector_match.POSSESSION],
+                    -1,
+                    False,
                     side,
                     term_codes,
                     weights,
@@ -869,21 +1102,66 @@ def settle_fast(
             near = dx * dx + dy * dy <= stuck_area2
             if near and ints[m, vector_match.STUCK_COUNT] + 1 >= drop_time:
                 drop = True  # BallStuckRef: award_drop_ball
-        if quiet and q != QUIET_PLAY_ON:
-            quiet = _set_play_quiet(
-                q,
-                pos[m],
-                vel[m],
-                cand[m],
-                ints[m, vector_match.KICK_OFF_SIDE],
-                ints[m, vector_match.KICK_TIMER],
-                use_offside,
-                kick_off_offside,
-                psize,
-                pside,
-            )
-        outside = kernels.any_outside(pos[m], field_x, field_y)
-        if not quiet or (outside and q != QUIET_PLAY_ON):
+        if q == QUIET_PLAY_ON:
+            outside = kernels.any_outside(pos[m], field_x, field_y)
+        else:
+            if quiet:
+                quiet = _set_play_quiet(
+                    q,
+                    pos[m],
+                    vel[m],
+                    cand[m],
+                    ints[m, vector_match.KICK_OFF_SIDE],
+                    ints[m, vector_match.KICK_TIMER],
+                    use_offside,
+                    kick_off_offside,
+                    psize,
+                    pside,
+                    ints[m, vector_match.FK_TAKEN] != 0,
+                    proper_goal_kicks,
+                    ball_size,
+                    placed,
+                )
+            if quiet:  # FreeKickRef's placePlayersInField would move somebody
+                for j in range(n):
+                    if abs(placed[j, 0]) > field_x or abs(placed[j, 1]) > field_y:
+                        quiet = False
+            cleared = 0
+            if quiet and q != QUIET_GOAL_KICK_L and q != QUIET_GOAL_KICK_R:
+                # FreeKickRef clears the defending side from around the ball
+                for j in range(n + 1):
+                    scratch[j, 0] = pos[m, j, 0]
+                    scratch[j, 1] = pos[m, j, 1]
+                for j in range(n):
+                    scratch[1 + j, 0] = placed[j, 0]
+                    scratch[1 + j, 1] = placed[j, 1]
+                    moved[j] = False
+                cleared = _clear_players(
+                    scratch,
+                    pos[m, 0, 0],
+                    pos[m, 0, 1],
+                    -ints[m, vector_match.KICK_OFF_SIDE],
+                    q == QUIET_INDIRECT,
+                    pside,
+                    psize,
+                    size,
+                    field_x,
+                    field_y,
+                    moved,
+                )
+                quiet = cleared >= 0
+            if quiet and (q == QUIET_KICK_OFF or cleared > 0):  # the players placed
+                for j in range(n):
+                    pos[m, 1 + j, 0] = scratch[1 + j, 0]
+                    pos[m, 1 + j, 1] = scratch[1 + j, 1]
+                    if moved[j]:  # Player::place: at rest
+                        vel[m, 1 + j, 0] = vel[m, 1 + j, 1] = 0.0
+                        acc[m, 1 + j, 0] = acc[m, 1 + j, 1] = 0.0
+                if cleared > 0:
+                    for j in range(n + 1):
+                        collided[m, j] = False
+            outside = False
+        if not quiet:
             slow[m] = SLOW_REFEREE
             continue
         # Simulator.step: the clock; Referee.analyse: the parts that act in the cycle
@@ -922,6 +1200,18 @@ def settle_fast(
         c = ints[m, vector_match.ENV_CYCLE] + 1
         ints[m, vector_match.ENV_CYCLE] = c
         obs_kernels.kickable(pos[m], area2, -1, kickable[m])
+        # possession (SoccerParallelEnv._update_possession): a kick take_kicks took is
+        # the cycle's only touch (the ball collided with nobody, nobody holds it)
+        toucher = -1
+        for j in range(n):
+            if kicked[m, j]:
+                toucher = j
+        won = False
+        if toucher >= 0:
+            poss = int(side[toucher])
+            won = poss != ints[m, vector_match.POSSESSION]
+            ints[m, vector_match.POSSESSOR] = toucher
+            ints[m, vector_match.POSSESSION] = poss
         pbx, pby = prev_ball[m, 0], prev_ball[m, 1]
         dx = bx - pbx
         dy = by - pby
@@ -933,6 +1223,8 @@ def settle_fast(
                 bx - pbx,
                 restarted,
                 ints[m, vector_match.POSSESSION],
+                toucher,
+                won,
                 side,
                 term_codes,
                 weights,
@@ -1031,9 +1323,22 @@ def _stoppage_cycle(
 
 
 @njit(cache=True)
-def _rewards(m, ball_dx, restarted, poss, side, term_codes, weights, rewards, terms):
-    """``Rewards.compute`` of a quiet cycle (no goal, no touch): the terms in order, those
-    with a value summed."""
+def _rewards(
+    m,
+    ball_dx,
+    restarted,
+    poss,
+    toucher,
+    won,
+    side,
+    term_codes,
+    weights,
+    rewards,
+    terms,
+):
+    """``Rewards.compute`` of a quiet cycle (no goal; a touch only by ``toucher``, who
+    ``won`` possession or not; −1: nobody): the terms in order, those with a value
+    summed."""
     n = side.shape[0]
     first = True
     for k in range(term_codes.shape[0]):
@@ -1048,7 +1353,12 @@ def _rewards(m, ball_dx, restarted, poss, side, term_codes, weights, rewards, te
             has = True
             for i in range(n):
                 terms[k, m, i] = side[i] * float(poss)
-        else:  # scoring: no goal; first_touch: no touch
+        elif code == TERM_FIRST_TOUCH and toucher >= 0 and won:
+            has = True
+            for i in range(n):
+                terms[k, m, i] = 0.0
+            terms[k, m, toucher] = 1.0
+        else:  # scoring: no goal; first_touch: no touch that won the ball
             for i in range(n):
                 terms[k, m, i] = 0.0
         if has:
@@ -1321,6 +1631,7 @@ def quiet_cycle(
     field_x,
     field_y,
     kick_off_offside,
+    proper_goal_kicks,
     max_ball_step2,
     max_cycles,
     stamina_max,
@@ -1495,6 +1806,7 @@ def quiet_cycle(
         catch_touched,
         overlap,
         touched,
+        np.zeros(touched.shape, dtype=np.bool_),  # no kicks here (take_kicks)
         collided,
         pos,
         vel,
@@ -1517,6 +1829,8 @@ def quiet_cycle(
         field_y,
         use_offside,
         kick_off_offside,
+        proper_goal_kicks,
+        ball_size,
         psize,
         pside,
         max_ball_step2,

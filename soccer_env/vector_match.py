@@ -21,6 +21,19 @@ Columns of the integer table (``ints[m]``): :data:`MODE` (the play mode's code,
 :data:`STUCK_X`, :data:`STUCK_Y` (``BallStuckRef.last``), :data:`PREV_X`, :data:`PREV_Y`
 (``TouchRef.prev_ball``). ``score[m]`` is ``Referee.score`` and ``touched[m]`` is
 ``CatchRef.touched`` (both mutable in place, as the lists they replace).
+
+What the referee's kick and touch hooks keep is in the tables too, so that the batched
+env's compiled kicks (``vector_kernels.take_kicks``) and the Python code read and write
+the same values: ``OffsideRef``'s last kick (:data:`OFF_KICK_TIME`,
+:data:`OFF_KICK_STOPPAGE`, :data:`OFF_KICKER_SIDE`, float :data:`OFF_KICK_ACCEL`) and
+its candidates (three per-player rows: flag, line, y), ``FreeKickRef``'s taker
+(:data:`FK_TAKEN`, :data:`FK_TAKER`, :data:`FK_TAKER_DASHES`), ``TouchRef``'s last
+toucher (:data:`LAST_TOUCHED`, :data:`LAST_TOUCHED_TIME`, float
+:data:`LAST_TOUCHED_ACCEL`, :data:`LAST_INDIRECT`, :data:`INDIRECT_MODE`),
+``CatchRef``'s passers (:data:`LAST_PASSER`, :data:`BEFORE_LAST_PASSER`,
+:data:`LAST_PASSER_TIME`) and the env's possessor (:data:`POSSESSOR`). The single
+env's compiled quiet cycle uses only the first :data:`N_QUIET_INTS` and
+:data:`N_QUIET_FLOATS` columns.
 """
 
 from __future__ import annotations
@@ -33,18 +46,36 @@ from soccer_env.observations import MODE_CODE, MatchView
 
 __all__ = [
     "AFTER_GOAL_TIME",
+    "BEFORE_LAST_PASSER",
     "CYCLE",
     "ENV_CYCLE",
     "FAULT_TIME",
+    "FK_TAKEN",
+    "FK_TAKER",
+    "FK_TAKER_DASHES",
     "HALF_COUNT",
     "HOLDER",
+    "INDIRECT_MODE",
     "KICK_OFF_SIDE",
     "KICK_TIMER",
+    "LAST_INDIRECT",
+    "LAST_PASSER",
+    "LAST_PASSER_TIME",
+    "LAST_TOUCHED",
+    "LAST_TOUCHED_ACCEL",
+    "LAST_TOUCHED_TIME",
     "MODE",
     "MODE_NAMES",
     "N_FLOATS",
     "N_INTS",
+    "N_QUIET_FLOATS",
+    "N_QUIET_INTS",
+    "OFF_KICKER_SIDE",
+    "OFF_KICK_ACCEL",
+    "OFF_KICK_STOPPAGE",
+    "OFF_KICK_TIME",
     "POSSESSION",
+    "POSSESSOR",
     "PREV_X",
     "PREV_Y",
     "STOPPAGE",
@@ -71,10 +102,28 @@ __all__ = [
     KICK_TIMER,
     AFTER_GOAL_TIME,
     FAULT_TIME,
-) = range(13)
-N_INTS = 13
-STUCK_X, STUCK_Y, PREV_X, PREV_Y = range(4)
-N_FLOATS = 4
+    # what the referee's kick and touch hooks keep (the batched env's compiled kicks)
+    OFF_KICK_TIME,
+    OFF_KICK_STOPPAGE,
+    OFF_KICKER_SIDE,
+    FK_TAKEN,
+    FK_TAKER,
+    FK_TAKER_DASHES,
+    LAST_TOUCHED,
+    LAST_TOUCHED_TIME,
+    LAST_INDIRECT,
+    INDIRECT_MODE,
+    LAST_PASSER,
+    BEFORE_LAST_PASSER,
+    LAST_PASSER_TIME,
+    POSSESSOR,
+) = range(27)
+N_INTS = 27
+#: the columns the single env's compiled quiet cycle reads and writes (the first ones)
+N_QUIET_INTS = 13
+STUCK_X, STUCK_Y, PREV_X, PREV_Y, OFF_KICK_ACCEL, LAST_TOUCHED_ACCEL = range(6)
+N_FLOATS = 6
+N_QUIET_FLOATS = 4
 
 #: play-mode names by code (``MODE_NAMES[MODE_CODE[m]] == m``)
 MODE_NAMES: tuple[str, ...] = tuple(MODE_CODE)
@@ -88,6 +137,47 @@ def _int_column(col: int) -> property:
         self._vi[col] = value
 
     return property(get, put, doc=f"column {col} of the batch's integer table")
+
+
+def _bool_column(col: int) -> property:
+    def get(self: Any) -> bool:
+        return bool(self._vi[col])
+
+    def put(self: Any, value: bool) -> None:
+        self._vi[col] = bool(value)
+
+    return property(get, put, doc=f"column {col} of the batch's integer table (a flag)")
+
+
+def _float_column(col: int) -> property:
+    def get(self: Any) -> float:
+        return float(self._vf[col])
+
+    def put(self: Any, value: float) -> None:
+        self._vf[col] = value
+
+    return property(get, put, doc=f"column {col} of the batch's float table")
+
+
+def _candidates_get(self: Any) -> list[tuple[int, float, float]]:
+    cand, cx, cy = self._vcand, self._vcx, self._vcy
+    return [(j, float(cx[j]), float(cy[j])) for j in np.flatnonzero(cand).tolist()]
+
+
+def _candidates_put(self: Any, value: list[tuple[int, float, float]]) -> None:
+    cand = self._vcand
+    cand[:] = False
+    for j, lx, ly in value:
+        cand[j] = True
+        self._vcx[j] = lx
+        self._vcy[j] = ly
+
+
+#: ``OffsideRef.candidates`` (player, line x, player y; by player, as the referee lists
+#: them) in three rows of the batch: a flag, the line, the player's y
+_CANDIDATES = property(
+    _candidates_get, _candidates_put, doc="the offside candidates, in the batch's rows"
+)
 
 
 def _pair_columns(c0: int, c1: int) -> property:
@@ -139,15 +229,35 @@ _PART_PROPS: dict[str, dict[str, property]] = {
         "counter": _int_column(STUCK_COUNT),
         "last": _pair_columns(STUCK_X, STUCK_Y),
     },
+    "offside_ref": {
+        "last_kick_time": _int_column(OFF_KICK_TIME),
+        "last_kick_stoppage": _int_column(OFF_KICK_STOPPAGE),
+        "last_kick_accel": _float_column(OFF_KICK_ACCEL),
+        "last_kicker_side": _int_column(OFF_KICKER_SIDE),
+        "candidates": _CANDIDATES,
+    },
     "touch_ref": {
         "prev_ball": _pair_columns(PREV_X, PREV_Y),
         "after_goal_time": _int_column(AFTER_GOAL_TIME),
+        "last_touched": _int_column(LAST_TOUCHED),
+        "last_touched_time": _int_column(LAST_TOUCHED_TIME),
+        "last_touched_accel": _float_column(LAST_TOUCHED_ACCEL),
+        "last_indirect_kicker": _int_column(LAST_INDIRECT),
+        "indirect_mode": _bool_column(INDIRECT_MODE),
     },
     "free_kick_ref": {
         "timer": _int_column(KICK_TIMER),
         "after_fault_time": _int_column(FAULT_TIME),
+        "kick_taken_flag": _bool_column(FK_TAKEN),
+        "taker": _int_column(FK_TAKER),
+        "taker_dashes": _int_column(FK_TAKER_DASHES),
     },
-    "catch_ref": {"touched": _row_view("_vtouched")},
+    "catch_ref": {
+        "touched": _row_view("_vtouched"),
+        "last_passer": _int_column(LAST_PASSER),
+        "before_last_passer": _int_column(BEFORE_LAST_PASSER),
+        "last_passer_time": _int_column(LAST_PASSER_TIME),
+    },
 }
 _REF_PROPS: dict[str, property] = {
     "score": _row_view("_vscore"),
@@ -187,20 +297,34 @@ def attach_sim(sim: Any, ints: np.ndarray) -> None:
 
 
 def attach_referee(
-    ref: Any, ints: np.ndarray, flts: np.ndarray, score: np.ndarray, touched: np.ndarray
+    ref: Any,
+    ints: np.ndarray,
+    flts: np.ndarray,
+    score: np.ndarray,
+    touched: np.ndarray,
+    cand: np.ndarray,
+    cand_x: np.ndarray,
+    cand_y: np.ndarray,
 ) -> None:
-    """Back the referee's score and its parts' per-cycle counters by the match's rows."""
+    """Back the referee's score, its parts' per-cycle counters and what its kick and
+    touch hooks keep by the match's rows (``cand``, ``cand_x``, ``cand_y``: the offside
+    candidates' flags, lines and y, one entry per player)."""
     _attach(ref, _REF_PROPS, _vscore=score, _vi=ints)
     for name, props in _PART_PROPS.items():
         part = getattr(ref, name)
         if name == "catch_ref":
-            _attach(part, props, _vtouched=touched)
+            _attach(part, props, _vtouched=touched, _vi=ints)
+        elif name == "offside_ref":
+            _attach(
+                part, props, _vi=ints, _vf=flts, _vcand=cand, _vcx=cand_x, _vcy=cand_y
+            )
         else:
             _attach(part, props, _vi=ints, _vf=flts)
 
 
 class _BatchedMatchView(MatchView):
-    """A :class:`MatchView` whose ``cycle`` is the env's step count in the batch's table."""
+    """A :class:`MatchView` whose ``cycle`` (the env's step count) and ``possessor``
+    are in the batch's table."""
 
     __slots__ = ("_vi",)
 
@@ -215,6 +339,14 @@ class _BatchedMatchView(MatchView):
     @cycle.setter
     def cycle(self, value: int) -> None:
         self._vi[ENV_CYCLE] = value
+
+    @property  # type: ignore[override]
+    def possessor(self) -> int:
+        return int(self._vi[POSSESSOR])
+
+    @possessor.setter
+    def possessor(self, value: int) -> None:
+        self._vi[POSSESSOR] = value
 
 
 def attach_env(env: Any, ints: np.ndarray, kickable: np.ndarray) -> None:

@@ -97,6 +97,11 @@ def compare(
             ), where
             assert vs.rng.bit_generator.state == ss.rng.bit_generator.state, where
             _same_referee(vs.referee, ss.referee, where)
+            va = venv.envs[m]
+            assert (va._possession, va._match.possessor) == (
+                e._possession,
+                e._match.possessor,
+            ), where
             assert np.shares_memory(
                 vs.pos, venv.state["pos"]
             )  # the state is the batch's
@@ -352,6 +357,22 @@ def busy_actions(
     return act
 
 
+def dribble_actions(venv, rng: np.random.Generator) -> np.ndarray:
+    """:func:`busy_actions` (a twentieth random) with soft kicks (a tenth to a quarter
+    of the power) from within the kickable area, and chasers that slow down as they
+    come near the ball instead of running into it: most cycles someone kicks."""
+    act = busy_actions(venv, rng, explore=0.05)
+    pos = venv.state["pos"]
+    rel = pos[:, :1, :] - pos[:, 1:, :]
+    dist = np.hypot(rel[..., 0], rel[..., 1])
+    kick = act[..., 3] == 2.0
+    near = kick & (dist < 1.0)
+    act[..., 3] = np.where(kick & ~near, 0.0, act[..., 3])
+    act[..., 9] = np.where(near, rng.uniform(0.1, 0.25, dist.shape), act[..., 9])
+    act[..., 6] = np.where(dist < 3.0, np.clip(dist / 3.0, 0.1, 1.0), act[..., 6])
+    return act
+
+
 #: what the referee says in every kind of event (message kinds, ``compare(events=)``)
 SET_PIECES = {
     "kick_in_l",
@@ -537,6 +558,80 @@ def test_reward_terms_bitwise():
         rewards={**terms, "checkpoints": 1.0},
         max_cycles=150,
     )
+
+
+def test_kicks_run_compiled_bitwise():
+    """Kicks taken in play_on run in the compiled cycle (``vector_kernels.take_kicks``):
+    what the referee's hooks keep of them (the offside marks included), the ball
+    released, the possession and the reward terms that read it, bitwise the single
+    env's code."""
+    terms = {"ball_progress": 0.5, "possession": 0.01, "first_touch": 0.2}
+    venvs: list = []
+    compare("1v1", 4, 800, policy=dribble_actions, venvs=venvs, rewards=terms)
+    compare("11v11", 4, 1200, policy=dribble_actions, venvs=venvs, rewards=terms)
+    for venv in venvs:
+        assert venv.compiled_events["kick"] >= 30, venv.compiled_events
+
+
+#: the ball runs over the left goal line beside the goal, the left player near it, the
+#: right one far out of the penalty area: goal kicks for the left
+GOAL_KICK_START = {
+    "mode": "play_on",
+    "ball": [-50.0, 20.0],
+    "ball_vel": [-1.5, 0.0],
+    "ball_jitter": 1.0,
+    "left": [[-44.0, 12.0, 0.0]],
+    "right": [[-20.0, 0.0, 0.0]],
+    "jitter": 2.0,
+}
+
+
+def test_goal_kick_waits_run_compiled_bitwise():
+    """A goal kick's waiting cycles run compiled (the ball in the penalty area, nobody
+    of the other side in it); the taker kicks it softly out of the area, which rolls
+    for a few cycles before play goes on, bitwise the single env's referee."""
+
+    def soft(venv, rng):
+        act = dribble_actions(venv, rng)
+        kick = act[..., 3] == 2.0
+        act[..., 9] = np.where(kick, rng.uniform(0.25, 0.4, kick.shape), act[..., 9])
+        return act
+
+    events: Counter = Counter()
+    venvs: list = []
+    start = GOAL_KICK_START
+    compare(
+        "1v1",
+        4,
+        300,
+        policy=soft,
+        events=events,
+        venvs=venvs,
+        max_cycles=150,
+        start=start,
+    )
+    assert events["goal_kick_l"] >= 4 and events["play_on"] >= 4, events
+    assert venvs[0].fallbacks[vector_kernels.FAST] > 0.8 * 4 * 300, venvs[0].fallbacks
+
+
+def test_kick_off_placement_runs_compiled_bitwise():
+    """Offside on, nobody kicks off: the kicking side runs into the other half, the other
+    side at the ball; the referee puts each team back into its half and the others out
+    of the centre circle every cycle (``placePlayersInTheirField``, the clearing from
+    the ball), compiled, bitwise."""
+
+    def rush(venv, rng):
+        act = busy_actions(venv, rng, explore=0.0)
+        act[..., 3:6] = 0.0  # no kicks, tackles or catches
+        act[..., 1] = 1.0  # everybody dashes
+        left = venv._tables.side == 1.0
+        act[:, left, 7] = act[:, left, 11]  # the left team towards the other goal
+        return act
+
+    venvs: list = []
+    server = {"use_offside": True}
+    compare("3v3", 3, 200, policy=rush, venvs=venvs, max_cycles=90, server=server)
+    assert venvs[0].fallbacks[vector_kernels.FAST] > 0.5 * 3 * 200, venvs[0].fallbacks
 
 
 def test_referee_off_and_illegal_defence_bitwise():
