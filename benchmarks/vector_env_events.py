@@ -7,7 +7,8 @@ per step from ``venv._slow``) and, for those that left the compiled cycle, by wh
 happened in it: the first referee message of the step (``drop_ball``, ``kick_in_l``,
 ``play_on`` after a kick-off, ``goal_l_1`` ...), else ``episode end`` where the match
 ended, else ``(no message)``. Also counts the automatic resets and the events the
-compiled cycle ran itself (``venv.compiled_events``, when the env has it).
+compiled cycle ran itself (``venv.compiled_events``, when the env has it) and the CPU
+time of the batched env's ``step`` per match-step (the opponent's decisions left out).
 
 With ``--opponent SPEC`` the matches are those of ``soccer train``'s raw prior instead
 (``training.batched_vec_env.BatchedSoccerVecEnv``: the left players uniform random, as
@@ -69,6 +70,16 @@ def count_events(
         venv, step = random_matches(scenario, n, seed)
     else:
         venv, step = training_matches(scenario, n, seed, opponent)
+    inner = venv.step
+    spent = [0.0]
+
+    def timed_step(actions: Any) -> Any:  # the batched env's own CPU time
+        t0 = time.process_time()
+        out = inner(actions)
+        spent[0] += time.process_time() - t0
+        return out
+
+    venv.step = timed_step
     before = venv.fallbacks.copy()
     compiled0 = dict(getattr(venv, "compiled_events", {}))
     by_event: Counter[str] = Counter()
@@ -103,6 +114,10 @@ def count_events(
         f"{n_slow} ({100 * n_slow / total:.2f} %) in Python; "
         + ", ".join(f"{PATHS[k]} {int(paths[k])}" for k in range(4))
         + f"; {resets} automatic resets ({100 * resets / total:.3f} % of match-steps)"
+    )
+    print(
+        f"  the batched env's step: {1e6 * spent[0] / total:.2f} µs of CPU per "
+        f"match-step ({total / spent[0]:,.0f} match-steps per CPU second)"
     )
     compiled = {
         k: v - compiled0.get(k, 0)

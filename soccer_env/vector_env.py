@@ -38,17 +38,19 @@ What is batched:
   players overlapping; what the referee's Python state keeps of it (its messages, the
   hooks' attributes) is set after the kernel. Under random actions these were 76 % (1v1)
   and over 99 % (11v11) of the match-steps that left the compiled cycle. And a kick
-  taken in play_on, the only kick of its cycle (``vector_kernels.take_kicks``: the
+  taken in play_on, the only kick taken in its cycle (``vector_kernels.take_kicks``: the
   hooks of ``OffsideRef`` — its marks —, ``FreeKickRef``, ``TouchRef`` and
   ``CatchRef``, the ball released; then the possession and the reward terms that read
-  it), unless the kicker is an offside candidate or a set-play taker's fault is due: in
+  it), with failed kicks beside it unless their kicker is an offside candidate,
+  and unless the kicker is an offside candidate or a set-play taker's fault is due: in
   training against the action-map team these were half of the match-steps that left
   the compiled cycle. What those hooks keep lives in the batch's tables
   (:mod:`soccer_env.vector_match`), so the Python code and the kernel share it. Such a
   match-step stays ``FAST`` (``venv.compiled_events`` counts them).
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
-a kick taken in a set play, beside another kick or by an offside candidate, a tackle
+a kick taken in a set play, beside another kick taken, beside a failed kick of an
+offside candidate or by an offside candidate, a tackle
 with a chance, a catch within reach, an allowed move, the ball
 touching a player or leaving the field, half time or time over, a stuck ball's drop
 whose clearing has collisions to resolve, a set play's clearing with collisions, its

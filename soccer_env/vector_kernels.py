@@ -468,16 +468,17 @@ def take_kicks(
     out_x,
 ):
     """The referee's hooks of a kick taken in play_on (``Simulator._after_kicks``), for
-    every match where one player's kick took effect and nobody else kicked: what
+    every match where one player's kick took effect and no other did: what
     ``OffsideRef``, ``FreeKickRef``, ``TouchRef`` and ``CatchRef`` keep of it
     (``vector_match``'s columns; the offside candidates in ``cand``, ``cand_x``,
     ``cand_y``), the ball released. Such a match gets ``kicked[m, i] = True`` (the
     kicker: ``Simulator.kicked_by``) and ``kicks[m] = False``, so that
-    :func:`act_extra` does not hand it to the simulator's code. Left to that code
-    (``kicks[m]`` kept): a kick in another mode, two kicks or a failed one in the cycle,
-    a kicker who is an offside candidate (the offside is called), a set-play taker's
-    fault (``free_kick_faults``), or a referee this kernel does not know
-    (``referee_fast`` false)."""
+    :func:`act_extra` does not hand it to the simulator's code; failed kicks beside it
+    are heard by ``OffsideRef._intentional`` alone, and only for its candidates. Left
+    to that code (``kicks[m]`` kept): a kick in another mode, two kicks taken in the
+    cycle, a failed one by an offside candidate, a kicker who is one (the offside is
+    called), a set-play taker's fault (``free_kick_faults``), or a referee this kernel
+    does not know (``referee_fast`` false)."""
     n = kick_state.shape[1]
     for m in range(kick_state.shape[0]):
         for i in range(n):
@@ -490,11 +491,13 @@ def take_kicks(
         alone = True
         for i in range(n):
             s = kick_state[m, i]
-            if s != 0:
-                if s == 1 and k < 0:
+            if s == 1:
+                if k < 0:
                     k = i
                 else:
-                    alone = False
+                    alone = False  # two kicks
+            elif s != 0 and use_offside and cand[m, i]:
+                alone = False  # a failed kick: OffsideRef._intentional may call it
         if k < 0 or not alone:
             continue
         if use_offside and cand[m, k]:

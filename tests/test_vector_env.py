@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import soccer_env
-from soccer_env import referee, vector_kernels
+from soccer_env import referee, vector_kernels, vector_match
 from soccer_env.vector_env import STATE_ARRAYS, vector_env
 
 
@@ -632,6 +632,48 @@ def test_kick_off_placement_runs_compiled_bitwise():
     server = {"use_offside": True}
     compare("3v3", 3, 200, policy=rush, venvs=venvs, max_cycles=90, server=server)
     assert venvs[0].fallbacks[vector_kernels.FAST] > 0.5 * 3 * 200, venvs[0].fallbacks
+
+
+def test_take_kicks_leaves_failed_kicks_of_offside_candidates():
+    """A kick taken beside a failed one runs compiled, unless the failed kicker is an
+    offside candidate (``OffsideRef._intentional`` may call the offside first: the
+    simulator's code decides); a second kick taken leaves it too."""
+    venv = vector_env("3v3", num_envs=3, server={"use_offside": True})
+    venv.reset(seed=0)
+    tb, pr, st = venv._tables, venv._probe, venv.state
+    ints = venv._ints.copy()
+    ints[:, vector_match.MODE] = tb.play_on
+    kick_state = np.zeros_like(venv._kick_state)
+    kick_state[:, 0] = 1  # left_1 kicks the ball
+    kick_state[:, 1] = -1  # left_2's kick fails
+    kick_state[2, 4] = 1  # match 2: right_2 kicks it too
+    cand = np.zeros_like(venv._cand)
+    cand[1, 1] = True  # match 1: left_2 is an offside candidate
+    kicks = np.ones(3, bool)
+    taken = np.zeros_like(venv._kicked)
+    vector_kernels.take_kicks(
+        kicks,
+        kick_state,
+        venv._kick_accel.copy(),
+        ints,
+        venv._flts.copy(),
+        cand,
+        venv._cand_x.copy(),
+        venv._cand_y.copy(),
+        venv._catch_touched.copy(),
+        taken,
+        st["pos"].copy(),
+        st["dash_count"].copy(),
+        tb.side,
+        pr.unum,
+        tb.play_on,
+        True,
+        True,
+        pr.params.free_kick_faults,
+        tb.out_x,
+    )
+    assert kicks.tolist() == [False, True, True]
+    assert taken.tolist()[0] == [True] + [False] * 5 and not taken[1:].any()
 
 
 def test_referee_off_and_illegal_defence_bitwise():
