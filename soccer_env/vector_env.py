@@ -30,8 +30,10 @@ What is batched:
   for its kick (kick-off, its teams put into their halves and the other side out of the
   centre circle; kick-in, free kick, corner kick, indirect free kick, the defending side
   cleared from the ball unless that leaves players overlapping; a goal kick, the ball
-  in a penalty area and nobody of the other side in the taker's), the waits after a
-  goal and after a free-kick fault;
+  in a penalty area and nobody of the other side in the taker's), the waits of every
+  stoppage — after a goal, a free-kick fault, an offside, a back pass, a catch fault
+  and a foul (``_stoppage_cycle``: the counter, nobody to clear, after an offside nobody
+  to put behind its line);
 * two referee events, compiled. The stuck ball's drop ball in play_on (``BallStuckRef``:
   the ball still for ``drop_ball_time`` cycles; ``vector_kernels._drop_ball``: the ball
   placed, the players cleared from it, the modes' hooks), unless its clearing leaves
@@ -55,8 +57,9 @@ with a chance, a catch within reach, an allowed move, the ball
 touching a player or leaving the field, half time or time over, a stuck ball's drop
 whose clearing has collisions to resolve, a set play's clearing with collisions, its
 kick or timeout, a goal kick's players to move out of the penalty area or its ball out
-of it, a player beyond the field's margin, and every other play mode (offside, catch
-faults, fouls, back passes, before the kick-off) — from
+of it, a player beyond the field's margin, a stoppage's call, end or clearing (no
+step begins before a kick-off: the env starts each half in the cycle of the half-time
+call) — from
 the first point where it differs from the quiet cycle, so the result is the single env's.
 Also every cycle of a configuration the compiled referee does not know (``referee=False``,
 ``illegal_defense_number > 0``), and the reward terms other than those four
@@ -125,7 +128,11 @@ from soccer_env.actions import _SELECT_KIND, SELECT
 from soccer_env.env import SoccerParallelEnv
 from soccer_env.observations import MODE_CODE
 from soccer_env.play_modes import (
+    BACK_PASS,
+    CATCH_FAULT,
     CORNER_KICK,
+    FOUL_CHARGE,
+    FOUL_PUSH,
     FREE_KICK,
     FREE_KICK_FAULT,
     GOAL,
@@ -133,6 +140,7 @@ from soccer_env.play_modes import (
     INDIRECT_FREE_KICK,
     KICK_IN,
     KICK_OFF,
+    OFFSIDE,
     PlayMode,
 )
 from soccer_env.params import (
@@ -325,6 +333,18 @@ class _Tables:
             FREE_KICK_FAULT.right: vector_kernels.QUIET_FAULT_R,
             GOAL_KICK.left: vector_kernels.QUIET_GOAL_KICK_L,
             GOAL_KICK.right: vector_kernels.QUIET_GOAL_KICK_R,
+            OFFSIDE.left: vector_kernels.QUIET_OFFSIDE_L,
+            OFFSIDE.right: vector_kernels.QUIET_OFFSIDE_R,
+            BACK_PASS.left: vector_kernels.QUIET_BACK_PASS_L,
+            BACK_PASS.right: vector_kernels.QUIET_BACK_PASS_R,
+            CATCH_FAULT.left: vector_kernels.QUIET_CATCH_FAULT_L,
+            CATCH_FAULT.right: vector_kernels.QUIET_CATCH_FAULT_R,
+            **dict.fromkeys(
+                (FOUL_CHARGE.left, FOUL_PUSH.left), vector_kernels.QUIET_FOUL_L
+            ),
+            **dict.fromkeys(
+                (FOUL_CHARGE.right, FOUL_PUSH.right), vector_kernels.QUIET_FOUL_R
+            ),
         }
         self.quiet_kind = np.array(
             [quiet.get(m, vector_kernels.NOT_QUIET) for m in names], dtype=np.int64
@@ -1366,7 +1386,7 @@ class QuietCycle:
         ``SoccerParallelEnv.step`` computes them."""
         ref = cast(Referee, sim.referee)
         tr, bs, fk = ref.time_ref, ref.ball_stuck_ref, ref.free_kick_ref
-        tc, cr = ref.touch_ref, ref.catch_ref
+        tc, cr, off = ref.touch_ref, ref.catch_ref, ref.offside_ref
         prev_mode = sim.play_mode
         ints = self.ints
         # the scalars the kernels read (vector_match's column order)
@@ -1384,8 +1404,14 @@ class QuietCycle:
             fk.timer,
             tc.after_goal_time,
             fk.after_fault_time,
+            off.after_time,
+            cr.after_back_pass_time,
+            cr.after_catch_fault_time,
+            ref.foul_ref.after_foul_time,
         )
-        self.flts[0, : vector_match.N_QUIET_FLOATS] = bs.last + tc.prev_ball
+        self.flts[0, : vector_match.N_QUIET_FLOATS] = (
+            bs.last + tc.prev_ball + off.offside_pos
+        )
         ints[0, vector_match.FK_TAKEN] = fk.kick_taken_flag  # goal kicks read it
         self.catch_touched[0] = cr.touched
         cands = ref.offside_ref.candidates
@@ -1454,6 +1480,7 @@ class QuietCycle:
         ``SoccerParallelEnv._settle`` of a quiet cycle (no goal, no touch, no end but
         truncation; the kickable flags are the kernel's) and the rewards."""
         bs, fk, tc = ref.ball_stuck_ref, ref.free_kick_ref, ref.touch_ref
+        cr = ref.catch_ref
         (
             _,
             sim.ball_holder,
@@ -1468,8 +1495,12 @@ class QuietCycle:
             fk.timer,
             tc.after_goal_time,
             fk.after_fault_time,
+            ref.offside_ref.after_time,
+            cr.after_back_pass_time,
+            cr.after_catch_fault_time,
+            ref.foul_ref.after_foul_time,
         ) = self.ints[0, : vector_match.N_QUIET_INTS].tolist()
-        sx, sy, px, py = self.flts[0, : vector_match.N_QUIET_FLOATS].tolist()
+        sx, sy, px, py, _, _ = self.flts[0, : vector_match.N_QUIET_FLOATS].tolist()
         bs.last, tc.prev_ball = (sx, sy), (px, py)
         touched = ref.catch_ref.touched
         touched[0] = touched[1] = False

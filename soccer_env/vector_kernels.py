@@ -32,10 +32,25 @@ from soccer_env.kernels import njit
 from soccer_env.params import (
     CENTER_CIRCLE_R,
     EPS,
+    GOAL_AREA_LENGTH,
     HALF_LENGTH,
     HALF_WIDTH,
     PENALTY_AREA_LENGTH,
     PENALTY_AREA_WIDTH,
+    PITCH_LENGTH,
+    PITCH_WIDTH,
+)
+from soccer_env.referee import (
+    AFTER_BACKPASS_WAIT,
+    AFTER_CATCH_FAULT_WAIT,
+    AFTER_FOUL_WAIT,
+    AFTER_FREE_KICK_FAULT_WAIT,
+    AFTER_GOAL_WAIT,
+    AFTER_OFFSIDE_WAIT,
+    CLEAR_PLAYER_TIME,
+    OFFSIDE_CIRCLE_R,
+    PEN_X,
+    PEN_Y,
 )
 from soccer_env import vector_match
 
@@ -49,8 +64,10 @@ BEFORE_KICK_OFF, STOPPAGE, PLAYING, TIME_OVER = range(4)
 # bookkeeping (anything but a quiet play_on cycle)
 FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
 # the cycles settle_fast can run, per play mode: none, play_on, a kick-off, a direct set
-# play (kick-in, free kick, corner kick), an indirect free kick, waiting for the kick
-# ... and the stoppages after a goal and after a free-kick fault of the left / right team
+# play (kick-in, free kick, corner kick), an indirect free kick, waiting for the kick;
+# the stoppages after a goal and after a free-kick fault of the left / right team; a
+# goal kick of the left / right team; and the stoppages after an offside, a back pass,
+# a catch fault and a foul (charge or push) of the left / right team
 (
     NOT_QUIET,
     QUIET_PLAY_ON,
@@ -62,14 +79,15 @@ FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
     QUIET_FAULT_R,
     QUIET_GOAL_KICK_L,
     QUIET_GOAL_KICK_R,
-) = range(10)
-AFTER_GOAL_WAIT = 50  # referee.AFTER_GOAL_WAIT
-AFTER_FREE_KICK_FAULT_WAIT = 30  # referee.AFTER_FREE_KICK_FAULT_WAIT
-CLEAR_PLAYER_TIME = (
-    5  # referee.CLEAR_PLAYER_TIME: clearing in the last cycles of a wait
-)
-PEN_X = HALF_LENGTH - PENALTY_AREA_LENGTH  # referee.PEN_X
-PEN_Y = PENALTY_AREA_WIDTH / 2  # referee.PEN_Y
+    QUIET_OFFSIDE_L,
+    QUIET_OFFSIDE_R,
+    QUIET_BACK_PASS_L,
+    QUIET_BACK_PASS_R,
+    QUIET_CATCH_FAULT_L,
+    QUIET_CATCH_FAULT_R,
+    QUIET_FOUL_L,
+    QUIET_FOUL_R,
+) = range(18)
 CLEAR_TRIES = 10  # Referee.clear_players_from_ball: rounds of moving and collisions
 # the referee's events the compiled cycle ran itself (``events[m]`` after settle_fast):
 # none, the stuck ball's drop ball (BallStuckRef: drop_ball, play_on)
@@ -999,8 +1017,9 @@ def settle_fast(
 
     Quiet: the mode class is PLAYING, the mode one of ``quiet_kind`` (per mode code:
     play_on, or a set play waiting for its kick — kick-off, kick-in, free kick, corner
-    kick, indirect free kick; or, mode class STOPPAGE, the waits after a goal and after a
-    free-kick fault: :func:`_stoppage_cycle`) and unchanged by the commands, nobody holds the ball, the
+    kick, indirect free kick; or, mode class STOPPAGE, the waits after a goal, a
+    free-kick fault, an offside, a back pass, a catch fault and a foul:
+    :func:`_stoppage_cycle`) and unchanged by the commands, nobody holds the ball, the
     ball touched nobody, it is inside the field lines, no half or time is due
     (``TimeRef``), and the referee is one this kernel knows (``referee_fast``: on, no illegal
     defence). In play_on, the ball is not stuck for the last cycle (``BallStuckRef``);
@@ -1033,7 +1052,12 @@ def settle_fast(
         if slow[m] != FAST:
             continue
         q = quiet_kind[ints[m, vector_match.MODE]]
-        if q == QUIET_AFTER_GOAL or q == QUIET_FAULT_L or q == QUIET_FAULT_R:
+        if (
+            q == QUIET_AFTER_GOAL
+            or q == QUIET_FAULT_L
+            or q == QUIET_FAULT_R
+            or q >= QUIET_OFFSIDE_L
+        ):
             if referee_fast and cls[m] == STOPPAGE:
                 _stoppage_cycle(
                     q,
@@ -1264,15 +1288,23 @@ def _stoppage_cycle(
     out_x,
     out_y,
 ):
-    """A cycle of the wait after a goal or after a free-kick fault (:func:`settle_fast`),
-    if the referee only counts: the ball touched nobody, nobody to clear from it, no
-    offside candidates to forget, the wait not over; after a goal nobody to put back in
-    the field (``FreeKickRef``: clearing the side that did not score, every cycle), after a
-    fault the ball inside the field lines (``TouchRef``; ``FreeKickRef`` clears the
-    faulting side in the wait's last ``CLEAR_PLAYER_TIME`` cycles). Else ``slow[m] =
+    """A cycle of a stoppage's wait (:func:`settle_fast`) — after a goal, a free-kick
+    fault, an offside, a back pass, a catch fault or a foul — if the referee only
+    counts: the ball touched nobody, nobody to clear from it, no offside candidates to
+    forget, the wait not over. After a goal nobody to put back in the field
+    (``FreeKickRef``: clearing the side that did not score, every cycle). After a fault
+    the ball inside the field lines (``TouchRef``), and nobody of the side at fault to
+    clear in the wait's last ``CLEAR_PLAYER_TIME`` cycles (the part that waits: within
+    the centre-circle radius of the ball; after a back pass the goal area's length; a
+    foul's radius depends on where it was, so the larger one). After an offside or a
+    foul nobody beyond the field's margin (``FreeKickRef.place_players_in_field``);
+    after an offside, every cycle, the offending side out of the circle around the
+    offence (``OffsideRef._check_players_after_offside``: ``OFFSIDE_CIRCLE_R``) and
+    inside the area behind its offside line, so that nobody is moved. Else ``slow[m] =
     SLOW_REFEREE``."""
     n = psize.shape[0]
     bx, by = pos[m, 0, 0], pos[m, 0, 1]
+    offside = False
     if q == QUIET_AFTER_GOAL:
         counter = vector_match.AFTER_GOAL_TIME
         t = ints[m, counter] + 1
@@ -1281,14 +1313,32 @@ def _stoppage_cycle(
         )
         clearing = True
         clear = -ints[m, vector_match.KICK_OFF_SIDE]
-    else:  # FreeKickRef.wait("after_fault_time", side, ...)
-        counter = vector_match.FAULT_TIME
+        radius = CENTER_CIRCLE_R
+    else:
+        radius = CENTER_CIRCLE_R
+        in_field = False
+        if q == QUIET_FAULT_L or q == QUIET_FAULT_R:  # FreeKickRef's wait
+            counter, wait = vector_match.FAULT_TIME, AFTER_FREE_KICK_FAULT_WAIT
+            clear = 1 if q == QUIET_FAULT_L else -1
+        else:
+            clear = 1 if (q - QUIET_OFFSIDE_L) % 2 == 0 else -1  # the _L of each pair
+            if q <= QUIET_OFFSIDE_R:  # OffsideRef's
+                counter, wait = vector_match.OFFSIDE_TIME, AFTER_OFFSIDE_WAIT
+                in_field = True
+                offside = True
+            elif q <= QUIET_BACK_PASS_R:  # CatchRef's
+                counter, wait = vector_match.BACK_PASS_TIME, AFTER_BACKPASS_WAIT
+                radius = GOAL_AREA_LENGTH
+            elif q <= QUIET_CATCH_FAULT_R:  # CatchRef's
+                counter, wait = vector_match.CATCH_FAULT_TIME, AFTER_CATCH_FAULT_WAIT
+            else:  # FoulRef's
+                counter, wait = vector_match.FOUL_TIME, AFTER_FOUL_WAIT
+                in_field = True
         t = ints[m, counter] + 1
-        quiet = (
-            t <= AFTER_FREE_KICK_FAULT_WAIT and abs(bx) <= out_x and abs(by) <= out_y
-        )
-        clearing = t > AFTER_FREE_KICK_FAULT_WAIT - CLEAR_PLAYER_TIME
-        clear = 1 if q == QUIET_FAULT_L else -1
+        quiet = t <= wait and abs(bx) <= out_x and abs(by) <= out_y
+        if quiet and in_field:
+            quiet = not kernels.any_outside(pos[m], field_x, field_y)
+        clearing = t > wait - CLEAR_PLAYER_TIME
     quiet = quiet and not collided[m, 0]
     if quiet and overlap[m]:
         for i in range(n):
@@ -1303,7 +1353,24 @@ def _stoppage_cycle(
             if clear != 0 and pside[j] != clear:
                 continue
             dx, dy = bx - pos[m, 1 + j, 0], by - pos[m, 1 + j, 1]
-            if not math.sqrt(dx * dx + dy * dy) > CENTER_CIRCLE_R + psize[j]:
+            if not math.sqrt(dx * dx + dy * dy) > radius + psize[j]:
+                quiet = False
+    if quiet and offside:  # checkPlayerAfterOffside: nobody to move
+        ox, oy = flts[m, vector_match.OFFSIDE_X], flts[m, vector_match.OFFSIDE_Y]
+        if clear == 1:  # RArea.centred, as the referee builds it
+            cx, sx = -PITCH_LENGTH / 4 + ox / 2, PITCH_LENGTH / 2 + ox
+        else:
+            cx, sx = PITCH_LENGTH / 4 + ox / 2, PITCH_LENGTH / 2 - ox
+        left, right = cx - sx / 2, cx + sx / 2
+        top, bottom = 0.0 - PITCH_WIDTH / 2, 0.0 + PITCH_WIDTH / 2
+        for j in range(n):
+            if pside[j] != clear:
+                continue
+            x, y = pos[m, 1 + j, 0], pos[m, 1 + j, 1]
+            dx, dy = ox - x, oy - y
+            if math.sqrt(dx * dx + dy * dy) <= OFFSIDE_CIRCLE_R:
+                quiet = False
+            if not (left <= x <= right and top <= y <= bottom):
                 quiet = False
     if not quiet:
         slow[m] = SLOW_REFEREE

@@ -17,9 +17,13 @@ Columns of the integer table (``ints[m]``): :data:`MODE` (the play mode's code,
 :data:`STUCK_COUNT` (``BallStuckRef.counter``), :data:`KICK_OFF_SIDE`
 (``Referee.kick_off_side``), :data:`KICK_TIMER` (``FreeKickRef.timer``),
 :data:`AFTER_GOAL_TIME` (``TouchRef.after_goal_time``), :data:`FAULT_TIME`
-(``FreeKickRef.after_fault_time``). Of the float table (``flts[m]``):
-:data:`STUCK_X`, :data:`STUCK_Y` (``BallStuckRef.last``), :data:`PREV_X`, :data:`PREV_Y`
-(``TouchRef.prev_ball``). ``score[m]`` is ``Referee.score`` and ``touched[m]`` is
+(``FreeKickRef.after_fault_time``), the counters of the other stoppages' waits:
+:data:`OFFSIDE_TIME` (``OffsideRef.after_time``), :data:`BACK_PASS_TIME` and
+:data:`CATCH_FAULT_TIME` (``CatchRef.after_back_pass_time``,
+``after_catch_fault_time``), :data:`FOUL_TIME` (``FoulRef.after_foul_time``). Of the
+float table (``flts[m]``): :data:`STUCK_X`, :data:`STUCK_Y` (``BallStuckRef.last``),
+:data:`PREV_X`, :data:`PREV_Y` (``TouchRef.prev_ball``), :data:`OFFSIDE_X`,
+:data:`OFFSIDE_Y` (``OffsideRef.offside_pos``). ``score[m]`` is ``Referee.score`` and ``touched[m]`` is
 ``CatchRef.touched`` (both mutable in place, as the lists they replace).
 
 What the referee's kick and touch hooks keep is in the tables too, so that the batched
@@ -46,13 +50,16 @@ from soccer_env.observations import MODE_CODE, MatchView
 
 __all__ = [
     "AFTER_GOAL_TIME",
+    "BACK_PASS_TIME",
     "BEFORE_LAST_PASSER",
+    "CATCH_FAULT_TIME",
     "CYCLE",
     "ENV_CYCLE",
     "FAULT_TIME",
     "FK_TAKEN",
     "FK_TAKER",
     "FK_TAKER_DASHES",
+    "FOUL_TIME",
     "HALF_COUNT",
     "HOLDER",
     "INDIRECT_MODE",
@@ -74,6 +81,9 @@ __all__ = [
     "OFF_KICK_ACCEL",
     "OFF_KICK_STOPPAGE",
     "OFF_KICK_TIME",
+    "OFFSIDE_TIME",
+    "OFFSIDE_X",
+    "OFFSIDE_Y",
     "POSSESSION",
     "POSSESSOR",
     "PREV_X",
@@ -102,6 +112,10 @@ __all__ = [
     KICK_TIMER,
     AFTER_GOAL_TIME,
     FAULT_TIME,
+    OFFSIDE_TIME,
+    BACK_PASS_TIME,
+    CATCH_FAULT_TIME,
+    FOUL_TIME,
     # what the referee's kick and touch hooks keep (the batched env's compiled kicks)
     OFF_KICK_TIME,
     OFF_KICK_STOPPAGE,
@@ -117,13 +131,22 @@ __all__ = [
     BEFORE_LAST_PASSER,
     LAST_PASSER_TIME,
     POSSESSOR,
-) = range(27)
-N_INTS = 27
+) = range(31)
+N_INTS = 31
 #: the columns the single env's compiled quiet cycle reads and writes (the first ones)
-N_QUIET_INTS = 13
-STUCK_X, STUCK_Y, PREV_X, PREV_Y, OFF_KICK_ACCEL, LAST_TOUCHED_ACCEL = range(6)
-N_FLOATS = 6
-N_QUIET_FLOATS = 4
+N_QUIET_INTS = 17
+(
+    STUCK_X,
+    STUCK_Y,
+    PREV_X,
+    PREV_Y,
+    OFFSIDE_X,
+    OFFSIDE_Y,
+    OFF_KICK_ACCEL,
+    LAST_TOUCHED_ACCEL,
+) = range(8)
+N_FLOATS = 8
+N_QUIET_FLOATS = 6
 
 #: play-mode names by code (``MODE_NAMES[MODE_CODE[m]] == m``)
 MODE_NAMES: tuple[str, ...] = tuple(MODE_CODE)
@@ -235,6 +258,8 @@ _PART_PROPS: dict[str, dict[str, property]] = {
         "last_kick_accel": _float_column(OFF_KICK_ACCEL),
         "last_kicker_side": _int_column(OFF_KICKER_SIDE),
         "candidates": _CANDIDATES,
+        "after_time": _int_column(OFFSIDE_TIME),
+        "offside_pos": _pair_columns(OFFSIDE_X, OFFSIDE_Y),
     },
     "touch_ref": {
         "prev_ball": _pair_columns(PREV_X, PREV_Y),
@@ -257,7 +282,10 @@ _PART_PROPS: dict[str, dict[str, property]] = {
         "last_passer": _int_column(LAST_PASSER),
         "before_last_passer": _int_column(BEFORE_LAST_PASSER),
         "last_passer_time": _int_column(LAST_PASSER_TIME),
+        "after_back_pass_time": _int_column(BACK_PASS_TIME),
+        "after_catch_fault_time": _int_column(CATCH_FAULT_TIME),
     },
+    "foul_ref": {"after_foul_time": _int_column(FOUL_TIME)},
 }
 _REF_PROPS: dict[str, property] = {
     "score": _row_view("_vscore"),

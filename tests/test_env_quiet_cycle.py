@@ -16,7 +16,14 @@ import pytest
 import soccer_env
 from soccer_env import vector_kernels
 from soccer_env.vector_env import STATE_ARRAYS, QuietCycle
-from tests.test_vector_env import BACK_PASS_START, GOAL_START, SET_PIECES, busy_actions
+from tests.test_vector_env import (
+    BACK_PASS_START,
+    GOAL_START,
+    SET_PIECES,
+    STOPPAGE_WAITS,
+    busy_actions,
+    scripted,
+)
 
 KERNEL_TERMS = {
     "scoring": 1.0,
@@ -35,6 +42,7 @@ def _batch_of_one(env) -> SimpleNamespace:
         _tables=SimpleNamespace(side=env.roster.side.astype(np.float64)),
         _probe=SimpleNamespace(goalie=sim.goalie),
         action_space=SimpleNamespace(shape=(1, n, 13)),
+        envs=[env],
     )
 
 
@@ -157,6 +165,28 @@ def test_back_passes_and_catches_bitwise():
     assert {"goalie_catch_ball_l", "back_pass_l", "indirect_free_kick_r"} <= events, (
         events
     )
+
+
+@pytest.mark.parametrize(
+    ("name", "scenario", "start", "cmds", "server"), STOPPAGE_WAITS
+)
+def test_stoppage_waits_bitwise(name, scenario, start, cmds, server):
+    """The waits after a foul, a catch fault and an offside, compiled, bitwise."""
+    seen: set[str] = set()
+    fast = 0
+    for seed in (3, 4, 5, 6):
+        paths, modes = compare(
+            scenario,
+            160,
+            seed=seed,
+            policy=scripted(cmds),
+            max_cycles=80,
+            start=start,
+            server=server,
+        )
+        seen |= modes
+        fast += paths[vector_kernels.FAST]
+    assert name in seen and fast > 0.8 * 4 * 160, (seen, fast)
 
 
 def test_set_play_waits_and_after_goal_bitwise():

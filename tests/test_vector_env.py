@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import soccer_env
-from soccer_env import referee, vector_kernels, vector_match
+from soccer_env import commands, referee, vector_kernels, vector_match
 from soccer_env.vector_env import STATE_ARRAYS, vector_env
 
 
@@ -612,6 +612,90 @@ def test_goal_kick_waits_run_compiled_bitwise():
     )
     assert events["goal_kick_l"] >= 4 and events["play_on"] >= 4, events
     assert venvs[0].fallbacks[vector_kernels.FAST] > 0.8 * 4 * 300, venvs[0].fallbacks
+
+
+def scripted(cmds: dict[int, commands.PlayerCommand]):
+    """A policy: player ``i`` sends ``cmds[i]`` every cycle, everyone else nothing."""
+
+    def policy(venv, rng):
+        kind = venv.envs[0].action_kind
+        act = np.tile(kind.encode(None), (*venv.action_space.shape[:2], 1))
+        for i, cmd in cmds.items():
+            act[:, i] = kind.encode(cmd)
+        return act
+
+    return policy
+
+
+#: left_1 tackles right_1 from behind, who has the ball at his feet: a foul charge
+FOUL_START = {
+    "mode": "play_on",
+    "ball": [1.5, 0.0],
+    "left": [[0.0, 0.0, 0.0]],
+    "right": [[-0.9, 0.0, 180.0]],  # the right team's frame: (0.9, 0) facing +x
+    "jitter": 0.05,
+}
+#: the left goalie catches a ball outside his penalty area (a catch fault); a team-mate
+#: stands between the goal area's length and the centre-circle radius from the ball
+CATCH_FAULT_START = {
+    "mode": "play_on",
+    "ball": [-33.0, 0.0],
+    "ball_vel": [-0.3, 0.0],
+    "left": [[-34.2, 0.0, 0.0], [-26.5, 2.0, 0.0], [-10.0, -10.0, 0.0]],
+    "right": [[-50.0, 0.0, 0.0], [10.0, 5.0, 0.0], [10.0, -5.0, 0.0]],
+    "jitter": 0.1,
+}
+#: left_2 passes forward to left_3, who stands beyond the right defenders: offside
+OFFSIDE_START = {
+    "mode": "play_on",
+    "ball": [10.7, 0.0],
+    "left": [[-50.0, 0.0, 0.0], [10.0, 0.0, 0.0], [28.0, 0.3, 180.0]],
+    "right": [[-50.0, 0.0, 0.0], [-20.0, 10.0, 0.0], [-20.0, -10.0, 0.0]],
+    "jitter": 0.2,
+}
+
+
+#: (the wait's play mode, scenario, start, scripted commands, server overrides)
+STOPPAGE_WAITS = [
+    ("foul_charge_l", "1v1", FOUL_START, {0: commands.Tackle(0.0)}, {}),
+    ("catch_fault_l", "3v3", CATCH_FAULT_START, {0: commands.Catch(0.0)}, {}),
+    (
+        "offside_l",
+        "3v3",
+        OFFSIDE_START,
+        {1: commands.Kick(100.0, 0.0), 2: commands.Kick(100.0, 0.0)},
+        {"use_offside": True},
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("name", "scenario", "start", "cmds", "server"), STOPPAGE_WAITS
+)
+def test_stoppage_waits_run_compiled_bitwise(name, scenario, start, cmds, server):
+    """The 30-cycle waits after a foul, a catch fault and an offside run compiled (the
+    clock stands, the counter runs, nobody to clear or to put behind the offside line),
+    bitwise the referee's: the clearing of the side at fault in the last cycles and the
+    offside's moving of the offending side leave the compiled cycle."""
+    events: Counter = Counter()
+    venvs: list = []
+    compare(
+        scenario,
+        4,
+        160,
+        policy=scripted(cmds),
+        events=events,
+        venvs=venvs,
+        max_cycles=80,
+        start=start,
+        server=server,
+    )
+    waits = events[name]
+    assert waits >= 3, events
+    # a wait in Python is 30 match-steps; compiled, its first and its clearing ones
+    assert venvs[0].fallbacks[vector_kernels.SLOW_REFEREE] < 4 * waits, venvs[
+        0
+    ].fallbacks
 
 
 def test_kick_off_placement_runs_compiled_bitwise():
