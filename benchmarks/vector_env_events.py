@@ -6,7 +6,8 @@ arrays) and sorts every match-step by the path it took (``venv.fallbacks``'s cod
 per step from ``venv._slow``) and, for those that left the compiled cycle, by what
 happened in it: the first referee message of the step (``drop_ball``, ``kick_in_l``,
 ``play_on`` after a kick-off, ``goal_l_1`` ...), else ``episode end`` where the match
-ended, else ``(no message)``. Also counts the automatic resets and the events the
+ended, else ``(no message: a touch)`` where the ball touched a player, else ``(no
+message, MODE)`` with the play mode the step began in. Also counts the automatic resets and the events the
 compiled cycle ran itself (``venv.compiled_events``, when the env has it) and the CPU
 time of the batched env's ``step`` per match-step (the opponent's decisions left out).
 
@@ -89,6 +90,7 @@ def count_events(
     for _ in range(steps):
         logs = [venv._sims[m].referee.messages for m in range(n)]  # a list per episode
         marks = [len(log) for log in logs]
+        modes = [str(e.sim.play_mode) for e in venv.envs]
         f0 = venv.fallbacks.copy()
         step()  # one vector step
         slow = venv._slow
@@ -102,8 +104,12 @@ def count_events(
                 ev = ev.rstrip("0123456789").rstrip("_")  # goal_l_2: goal_l
             elif ended[m]:
                 ev = "episode end"
+            elif venv.state["collided"][m, 0] or (
+                venv._overlap[m] and venv._touched[m].any()
+            ):
+                ev = "(no message: a touch)"
             else:
-                ev = "(no message)"
+                ev = f"(no message, {modes[m].removesuffix('_l').removesuffix('_r')})"
             by_event[ev] += 1
             by_path_event[(PATHS[int(slow[m])], ev)] += 1
     total = int(paths.sum())

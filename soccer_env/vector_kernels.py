@@ -900,17 +900,18 @@ def _set_play_quiet(
     a set play waiting for its kick (:func:`settle_fast`): the ball at rest, the timer
     not running out, no offside candidates to forget.
 
-    ``placed`` gets the players' positions after ``OffsideRef``'s placing: at a
-    kick-off with ``kick_off_offside``, ``placePlayersInTheirField`` (a player in the
-    other half to the halfway line, the other side out of the centre circle;
-    ``Simulator.move_player_to``: the position only); else the positions. The caller
-    clears the players from the ball (:func:`_clear_players`) and moves them only if
-    the whole cycle stays quiet.
+    ``placed`` gets the players' positions after the referee's placing: at a kick-off
+    with ``kick_off_offside``, ``OffsideRef``'s ``placePlayersInTheirField`` (a player
+    in the other half to the halfway line, the other side out of the centre circle);
+    at a goal kick, ``FreeKickRef._place_players_for_goal_kick`` (an opponent within
+    the taker's penalty area grown by his size to its nearest edge, the front one
+    where that is the goal line); ``Simulator.move_player_to``: the position only; else
+    the positions. The caller clears the players from the ball
+    (:func:`_clear_players`) and moves them only if the whole cycle stays quiet.
 
     Goal kicks (``FreeKickRef.analyse``): the ball inside a penalty area (else play
-    on), no kick taken (``proper_goal_kicks``), no opponent within the taker's penalty
-    area grown by his size (``_place_players_for_goal_kick`` would move him), the timer
-    not running out; no clearing, and the ball need not be at rest.
+    on), no kick taken (``proper_goal_kicks``), the timer not running out; no
+    clearing, and the ball need not be at rest.
     """
     n = psize.shape[0]
     for j in range(n):
@@ -944,8 +945,18 @@ def _set_play_quiet(
                 continue
             sj = psize[j]
             x, y = pos[1 + j, 0], pos[1 + j, 1]
-            if left - sj <= x <= right + sj and -PEN_Y - sj <= y <= PEN_Y + sj:
-                return False
+            gl, gr, gt, gb = left - sj, right + sj, -PEN_Y - sj, PEN_Y + sj
+            if gl <= x <= gr and gt <= y <= gb:  # RArea.nearest_edge of the grown area
+                if min(abs(x - gl), abs(x - gr)) < min(abs(y - gt), abs(y - gb)):
+                    nx = gl if abs(x - gl) < abs(x - gr) else gr
+                    ny = min(max(y, gt), gb)
+                else:
+                    ny = gt if abs(y - gt) < abs(y - gb) else gb
+                    nx = min(max(x, gl), gr)
+                if nx * opp >= HALF_LENGTH:
+                    nx = (HALF_LENGTH - PENALTY_AREA_LENGTH - sj) * opp
+                placed[j, 0] = nx
+                placed[j, 1] = ny
         return True
     if vel[0, 0] != 0.0 or vel[0, 1] != 0.0:  # FreeKickRef: the ball moves, play on
         return False
@@ -1177,6 +1188,10 @@ def settle_fast(
                     moved,
                 )
                 quiet = cleared >= 0
+            if quiet and (q == QUIET_GOAL_KICK_L or q == QUIET_GOAL_KICK_R):
+                for j in range(n):  # _place_players_for_goal_kick: moveTo
+                    pos[m, 1 + j, 0] = placed[j, 0]
+                    pos[m, 1 + j, 1] = placed[j, 1]
             if quiet and (q == QUIET_KICK_OFF or cleared > 0):  # the players placed
                 for j in range(n):
                     pos[m, 1 + j, 0] = scratch[1 + j, 0]

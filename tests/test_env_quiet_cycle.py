@@ -18,6 +18,7 @@ from soccer_env import vector_kernels
 from soccer_env.vector_env import STATE_ARRAYS, QuietCycle
 from tests.test_vector_env import (
     BACK_PASS_START,
+    GOAL_LINE_START,
     GOAL_START,
     SET_PIECES,
     STOPPAGE_WAITS,
@@ -187,6 +188,25 @@ def test_stoppage_waits_bitwise(name, scenario, start, cmds, server):
         seen |= modes
         fast += paths[vector_kernels.FAST]
     assert name in seen and fast > 0.8 * 4 * 160, (seen, fast)
+
+
+def test_goal_kick_placement_bitwise():
+    """A goal kick with the other side's players at the goal line in the penalty area:
+    the compiled cycle moves them to the area's front edge, as the referee does."""
+    events: set[str] = set()
+    idle = lambda venv, rng: np.zeros(venv.action_space.shape, np.float32)  # noqa: E731
+    for seed in (1, 2):
+        paths, _ = compare(
+            "3v3",
+            120,
+            seed=seed,
+            policy=idle,
+            events=events,
+            max_cycles=60,
+            start=GOAL_LINE_START,
+        )
+        assert paths[vector_kernels.FAST] > 100, paths
+    assert "goal_kick_l" in events, events
 
 
 def test_set_play_waits_and_after_goal_bitwise():

@@ -586,10 +586,23 @@ GOAL_KICK_START = {
 }
 
 
+#: the ball runs over the left goal line; two right players stand at that line inside
+#: the penalty area (the right team's frame: global (-52, 5) and (-51.5, -8))
+GOAL_LINE_START = {
+    "mode": "play_on",
+    "ball": [-51.0, 15.0],
+    "ball_vel": [-1.5, 0.0],
+    "left": [[-48.0, 0.0, 0.0], [-40.0, 10.0, 0.0], [-30.0, -5.0, 0.0]],
+    "right": [[-50.0, 0.0, 0.0], [52.0, -5.0, 0.0], [51.5, 8.0, 0.0]],
+    "jitter": 0.3,
+}
+
+
 def test_goal_kick_waits_run_compiled_bitwise():
-    """A goal kick's waiting cycles run compiled (the ball in the penalty area, nobody
-    of the other side in it); the taker kicks it softly out of the area, which rolls
-    for a few cycles before play goes on, bitwise the single env's referee."""
+    """A goal kick's waiting cycles run compiled (the ball in the penalty area, the
+    other side's players who run into it moved to its edge — the front edge from the
+    goal line); the taker kicks it softly out of the area, which rolls for a few
+    cycles before play goes on, bitwise the single env's referee."""
 
     def soft(venv, rng):
         act = dribble_actions(venv, rng)
@@ -612,6 +625,11 @@ def test_goal_kick_waits_run_compiled_bitwise():
     )
     assert events["goal_kick_l"] >= 4 and events["play_on"] >= 4, events
     assert venvs[0].fallbacks[vector_kernels.FAST] > 0.8 * 4 * 300, venvs[0].fallbacks
+    events.clear()
+    compare(
+        "3v3", 3, 120, policy=_idle, events=events, max_cycles=60, start=GOAL_LINE_START
+    )
+    assert events["goal_kick_l"] >= 3, events
 
 
 def scripted(cmds: dict[int, commands.PlayerCommand]):
