@@ -46,12 +46,15 @@ What is batched:
   it), with failed kicks beside it unless their kicker is an offside candidate,
   and unless the kicker is an offside candidate or a set-play taker's fault is due: in
   training against the action-map team these were half of the match-steps that left
-  the compiled cycle. What those hooks keep lives in the batch's tables
+  the compiled cycle. A set play's kick that starts play (kick-off, kick-in, free kick,
+  corner kick, indirect free kick) runs there too: the taker, the change to play_on and
+  its hooks; the mode's name, the goal-kick count and the ``play_on`` message are set
+  after the kernel (``_play_started``). What those hooks keep lives in the batch's tables
   (:mod:`soccer_env.vector_match`), so the Python code and the kernel share it. Such a
   match-step stays ``FAST`` (``venv.compiled_events`` counts them).
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
-a kick taken in a set play, beside another kick taken, beside a failed kick of an
+a goal kick taken, a kick beside another kick taken, beside a failed kick of an
 offside candidate or by an offside candidate, a tackle
 with a chance, a catch within reach, an allowed move, the ball
 touching a player or leaving the field, half time or time over, a stuck ball's drop
@@ -150,7 +153,7 @@ from soccer_env.params import (
     HALF_WIDTH,
     PITCH_MARGIN,
 )
-from soccer_env.referee import Referee
+from soccer_env.referee import FREE_KICKS, Referee
 from soccer_env.simulator import (
     CATCH,
     CATCH_ALLOWED_MODES,
@@ -304,6 +307,18 @@ def _dropped(ref: Referee) -> None:
     ref.messages.extend((t, msg) for msg in _DROP_MESSAGES)
 
 
+def _play_started(ref: Referee) -> None:
+    """After the kernel's set-play kick (``vector_kernels.take_kicks``): what
+    ``FreeKickRef.kick_taken``'s change to play_on changes of the referee's Python
+    state — the simulator's mode name, the goal-kick count (``play_mode_change``) and
+    the message; the kernel did the rest (the taker, the timer, the mode's code). The
+    goal-kick count is 0 already whenever a set play waits for its kick (every change
+    to a mode but a goal kick sets it so); it is set as the hook sets it."""
+    ref.sim.play_mode = PlayMode.PLAY_ON
+    ref.free_kick_ref.goal_kick_count = 0
+    ref.audio(PlayMode.PLAY_ON)
+
+
 class _Tables:
     """Constants of the compiled cycle: per play-mode code, and the match's geometry,
     rules and reward terms."""
@@ -319,6 +334,10 @@ class _Tables:
         self.catch_mode_ok = np.array([m in CATCH_ALLOWED_MODES for m in names])
         self.move_allowed = np.array([m in MOVE_ALLOWED_MODES for m in names])
         self.free_kick = np.array([m in FREE_KICK for m in names])
+        #: the set plays whose first kick starts play (FreeKickRef), and those at whose
+        #: kick OffsideRef marks nobody
+        self.starts_play = np.array([m in FREE_KICKS for m in names])
+        self.no_marks = np.array([m in (*KICK_IN, *CORNER_KICK) for m in names])
         assert len(self.mode_class) == n_modes
         self.play_on = MODE_CODE[PlayMode.PLAY_ON]
         quiet: dict[str, int] = {
@@ -480,6 +499,7 @@ class SoccerVectorEnv:
         self._cand_x = np.zeros((n_envs, n))
         self._cand_y = np.zeros((n_envs, n))
         self._kicked = np.zeros((n_envs, n), dtype=bool)  # kicks the kernel took
+        self._restarted = np.zeros(n_envs, dtype=bool)  # ... that started a set play
         for m, e in enumerate(
             self.envs
         ):  # the envs' command arrays and flags are views
@@ -489,7 +509,11 @@ class SoccerVectorEnv:
         self._events = np.zeros(n_envs, dtype=np.int64)
         #: the referee's events the compiled cycle ran (match-steps that stayed ``FAST``),
         #: by kind, summed over the steps so far
-        self.compiled_events: dict[str, int] = {"drop_ball": 0, "kick": 0}
+        self.compiled_events: dict[str, int] = {
+            "drop_ball": 0,
+            "kick": 0,
+            "set_play_kick": 0,
+        }
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
         self._referee_fast = bool(cfg.referee and p.illegal_defense_number == 0)
@@ -787,11 +811,18 @@ class SoccerVectorEnv:
             tb.side,
             pr.unum,
             tb.play_on,
+            tb.starts_play,
+            tb.no_marks,
             self._referee_fast and tb.kernel_rewards,
             p.use_offside,
             p.free_kick_faults,
             tb.out_x,
+            self._restarted,
         )
+        if self._restarted.any():  # set plays the kernel started: the Python state
+            for m in np.flatnonzero(self._restarted).tolist():
+                _play_started(cast(Referee, sims[m].referee))
+            self.compiled_events["set_play_kick"] += int(self._restarted.sum())
         slow, resume = self._slow, self._resume
         vector_kernels.act_extra(
             kinds,

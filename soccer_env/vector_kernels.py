@@ -480,30 +480,45 @@ def take_kicks(
     pside,
     unum,
     play_on_code,
+    starts_play,
+    no_marks,
     referee_fast,
     use_offside,
     free_kick_faults,
     out_x,
+    restarted,
 ):
-    """The referee's hooks of a kick taken in play_on (``Simulator._after_kicks``), for
-    every match where one player's kick took effect and no other did: what
-    ``OffsideRef``, ``FreeKickRef``, ``TouchRef`` and ``CatchRef`` keep of it
-    (``vector_match``'s columns; the offside candidates in ``cand``, ``cand_x``,
-    ``cand_y``), the ball released. Such a match gets ``kicked[m, i] = True`` (the
-    kicker: ``Simulator.kicked_by``) and ``kicks[m] = False``, so that
-    :func:`act_extra` does not hand it to the simulator's code; failed kicks beside it
-    are heard by ``OffsideRef._intentional`` alone, and only for its candidates. Left
-    to that code (``kicks[m]`` kept): a kick in another mode, two kicks taken in the
-    cycle, a failed one by an offside candidate, a kicker who is one (the offside is
-    called), a set-play taker's fault (``free_kick_faults``), or a referee this kernel
-    does not know (``referee_fast`` false)."""
+    """The referee's hooks of a kick taken in play_on or as a set play's kick
+    (``Simulator._after_kicks``), for every match where one player's kick took effect
+    and no other did: what ``OffsideRef``, ``FreeKickRef``, ``TouchRef`` and
+    ``CatchRef`` keep of it (``vector_match``'s columns; the offside candidates in
+    ``cand``, ``cand_x``, ``cand_y``), the ball released. Such a match gets
+    ``kicked[m, i] = True`` (the kicker: ``Simulator.kicked_by``) and ``kicks[m] =
+    False``, so that :func:`act_extra` does not hand it to the simulator's code; failed
+    kicks beside it are heard by ``OffsideRef._intentional`` alone, and only for its
+    candidates.
+
+    A set play's kick (``starts_play[mode]``: kick-off, kick-in, free kick, corner kick,
+    indirect free kick) starts play: ``OffsideRef`` marks (not at a kick-in or a corner:
+    ``no_marks[mode]``), ``FreeKickRef`` takes the kicker as its taker and changes the
+    mode to play_on, whose hooks stop its timer; then ``TouchRef`` and ``CatchRef`` hear
+    the kick in play_on. Such a match gets ``restarted[m] = True``: the caller adds what
+    the referee's Python state keeps of the change (the mode's name, the goal-kick
+    count, the message). Left to the simulator's code (``kicks[m]`` kept): a kick in
+    another mode (a goal kick), two kicks taken in the cycle, a failed one by an
+    offside candidate, a kicker who is one (the offside is called), a set-play taker's
+    fault (``free_kick_faults``), or a referee this kernel does not know
+    (``referee_fast`` false)."""
     n = kick_state.shape[1]
     for m in range(kick_state.shape[0]):
+        restarted[m] = False
         for i in range(n):
             kicked[m, i] = False
         if not kicks[m] or not referee_fast:
             continue
-        if ints[m, vector_match.MODE] != play_on_code:
+        code = ints[m, vector_match.MODE]
+        set_play = starts_play[code]
+        if code != play_on_code and not set_play:
             continue
         k = -1
         alone = True
@@ -568,6 +583,8 @@ def take_kicks(
                 if bxs > line:
                     line = bxs
                 for j in range(n):
+                    if no_marks[code]:
+                        break
                     if (
                         pside[j] == side
                         and pos[m, 1 + j, 0] * side > line
@@ -576,8 +593,14 @@ def take_kicks(
                         cand[m, j] = True
                         cand_x[m, j] = line * side
                         cand_y[m, j] = pos[m, 1 + j, 1]
-        # FreeKickRef.kick_taken in play_on
-        if fk_taken and not (taker == k and free_kick_faults):
+        if set_play:  # FreeKickRef.kick_taken: the taker, play on (its mode hooks)
+            ints[m, vector_match.FK_TAKEN] = 1
+            ints[m, vector_match.FK_TAKER] = k
+            ints[m, vector_match.FK_TAKER_DASHES] = dash_count[m, k]
+            ints[m, vector_match.MODE] = play_on_code
+            ints[m, vector_match.KICK_TIMER] = -1
+            restarted[m] = True
+        elif fk_taken and not (taker == k and free_kick_faults):  # ... in play_on
             ints[m, vector_match.FK_TAKEN] = 0
         # TouchRef.kick_taken
         if not abs(pos[m, 0, 0]) > out_x:

@@ -769,10 +769,13 @@ def test_take_kicks_leaves_failed_kicks_of_offside_candidates():
         tb.side,
         pr.unum,
         tb.play_on,
+        tb.starts_play,
+        tb.no_marks,
         True,
         True,
         pr.params.free_kick_faults,
         tb.out_x,
+        np.zeros(3, bool),
     )
     assert kicks.tolist() == [False, True, True]
     assert taken.tolist()[0] == [True] + [False] * 5 and not taken[1:].any()
