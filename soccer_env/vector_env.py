@@ -34,7 +34,7 @@ What is batched:
   stoppage — after a goal, a free-kick fault, an offside, a back pass, a catch fault
   and a foul (``_stoppage_cycle``: the counter, nobody to clear, after an offside nobody
   to put behind its line);
-* two referee events, compiled. The stuck ball's drop ball in play_on (``BallStuckRef``:
+* referee events, compiled. The stuck ball's drop ball in play_on (``BallStuckRef``:
   the ball still for ``drop_ball_time`` cycles; ``vector_kernels._drop_ball``: the ball
   placed, the players cleared from it, the modes' hooks), unless its clearing leaves
   players overlapping; what the referee's Python state keeps of it (its messages, the
@@ -49,17 +49,19 @@ What is batched:
   the compiled cycle. A set play's kick that starts play (kick-off, kick-in, free kick,
   corner kick, indirect free kick) runs there too: the taker, the change to play_on and
   its hooks; the mode's name, the goal-kick count and the ``play_on`` message are set
-  after the kernel (``_play_started``). What those hooks keep lives in the batch's tables
+  after the kernel (``_play_started``). And a goal in play_on (``TouchRef._check_goal``;
+  episodes that go on after a goal, no golden goal, every reward term the kernel's):
+  the score, the ball at rest, the goal mode's hooks, the scoring term; the mode's name,
+  the message and the goals list after the kernel (``_goal_scored``). What those hooks keep lives in the batch's tables
   (:mod:`soccer_env.vector_match`), so the Python code and the kernel share it. Such a
   match-step stays ``FAST`` (``venv.compiled_events`` counts them).
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
 a goal kick taken, a kick beside another kick taken, beside a failed kick of an
-offside candidate or by an offside candidate, a tackle
-with a chance, a catch within reach, an allowed move, the ball
-touching a player or leaving the field, half time or time over, a stuck ball's drop
-whose clearing has collisions to resolve, a set play's clearing with collisions, its
-kick or timeout, a goal kick's players to move out of the penalty area or its ball out
+offside candidate or by an offside candidate, a tackle with a chance, a catch within
+reach, an allowed move, the ball touching a player or leaving the field (but a goal),
+half time or time over, a stuck ball's drop whose clearing has collisions to resolve,
+a set play's clearing with collisions or its timeout, a goal kick's players to move out of the penalty area or its ball out
 of it, a player beyond the field's margin, a stoppage's call, end or clearing (no
 step begins before a kick-off: the env starts each half in the cycle of the half-time
 call) — from
@@ -143,6 +145,7 @@ from soccer_env.play_modes import (
     INDIRECT_FREE_KICK,
     KICK_IN,
     KICK_OFF,
+    LEFT,
     OFFSIDE,
     PlayMode,
 )
@@ -319,6 +322,25 @@ def _play_started(ref: Referee) -> None:
     ref.audio(PlayMode.PLAY_ON)
 
 
+def _goal_scored(env: SoccerParallelEnv, last_touched: int) -> None:
+    """After the kernel's goal (``vector_kernels.EV_GOAL``): what ``TouchRef._check_goal``
+    changes of the referee's Python state — the goal mode's name, the message, the goals
+    list (the cycle before the simulator's count moved on, the last toucher before the
+    mode's hooks forgot him), the goal-kick count (``play_mode_change``) — and the env's
+    match view of the score; the kernel did the rest (the score, the ball at rest, the
+    after-goal count, the kick-off side, the hooks' columns)."""
+    sim = cast(Simulator, env.sim)
+    ref = cast(Referee, sim.referee)
+    code = int(sim._vi[vector_match.MODE])  # type: ignore[attr-defined]
+    goal = GOAL.left if code == MODE_CODE[GOAL.left] else GOAL.right
+    scorer = goal.side
+    sim.play_mode = goal  # the name (the code is the kernel's already)
+    ref.audio(f"{GOAL.of(scorer)}_{ref.score[0 if scorer == LEFT else 1]}")
+    ref.goals.append((sim.cycle - 1, scorer, last_touched))
+    ref.free_kick_ref.goal_kick_count = 0
+    env._match.score = env._current_score()
+
+
 class _Tables:
     """Constants of the compiled cycle: per play-mode code, and the match's geometry,
     rules and reward terms."""
@@ -337,6 +359,7 @@ class _Tables:
         #: the set plays whose first kick starts play (FreeKickRef), and those at whose
         #: kick OffsideRef marks nobody
         self.starts_play = np.array([m in FREE_KICKS for m in names])
+        self.goal_codes = np.array([MODE_CODE[GOAL.left], MODE_CODE[GOAL.right]])
         self.no_marks = np.array([m in (*KICK_IN, *CORNER_KICK) for m in names])
         assert len(self.mode_class) == n_modes
         self.play_on = MODE_CODE[PlayMode.PLAY_ON]
@@ -500,6 +523,7 @@ class SoccerVectorEnv:
         self._cand_y = np.zeros((n_envs, n))
         self._kicked = np.zeros((n_envs, n), dtype=bool)  # kicks the kernel took
         self._restarted = np.zeros(n_envs, dtype=bool)  # ... that started a set play
+        self._event_player = np.zeros(n_envs, dtype=np.int64)  # a goal's last toucher
         for m, e in enumerate(
             self.envs
         ):  # the envs' command arrays and flags are views
@@ -513,10 +537,21 @@ class SoccerVectorEnv:
             "drop_ball": 0,
             "kick": 0,
             "set_play_kick": 0,
+            "goal": 0,
         }
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
         self._referee_fast = bool(cfg.referee and p.illegal_defense_number == 0)
+        #: goals run compiled where the episode goes on after them (no end at a goal or
+        #: when play stops), no golden goal can end the match and the kernel computes
+        #: every reward term (the scoring term sees the goal)
+        self._goal_fast = bool(
+            self._referee_fast
+            and self._tables.kernel_rewards
+            and not cfg.end_on_goal
+            and not cfg.end_on_out_of_play
+            and not p.golden_goal
+        )
         self._max_cycles = int(e0.max_cycles)
         #: match-steps by the path they took (``vector_kernels.FAST``, ``SLOW_KICK``,
         #: ``SLOW_COMMAND``, ``SLOW_REFEREE``), summed over the steps so far
@@ -975,6 +1010,11 @@ class SoccerVectorEnv:
             terms,
             truncated,
             self._events,
+            self._score,
+            self._goal_fast,
+            p.goal_width,
+            tb.goal_codes,
+            self._event_player,
         )
         self.fallbacks += np.bincount(slow, minlength=4)
         if self._events.any():  # events the kernel ran: the referee's Python state
@@ -982,6 +1022,10 @@ class SoccerVectorEnv:
             self.compiled_events["drop_ball"] += len(dropped)
             for m in dropped.tolist():
                 _dropped(cast(Referee, sims[m].referee))
+            goals = np.flatnonzero(self._events == vector_kernels.EV_GOAL)
+            self.compiled_events["goal"] += len(goals)
+            for m in goals.tolist():
+                _goal_scored(envs[m], int(self._event_player[m]))
         slow_matches = np.flatnonzero(slow).tolist()
         kicks_taken: np.ndarray = np.any(taken, axis=1)
         self.compiled_events["kick"] += int(np.count_nonzero(kicks_taken & (slow == 0)))

@@ -33,6 +33,7 @@ from soccer_env.params import (
     CENTER_CIRCLE_R,
     EPS,
     GOAL_AREA_LENGTH,
+    GOAL_POST_RADIUS,
     HALF_LENGTH,
     HALF_WIDTH,
     PENALTY_AREA_LENGTH,
@@ -90,8 +91,8 @@ FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
 ) = range(18)
 CLEAR_TRIES = 10  # Referee.clear_players_from_ball: rounds of moving and collisions
 # the referee's events the compiled cycle ran itself (``events[m]`` after settle_fast):
-# none, the stuck ball's drop ball (BallStuckRef: drop_ball, play_on)
-NO_EVENT, EV_DROP_BALL = range(2)
+# none, the stuck ball's drop ball (BallStuckRef: drop_ball, play_on), a goal (TouchRef)
+NO_EVENT, EV_DROP_BALL, EV_GOAL = range(3)
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
@@ -1045,6 +1046,11 @@ def settle_fast(
     terms,
     truncated,
     events,
+    score,
+    goal_fast,
+    goal_width,
+    goal_codes,
+    event_player,
 ):
     """The referee's analysis and the env's bookkeeping of a quiet cycle, for every
     match still ``FAST`` after the moving (:func:`cycle_motion`).
@@ -1074,8 +1080,14 @@ def settle_fast(
     One event runs here too: in play_on, the stuck ball's drop ball (``BallStuckRef``'s
     counter reaching ``drop_time``; :func:`_drop_ball`, unless its clearing has
     collisions to resolve), with ``events[m] = EV_DROP_BALL``: the caller adds what the
-    referee's Python state keeps of it (its messages, the hooks' attributes). Every
-    other match gets ``events[m] = NO_EVENT``.
+    referee's Python state keeps of it (its messages, the hooks' attributes). And,
+    where ``goal_fast`` (episodes that do not end at a goal or when play stops, no
+    golden goal), a goal in play_on (``TouchRef._check_goal``: the ball over a goal line
+    between the posts, not in an indirect free kick's play, nobody holding it, no drop
+    ball in the cycle), with ``events[m] = EV_GOAL`` and ``event_player[m]`` the last
+    toucher: ``score``, the ball at rest where it is, the goal mode and its hooks, the
+    scoring reward term; the caller adds the mode's name, the message and the goals
+    list. Every other match gets ``events[m] = NO_EVENT``.
     """
     n = side.shape[0]
     placed = np.empty((n, 2))
@@ -1132,6 +1144,7 @@ def settle_fast(
                     ints[m, vector_match.POSSESSION],
                     -1,
                     False,
+                    0,
                     side,
                     term_codes,
                     weights,
@@ -1153,8 +1166,26 @@ def settle_fast(
         ):
             quiet = False
         bx, by = pos[m, 0, 0], pos[m, 0, 1]
+        goal = 0
         if abs(bx) > out_x or abs(by) > out_y:
-            quiet = False
+            if (
+                quiet
+                and goal_fast
+                and q == QUIET_PLAY_ON
+                and abs(bx) > out_x
+                and ints[m, vector_match.INDIRECT_MODE] == 0
+            ):  # TouchRef._check_goal
+                goal = _goal_scored(
+                    flts[m, vector_match.PREV_X],
+                    flts[m, vector_match.PREV_Y],
+                    bx,
+                    by,
+                    ball_size,
+                    goal_width,
+                    pside,
+                )
+            if goal == 0:
+                quiet = False
         near = False
         drop = False
         if quiet and q == QUIET_PLAY_ON and stuck_on:
@@ -1163,6 +1194,8 @@ def settle_fast(
             near = dx * dx + dy * dy <= stuck_area2
             if near and ints[m, vector_match.STUCK_COUNT] + 1 >= drop_time:
                 drop = True  # BallStuckRef: award_drop_ball
+                if goal != 0:
+                    quiet = False  # the drop ball before TouchRef: the Python code
         if q == QUIET_PLAY_ON:
             outside = kernels.any_outside(pos[m], field_x, field_y)
         else:
@@ -1256,6 +1289,24 @@ def settle_fast(
                 cand[m, j] = False
             events[m] = EV_DROP_BALL
             bx, by = pos[m, 0, 0], pos[m, 0, 1]
+        if goal != 0:  # TouchRef: the goal, place_ball_only, the goal mode's hooks
+            score[m, 0 if goal > 0 else 1] += 1
+            events[m] = EV_GOAL
+            event_player[m] = ints[m, vector_match.LAST_TOUCHED]
+            ints[m, vector_match.AFTER_GOAL_TIME] = 0
+            vel[m, 0, 0] = vel[m, 0, 1] = 0.0
+            acc[m, 0, 0] = acc[m, 0, 1] = 0.0
+            ints[m, vector_match.KICK_OFF_SIDE] = -goal  # the side conceding
+            ints[m, vector_match.MODE] = goal_codes[0 if goal > 0 else 1]
+            for j in range(n):  # OffsideRef: no candidates
+                cand[m, j] = False
+            ints[m, vector_match.FK_TAKEN] = 0  # FreeKickRef
+            ints[m, vector_match.KICK_TIMER] = -1
+            ints[m, vector_match.LAST_TOUCHED] = -1  # TouchRef
+            ints[m, vector_match.LAST_INDIRECT] = -1
+            ints[m, vector_match.INDIRECT_MODE] = 0
+            ints[m, vector_match.LAST_PASSER] = -1  # CatchRef
+            ints[m, vector_match.BEFORE_LAST_PASSER] = -1
         flts[m, vector_match.PREV_X] = bx
         flts[m, vector_match.PREV_Y] = by
         catch_touched[m, 0] = False
@@ -1280,7 +1331,7 @@ def settle_fast(
         pbx, pby = prev_ball[m, 0], prev_ball[m, 1]
         dx = bx - pbx
         dy = by - pby
-        restarted = dx * dx + dy * dy > max_ball_step2
+        restarted = goal != 0 or dx * dx + dy * dy > max_ball_step2
         truncated[m] = c >= max_cycles
         if kernel_rewards:
             _rewards(
@@ -1290,12 +1341,36 @@ def settle_fast(
                 ints[m, vector_match.POSSESSION],
                 toucher,
                 won,
+                goal,
                 side,
                 term_codes,
                 weights,
                 rewards,
                 terms,
             )
+
+
+@njit(cache=True)
+def _goal_scored(px, py, bx, by, ball_size, goal_width, pside):
+    """The side that scored (``TouchRef._check_goal`` with nobody holding the ball:
+    ``referee.cross_goal_line`` for the left goal, then the right), 0 for none or where
+    the scoring side has no players (its goal does not count: the Python code)."""
+    line = HALF_LENGTH + ball_size
+    post_y = goal_width / 2 + GOAL_POST_RADIUS
+    for goal_side in (1, -1):
+        if px == bx or abs(bx) <= line or abs(px) > line or goal_side * bx >= 0:
+            continue
+        if abs(py) > post_y and abs(px) > HALF_LENGTH:
+            continue
+        gradient = (by - py) / (bx - px)
+        offset = py - gradient * px
+        if abs(gradient * (line * -goal_side) + offset) <= post_y:
+            scorer = -goal_side
+            for j in range(pside.shape[0]):
+                if pside[j] == scorer:
+                    return scorer
+            return 0
+    return 0
 
 
 @njit(cache=True)
@@ -1438,15 +1513,16 @@ def _rewards(
     poss,
     toucher,
     won,
+    goal,
     side,
     term_codes,
     weights,
     rewards,
     terms,
 ):
-    """``Rewards.compute`` of a quiet cycle (no goal; a touch only by ``toucher``, who
-    ``won`` possession or not; −1: nobody): the terms in order, those with a value
-    summed."""
+    """``Rewards.compute`` of a compiled cycle (``goal``: the side that scored, 0 none;
+    a touch only by ``toucher``, who ``won`` possession or not; −1: nobody): the terms
+    in order, those with a value summed."""
     n = side.shape[0]
     first = True
     for k in range(term_codes.shape[0]):
@@ -1466,6 +1542,10 @@ def _rewards(
             for i in range(n):
                 terms[k, m, i] = 0.0
             terms[k, m, toucher] = 1.0
+        elif code == TERM_SCORING and goal != 0:
+            has = True
+            for i in range(n):
+                terms[k, m, i] = side[i] * float(goal)
         else:  # scoring: no goal; first_touch: no touch that won the ball
             for i in range(n):
                 terms[k, m, i] = 0.0
@@ -1951,6 +2031,11 @@ def quiet_cycle(
         terms,
         truncated,
         events,
+        np.zeros((1, 2), dtype=np.int64),
+        False,  # goals: the single env's own code (SoccerParallelEnv._settle)
+        0.0,
+        np.zeros(2, dtype=np.int64),
+        np.zeros(1, dtype=np.int64),
     )
     if slow[0] != FAST:
         return slow[0]

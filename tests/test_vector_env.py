@@ -632,6 +632,39 @@ def test_goal_kick_waits_run_compiled_bitwise():
     assert events["goal_kick_l"] >= 3, events
 
 
+#: without ball noise the ball reaches (52.55, 7.2) — between the right goal line and
+#: the line a ball size beyond it, outside the posts — then crosses that line on a course
+#: that meets it between the posts: no goal (it came from behind the goal line)
+BEHIND_GOAL_START = {
+    "mode": "play_on",
+    "ball": [52.25, 10.1],
+    "ball_vel": [0.3, -2.9],
+    "left": [[30.0, 0.0, 0.0]],
+    "right": [[-40.0, 0.0, 180.0]],
+}
+
+
+def test_goals_run_compiled_bitwise():
+    """A goal in play_on runs compiled (the score, the ball at rest, the goal mode and
+    its hooks, the scoring reward), bitwise the referee's; a ball that comes from behind
+    the goal line outside the posts is no goal (it touches the post on its way, which
+    sends that cycle to the referee's own code: the kernel's test of this case is a
+    guard no env action reaches)."""
+    events: Counter = Counter()
+    venvs: list = []
+    terms = {"scoring": 1.0, "ball_progress": 0.5, "possession": 0.01}
+    kw = {"policy": _idle, "events": events, "venvs": venvs, "rewards": terms}
+    compare("1v1", 2, 200, max_cycles=100, start=GOAL_START, **kw)
+    assert events["goal_l"] >= 4, events
+    assert venvs[0].compiled_events["goal"] == events["goal_l"], venvs[
+        0
+    ].compiled_events
+    events.clear()
+    server = {"ball_rand": 0.0}
+    compare("1v1", 2, 20, max_cycles=10, start=BEHIND_GOAL_START, server=server, **kw)
+    assert events["goal_kick_r"] >= 2 and "goal_l" not in events, events
+
+
 def scripted(cmds: dict[int, commands.PlayerCommand]):
     """A policy: player ``i`` sends ``cmds[i]`` every cycle, everyone else nothing."""
 
