@@ -52,17 +52,18 @@ What is batched:
   after the kernel (``_play_started``). And a goal in play_on (``TouchRef._check_goal``;
   episodes that go on after a goal, no golden goal, every reward term the kernel's):
   the score, the ball at rest, the goal mode's hooks, the scoring term; the mode's name,
-  the message and the goals list after the kernel (``_goal_scored``). What those hooks keep lives in the batch's tables
-  (:mod:`soccer_env.vector_match`), so the Python code and the kernel share it. Such a
-  match-step stays ``FAST`` (``venv.compiled_events`` counts them).
+  the message and the goals list after the kernel (``_goal_scored``). What those hooks
+  keep lives in the batch's tables (:mod:`soccer_env.vector_match`), so the Python code
+  and the kernel share it. Such a match-step stays ``FAST`` (``venv.compiled_events``
+  counts them).
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
 a goal kick taken, a kick beside another kick taken, beside a failed kick of an
 offside candidate or by an offside candidate, a tackle with a chance, a catch within
 reach, an allowed move, the ball touching a player or leaving the field (but a goal),
 half time or time over, a stuck ball's drop whose clearing has collisions to resolve,
-a set play's clearing with collisions or its timeout, a goal kick's players to move out of the penalty area or its ball out
-of it, a player beyond the field's margin, a stoppage's call, end or clearing (no
+a set play's clearing with collisions or its timeout, a goal kick's ball out of the
+penalty area, a player beyond the field's margin, a stoppage's call, end or clearing (no
 step begins before a kick-off: the env starts each half in the cycle of the half-time
 call) — from
 the first point where it differs from the quiet cycle, so the result is the single env's.
@@ -156,7 +157,7 @@ from soccer_env.params import (
     HALF_WIDTH,
     PITCH_MARGIN,
 )
-from soccer_env.referee import FREE_KICKS, Referee
+from soccer_env.referee import _NO_OFFSIDE_MARKS, FREE_KICKS, Referee
 from soccer_env.simulator import (
     CATCH,
     CATCH_ALLOWED_MODES,
@@ -335,7 +336,7 @@ def _goal_scored(env: SoccerParallelEnv, last_touched: int) -> None:
     goal = GOAL.left if code == MODE_CODE[GOAL.left] else GOAL.right
     scorer = goal.side
     sim.play_mode = goal  # the name (the code is the kernel's already)
-    ref.audio(f"{GOAL.of(scorer)}_{ref.score[0 if scorer == LEFT else 1]}")
+    ref.audio(f"{goal}_{ref.score[0 if scorer == LEFT else 1]}")
     ref.goals.append((sim.cycle - 1, scorer, last_touched))
     ref.free_kick_ref.goal_kick_count = 0
     env._match.score = env._current_score()
@@ -356,11 +357,11 @@ class _Tables:
         self.catch_mode_ok = np.array([m in CATCH_ALLOWED_MODES for m in names])
         self.move_allowed = np.array([m in MOVE_ALLOWED_MODES for m in names])
         self.free_kick = np.array([m in FREE_KICK for m in names])
-        #: the set plays whose first kick starts play (FreeKickRef), and those at whose
-        #: kick OffsideRef marks nobody
+        #: the set plays whose first kick starts play (FreeKickRef), and the modes at
+        #: whose kick OffsideRef marks nobody
         self.starts_play = np.array([m in FREE_KICKS for m in names])
+        self.no_marks = np.array([m in _NO_OFFSIDE_MARKS for m in names])
         self.goal_codes = np.array([MODE_CODE[GOAL.left], MODE_CODE[GOAL.right]])
-        self.no_marks = np.array([m in (*KICK_IN, *CORNER_KICK) for m in names])
         assert len(self.mode_class) == n_modes
         self.play_on = MODE_CODE[PlayMode.PLAY_ON]
         quiet: dict[str, int] = {
@@ -1577,7 +1578,7 @@ class QuietCycle:
         ) = self.ints[0, : vector_match.N_QUIET_INTS].tolist()
         sx, sy, px, py, _, _ = self.flts[0, : vector_match.N_QUIET_FLOATS].tolist()
         bs.last, tc.prev_ball = (sx, sy), (px, py)
-        touched = ref.catch_ref.touched
+        touched = cr.touched
         touched[0] = touched[1] = False
         if self.events[0] == vector_kernels.EV_DROP_BALL:
             self.events_run += 1

@@ -583,9 +583,7 @@ def take_kicks(
                 bxs = pos[m, 0, 0] * side
                 if bxs > line:
                     line = bxs
-                for j in range(n):
-                    if no_marks[code]:
-                        break
+                for j in range(0 if no_marks[code] else n):  # none at kick-ins, corners
                     if (
                         pside[j] == side
                         and pos[m, 1 + j, 0] * side > line
