@@ -54,13 +54,21 @@ def _load() -> str:
         return "load average n/a"
 
 
-def soccer_model(config: str, workers: int | None) -> tuple[Any, Any, int]:
-    """The model of a ``soccer train`` config (as :func:`training.train.train` builds it)."""
+def soccer_model(
+    config: str, workers: int | None, opponent_worker: bool | None = None
+) -> tuple[Any, Any, int]:
+    """The model of a ``soccer train`` config (as :func:`training.train.train` builds
+    it), with ``workers`` / ``opponent_worker`` overridden where not ``None``."""
     from training.train import TrainConfig, algo_class, make_vec_env
 
     cfg = TrainConfig.from_toml(config)
     if workers is not None:
         cfg.workers = workers
+    if opponent_worker is not None:
+        cfg.opponent_worker = opponent_worker
+        if opponent_worker:
+            cfg.workers = 0
+    cfg.check()
     venv = make_vec_env(cfg)
     model = algo_class(cfg.resolved_algo)(
         "MlpPolicy", venv, **cfg.ppo_kwargs(), verbose=0
@@ -92,7 +100,8 @@ def _cpu(pids: list[int]) -> float:
 def _pids(model: Any) -> list[int]:
     venv = model.get_env()
     inner = getattr(venv, "venv", venv)
-    return list(getattr(inner, "worker_pids", []))
+    pids = getattr(inner, "worker_pids", None)
+    return list(pids if pids is not None else getattr(inner, "opponent_pids", []))
 
 
 def timed_learn(model: Any, steps: int) -> tuple[float, float]:
@@ -115,6 +124,14 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="override the configs' workers (0: in-process)",
     )
+    p.add_argument(
+        "--opponent-worker",
+        type=int,
+        choices=(0, 1),
+        default=None,
+        help="override the configs' opponent_worker (1: the opponents decide in a "
+        "worker process; sets workers 0)",
+    )
     p.add_argument("--configs", nargs="+", default=["1v1_raw", "1v1_options"])
     args = p.parse_args(argv)
     if args.rounds < 1 or args.rollouts < 1:
@@ -132,7 +149,8 @@ def main(argv: list[str] | None = None) -> int:
     first_cfg = None
     for name in args.configs:
         t0 = time.perf_counter()
-        model, cfg, per_rollout = soccer_model(name, args.workers)
+        ow = None if args.opponent_worker is None else bool(args.opponent_worker)
+        model, cfg, per_rollout = soccer_model(name, args.workers, ow)
         first_cfg = first_cfg or cfg
         model.learn(per_rollout, reset_num_timesteps=False)  # warm-up rollout
         models[name] = (model, per_rollout)
@@ -142,7 +160,8 @@ def main(argv: list[str] | None = None) -> int:
         kind = type(inner).__name__ + (" (batched matches)" if batched else "")
         print(
             f"  {name}: prior {cfg.prior}, {cfg.resolved_algo}, {cfg.n_envs} envs, "
-            f"workers {cfg.workers}, {kind}, vs {cfg.opponents}; set up + warm-up "
+            f"workers {cfg.workers}, opponent worker {cfg.opponent_worker}, {kind}, vs "
+            f"{cfg.opponents}; set up + warm-up "
             f"{time.perf_counter() - t0:.1f} s"
         )
     c = first_cfg

@@ -5,7 +5,8 @@ contract, same seeding) for the ``"raw"`` prior, with the matches stepped by one
 ``SoccerVectorEnv`` instead of one ``parallel_env`` each: slot ``i * L + j`` is learner
 j of match i; the other side is an opponent drawn from the pool for each episode, and
 every match's opponent decides in one call (``agents.action_map.decide_many`` batches
-the action-map teams of all matches). Given the same seed, scenario, pool and actions,
+the action-map teams of all matches; with ``opponent_worker=True`` in a worker process,
+while the learner's policy runs: :mod:`training.opponent_host`). Given the same seed, scenario, pool and actions,
 its observations, rewards, dones and infos are exactly ``SoccerVecEnv``'s
 (``tests/test_vector_env_sb3.py``): match i's first episode is seeded ``s + i·L``, later
 episodes and opponent draws come from a generator seeded with that number.
@@ -34,9 +35,8 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
-from agents.action_map import decide_many
 from soccer_env.vector_env import vector_env
-from training.opponents import make_team_policy
+from training.opponent_host import make_opponents
 
 #: ``soccer train`` uses this env when ``n_envs`` is at least this (and the prior is raw
 #: and there are no workers). Env steps per CPU second of the two vec envs against a
@@ -56,6 +56,9 @@ class BatchedSoccerVecEnv(VecEnv):
         opponents: the opponent pool (policy specs), ignored with ``learners="both"``.
         opponent_weights: draw probabilities of the pool (default: uniform).
         prior: only ``"raw"``.
+        opponent_worker: the opponents decide in a worker process, overlapping the
+            learner's forward pass (:class:`~training.opponent_host.OpponentProcess`;
+            the same trajectories).
         **overrides: env configuration.
 
     Raises:
@@ -72,6 +75,7 @@ class BatchedSoccerVecEnv(VecEnv):
         opponents: Sequence[str] = ("action_map",),
         opponent_weights: Sequence[float] | None = None,
         prior: str = "raw",
+        opponent_worker: bool = False,
         **overrides: Any,
     ) -> None:
         if prior != "raw":
@@ -111,9 +115,19 @@ class BatchedSoccerVecEnv(VecEnv):
         self._pool_p = np.ones(0)
         if self.opponent_side is not None:
             self.set_opponent_pool(opponents, opponent_weights)
-        self.opponent: list[Any] = [None] * n_envs
         self.opponent_spec: list[str | None] = [None] * n_envs
-        self._policies: list[dict[str, Any]] = [{} for _ in range(n_envs)]
+        self._opponents = (
+            None
+            if self.opponent_side is None
+            else make_opponents(
+                opponent_worker,
+                envs=self.venv.envs,
+                side=self.opponent_side,
+                agents=agents,
+                scenario=scenario,
+                overrides=overrides,
+            )
+        )
         self._rngs = [np.random.default_rng() for _ in range(n_envs)]
         obs_space, act_space = self.venv.observation_space, self.venv.action_space
         assert obs_space.shape is not None and act_space.shape is not None  # Box, MD
@@ -147,19 +161,19 @@ class BatchedSoccerVecEnv(VecEnv):
         """Add a policy spec (e.g. ``"sb3:runs/x/snap_1.zip"``) to the pool."""
         self.set_opponent_pool([*self.pool, spec], [*self.pool_weights, weight])
 
+    @property
+    def opponent_pids(self) -> list[int]:
+        """Process ids of the opponents' worker (for CPU accounting; ``[]``: none)."""
+        pid = getattr(self._opponents, "pid", None)
+        return [] if pid is None else [int(pid)]
+
     def _pick_opponent(self, i: int) -> None:
-        if self.opponent_side is None:
+        if self._opponents is None:
             return
         rng = self._rngs[i]
         spec = self.pool[int(rng.choice(len(self.pool), p=self._pool_p))]
-        cache = self._policies[i]
-        if spec not in cache:
-            cache[spec] = make_team_policy(
-                spec, env=self.venv.envs[i], side=self.opponent_side
-            )
-        self.opponent[i] = cache[spec]
         self.opponent_spec[i] = spec
-        self.opponent[i].reset(int(rng.integers(0, 2**31 - 1)))
+        self._opponents.pick(i, spec, int(rng.integers(0, 2**31 - 1)))
 
     # ------------------------------------------------------------------ episodes
     def _reset_match(self, i: int, seed: int | None, options: dict | None) -> None:
@@ -188,6 +202,8 @@ class BatchedSoccerVecEnv(VecEnv):
             self._reset_match(i, self._seeds[i * L], self._options[i * L])
         self._reset_seeds()
         self._reset_options()
+        if self._opponents is not None:
+            self._opponents.submit(self._obs)
         return self._learner_obs()
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -201,10 +217,9 @@ class BatchedSoccerVecEnv(VecEnv):
         acts[...] = (
             0  # agents nobody commands: the no-op (score 0 ties go to no-op, id 0)
         )
-        agents, index = self._agents, self._index
-        if self.opponent_side is not None:
-            views = [dict(zip(agents, self._obs[i])) for i in range(n)]
-            for i, decided in enumerate(decide_many(self.opponent, views)):
+        index = self._index
+        if self._opponents is not None:
+            for i, decided in enumerate(self._opponents.collect()):
                 for a, v in decided.items():
                     acts[i, index[a]] = v
         if self._actions is None:
@@ -231,6 +246,8 @@ class BatchedSoccerVecEnv(VecEnv):
                         "opponent": self.opponent_spec[i],
                     }
                 self._reset_match(int(i), None, None)
+        if self._opponents is not None:
+            self._opponents.submit(self._obs)  # decided while the learner's policy runs
         return self._learner_obs(), rewards, dones, infos
 
     # ------------------------------------------------------------------ attributes
@@ -282,6 +299,8 @@ class BatchedSoccerVecEnv(VecEnv):
         return [None] * self.n_matches
 
     def close(self) -> None:
+        if self._opponents is not None:
+            self._opponents.close()
         self.venv.close()
 
 

@@ -101,7 +101,10 @@ class TrainConfig:
     n_envs: int = 4
     """matches played side by side"""
     workers: int = 0
-    """worker processes stepping the matches (0: in the training process; 2 on 2 cores)"""
+    """worker processes stepping the matches (0: in the training process)"""
+    opponent_worker: bool = False
+    """with workers = 0: the opponents decide in a worker process while the learner's
+    policy runs its forward pass (the same trajectories; pays on 2 cores)"""
     total_timesteps: int = 1_000_000
     """env steps of all slots together (SB3's count)"""
     seed: int = 0
@@ -242,6 +245,11 @@ class TrainConfig:
             )
         if self.init_policy and not Path(self.init_policy).is_file():
             raise ValueError(f"init_policy = {self.init_policy!r}: no such model zip")
+        if self.opponent_worker and self.workers:
+            raise ValueError(
+                f"opponent_worker = true needs workers = 0 (got {self.workers}): the "
+                "match workers decide their opponents themselves"
+            )
         if self.self_play and self.learners == "both":
             raise ValueError(
                 "self_play snapshots need one learning side (learners = 'left')"
@@ -356,6 +364,7 @@ def make_vec_env(cfg: TrainConfig) -> VecMonitor:
                     learners=cfg.learners,
                     opponents=cfg.opponents,
                     opponent_weights=cfg.opponent_weights or None,
+                    opponent_worker=cfg.opponent_worker,
                     **cfg.env,
                 )
             )
@@ -370,6 +379,7 @@ def make_vec_env(cfg: TrainConfig) -> VecMonitor:
         prior=cfg.prior,
         prior_kwargs=cfg.prior_kwargs(),
         workers=cfg.workers,
+        opponent_worker=cfg.opponent_worker,
         **cfg.env,
     )
     return VecMonitor(venv)

@@ -27,8 +27,10 @@ The SB3 ``VecEnv`` contract, explicitly:
 * Worker processes: ``workers=k`` (k ≥ 1) splits the matches into k contiguous groups,
   each stepped by its own process (:mod:`training.vec_matches`), in parallel; the
   trajectories are the same as in-process (``workers=0``) for any k, since every
-  match has its own seed and generator. On the 2-core machine ``workers=2`` roughly
-  halves the time of a rollout of scripted-opponent matches.
+  match has its own seed and generator. ``opponent_worker=True`` (with ``workers=0``)
+  moves only the opponents' decisions to a worker process, where they run while the
+  learner's policy does its forward pass (:mod:`training.opponent_host`); the
+  trajectories are the same again.
 
 SuperSuit (``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``) is the documented
 alternative (``docs/training.md``); this adapter avoids its seeding and truncation bugs
@@ -37,7 +39,6 @@ alternative (``docs/training.md``); this adapter avoids its seeding and truncati
 
 from __future__ import annotations
 
-import multiprocessing as mp
 from collections.abc import Sequence
 from typing import Any
 
@@ -50,49 +51,8 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
-from training.vec_matches import MatchGroup, worker_loop
-
-
-class _Worker:
-    """One worker process hosting a :class:`~training.vec_matches.MatchGroup`."""
-
-    def __init__(self, ctx: Any, kwargs: dict[str, Any]) -> None:
-        self.remote, work_remote = ctx.Pipe()
-        self.process = ctx.Process(
-            target=worker_loop, args=(work_remote, self.remote, kwargs), daemon=True
-        )
-        self.process.start()
-        work_remote.close()
-        self.receive()  # the group is built (or its error is raised here)
-
-    def send(self, cmd: str, *args: Any) -> None:
-        self.remote.send((cmd, args))
-
-    def receive(self) -> Any:
-        try:
-            status, value = self.remote.recv()
-        except EOFError:
-            raise RuntimeError(
-                "a SoccerVecEnv worker process died (exit code "
-                f"{self.process.exitcode}); with the forkserver/spawn start methods the "
-                "main script must guard its code with 'if __name__ == \"__main__\":'"
-            ) from None
-        if status == "error":
-            raise RuntimeError(f"a SoccerVecEnv worker failed:\n{value}")
-        return value
-
-    def call(self, cmd: str, *args: Any) -> Any:
-        self.send(cmd, *args)
-        return self.receive()
-
-    def close(self) -> None:
-        try:
-            self.call("close")
-        except (BrokenPipeError, EOFError, RuntimeError):
-            pass
-        self.process.join(timeout=5)
-        if self.process.is_alive():
-            self.process.terminate()
+from training.vec_matches import MatchGroup
+from training.workers import Worker, context
 
 
 class SoccerVecEnv(VecEnv):
@@ -107,6 +67,8 @@ class SoccerVecEnv(VecEnv):
         prior: the action-map prior of the learners (:mod:`training.priors`).
         prior_kwargs: extra arguments of the prior.
         workers: worker processes stepping the matches (0: all in this process).
+        opponent_worker: with ``workers=0``, the opponents decide in a worker process
+            (module docs).
         start_method: multiprocessing start method of the workers (default
             ``"forkserver"`` where available, else ``"spawn"``).
         **overrides: env configuration (``max_cycles=...``, ``rewards={...}``).
@@ -127,6 +89,7 @@ class SoccerVecEnv(VecEnv):
         prior: str = "raw",
         prior_kwargs: dict[str, Any] | None = None,
         workers: int = 0,
+        opponent_worker: bool = False,
         start_method: str | None = None,
         **overrides: Any,
     ) -> None:
@@ -138,6 +101,11 @@ class SoccerVecEnv(VecEnv):
             raise ValueError(f"n_envs must be >= 1, got {n_envs}")
         if not isinstance(workers, int) or workers < 0:
             raise ValueError(f"workers must be an int >= 0, got {workers!r}")
+        if opponent_worker and workers:
+            raise ValueError(
+                f"opponent_worker needs workers=0 (got workers={workers}): the match "
+                "workers decide their opponents themselves"
+            )
         self.scenario = scenario
         self.n_matches = n_envs
         kwargs: dict[str, Any] = dict(
@@ -149,7 +117,11 @@ class SoccerVecEnv(VecEnv):
         )
         # in-process: one group of all matches; with workers a one-match probe here
         # (spaces, checks) and the matches in the workers
-        self._local = MatchGroup(n=n_envs if workers == 0 else 1, **kwargs)
+        self._local = MatchGroup(
+            n=n_envs if workers == 0 else 1,
+            opponent_worker=bool(opponent_worker),
+            **kwargs,
+        )
         self.learner_sides = self._local.sides
         self.opponent_side = self._local.opponent_side
         self.learners = self._local.learners
@@ -164,19 +136,12 @@ class SoccerVecEnv(VecEnv):
         self.opponent_spec: list[str | None] = [None] * n_envs
         self._masks: np.ndarray | None = None
         self._actions: np.ndarray | None = None
-        self._workers: list[_Worker] = []
+        self._workers: list[Worker] = []
         # match i lives in group _where[i][0] at local index _where[i][1]
         self._where: list[tuple[int, int]] = [(0, i) for i in range(n_envs)]
         self._bounds = [(0, n_envs)]
         if workers:
-            ctx = mp.get_context(
-                start_method
-                or (
-                    "forkserver"
-                    if "forkserver" in mp.get_all_start_methods()
-                    else "spawn"
-                )
-            )
+            ctx = context(start_method)
             chunks = [
                 c for c in np.array_split(np.arange(n_envs), min(workers, n_envs))
             ]
@@ -188,7 +153,9 @@ class SoccerVecEnv(VecEnv):
             ]
             try:
                 for lo, hi in self._bounds:
-                    self._workers.append(_Worker(ctx, dict(n=hi - lo, **kwargs)))
+                    self._workers.append(
+                        Worker(ctx, MatchGroup, dict(n=hi - lo, **kwargs))
+                    )
             except BaseException:
                 self.close()
                 raise
@@ -226,7 +193,7 @@ class SoccerVecEnv(VecEnv):
     @property
     def worker_pids(self) -> list[int]:
         """Process ids of the workers (for CPU accounting)."""
-        return [int(w.process.pid) for w in self._workers]
+        return [int(w.process.pid) for w in self._workers] + self._local.opponent_pids
 
     def _broadcast(self, cmd: str, *args: Any) -> list[Any]:
         """Run a group method in every group (in parallel with workers)."""

@@ -4,13 +4,15 @@
 priors, the opponents drawn from the pool and one random generator per match. It does
 the per-match work of the vector env (reset, step with auto-reset, masks, attributes)
 and returns plain arrays, so the same object serves the in-process vector env and a
-worker process (:func:`worker_loop`, one :class:`MatchGroup` per worker, driven over a
-pipe). Every match's trajectory depends only on its own seed and generator, so how the
+worker process (:class:`training.workers.Worker`, one :class:`MatchGroup` per worker,
+driven over a pipe). Every match's trajectory depends only on its own seed and generator, so how the
 matches are split over workers does not change any result.
 
 The scripted opponents of all matches of a group are decided together
-(:func:`agents.action_map.decide_many`): the action-map team's observations of all its matches
-are decoded in one batched call.
+(:func:`agents.action_map.decide_many`): the action-map team's observations of all its
+matches are decoded in one batched call. With ``opponent_worker=True`` (an in-process
+group only) they decide in a worker process on each step's observations while the
+learner's policy runs (:mod:`training.opponent_host`); the trajectories are the same.
 
 Where the batched env runs the configuration (``batched=True``, the default: "full"
 observations, "rcss" collisions, no wind; :func:`soccer_env.vector_env`), the group's
@@ -24,17 +26,14 @@ This module imports neither torch nor SB3 (a worker starts fast).
 
 from __future__ import annotations
 
-import os
-import traceback
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 import soccer_env
-from agents.action_map import decide_many
 from soccer_env.vector_env import vector_env
-from training.opponents import make_team_policy
+from training.opponent_host import make_opponents
 from training.priors import Prior, begin_many, make_prior
 
 
@@ -49,6 +48,7 @@ class MatchGroup:
         overrides: env configuration.
         batched: step the matches with one batched env where it runs the configuration
             (module docs); ``False``: one ``parallel_env`` per match.
+        opponent_worker: the opponents decide in a worker process (module docs).
 
     Raises:
         ValueError: the scenario has no players on the learning side, or an unknown
@@ -64,6 +64,7 @@ class MatchGroup:
         prior_kwargs: dict[str, Any] | None,
         overrides: dict[str, Any],
         batched: bool = True,
+        opponent_worker: bool = False,
     ) -> None:
         self._venv: Any = None
         if batched:
@@ -103,9 +104,20 @@ class MatchGroup:
         self.maskable = self.priors[0][sides[0]].maskable
         self.pool: list[str] = []
         self.pool_p = np.ones(0)
-        self._policies: list[dict[str, Any]] = [{} for _ in range(n)]
-        self.opponent: list[Any] = [None] * n
         self.opponent_spec: list[str | None] = [None] * n
+        self._agents_all = list(e0.possible_agents)
+        self._opponents = (
+            None
+            if self.opponent_side is None
+            else make_opponents(
+                opponent_worker,
+                envs=self.envs,
+                side=self.opponent_side,
+                agents=self._agents_all,
+                scenario=scenario,
+                overrides=overrides,
+            )
+        )
         self._rngs = [np.random.default_rng() for _ in range(n)]
         self._obs: list[dict[str, np.ndarray]] = [{} for _ in range(n)]
 
@@ -115,19 +127,28 @@ class MatchGroup:
         p = np.asarray(weights, dtype=np.float64)
         self.pool, self.pool_p = list(specs), p / p.sum()
 
+    @property
+    def opponent_pids(self) -> list[int]:
+        """Process ids of the opponents' worker (for CPU accounting; ``[]``: none)."""
+        pid = getattr(self._opponents, "pid", None)
+        return [] if pid is None else [int(pid)]
+
     def _pick_opponent(self, i: int) -> None:
-        if self.opponent_side is None:
+        if self._opponents is None:
             return
         rng = self._rngs[i]
         spec = self.pool[int(rng.choice(len(self.pool), p=self.pool_p))]
-        cache = self._policies[i]
-        if spec not in cache:
-            cache[spec] = make_team_policy(
-                spec, env=self.envs[i], side=self.opponent_side
-            )
-        self.opponent[i] = cache[spec]
         self.opponent_spec[i] = spec
-        self.opponent[i].reset(int(rng.integers(0, 2**31 - 1)))
+        self._opponents.pick(i, spec, int(rng.integers(0, 2**31 - 1)))
+
+    def _submit_opponents(self) -> None:
+        """Give the opponents the matches' current observations to decide on."""
+        if self._opponents is None:
+            return
+        agents = self._agents_all
+        self._opponents.submit(
+            np.stack([np.stack([obs[a] for a in agents]) for obs in self._obs])
+        )
 
     # ------------------------------------------------------------------ episodes
     def _reset_env(
@@ -171,6 +192,7 @@ class MatchGroup:
             self._observe(i, self._reset_env(i, seeds[i], options[i]))
             for i in range(len(self.envs))
         ]
+        self._submit_opponents()
         return (
             np.concatenate(out).astype(np.float32),
             self.masks(),
@@ -190,7 +212,11 @@ class MatchGroup:
         done_out = np.zeros(n * L, dtype=bool)
         infos: list[dict[str, Any]] = [{} for _ in range(n * L)]
         obs_out = []
-        opp_actions = decide_many(self.opponent, self._obs)
+        opp_actions = (
+            [{} for _ in range(n)]
+            if self._opponents is None
+            else self._opponents.collect()
+        )
         # per match: observations, the learners' rewards, terminated, truncated, score
         stepped = (
             self._step_single(actions, opp_actions)
@@ -223,6 +249,7 @@ class MatchGroup:
                 rew_out[i * L + j] = rewards[j]
                 done_out[i * L + j] = done
             obs_out.append(o)
+        self._submit_opponents()  # decided while the learner's policy runs
         obs_arr = np.concatenate(obs_out).astype(np.float32)
         return obs_arr, rew_out, done_out, infos, self.masks(), list(self.opponent_spec)
 
@@ -313,6 +340,8 @@ class MatchGroup:
         return [env.render() for env in self.envs]
 
     def close(self) -> None:
+        if self._opponents is not None:
+            self._opponents.close()
         if self._venv is not None:
             self._venv.close()
             return
@@ -320,36 +349,4 @@ class MatchGroup:
             env.close()
 
 
-def worker_loop(remote: Any, parent_remote: Any, kwargs: dict[str, Any]) -> None:
-    """A worker process: build a :class:`MatchGroup` from ``kwargs`` and run the
-    commands ``(method, args)`` sent over ``remote``; every answer is ``("ok", result)``
-    or ``("error", traceback text)``; ``("close", ())`` ends it."""
-    parent_remote.close()
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-        os.environ.setdefault(var, "1")  # an sb3: opponent predicts on one thread
-    group = None
-    try:
-        group = MatchGroup(**kwargs)
-        remote.send(("ok", None))
-        while True:
-            try:
-                cmd, args = remote.recv()
-            except EOFError:  # the parent is gone
-                break
-            if cmd == "close":
-                group.close()
-                remote.send(("ok", None))
-                break
-            try:
-                remote.send(("ok", getattr(group, cmd)(*args)))
-            except Exception:  # noqa: BLE001 - reported to the parent, which raises
-                remote.send(("error", traceback.format_exc()))
-    except Exception:  # noqa: BLE001 - the group could not be built
-        remote.send(("error", traceback.format_exc()))
-    except KeyboardInterrupt:  # Ctrl-C reaches the workers too; the parent handles it
-        pass
-    finally:
-        remote.close()
-
-
-__all__ = ["MatchGroup", "worker_loop"]
+__all__ = ["MatchGroup"]

@@ -1,0 +1,214 @@
+"""The opponents of a group of training matches: who plays each match, and their decisions.
+
+A training vector env (:class:`~training.batched_vec_env.BatchedSoccerVecEnv`, or the
+:class:`~training.vec_matches.MatchGroup` of :class:`~training.vec_env.SoccerVecEnv`)
+draws each match's opponent from its pool and then, every step, needs that opponent's
+actions for the observations of the step before. Both hosts here have one interface:
+
+* ``pick(i, spec, seed)``: match i is now played by ``spec`` (a policy spec; one policy
+  object per match and spec, kept across episodes), reset with ``seed``;
+* ``submit(obs)``: the matches' observations ``(n, agents, dim)`` the opponents decide
+  on next (every agent's rows, in the env's agent order);
+* ``collect()``: their actions, one ``{agent: action}`` per match
+  (:func:`agents.action_map.decide_many`: the action-map teams of all matches decided
+  together).
+
+:class:`Opponents` decides in this process, at ``submit``. :class:`OpponentProcess`
+hosts the same object in a worker process: ``submit`` sends the observations and
+returns at once, so the opponents decide while the learner's policy runs its forward
+pass on the same observations (SB3 calls ``step`` only after it), and ``collect`` waits
+for the answer. On two cores that hides most of the scripted opponents' cost. An
+opponent's decision depends only on the observations it is given and its own state,
+and both hosts decide the same observations in the same order, so the actions and every
+trajectory are the same bit for bit (``tests/test_opponent_host.py``).
+
+This module imports neither torch nor SB3 (``sb3:`` opponents import them when built).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+import soccer_env
+from agents.action_map import decide_many
+from training.opponents import make_team_policy
+from training.workers import Worker, context
+
+
+class Opponents:
+    """The opponents of ``len(envs)`` matches, deciding in this process (module docs).
+
+    Args:
+        envs: one env per match (its agents and parameters build the policies; the same
+            env may serve several matches).
+        side: the opponents' side, ``"left"`` or ``"right"``.
+        agents: the env's agents, in the order of ``submit``'s rows.
+    """
+
+    def __init__(self, envs: Sequence[Any], side: str, agents: Sequence[str]) -> None:
+        self.envs = list(envs)
+        self.side = side
+        self.agents = list(agents)
+        self.policies: list[Any] = [None] * len(self.envs)
+        self._cache: list[dict[str, Any]] = [{} for _ in self.envs]
+        self._result: list[dict[str, Any]] | None = None
+
+    def pick(self, i: int, spec: str, seed: int) -> None:
+        """Match ``i`` is played by ``spec`` from now on, reset with ``seed``."""
+        cache = self._cache[i]
+        if spec not in cache:
+            cache[spec] = make_team_policy(spec, env=self.envs[i], side=self.side)
+        self.policies[i] = cache[spec]
+        self.policies[i].reset(seed)
+
+    def submit(self, obs: np.ndarray) -> None:
+        """Decide on the observations ``(n, agents, dim)`` now; :meth:`collect` returns
+        the actions (a result never collected is dropped by the next ``submit``, as
+        :class:`OpponentProcess` drops it)."""
+        agents = self.agents
+        self._result = decide_many(
+            self.policies, [dict(zip(agents, obs[i])) for i in range(len(obs))]
+        )
+
+    def collect(self) -> list[dict[str, Any]]:
+        """The opponents' actions on the submitted observations (``{}`` for every match
+        before the first ``submit``)."""
+        out, self._result = self._result, None
+        return out if out is not None else [{} for _ in self.policies]
+
+    def decide(
+        self, picks: Sequence[tuple[int, str, int]], obs: np.ndarray
+    ) -> list[dict[str, Any]]:
+        """The picks made since the last call, then the actions on ``obs`` (what a
+        worker process runs for :class:`OpponentProcess`)."""
+        for i, spec, seed in picks:
+            self.pick(i, spec, seed)
+        self.submit(obs)
+        return self.collect()
+
+    def close(self) -> None:
+        """Nothing to release (the interface of :class:`OpponentProcess`)."""
+
+
+class OpponentServer(Opponents):
+    """The :class:`Opponents` a worker process hosts: ``n`` matches of ``scenario``
+    (one env of the scenario serves all of them)."""
+
+    def __init__(
+        self,
+        scenario: str,
+        n: int,
+        side: str,
+        agents: Sequence[str],
+        overrides: dict[str, Any],
+    ) -> None:
+        env = soccer_env.parallel_env(scenario, **overrides)
+        super().__init__([env] * n, side, agents)
+
+
+class OpponentProcess:
+    """The opponents of ``n`` matches, deciding in a worker process (module docs).
+
+    Args:
+        scenario: the env scenario; ``overrides`` its configuration.
+        n: the number of matches.
+        side: the opponents' side.
+        agents: the env's agents, in the order of ``submit``'s rows.
+        start_method: the multiprocessing start method (:func:`training.workers.context`).
+
+    Raises:
+        RuntimeError: the worker could not build the opponents (its traceback).
+    """
+
+    def __init__(
+        self,
+        scenario: str,
+        n: int,
+        side: str,
+        agents: Sequence[str],
+        overrides: dict[str, Any],
+        start_method: str | None = None,
+    ) -> None:
+        self.n = n
+        self._picks: list[tuple[int, str, int]] = []
+        self._pending = False
+        self._worker: Worker | None = Worker(
+            context(start_method),
+            OpponentServer,
+            dict(
+                scenario=scenario,
+                n=n,
+                side=side,
+                agents=list(agents),
+                overrides=dict(overrides),
+            ),
+        )
+
+    @property
+    def pid(self) -> int:
+        """The worker's process id (for CPU accounting)."""
+        if self._worker is None:
+            raise RuntimeError("the opponent process is closed")
+        return int(self._worker.process.pid)
+
+    def pick(self, i: int, spec: str, seed: int) -> None:
+        """As :meth:`Opponents.pick` (sent with the next ``submit``)."""
+        self._picks.append((i, spec, int(seed)))
+
+    def submit(self, obs: np.ndarray) -> None:
+        """Send the observations; the worker starts deciding at once. A decision
+        submitted before and never collected is waited for and dropped first."""
+        if self._worker is None:
+            raise RuntimeError("the opponent process is closed")
+        if self._pending:
+            self._worker.receive()
+        picks, self._picks = self._picks, []
+        self._worker.send("decide", picks, np.ascontiguousarray(obs))
+        self._pending = True
+
+    def collect(self) -> list[dict[str, Any]]:
+        """The actions of the last ``submit`` (waits for the worker)."""
+        if self._worker is None:
+            raise RuntimeError("the opponent process is closed")
+        if not self._pending:
+            return [{} for _ in range(self.n)]
+        self._pending = False
+        return self._worker.receive()
+
+    def close(self) -> None:
+        """End the worker process."""
+        worker, self._worker = self._worker, None
+        if worker is not None:
+            if self._pending:
+                try:
+                    worker.receive()
+                except RuntimeError:
+                    pass
+            worker.close()
+
+
+def make_opponents(
+    process: bool,
+    *,
+    envs: Sequence[Any],
+    side: str,
+    agents: Sequence[str],
+    scenario: str,
+    overrides: dict[str, Any],
+) -> Opponents | OpponentProcess:
+    """The opponent host of ``len(envs)`` matches: in a worker process (``process``)
+    or in this one."""
+    if process:
+        return OpponentProcess(scenario, len(envs), side, agents, overrides)
+    return Opponents(envs, side, agents)
+
+
+__all__ = [
+    "OpponentProcess",
+    "OpponentServer",
+    "Opponents",
+    "make_opponents",
+]
