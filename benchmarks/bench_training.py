@@ -55,7 +55,7 @@ def _load() -> str:
 
 
 def soccer_model(
-    config: str, workers: int | None, opponent_worker: bool | None = None
+    config: str, workers: int | None, opponent_worker: float | None = None
 ) -> tuple[Any, Any, int]:
     """The model of a ``soccer train`` config (as :func:`training.train.train` builds
     it), with ``workers`` / ``opponent_worker`` overridden where not ``None``."""
@@ -126,11 +126,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument(
         "--opponent-worker",
-        type=int,
-        choices=(0, 1),
+        type=float,
         default=None,
-        help="override the configs' opponent_worker (1: the opponents decide in a "
-        "worker process; sets workers 0)",
+        help="override the configs' opponent_worker (the share of the matches whose "
+        "opponents decide in a worker process, 0 to 1; > 0 sets workers 0)",
     )
     p.add_argument("--configs", nargs="+", default=["1v1_raw", "1v1_options"])
     args = p.parse_args(argv)
@@ -149,8 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     first_cfg = None
     for name in args.configs:
         t0 = time.perf_counter()
-        ow = None if args.opponent_worker is None else bool(args.opponent_worker)
-        model, cfg, per_rollout = soccer_model(name, args.workers, ow)
+        model, cfg, per_rollout = soccer_model(name, args.workers, args.opponent_worker)
         first_cfg = first_cfg or cfg
         model.learn(per_rollout, reset_num_timesteps=False)  # warm-up rollout
         models[name] = (model, per_rollout)

@@ -61,6 +61,12 @@ def _same(a: list, b: list) -> bool:
             id="batched-raw",
         ),
         pytest.param(
+            lambda ow: BatchedSoccerVecEnv(
+                "1v1", 4, opponents=POOL, opponent_worker=0.5 * ow, max_cycles=60
+            ),
+            id="batched-raw-half-in-the-worker",
+        ),
+        pytest.param(
             lambda ow: SoccerVecEnv(
                 "1v1",
                 3,
@@ -125,6 +131,10 @@ def test_the_opponent_process_reports_a_bad_spec_and_closes():
 def test_opponent_worker_needs_in_process_matches():
     with pytest.raises(ValueError, match="opponent_worker needs workers=0"):
         SoccerVecEnv("1v1", 2, workers=1, opponent_worker=True)
-    cfg = TrainConfig(workers=2, opponent_worker=True)
-    with pytest.raises(ValueError, match="opponent_worker = true needs workers = 0"):
+    cfg = TrainConfig(workers=2, opponent_worker=1.0)
+    with pytest.raises(ValueError, match="opponent_worker = 1.0 needs workers = 0"):
         cfg.check()
+    with pytest.raises(ValueError, match="opponent_worker = 1.5: must be in"):
+        TrainConfig(opponent_worker=1.5).check()
+    with pytest.raises(ValueError, match="must be in \\[0, 1\\]"):
+        BatchedSoccerVecEnv("1v1", 2, opponent_worker=-0.5)

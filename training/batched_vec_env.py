@@ -5,8 +5,9 @@ contract, same seeding) for the ``"raw"`` prior, with the matches stepped by one
 ``SoccerVectorEnv`` instead of one ``parallel_env`` each: slot ``i * L + j`` is learner
 j of match i; the other side is an opponent drawn from the pool for each episode, and
 every match's opponent decides in one call (``agents.action_map.decide_many`` batches
-the action-map teams of all matches; with ``opponent_worker=True`` in a worker process,
-while the learner's policy runs: :mod:`training.opponent_host`). Given the same seed, scenario, pool and actions,
+the action-map teams of all matches; with ``opponent_worker`` > 0 that share of the
+matches in a worker process, while the learner's policy runs:
+:mod:`training.opponent_host`). Given the same seed, scenario, pool and actions,
 its observations, rewards, dones and infos are exactly ``SoccerVecEnv``'s
 (``tests/test_vector_env_sb3.py``): match i's first episode is seeded ``s + i·L``, later
 episodes and opponent draws come from a generator seeded with that number.
@@ -56,9 +57,10 @@ class BatchedSoccerVecEnv(VecEnv):
         opponents: the opponent pool (policy specs), ignored with ``learners="both"``.
         opponent_weights: draw probabilities of the pool (default: uniform).
         prior: only ``"raw"``.
-        opponent_worker: the opponents decide in a worker process, overlapping the
-            learner's forward pass (:class:`~training.opponent_host.OpponentProcess`;
-            the same trajectories).
+        opponent_worker: the share of the matches (0 to 1) whose opponents decide in
+            a worker process, overlapping the learner's forward pass and this process's
+            share (:func:`~training.opponent_host.make_opponents`; the same
+            trajectories).
         **overrides: env configuration.
 
     Raises:
@@ -75,7 +77,7 @@ class BatchedSoccerVecEnv(VecEnv):
         opponents: Sequence[str] = ("action_map",),
         opponent_weights: Sequence[float] | None = None,
         prior: str = "raw",
-        opponent_worker: bool = False,
+        opponent_worker: float = 0.0,
         **overrides: Any,
     ) -> None:
         if prior != "raw":

@@ -190,25 +190,79 @@ class OpponentProcess:
             worker.close()
 
 
+class SplitOpponents:
+    """The opponents of the first ``remote.n`` matches decide in a worker process
+    (``remote``), those of the others in this process (``local``), at the same time.
+
+    The process's share is started first at ``submit``; this process then decides its
+    own share while the worker computes, and ``collect`` joins the two. Each match's
+    opponent depends on its own observations only, so any split gives the same actions.
+    """
+
+    def __init__(self, remote: OpponentProcess, local: Opponents) -> None:
+        self.remote, self.local = remote, local
+        self.m = remote.n
+
+    @property
+    def pid(self) -> int:
+        """The worker's process id."""
+        return self.remote.pid
+
+    def pick(self, i: int, spec: str, seed: int) -> None:
+        """As :meth:`Opponents.pick`."""
+        if i < self.m:
+            self.remote.pick(i, spec, seed)
+        else:
+            self.local.pick(i - self.m, spec, seed)
+
+    def submit(self, obs: np.ndarray) -> None:
+        """The worker's matches are sent, then this process decides its own."""
+        self.remote.submit(obs[: self.m])
+        self.local.submit(obs[self.m :])
+
+    def collect(self) -> list[dict[str, Any]]:
+        """The actions of every match, in match order."""
+        return self.remote.collect() + self.local.collect()
+
+    def close(self) -> None:
+        """End the worker process."""
+        self.remote.close()
+
+
 def make_opponents(
-    process: bool,
+    share: float,
     *,
     envs: Sequence[Any],
     side: str,
     agents: Sequence[str],
     scenario: str,
     overrides: dict[str, Any],
-) -> Opponents | OpponentProcess:
-    """The opponent host of ``len(envs)`` matches: in a worker process (``process``)
-    or in this one."""
-    if process:
-        return OpponentProcess(scenario, len(envs), side, agents, overrides)
-    return Opponents(envs, side, agents)
+) -> Opponents | OpponentProcess | SplitOpponents:
+    """The opponent host of ``len(envs)`` matches: the first ``round(share · n)`` of
+    them decide in a worker process, the others in this one (``share`` 0: no worker;
+    1 or ``True``: every match in the worker)."""
+    share = float(share)
+    if not 0.0 <= share <= 1.0:
+        raise ValueError(
+            f"opponent_worker = {share!r}: the share of the matches whose opponents "
+            "decide in a worker process must be in [0, 1] (0: none, 1: all)"
+        )
+    n = len(envs)
+    m = min(n, max(0, round(share * n)))
+    if share and m == 0:
+        m = 1
+    if m == 0:
+        return Opponents(envs, side, agents)
+    remote = OpponentProcess(scenario, m, side, agents, overrides)
+    if m == n:
+        return remote
+    return SplitOpponents(remote, Opponents(envs[m:], side, agents))
 
 
 __all__ = [
     "OpponentProcess",
     "OpponentServer",
     "Opponents",
+    "SplitOpponents",
     "make_opponents",
 ]

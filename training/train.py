@@ -102,9 +102,9 @@ class TrainConfig:
     """matches played side by side"""
     workers: int = 0
     """worker processes stepping the matches (0: in the training process)"""
-    opponent_worker: bool = False
-    """with workers = 0: the opponents decide in a worker process while the learner's
-    policy runs its forward pass (the same trajectories; pays on 2 cores)"""
+    opponent_worker: float = 0.0
+    """with workers = 0: the share of the matches (0 to 1) whose opponents decide in a
+    worker process, while the learner's policy runs (the same trajectories; 2 cores)"""
     total_timesteps: int = 1_000_000
     """env steps of all slots together (SB3's count)"""
     seed: int = 0
@@ -245,10 +245,15 @@ class TrainConfig:
             )
         if self.init_policy and not Path(self.init_policy).is_file():
             raise ValueError(f"init_policy = {self.init_policy!r}: no such model zip")
+        if not 0.0 <= self.opponent_worker <= 1.0:
+            raise ValueError(
+                f"opponent_worker = {self.opponent_worker!r}: must be in [0, 1] (the "
+                "share of the matches whose opponents decide in a worker process)"
+            )
         if self.opponent_worker and self.workers:
             raise ValueError(
-                f"opponent_worker = true needs workers = 0 (got {self.workers}): the "
-                "match workers decide their opponents themselves"
+                f"opponent_worker = {self.opponent_worker} needs workers = 0 (got "
+                f"{self.workers}): the match workers decide their opponents themselves"
             )
         if self.self_play and self.learners == "both":
             raise ValueError(

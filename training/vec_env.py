@@ -27,10 +27,10 @@ The SB3 ``VecEnv`` contract, explicitly:
 * Worker processes: ``workers=k`` (k ≥ 1) splits the matches into k contiguous groups,
   each stepped by its own process (:mod:`training.vec_matches`), in parallel; the
   trajectories are the same as in-process (``workers=0``) for any k, since every
-  match has its own seed and generator. ``opponent_worker=True`` (with ``workers=0``)
-  moves only the opponents' decisions to a worker process, where they run while the
-  learner's policy does its forward pass (:mod:`training.opponent_host`); the
-  trajectories are the same again.
+  match has its own seed and generator. ``opponent_worker`` (with ``workers=0``) moves
+  only the opponents' decisions of that share of the matches to a worker process, where
+  they run while the learner's policy does its forward pass
+  (:mod:`training.opponent_host`); the trajectories are the same again.
 
 SuperSuit (``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``) is the documented
 alternative (``docs/training.md``); this adapter avoids its seeding and truncation bugs
@@ -67,8 +67,8 @@ class SoccerVecEnv(VecEnv):
         prior: the action-map prior of the learners (:mod:`training.priors`).
         prior_kwargs: extra arguments of the prior.
         workers: worker processes stepping the matches (0: all in this process).
-        opponent_worker: with ``workers=0``, the opponents decide in a worker process
-            (module docs).
+        opponent_worker: with ``workers=0``, the share of the matches (0 to 1) whose
+            opponents decide in a worker process (module docs).
         start_method: multiprocessing start method of the workers (default
             ``"forkserver"`` where available, else ``"spawn"``).
         **overrides: env configuration (``max_cycles=...``, ``rewards={...}``).
@@ -89,7 +89,7 @@ class SoccerVecEnv(VecEnv):
         prior: str = "raw",
         prior_kwargs: dict[str, Any] | None = None,
         workers: int = 0,
-        opponent_worker: bool = False,
+        opponent_worker: float = 0.0,
         start_method: str | None = None,
         **overrides: Any,
     ) -> None:
@@ -119,7 +119,7 @@ class SoccerVecEnv(VecEnv):
         # (spaces, checks) and the matches in the workers
         self._local = MatchGroup(
             n=n_envs if workers == 0 else 1,
-            opponent_worker=bool(opponent_worker),
+            opponent_worker=opponent_worker,
             **kwargs,
         )
         self.learner_sides = self._local.sides

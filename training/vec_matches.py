@@ -10,9 +10,10 @@ matches are split over workers does not change any result.
 
 The scripted opponents of all matches of a group are decided together
 (:func:`agents.action_map.decide_many`): the action-map team's observations of all its
-matches are decoded in one batched call. With ``opponent_worker=True`` (an in-process
-group only) they decide in a worker process on each step's observations while the
-learner's policy runs (:mod:`training.opponent_host`); the trajectories are the same.
+matches are decoded in one batched call. With ``opponent_worker`` > 0 (an in-process
+group only) that share of the matches' opponents decide in a worker process on each
+step's observations while the learner's policy runs (:mod:`training.opponent_host`);
+the trajectories are the same.
 
 Where the batched env runs the configuration (``batched=True``, the default: "full"
 observations, "rcss" collisions, no wind; :func:`soccer_env.vector_env`), the group's
@@ -48,7 +49,8 @@ class MatchGroup:
         overrides: env configuration.
         batched: step the matches with one batched env where it runs the configuration
             (module docs); ``False``: one ``parallel_env`` per match.
-        opponent_worker: the opponents decide in a worker process (module docs).
+        opponent_worker: the share of the matches whose opponents decide in a worker
+            process (module docs).
 
     Raises:
         ValueError: the scenario has no players on the learning side, or an unknown
@@ -64,7 +66,7 @@ class MatchGroup:
         prior_kwargs: dict[str, Any] | None,
         overrides: dict[str, Any],
         batched: bool = True,
-        opponent_worker: bool = False,
+        opponent_worker: float = 0.0,
     ) -> None:
         self._venv: Any = None
         if batched:
