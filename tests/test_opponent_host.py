@@ -9,7 +9,12 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from training.batched_vec_env import BatchedSoccerVecEnv
-from training.opponent_host import Opponents, OpponentProcess
+from training.opponent_host import (
+    OpponentProcess,
+    Opponents,
+    pack_actions,
+    unpack_actions,
+)
 from training.train import TrainConfig
 from training.vec_env import SoccerVecEnv
 
@@ -138,3 +143,29 @@ def test_opponent_worker_needs_in_process_matches():
         TrainConfig(opponent_worker=1.5).check()
     with pytest.raises(ValueError, match="must be in \\[0, 1\\]"):
         BatchedSoccerVecEnv("1v1", 2, opponent_worker=-0.5)
+
+
+def test_packed_actions_round_trip():
+    agents = ["left_1", "left_2", "right_1", "right_2"]
+    acts = [
+        {"right_1": np.array([1.0, 2.0], np.float32)},
+        {},
+        {
+            "right_2": np.array([3.0, 4.0], np.float32),
+            "right_1": np.zeros(2, np.float32),
+        },
+    ]
+    packed = pack_actions(acts, agents)
+    assert packed[0] == "arrays" and packed[1] == [[2], [], [3, 2]]
+    back = unpack_actions(packed, agents)
+    assert [list(d) for d in back] == [list(d) for d in acts]
+    assert all(
+        np.array_equal(x[a], y[a]) and x[a].dtype == y[a].dtype
+        for x, y in zip(acts, back)
+        for a in x
+    )
+    # discrete ids, or arrays of different shapes, travel as they are
+    ints = [{"right_1": 3}, {"right_1": 0}]
+    assert unpack_actions(pack_actions(ints, agents), agents) == ints
+    mixed = [{"right_1": np.zeros(2)}, {"right_1": np.zeros(3)}]
+    assert pack_actions(mixed, agents)[0] == "dicts"

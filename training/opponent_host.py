@@ -108,6 +108,41 @@ class OpponentServer(Opponents):
         env = soccer_env.parallel_env(scenario, **overrides)
         super().__init__([env] * n, side, agents)
 
+    def decide_packed(
+        self, picks: Sequence[tuple[int, str, int]], obs: np.ndarray
+    ) -> tuple:
+        """:meth:`decide`, its actions packed for the pipe (:func:`pack_actions`)."""
+        return pack_actions(self.decide(picks, obs), self.agents)
+
+
+def pack_actions(actions: list[dict[str, Any]], agents: Sequence[str]) -> tuple:
+    """``actions`` (one ``{agent: action}`` per match) as ``("arrays", rows, values)``
+    where every action is an array of one shape and dtype (``rows``: per match the
+    indices in ``agents`` of its acting agents, ``values``: their actions stacked, in
+    that order), which pickles in one piece; else ``("dicts", actions)``."""
+    flat = [v for d in actions for v in d.values()]
+    if not flat or not all(isinstance(v, np.ndarray) for v in flat):
+        return ("dicts", actions)
+    first = flat[0]
+    if any(v.shape != first.shape or v.dtype != first.dtype for v in flat):
+        return ("dicts", actions)
+    index = {a: k for k, a in enumerate(agents)}
+    rows = [[index[a] for a in d] for d in actions]
+    return ("arrays", rows, np.stack(flat))
+
+
+def unpack_actions(packed: tuple, agents: Sequence[str]) -> list[dict[str, Any]]:
+    """The actions of :func:`pack_actions` (the arrays are rows of one array)."""
+    if packed[0] == "dicts":
+        return packed[1]
+    _, rows, values = packed
+    out: list[dict[str, Any]] = []
+    k = 0
+    for r in rows:
+        out.append({agents[j]: values[k + n] for n, j in enumerate(r)})
+        k += len(r)
+    return out
+
 
 class OpponentProcess:
     """The opponents of ``n`` matches, deciding in a worker process (module docs).
@@ -133,6 +168,7 @@ class OpponentProcess:
         start_method: str | None = None,
     ) -> None:
         self.n = n
+        self.agents = list(agents)
         self._picks: list[tuple[int, str, int]] = []
         self._pending = False
         self._worker: Worker | None = Worker(
@@ -166,7 +202,7 @@ class OpponentProcess:
         if self._pending:
             self._worker.receive()
         picks, self._picks = self._picks, []
-        self._worker.send("decide", picks, np.ascontiguousarray(obs))
+        self._worker.send("decide_packed", picks, np.ascontiguousarray(obs))
         self._pending = True
 
     def collect(self) -> list[dict[str, Any]]:
@@ -176,7 +212,7 @@ class OpponentProcess:
         if not self._pending:
             return [{} for _ in range(self.n)]
         self._pending = False
-        return self._worker.receive()
+        return unpack_actions(self._worker.receive(), self.agents)
 
     def close(self) -> None:
         """End the worker process."""
@@ -265,4 +301,6 @@ __all__ = [
     "Opponents",
     "SplitOpponents",
     "make_opponents",
+    "pack_actions",
+    "unpack_actions",
 ]
