@@ -156,6 +156,15 @@ class MatchGroup:
     def _reset_env(
         self, i: int, seed: int | None, options: dict | None
     ) -> dict[str, np.ndarray]:
+        obs = self._new_episode(i, seed, options)
+        self._begin_priors(i, obs)
+        return obs
+
+    def _new_episode(
+        self, i: int, seed: int | None, options: dict | None
+    ) -> dict[str, np.ndarray]:
+        """Match ``i``'s next episode: its env reset and its opponent drawn (the
+        learners' priors are left to :meth:`_begin_priors`)."""
         if seed is not None:
             self._rngs[i] = np.random.default_rng(seed)
             env_seed = int(seed)
@@ -170,11 +179,14 @@ class MatchGroup:
             rows = venv.reset_match(i, seed=env_seed, options=options or None)
             obs = dict(zip(self._agents, rows))
         self._pick_opponent(i)
+        self._obs[i] = obs
+        return obs
+
+    def _begin_priors(self, i: int, obs: dict[str, np.ndarray]) -> None:
+        """The learners' priors of match ``i`` start an episode at ``obs``."""
         for pr in self.priors[i].values():
             pr.reset()
             pr.begin(obs)
-        self._obs[i] = obs
-        return obs
 
     def _observe(self, i: int, obs: dict[str, np.ndarray]) -> np.ndarray:
         pri = self.priors[i]
@@ -214,6 +226,15 @@ class MatchGroup:
         done_out = np.zeros(n * L, dtype=bool)
         infos: list[dict[str, Any]] = [{} for _ in range(n * L)]
         obs_out = []
+        # the learners' env actions (their priors act on this step's world) need
+        # nothing from the opponents: made while an opponent worker may still decide
+        learner = [
+            [
+                pri[s].to_env(a, actions[i * L + j])
+                for j, (a, s) in enumerate(zip(self.learners, self._learner_side))
+            ]
+            for i, pri in enumerate(self.priors)
+        ]
         opp_actions = (
             [{} for _ in range(n)]
             if self._opponents is None
@@ -221,10 +242,20 @@ class MatchGroup:
         )
         # per match: observations, the learners' rewards, terminated, truncated, score
         stepped = (
-            self._step_single(actions, opp_actions)
+            self._step_single(learner, opp_actions)
             if self._venv is None
-            else self._step_batched(actions, opp_actions)
+            else self._step_batched(learner, opp_actions)
         )
+        # the ended matches' next episodes start (env reset, opponent drawn), and the
+        # opponents get every match's next observations before the priors' work below
+        ended = {
+            i: self.opponent_spec[i] for i, r in enumerate(stepped) if r[2] or r[3]
+        }
+        first_obs = {i: self._new_episode(i, None, None) for i in ended}
+        for i, r in enumerate(stepped):
+            if i not in ended:
+                self._obs[i] = r[0]
+        self._submit_opponents()  # decided while the priors and the learner's policy run
         # the priors of every match see the new observations (also at the end: the
         # terminal observation's maps), their world models built in one call
         begin_many(
@@ -242,29 +273,26 @@ class MatchGroup:
                         "TimeLimit.truncated": truncated and not terminated,
                         "score": (int(ours), int(theirs)),
                         "outcome": int(np.sign(ours - theirs)),
-                        "opponent": self.opponent_spec[i],
+                        "opponent": ended[i],
                     }
-                o = self._observe(i, self._reset_env(i, None, None))
-            else:
-                self._obs[i] = obs
+                self._begin_priors(i, first_obs[i])
+                o = self._observe(i, first_obs[i])
             for j in range(L):
                 rew_out[i * L + j] = rewards[j]
                 done_out[i * L + j] = done
             obs_out.append(o)
-        self._submit_opponents()  # decided while the learner's policy runs
         obs_arr = np.concatenate(obs_out).astype(np.float32)
         return obs_arr, rew_out, done_out, infos, self.masks(), list(self.opponent_spec)
 
-    def _step_single(self, actions: np.ndarray, opp_actions: list) -> list[tuple]:
-        """One step of every match's own env (``step``'s per-match results)."""
-        L = self.n_learners
+    def _step_single(self, learner: list[list], opp_actions: list) -> list[tuple]:
+        """One step of every match's own env with the learners' env actions
+        (``learner[i][j]``) and the opponents' (``step``'s per-match results)."""
         first = self.learners[0]
         out = []
         for i, env in enumerate(self.envs):
-            pri = self.priors[i]
             acts: dict[str, Any] = dict(opp_actions[i]) if opp_actions[i] else {}
-            for j, (a, s) in enumerate(zip(self.learners, self._learner_side)):
-                acts[a] = pri[s].to_env(a, actions[i * L + j])
+            for a, v in zip(self.learners, learner[i]):
+                acts[a] = v
             obs, rewards, terms, truncs, env_infos = env.step(acts)
             out.append(
                 (
@@ -277,20 +305,18 @@ class MatchGroup:
             )
         return out
 
-    def _step_batched(self, actions: np.ndarray, opp_actions: list) -> list[tuple]:
-        """One step of the batched env (``step``'s per-match results); agents nobody
+    def _step_batched(self, learner: list[list], opp_actions: list) -> list[tuple]:
+        """One step of the batched env (as :meth:`_step_single`); agents nobody
         commands get the no-op (0), as a ``parallel_env`` step without their action."""
-        L = self.n_learners
         idx = self._aidx
         acts = self._act_buf
         acts[...] = 0
         for i in range(len(self.envs)):
-            pri = self.priors[i]
             if opp_actions[i]:
                 for a, v in opp_actions[i].items():
                     acts[i, idx[a]] = v
-            for j, (a, s) in enumerate(zip(self.learners, self._learner_side)):
-                acts[i, idx[a]] = pri[s].to_env(a, actions[i * L + j])
+            for a, v in zip(self.learners, learner[i]):
+                acts[i, idx[a]] = v
         obs, rew, term, trunc, info = self._venv.step(acts)
         obs = obs.copy()  # the rows outlive the next step (the matches' last views)
         lidx = [idx[a] for a in self.learners]
