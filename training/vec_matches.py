@@ -122,6 +122,8 @@ class MatchGroup:
         )
         self._rngs = [np.random.default_rng() for _ in range(n)]
         self._obs: list[dict[str, np.ndarray]] = [{} for _ in range(n)]
+        self._new = [False] * n  # the match started an episode in this step
+        self._stepped: np.ndarray | None = None  # the batched env's last observations
 
     # ------------------------------------------------------------------ opponents
     def set_pool(self, specs: Sequence[str], weights: Sequence[float]) -> None:
@@ -143,14 +145,21 @@ class MatchGroup:
         self.opponent_spec[i] = spec
         self._opponents.pick(i, spec, int(rng.integers(0, 2**31 - 1)))
 
-    def _submit_opponents(self) -> None:
-        """Give the opponents the matches' current observations to decide on."""
+    def _submit_opponents(self, stepped: np.ndarray | None = None) -> None:
+        """Give the opponents the matches' current observations to decide on
+        (``stepped``: the batched env's observations of the step, whose rows are
+        current except those of the matches that started a new episode)."""
         if self._opponents is None:
             return
         agents = self._agents_all
-        self._opponents.submit(
-            np.stack([np.stack([obs[a] for a in agents]) for obs in self._obs])
-        )
+        if stepped is None:
+            obs = np.stack([np.stack([o[a] for a in agents]) for o in self._obs])
+        else:
+            obs = stepped.copy()  # its rows are the terminal observations' views
+            for i, o in enumerate(self._obs):
+                if self._new[i]:
+                    obs[i] = np.stack([o[a] for a in agents])
+        self._opponents.submit(obs)
 
     # ------------------------------------------------------------------ episodes
     def _reset_env(
@@ -253,9 +262,11 @@ class MatchGroup:
         }
         first_obs = {i: self._new_episode(i, None, None) for i in ended}
         for i, r in enumerate(stepped):
+            self._new[i] = i in ended
             if i not in ended:
                 self._obs[i] = r[0]
-        self._submit_opponents()  # decided while the priors and the learner's policy run
+        # decided while the priors and the learner's policy run
+        self._submit_opponents(self._stepped if self._venv is not None else None)
         # the priors of every match see the new observations (also at the end: the
         # terminal observation's maps), their world models built in one call
         begin_many(
@@ -319,6 +330,7 @@ class MatchGroup:
                 acts[i, idx[a]] = v
         obs, rew, term, trunc, info = self._venv.step(acts)
         obs = obs.copy()  # the rows outlive the next step (the matches' last views)
+        self._stepped = obs
         lidx = [idx[a] for a in self.learners]
         rows = rew[:, lidx].tolist()
         agents = self._agents
