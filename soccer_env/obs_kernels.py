@@ -83,6 +83,8 @@ def full_obs(
     t_episode,
     t_match,
     consts,
+    cos_b,
+    sin_b,
 ):
     """The "full" observation of every agent (layout: ``soccer_env.observations``).
 
@@ -90,7 +92,8 @@ def full_obs(
     and opponent slots (−1: an empty slot); ``mode_l`` / ``mode_r`` are the one-hot
     positions of the play mode in the left and the right team's own frame. ``consts``:
     the scales sx, sy (positions), pv, bv (player and ball velocities), rel (relative
-    position), stamina_max and the limits pos, vel, rel, score, match.
+    position), stamina_max and the limits pos, vel, rel, score, match. ``cos_b``,
+    ``sin_b``: scratch of at least n_agents floats (the batched caller's, reused).
     """
     sx, sy, pv, bv, rel, stamina_max = (
         consts[0],
@@ -104,8 +107,6 @@ def full_obs(
     lim_score, lim_match = consts[9], consts[10]
     n = out.shape[0]
     out[:, :] = 0.0
-    cos_b = np.empty(n)
-    sin_b = np.empty(n)
     for i in range(n):
         cos_b[i] = math.cos(body[i])
         sin_b[i] = math.sin(body[i])

@@ -360,6 +360,8 @@ class FullObservation:
             self.mate_idx[i, : len(mates)] = mates
             self.opp_idx[i, : len(other)] = other
         self._shape = (n, self.dim)
+        self._cos = np.empty(n)  # full_obs's scratch
+        self._sin = np.empty(n)
         self._regulation = params.half_time_cycles * max(params.nr_normal_halfs, 1)
         self._mode_l = MODE_REL[0].tolist()
         self._mode_r = MODE_REL[1].tolist()
@@ -407,6 +409,8 @@ class FullObservation:
             match.cycle / match.max_cycles,
             sim.time / reg if reg > 0 else 0.0,
             self._consts,
+            self._cos,
+            self._sin,
         )
         return out
 

@@ -1633,6 +1633,8 @@ def full_obs_batch(
     consts,
 ):
     """The "full" observations of every match (per match: ``obs_kernels.full_obs``)."""
+    cos_b = np.empty(out.shape[1])
+    sin_b = np.empty(out.shape[1])
     for m in range(out.shape[0]):
         obs_kernels.full_obs(
             out[m],
@@ -1656,6 +1658,8 @@ def full_obs_batch(
             t_episode[m],
             t_match[m],
             consts,
+            cos_b,
+            sin_b,
         )
 
 
