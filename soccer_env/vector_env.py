@@ -52,7 +52,12 @@ What is batched:
   after the kernel (``_play_started``). And a goal in play_on (``TouchRef._check_goal``;
   episodes that go on after a goal, no golden goal, every reward term the kernel's):
   the score, the ball at rest, the goal mode's hooks, the scoring term; the mode's name,
-  the message and the goals list after the kernel (``_goal_scored``). What those hooks
+  the message and the goals list after the kernel (``_goal_scored``). And, in the same
+  episodes with ``forbid_kick_off_offside`` (the placing draws nothing), the end of the
+  wait after a goal (``_kick_off_after_goal``: the ball on the centre spot, the kick-off
+  mode and its hooks, the other side cleared from the ball, ``placePlayersInTheirField``,
+  the clock running again); its mode's name and message after the kernel
+  (``_kicked_off``), unless the clearing leaves players overlapping. What those hooks
   keep lives in the batch's tables (:mod:`soccer_env.vector_match`), so the Python code
   and the kernel share it. Such a match-step stays ``FAST`` (``venv.compiled_events``
   counts them).
@@ -63,7 +68,8 @@ offside candidate or by an offside candidate, a tackle with a chance, a catch wi
 reach, an allowed move, the ball touching a player or leaving the field (but a goal),
 half time or time over, a stuck ball's drop whose clearing has collisions to resolve,
 a set play's clearing with collisions or its timeout, a goal kick's ball out of the
-penalty area, a player beyond the field's margin, a stoppage's call, end or clearing (no
+penalty area, a player beyond the field's margin, a stoppage's call, end (but that of the
+wait after a goal, above) or clearing (no
 step begins before a kick-off: the env starts each half in the cycle of the half-time
 call) — from
 the first point where it differs from the quiet cycle, so the result is the single env's.
@@ -342,6 +348,20 @@ def _goal_scored(env: SoccerParallelEnv, last_touched: int) -> None:
     env._match.score = env._current_score()
 
 
+def _kicked_off(ref: Referee) -> None:
+    """After the kernel's end of the wait after a goal (``vector_kernels.EV_KICK_OFF``):
+    what ``TouchRef``'s kick-off changes of the referee's Python state — the kick-off
+    mode's name, the goal-kick count (``play_mode_change``) and the message, heard
+    before the clock moved on; the kernel did the rest (the ball, the players, the
+    mode's code, the hooks' columns, the clock)."""
+    sim = ref.sim
+    code = int(sim._vi[vector_match.MODE])  # type: ignore[attr-defined]
+    mode = KICK_OFF.left if code == MODE_CODE[KICK_OFF.left] else KICK_OFF.right
+    sim.play_mode = mode  # the name (the code is the kernel's already)
+    ref.free_kick_ref.goal_kick_count = 0
+    ref.messages.append((sim.time - 1, str(mode)))
+
+
 class _Tables:
     """Constants of the compiled cycle: per play-mode code, and the match's geometry,
     rules and reward terms."""
@@ -362,6 +382,9 @@ class _Tables:
         self.starts_play = np.array([m in FREE_KICKS for m in names])
         self.no_marks = np.array([m in _NO_OFFSIDE_MARKS for m in names])
         self.goal_codes = np.array([MODE_CODE[GOAL.left], MODE_CODE[GOAL.right]])
+        self.kick_off_codes = np.array(
+            [MODE_CODE[KICK_OFF.left], MODE_CODE[KICK_OFF.right]]
+        )
         assert len(self.mode_class) == n_modes
         self.play_on = MODE_CODE[PlayMode.PLAY_ON]
         quiet: dict[str, int] = {
@@ -539,6 +562,7 @@ class SoccerVectorEnv:
             "kick": 0,
             "set_play_kick": 0,
             "goal": 0,
+            "kick_off": 0,
         }
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
@@ -1016,6 +1040,7 @@ class SoccerVectorEnv:
             p.goal_width,
             tb.goal_codes,
             self._event_player,
+            tb.kick_off_codes,
         )
         self.fallbacks += np.bincount(slow, minlength=4)
         if self._events.any():  # events the kernel ran: the referee's Python state
@@ -1027,6 +1052,10 @@ class SoccerVectorEnv:
             self.compiled_events["goal"] += len(goals)
             for m in goals.tolist():
                 _goal_scored(envs[m], int(self._event_player[m]))
+            kick_offs = np.flatnonzero(self._events == vector_kernels.EV_KICK_OFF)
+            self.compiled_events["kick_off"] += len(kick_offs)
+            for m in kick_offs.tolist():
+                _kicked_off(cast(Referee, sims[m].referee))
         slow_matches = np.flatnonzero(slow).tolist()
         kicks_taken: np.ndarray = np.any(taken, axis=1)
         self.compiled_events["kick"] += int(np.count_nonzero(kicks_taken & (slow == 0)))

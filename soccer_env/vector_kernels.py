@@ -92,7 +92,7 @@ FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
 CLEAR_TRIES = 10  # Referee.clear_players_from_ball: rounds of moving and collisions
 # the referee's events the compiled cycle ran itself (``events[m]`` after settle_fast):
 # none, the stuck ball's drop ball (BallStuckRef: drop_ball, play_on), a goal (TouchRef)
-NO_EVENT, EV_DROP_BALL, EV_GOAL = range(3)
+NO_EVENT, EV_DROP_BALL, EV_GOAL, EV_KICK_OFF = range(4)
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
@@ -1049,6 +1049,7 @@ def settle_fast(
     goal_width,
     goal_codes,
     event_player,
+    kick_off_codes,
 ):
     """The referee's analysis and the env's bookkeeping of a quiet cycle, for every
     match still ``FAST`` after the moving (:func:`cycle_motion`).
@@ -1085,9 +1086,13 @@ def settle_fast(
     ball in the cycle), with ``events[m] = EV_GOAL`` and ``event_player[m]`` the last
     toucher: ``score``, the ball at rest where it is, the goal mode and its hooks, the
     scoring reward term; the caller adds the mode's name, the message and the goals
-    list. Every other match gets ``events[m] = NO_EVENT``.
+    list. Where ``goal_fast`` and ``kick_off_offside``, the end of the wait after a goal
+    too (:func:`_stoppage_cycle`), with ``events[m] = EV_KICK_OFF``: the kick-off mode
+    (``kick_off_codes``: left, right) and its placing; the caller adds the mode's name and
+    the message. Every other match gets ``events[m] = NO_EVENT``.
     """
     n = side.shape[0]
+    end_fast = goal_fast and kick_off_offside  # the after-goal wait may end here
     placed = np.empty((n, 2))
     scratch = np.empty((n + 1, 2))
     moved = np.zeros(n, dtype=np.bool_)
@@ -1129,16 +1134,25 @@ def settle_fast(
                     truncated,
                     out_x,
                     out_y,
+                    end_fast,
+                    drop_time,
+                    kick_off_codes,
+                    events,
+                    vel,
+                    acc,
+                    size,
                 )
             else:
                 slow[m] = SLOW_REFEREE
             if slow[m] == FAST and kernel_rewards:
                 pbx, pby = prev_ball[m, 0], prev_ball[m, 1]
                 dx, dy = pos[m, 0, 0] - pbx, pos[m, 0, 1] - pby
+                restarted = events[m] == EV_KICK_OFF  # the mode changed
+                restarted = restarted or dx * dx + dy * dy > max_ball_step2
                 _rewards(
                     m,
                     pos[m, 0, 0] - pbx,
-                    dx * dx + dy * dy > max_ball_step2,
+                    restarted,
                     ints[m, vector_match.POSSESSION],
                     -1,
                     False,
@@ -1372,6 +1386,60 @@ def _goal_scored(px, py, bx, by, ball_size, goal_width, pside):
 
 
 @njit(cache=True)
+def _kick_off_after_goal(
+    m, ints, cand, collided, pos, vel, acc, size, psize, pside, field_x, field_y,
+    drop_time, kick_off_codes,
+):  # fmt: skip
+    """The end of the wait after a goal (:func:`_stoppage_cycle`'s docs) on match
+    ``m``; False (nothing changed) where the clearing would resolve collisions."""
+    n = psize.shape[0]
+    kicker = ints[m, vector_match.KICK_OFF_SIDE]  # the side that conceded
+    p = pos[m].copy()
+    p[0, 0] = 0.0  # place_ball_only: the centre spot
+    p[0, 1] = 0.0
+    placed = np.zeros(n, dtype=np.bool_)
+    # the kick-off mode's hook FreeKickRef.play_mode_change: clearPlayersFromBall(-kicker)
+    cleared = _clear_players(
+        p, 0.0, 0.0, -kicker, False, pside, psize, size, field_x, field_y, placed
+    )
+    if cleared < 0:
+        return False
+    for j in range(n):  # placePlayersInTheirField (forbid_kick_off_offside)
+        s = pside[j]
+        x, y = p[1 + j, 0], p[1 + j, 1]
+        if s * x > 0:  # in the other half
+            x = -psize[j] * s
+        if s != kicker:
+            r = CENTER_CIRCLE_R + psize[j]
+            if math.sqrt(x * x + y * y) <= r:
+                x, y = _circle_edge(0.0, 0.0, r, x, y)
+        p[1 + j, 0] = x
+        p[1 + j, 1] = y
+    pos[m, :, :] = p
+    vel[m, 0, 0] = vel[m, 0, 1] = 0.0
+    acc[m, 0, 0] = acc[m, 0, 1] = 0.0
+    for j in range(n):
+        if placed[j]:  # Player::place: at rest
+            vel[m, 1 + j, 0] = vel[m, 1 + j, 1] = 0.0
+            acc[m, 1 + j, 0] = acc[m, 1 + j, 1] = 0.0
+    if cleared > 0:
+        for j in range(n + 1):
+            collided[m, j] = False
+    # the mode and its hooks
+    ints[m, vector_match.MODE] = kick_off_codes[0 if kicker > 0 else 1]
+    for j in range(n):  # OffsideRef: no candidates
+        cand[m, j] = False
+    ints[m, vector_match.FK_TAKEN] = 0  # FreeKickRef
+    ints[m, vector_match.KICK_TIMER] = drop_time
+    ints[m, vector_match.LAST_TOUCHED] = -1  # TouchRef
+    ints[m, vector_match.LAST_INDIRECT] = -1
+    ints[m, vector_match.INDIRECT_MODE] = 0
+    ints[m, vector_match.LAST_PASSER] = -1  # CatchRef
+    ints[m, vector_match.BEFORE_LAST_PASSER] = -1
+    return True
+
+
+@njit(cache=True)
 def _stoppage_cycle(
     q,
     m,
@@ -1398,6 +1466,13 @@ def _stoppage_cycle(
     truncated,
     out_x,
     out_y,
+    end_fast,
+    drop_time,
+    kick_off_codes,
+    events,
+    vel,
+    acc,
+    size,
 ):
     """A cycle of a stoppage's wait (:func:`settle_fast`) — after a goal, a free-kick
     fault, an offside, a back pass, a catch fault or a foul — if the referee only
@@ -1412,14 +1487,28 @@ def _stoppage_cycle(
     after an offside, every cycle, the offending side out of the circle around the
     offence (``OffsideRef._check_players_after_offside``: ``OFFSIDE_CIRCLE_R``) and
     inside the area behind its offside line, so that nobody is moved. Else ``slow[m] =
-    SLOW_REFEREE``."""
+    SLOW_REFEREE``.
+
+    Where ``end_fast`` (the kick-off placement without random draws:
+    ``forbid_kick_off_offside``), the wait after a goal may end here too, in
+    ``TouchRef``'s order: ``place_ball(KICK_OFF.of(kicker), kicker, 0, 0)`` — the ball
+    at rest on the centre spot, the kick-off mode (``kick_off_codes``) and its hooks (no
+    offside candidates; ``FreeKickRef``: no kick taken, the other side cleared from the
+    ball, the timer at ``drop_time``; ``TouchRef``: no last toucher, no indirect play;
+    ``CatchRef``: no passers) — then ``placePlayersInTheirField`` (``moveTo``: each
+    player out of the other half onto its own side of the line, the other side out of
+    the centre circle); the mode changed in a stoppage, so the clock runs
+    (``Simulator.step``), and ``events[m] = EV_KICK_OFF``. A clearing that would
+    resolve collisions leaves the cycle to the referee's code."""
     n = psize.shape[0]
     bx, by = pos[m, 0, 0], pos[m, 0, 1]
     offside = False
+    end = False
     if q == QUIET_AFTER_GOAL:
         counter = vector_match.AFTER_GOAL_TIME
         t = ints[m, counter] + 1
-        quiet = t <= AFTER_GOAL_WAIT and not kernels.any_outside(
+        end = t > AFTER_GOAL_WAIT
+        quiet = (not end or end_fast) and not kernels.any_outside(
             pos[m], field_x, field_y
         )
         clearing = True
@@ -1483,17 +1572,27 @@ def _stoppage_cycle(
                 quiet = False
             if not (left <= x <= right and top <= y <= bottom):
                 quiet = False
+    if quiet and end:  # TouchRef: the kick-off (docs)
+        quiet = _kick_off_after_goal(
+            m, ints, cand, collided, pos, vel, acc, size, psize, pside, field_x,
+            field_y, drop_time, kick_off_codes,
+        )  # fmt: skip
     if not quiet:
         slow[m] = SLOW_REFEREE
         return
-    ints[m, vector_match.STOPPAGE] += 1  # the clock stands
-    if stuck_on:
+    if end:  # the mode changed: the clock runs
+        ints[m, vector_match.TIME] += 1
+        ints[m, vector_match.STOPPAGE] = 0
+        events[m] = EV_KICK_OFF
+    else:
+        ints[m, vector_match.STOPPAGE] += 1  # the clock stands
+    if stuck_on:  # BallStuckRef, before TouchRef: the ball where the cycle left it
         flts[m, vector_match.STUCK_X] = bx
         flts[m, vector_match.STUCK_Y] = by
         ints[m, vector_match.STUCK_COUNT] = 0
     ints[m, counter] = t
-    flts[m, vector_match.PREV_X] = bx
-    flts[m, vector_match.PREV_Y] = by
+    flts[m, vector_match.PREV_X] = pos[m, 0, 0]  # TouchRef's last ball
+    flts[m, vector_match.PREV_Y] = pos[m, 0, 1]
     catch_touched[m, 0] = False
     catch_touched[m, 1] = False
     ints[m, vector_match.CYCLE] += 1
@@ -2038,6 +2137,7 @@ def quiet_cycle(
         0.0,
         np.zeros(2, dtype=np.int64),
         np.zeros(1, dtype=np.int64),
+        np.zeros(2, dtype=np.int64),
     )
     if slow[0] != FAST:
         return slow[0]

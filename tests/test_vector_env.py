@@ -644,6 +644,17 @@ BEHIND_GOAL_START = {
 }
 
 
+#: a goal by the left, whose second player stands near the centre spot, a right player in
+#: the left half (the right team's frame: global (-10, 12))
+GOAL_CLEAR_START = {
+    "mode": "play_on",
+    "ball": [50.0, 1.0],
+    "ball_vel": [2.4, 0.0],
+    "left": [[45.0, 5.0, 0.0], [3.0, 2.0, 90.0], [-20.0, -10.0, 0.0]],
+    "right": [[-45.0, 0.0, 180.0], [10.0, -12.0, 180.0], [-30.0, 20.0, 180.0]],
+}
+
+
 def test_goals_run_compiled_bitwise():
     """A goal in play_on runs compiled (the score, the ball at rest, the goal mode and
     its hooks, the scoring reward), bitwise the referee's; a ball that comes from behind
@@ -657,6 +668,21 @@ def test_goals_run_compiled_bitwise():
     compare("1v1", 2, 200, max_cycles=100, start=GOAL_START, **kw)
     assert events["goal_l"] >= 4, events
     assert venvs[0].compiled_events["goal"] == events["goal_l"], venvs[
+        0
+    ].compiled_events
+    # the wait after the goal ends compiled too: the kick-off, its placing
+    assert events["kick_off_r"] == events["goal_l"], events
+    assert venvs[0].compiled_events["kick_off"] == events["kick_off_r"], venvs[
+        0
+    ].compiled_events
+    events.clear()
+    venvs.clear()
+    # the scorers' second player waits near the centre spot: the kick-off's clearing
+    # moves him (at rest), then placePlayersInTheirField puts him back in his half and
+    # out of the centre circle; a right player stands in the left half
+    compare("3v3", 2, 140, max_cycles=70, start=GOAL_CLEAR_START, **kw)
+    assert events["kick_off_r"] >= 2, events
+    assert venvs[0].compiled_events["kick_off"] == events["kick_off_r"], venvs[
         0
     ].compiled_events
     events.clear()
