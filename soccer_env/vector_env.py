@@ -53,11 +53,12 @@ What is batched:
   episodes that go on after a goal, no golden goal, every reward term the kernel's):
   the score, the ball at rest, the goal mode's hooks, the scoring term; the mode's name,
   the message and the goals list after the kernel (``_goal_scored``). And, in the same
-  episodes with ``forbid_kick_off_offside`` (the placing draws nothing), the end of the
-  wait after a goal (``_kick_off_after_goal``: the ball on the centre spot, the kick-off
-  mode and its hooks, the other side cleared from the ball, ``placePlayersInTheirField``,
-  the clock running again); its mode's name and message after the kernel
-  (``_kicked_off``), unless the clearing leaves players overlapping. What those hooks
+  episodes, the wait after a goal's clearing of the scorers off the ball and, with
+  ``forbid_kick_off_offside`` (the placing draws nothing), the wait's end
+  (``_after_goal_cycle``: the ball on the centre spot, the kick-off mode and its hooks,
+  the other side cleared from the ball, ``placePlayersInTheirField``, the clock running
+  again); its mode's name and message after the kernel (``_kicked_off``), unless a
+  clearing leaves players overlapping. What those hooks
   keep lives in the batch's tables (:mod:`soccer_env.vector_match`), so the Python code
   and the kernel share it. Such a match-step stays ``FAST`` (``venv.compiled_events``
   counts them).

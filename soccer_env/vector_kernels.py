@@ -1134,6 +1134,7 @@ def settle_fast(
                     truncated,
                     out_x,
                     out_y,
+                    goal_fast,
                     end_fast,
                     drop_time,
                     kick_off_codes,
@@ -1386,24 +1387,53 @@ def _goal_scored(px, py, bx, by, ball_size, goal_width, pside):
 
 
 @njit(cache=True)
-def _kick_off_after_goal(
-    m, ints, cand, collided, pos, vel, acc, size, psize, pside, field_x, field_y,
+def _commit_placed(m, p, placed, pos, vel, acc, collided):
+    """The positions ``p`` of match ``m`` after a clearing that moved the players
+    ``placed`` (``Player::place``: at rest); the rounds' collision passes cleared every
+    collision flag."""
+    pos[m, :, :] = p
+    for j in range(placed.shape[0]):
+        if placed[j]:
+            vel[m, 1 + j, 0] = vel[m, 1 + j, 1] = 0.0
+            acc[m, 1 + j, 0] = acc[m, 1 + j, 1] = 0.0
+    for j in range(p.shape[0]):
+        collided[m, j] = False
+
+
+@njit(cache=True)
+def _after_goal_cycle(
+    m, end, ints, cand, collided, pos, vel, acc, size, psize, pside, field_x, field_y,
     drop_time, kick_off_codes,
 ):  # fmt: skip
-    """The end of the wait after a goal (:func:`_stoppage_cycle`'s docs) on match
-    ``m``; False (nothing changed) where the clearing would resolve collisions."""
+    """The referee's moves of a cycle of the wait after a goal on match ``m``
+    (:func:`_stoppage_cycle`'s docs): ``FreeKickRef`` clears the scoring side from the
+    ball, and where ``end``, ``TouchRef``'s kick-off follows. On a copy, committed only
+    if all of it runs here: False (nothing changed) where a clearing would resolve
+    collisions."""
     n = psize.shape[0]
     kicker = ints[m, vector_match.KICK_OFF_SIDE]  # the side that conceded
     p = pos[m].copy()
-    p[0, 0] = 0.0  # place_ball_only: the centre spot
-    p[0, 1] = 0.0
     placed = np.zeros(n, dtype=np.bool_)
-    # the kick-off mode's hook FreeKickRef.play_mode_change: clearPlayersFromBall(-kicker)
+    # FreeKickRef.analyse: clearPlayersFromBall(-kick_off_side), the ball where it is
     cleared = _clear_players(
-        p, 0.0, 0.0, -kicker, False, pside, psize, size, field_x, field_y, placed
-    )
+        p, p[0, 0], p[0, 1], -kicker, False, pside, psize, size, field_x, field_y,
+        placed,
+    )  # fmt: skip
     if cleared < 0:
         return False
+    if not end:
+        if cleared > 0:
+            _commit_placed(m, p, placed, pos, vel, acc, collided)
+        return True
+    p[0, 0] = 0.0  # TouchRef, place_ball_only: the centre spot
+    p[0, 1] = 0.0
+    # the kick-off mode's hook FreeKickRef.play_mode_change: clearPlayersFromBall(-kicker)
+    again = _clear_players(
+        p, 0.0, 0.0, -kicker, False, pside, psize, size, field_x, field_y, placed
+    )
+    if again < 0:
+        return False
+    cleared = max(cleared, again)
     for j in range(n):  # placePlayersInTheirField (forbid_kick_off_offside)
         s = pside[j]
         x, y = p[1 + j, 0], p[1 + j, 1]
@@ -1415,16 +1445,12 @@ def _kick_off_after_goal(
                 x, y = _circle_edge(0.0, 0.0, r, x, y)
         p[1 + j, 0] = x
         p[1 + j, 1] = y
-    pos[m, :, :] = p
-    vel[m, 0, 0] = vel[m, 0, 1] = 0.0
+    vel[m, 0, 0] = vel[m, 0, 1] = 0.0  # the ball at rest
     acc[m, 0, 0] = acc[m, 0, 1] = 0.0
-    for j in range(n):
-        if placed[j]:  # Player::place: at rest
-            vel[m, 1 + j, 0] = vel[m, 1 + j, 1] = 0.0
-            acc[m, 1 + j, 0] = acc[m, 1 + j, 1] = 0.0
     if cleared > 0:
-        for j in range(n + 1):
-            collided[m, j] = False
+        _commit_placed(m, p, placed, pos, vel, acc, collided)
+    else:
+        pos[m, :, :] = p
     # the mode and its hooks
     ints[m, vector_match.MODE] = kick_off_codes[0 if kicker > 0 else 1]
     for j in range(n):  # OffsideRef: no candidates
@@ -1466,6 +1492,7 @@ def _stoppage_cycle(
     truncated,
     out_x,
     out_y,
+    wait_fast,
     end_fast,
     drop_time,
     kick_off_codes,
@@ -1489,8 +1516,10 @@ def _stoppage_cycle(
     inside the area behind its offside line, so that nobody is moved. Else ``slow[m] =
     SLOW_REFEREE``.
 
-    Where ``end_fast`` (the kick-off placement without random draws:
-    ``forbid_kick_off_offside``), the wait after a goal may end here too, in
+    Where ``wait_fast``, a cycle of the wait after a goal whose clearing moves players
+    runs here too (``FreeKickRef``: the scoring side onto the circle around the ball, at
+    rest; :func:`_after_goal_cycle`). Where ``end_fast`` as well (the kick-off placement
+    without random draws: ``forbid_kick_off_offside``), the wait may end here, in
     ``TouchRef``'s order: ``place_ball(KICK_OFF.of(kicker), kicker, 0, 0)`` — the ball
     at rest on the centre spot, the kick-off mode (``kick_off_codes``) and its hooks (no
     offside candidates; ``FreeKickRef``: no kick taken, the other side cleared from the
@@ -1548,7 +1577,8 @@ def _stoppage_cycle(
         for j in range(n):
             if cand[m, j]:
                 quiet = False
-    if quiet and clearing:  # clearPlayersFromBall: nobody to move
+    goal_wait = q == QUIET_AFTER_GOAL and wait_fast  # its moves run here (below)
+    if quiet and clearing and not goal_wait:  # clearPlayersFromBall: nobody to move
         for j in range(n):
             if clear != 0 and pside[j] != clear:
                 continue
@@ -1572,9 +1602,9 @@ def _stoppage_cycle(
                 quiet = False
             if not (left <= x <= right and top <= y <= bottom):
                 quiet = False
-    if quiet and end:  # TouchRef: the kick-off (docs)
-        quiet = _kick_off_after_goal(
-            m, ints, cand, collided, pos, vel, acc, size, psize, pside, field_x,
+    if quiet and goal_wait:  # FreeKickRef's clearing; at the end TouchRef's kick-off
+        quiet = _after_goal_cycle(
+            m, end, ints, cand, collided, pos, vel, acc, size, psize, pside, field_x,
             field_y, drop_time, kick_off_codes,
         )  # fmt: skip
     if not quiet:

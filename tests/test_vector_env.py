@@ -644,14 +644,16 @@ BEHIND_GOAL_START = {
 }
 
 
-#: a goal by the left, whose second player stands near the centre spot, a right player in
-#: the left half (the right team's frame: global (-10, 12))
+#: a goal by the left: its first player stands near the ball in the goal (the wait's
+#: clearing moves him), so does the right goalie (not cleared: not of the scoring side),
+#: its second player near the centre spot; a right player in the left half (the right
+#: team's frame: global (-10, 12))
 GOAL_CLEAR_START = {
     "mode": "play_on",
     "ball": [50.0, 1.0],
     "ball_vel": [2.4, 0.0],
-    "left": [[45.0, 5.0, 0.0], [3.0, 2.0, 90.0], [-20.0, -10.0, 0.0]],
-    "right": [[-45.0, 0.0, 180.0], [10.0, -12.0, 180.0], [-30.0, 20.0, 180.0]],
+    "left": [[48.0, 3.0, 0.0], [3.0, 2.0, 90.0], [-20.0, -10.0, 0.0]],
+    "right": [[-51.0, -3.0, 180.0], [10.0, -12.0, 180.0], [-30.0, 20.0, 180.0]],
 }
 
 
@@ -677,11 +679,13 @@ def test_goals_run_compiled_bitwise():
     ].compiled_events
     events.clear()
     venvs.clear()
-    # the scorers' second player waits near the centre spot: the kick-off's clearing
-    # moves him (at rest), then placePlayersInTheirField puts him back in his half and
-    # out of the centre circle; a right player stands in the left half
+    # the wait's clearing moves a scorer near the ball (compiled too); the scorers'
+    # second player waits near the centre spot: the kick-off's clearing moves him (at
+    # rest), then placePlayersInTheirField puts him back in his half and out of the
+    # centre circle; a right player stands in the left half
     compare("3v3", 2, 140, max_cycles=70, start=GOAL_CLEAR_START, **kw)
     assert events["kick_off_r"] >= 2, events
+    assert venvs[0].fallbacks[vector_kernels.FAST] == 2 * 140, venvs[0].fallbacks
     assert venvs[0].compiled_events["kick_off"] == events["kick_off_r"], venvs[
         0
     ].compiled_events
