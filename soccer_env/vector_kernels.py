@@ -465,6 +465,80 @@ def act_basic(
 
 
 @njit(cache=True)
+def _offside_marks(
+    m, k, accel, no_marks, ints, flts, cand, cand_x, cand_y, pos, pside, unum
+):  # fmt: skip
+    """``OffsideRef._mark`` of player k's kick (``accel``: its acceleration) or touch
+    (0) in match m at the cycle's time, the kicker no candidate: a second one in the
+    same cycle leaves no kicker side and no candidates; else the marks — the players
+    of the kicker's side beyond the line (the second-last defender or the ball, the
+    further; none where ``no_marks``: a kick-in, a corner kick), with the line and
+    their y."""
+    n = pside.shape[0]
+    t = ints[m, vector_match.TIME]
+    side = pside[k]
+    if (
+        ints[m, vector_match.OFF_KICK_TIME] == t
+        and ints[m, vector_match.OFF_KICK_STOPPAGE] == ints[m, vector_match.STOPPAGE]
+    ):
+        ints[m, vector_match.OFF_KICKER_SIDE] = 0  # NEUTRAL
+        for j in range(n):
+            cand[m, j] = False
+        return
+    if ints[m, vector_match.OFF_KICK_TIME] != t:
+        flts[m, vector_match.OFF_KICK_ACCEL] = 0.0
+    ints[m, vector_match.OFF_KICK_TIME] = t
+    ints[m, vector_match.OFF_KICK_STOPPAGE] = ints[m, vector_match.STOPPAGE]
+    if flts[m, vector_match.OFF_KICK_ACCEL] < accel:
+        ints[m, vector_match.OFF_KICKER_SIDE] = int(side)
+        flts[m, vector_match.OFF_KICK_ACCEL] = accel
+    for j in range(n):
+        cand[m, j] = False
+    first = 0.0
+    second = 0.0
+    for j in range(n):
+        if pside[j] == -side:
+            x = pos[m, 1 + j, 0] * side
+            if x > second:
+                second = x
+                if second > first:
+                    first, second = second, first
+    line = second  # max(second, ball x), the first of equals
+    bxs = pos[m, 0, 0] * side
+    if bxs > line:
+        line = bxs
+    for j in range(0 if no_marks else n):  # none at kick-ins, corners
+        if pside[j] == side and pos[m, 1 + j, 0] * side > line and unum[j] != unum[k]:
+            cand[m, j] = True
+            cand_x[m, j] = line * side
+            cand_y[m, j] = pos[m, 1 + j, 1]
+
+
+@njit(cache=True)
+def _touch_ref_kick(m, k, accel, ints, flts, pos, out_x):
+    """``TouchRef.kick_taken`` of player k's kick (``accel``) or touch (0) in match m
+    at the cycle's time: the indirect kicker, the last toucher (the strongest kick of
+    the cycle); nothing with the ball beyond the goal lines (``out_x``)."""
+    if abs(pos[m, 0, 0]) > out_x:
+        return
+    t = ints[m, vector_match.TIME]
+    last_ind = ints[m, vector_match.LAST_INDIRECT]
+    if last_ind != -1 and last_ind != k:
+        ints[m, vector_match.LAST_INDIRECT] = -1
+        ints[m, vector_match.INDIRECT_MODE] = 0
+    if ints[m, vector_match.INDIRECT_MODE] != 0:
+        ints[m, vector_match.LAST_INDIRECT] = k
+    lt_time = ints[m, vector_match.LAST_TOUCHED_TIME]
+    if lt_time == t and flts[m, vector_match.LAST_TOUCHED_ACCEL] <= accel:
+        ints[m, vector_match.LAST_TOUCHED] = k
+        flts[m, vector_match.LAST_TOUCHED_ACCEL] = accel
+    elif lt_time < t:
+        ints[m, vector_match.LAST_TOUCHED] = k
+        ints[m, vector_match.LAST_TOUCHED_TIME] = t
+        flts[m, vector_match.LAST_TOUCHED_ACCEL] = accel
+
+
+@njit(cache=True)
 def take_kicks(
     kicks,
     kick_state,
@@ -550,48 +624,11 @@ def take_kicks(
         accel = math.sqrt(ax * ax + ay * ay)  # simulator._speed
         t = ints[m, vector_match.TIME]
         side = pside[k]
-        # OffsideRef.kick_taken: the marks
-        if use_offside:
-            if (
-                ints[m, vector_match.OFF_KICK_TIME] == t
-                and ints[m, vector_match.OFF_KICK_STOPPAGE]
-                == ints[m, vector_match.STOPPAGE]
-            ):
-                ints[m, vector_match.OFF_KICKER_SIDE] = 0  # NEUTRAL
-                for j in range(n):
-                    cand[m, j] = False
-            else:
-                if ints[m, vector_match.OFF_KICK_TIME] != t:
-                    flts[m, vector_match.OFF_KICK_ACCEL] = 0.0
-                ints[m, vector_match.OFF_KICK_TIME] = t
-                ints[m, vector_match.OFF_KICK_STOPPAGE] = ints[m, vector_match.STOPPAGE]
-                if flts[m, vector_match.OFF_KICK_ACCEL] < accel:
-                    ints[m, vector_match.OFF_KICKER_SIDE] = int(side)
-                    flts[m, vector_match.OFF_KICK_ACCEL] = accel
-                for j in range(n):
-                    cand[m, j] = False
-                first = 0.0
-                second = 0.0
-                for j in range(n):
-                    if pside[j] == -side:
-                        x = pos[m, 1 + j, 0] * side
-                        if x > second:
-                            second = x
-                            if second > first:
-                                first, second = second, first
-                line = second  # max(second, ball x), the first of equals
-                bxs = pos[m, 0, 0] * side
-                if bxs > line:
-                    line = bxs
-                for j in range(0 if no_marks[code] else n):  # none at kick-ins, corners
-                    if (
-                        pside[j] == side
-                        and pos[m, 1 + j, 0] * side > line
-                        and unum[j] != unum[k]
-                    ):
-                        cand[m, j] = True
-                        cand_x[m, j] = line * side
-                        cand_y[m, j] = pos[m, 1 + j, 1]
+        if use_offside:  # OffsideRef.kick_taken: the marks
+            _offside_marks(
+                m, k, accel, no_marks[code], ints, flts, cand, cand_x, cand_y, pos,
+                pside, unum,
+            )  # fmt: skip
         if set_play:  # FreeKickRef.kick_taken: the taker, play on (its mode hooks)
             ints[m, vector_match.FK_TAKEN] = 1
             ints[m, vector_match.FK_TAKER] = k
@@ -601,22 +638,7 @@ def take_kicks(
             restarted[m] = True
         elif fk_taken and not (taker == k and free_kick_faults):  # ... in play_on
             ints[m, vector_match.FK_TAKEN] = 0
-        # TouchRef.kick_taken
-        if not abs(pos[m, 0, 0]) > out_x:
-            last_ind = ints[m, vector_match.LAST_INDIRECT]
-            if last_ind != -1 and last_ind != k:
-                ints[m, vector_match.LAST_INDIRECT] = -1
-                ints[m, vector_match.INDIRECT_MODE] = 0
-            if ints[m, vector_match.INDIRECT_MODE] != 0:
-                ints[m, vector_match.LAST_INDIRECT] = k
-            lt_time = ints[m, vector_match.LAST_TOUCHED_TIME]
-            if lt_time == t and flts[m, vector_match.LAST_TOUCHED_ACCEL] <= accel:
-                ints[m, vector_match.LAST_TOUCHED] = k
-                flts[m, vector_match.LAST_TOUCHED_ACCEL] = accel
-            elif lt_time < t:
-                ints[m, vector_match.LAST_TOUCHED] = k
-                ints[m, vector_match.LAST_TOUCHED_TIME] = t
-                flts[m, vector_match.LAST_TOUCHED_ACCEL] = accel
+        _touch_ref_kick(m, k, accel, ints, flts, pos, out_x)  # TouchRef.kick_taken
         # CatchRef.kick_taken
         catch_touched[m, 0 if side > 0.0 else 1] = True
         if catch_touched[m, 0] and catch_touched[m, 1]:
