@@ -58,7 +58,10 @@ What is batched:
   (``_after_goal_cycle``: the ball on the centre spot, the kick-off mode and its hooks,
   the other side cleared from the ball, ``placePlayersInTheirField``, the clock running
   again); its mode's name and message after the kernel (``_kicked_off``), unless a
-  clearing leaves players overlapping. What those hooks
+  clearing leaves players overlapping. And a touch in play_on: the ball running into
+  one player who is no offside candidate and commits no set-play taker's fault (no goal
+  or drop ball in the cycle): his hooks (``OffsideRef``'s marks, ``FreeKickRef``,
+  ``TouchRef``, ``CatchRef``) and the possession. What those hooks
   keep lives in the batch's tables (:mod:`soccer_env.vector_match`), so the Python code
   and the kernel share it. Such a match-step stays ``FAST`` (``venv.compiled_events``
   counts them).
@@ -66,7 +69,9 @@ What is batched:
 What runs the single env's own code (per match, in Python): a match-step with an event —
 a goal kick taken, a kick beside another kick taken, beside a failed kick of an
 offside candidate or by an offside candidate, a tackle with a chance, a catch within
-reach, an allowed move, the ball touching a player or leaving the field (but a goal),
+reach, an allowed move, the ball touching two players or an offside candidate or
+touching one in a cycle with a goal or a drop ball, the ball leaving the field (but a
+goal),
 half time or time over, a stuck ball's drop whose clearing has collisions to resolve,
 a set play's clearing with collisions or its timeout, a goal kick's ball out of the
 penalty area, a player beyond the field's margin, a stoppage's call, end (but that of the
@@ -564,6 +569,7 @@ class SoccerVectorEnv:
             "set_play_kick": 0,
             "goal": 0,
             "kick_off": 0,
+            "touch": 0,
         }
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
@@ -1042,6 +1048,12 @@ class SoccerVectorEnv:
             tb.goal_codes,
             self._event_player,
             tb.kick_off_codes,
+            self._referee_fast and tb.kernel_rewards,
+            p.free_kick_faults,
+            st["dash_count"],
+            self._cand_x,
+            self._cand_y,
+            pr.unum,
         )
         self.fallbacks += np.bincount(slow, minlength=4)
         if self._events.any():  # events the kernel ran: the referee's Python state
@@ -1057,6 +1069,9 @@ class SoccerVectorEnv:
             self.compiled_events["kick_off"] += len(kick_offs)
             for m in kick_offs.tolist():
                 _kicked_off(cast(Referee, sims[m].referee))
+            self.compiled_events["touch"] += int(
+                np.count_nonzero(self._events == vector_kernels.EV_TOUCH)
+            )
         slow_matches = np.flatnonzero(slow).tolist()
         kicks_taken: np.ndarray = np.any(taken, axis=1)
         self.compiled_events["kick"] += int(np.count_nonzero(kicks_taken & (slow == 0)))

@@ -92,7 +92,7 @@ FAST, SLOW_KICK, SLOW_COMMAND, SLOW_REFEREE = range(4)
 CLEAR_TRIES = 10  # Referee.clear_players_from_ball: rounds of moving and collisions
 # the referee's events the compiled cycle ran itself (``events[m]`` after settle_fast):
 # none, the stuck ball's drop ball (BallStuckRef: drop_ball, play_on), a goal (TouchRef)
-NO_EVENT, EV_DROP_BALL, EV_GOAL, EV_KICK_OFF = range(4)
+NO_EVENT, EV_DROP_BALL, EV_GOAL, EV_KICK_OFF, EV_TOUCH = range(5)
 # reward terms the compiled cycle computes (others: the terms' own code)
 TERM_SCORING, TERM_BALL_PROGRESS, TERM_POSSESSION, TERM_FIRST_TOUCH = range(4)
 
@@ -1072,6 +1072,12 @@ def settle_fast(
     goal_codes,
     event_player,
     kick_off_codes,
+    touches_fast,
+    free_kick_faults,
+    dash_count,
+    cand_x,
+    cand_y,
+    unum,
 ):
     """The referee's analysis and the env's bookkeeping of a quiet cycle, for every
     match still ``FAST`` after the moving (:func:`cycle_motion`).
@@ -1111,7 +1117,16 @@ def settle_fast(
     list. Where ``goal_fast`` and ``kick_off_offside``, the end of the wait after a goal
     too (:func:`_stoppage_cycle`), with ``events[m] = EV_KICK_OFF``: the kick-off mode
     (``kick_off_codes``: left, right) and its placing; the caller adds the mode's name and
-    the message. Every other match gets ``events[m] = NO_EVENT``.
+    the message. Where ``touches_fast``, a touch in play_on too: the ball ran into one
+    player (``touched``) who is no offside candidate and commits no set-play taker's
+    fault, no goal or drop ball in the cycle; his hooks run here at the cycle's old
+    time, as the simulator's collisions call them (``OffsideRef._mark`` with no
+    acceleration, ``FreeKickRef.ball_touched``, ``TouchRef.kick_taken``,
+    ``CatchRef._touch``; ``cand_x``, ``cand_y``, ``unum``: the marks' line, y and shirt
+    numbers), and the
+    possession goes to the player nearest the ball of those who collided
+    (``possession.toucher``), with ``events[m] = EV_TOUCH`` (nothing for the caller to
+    add). Every other match gets ``events[m] = NO_EVENT``.
     """
     n = side.shape[0]
     end_fast = goal_fast and kick_off_offside  # the after-goal wait may end here
@@ -1188,11 +1203,26 @@ def settle_fast(
                 )
             continue
         quiet = referee_fast and cls[m] == PLAYING and q != NOT_QUIET
-        quiet = quiet and ints[m, vector_match.HOLDER] < 0 and not collided[m, 0]
+        quiet = quiet and ints[m, vector_match.HOLDER] < 0
+        tch = -1  # the one player the ball touched (his hooks run below)
         if quiet and overlap[m]:
             for i in range(n):
                 if touched[m, i] > 0:
-                    quiet = False
+                    if tch >= 0 or not touches_fast or q != QUIET_PLAY_ON:
+                        quiet = False
+                    tch = i
+        if quiet and collided[m, 0] and tch < 0:
+            quiet = False  # the ball collided but touched nobody: the referee's code
+        if quiet and tch >= 0:
+            if use_offside and cand[m, tch]:
+                quiet = False  # OffsideRef._mark: the offside is called
+            if (
+                ints[m, vector_match.FK_TAKEN] != 0
+                and ints[m, vector_match.FK_TAKER] == tch
+                and free_kick_faults
+                and dash_count[m, tch] > ints[m, vector_match.FK_TAKER_DASHES]
+            ):
+                quiet = False  # FreeKickRef.ball_touched: the taker's fault
         t = ints[m, vector_match.TIME] + 1
         if (
             quiet
@@ -1219,7 +1249,7 @@ def settle_fast(
                     goal_width,
                     pside,
                 )
-            if goal == 0:
+            if goal == 0 or tch >= 0:
                 quiet = False
         near = False
         drop = False
@@ -1229,7 +1259,7 @@ def settle_fast(
             near = dx * dx + dy * dy <= stuck_area2
             if near and ints[m, vector_match.STUCK_COUNT] + 1 >= drop_time:
                 drop = True  # BallStuckRef: award_drop_ball
-                if goal != 0:
+                if goal != 0 or tch >= 0:
                     quiet = False  # the drop ball before TouchRef: the Python code
         if q == QUIET_PLAY_ON:
             outside = kernels.any_outside(pos[m], field_x, field_y)
@@ -1297,6 +1327,22 @@ def settle_fast(
         if not quiet:
             slow[m] = SLOW_REFEREE
             continue
+        if tch >= 0:  # the touch's hooks (the collisions', at the old time)
+            if use_offside:
+                _offside_marks(
+                    m, tch, 0.0, False, ints, flts, cand, cand_x, cand_y, pos, side,
+                    unum,
+                )  # fmt: skip
+            if ints[m, vector_match.FK_TAKEN] != 0 and not (
+                ints[m, vector_match.FK_TAKER] == tch and free_kick_faults
+            ):
+                ints[m, vector_match.FK_TAKEN] = 0  # FreeKickRef.ball_touched
+            _touch_ref_kick(m, tch, 0.0, ints, flts, pos, out_x)
+            catch_touched[m, 0 if side[tch] > 0.0 else 1] = True  # CatchRef._touch
+            if catch_touched[m, 0] and catch_touched[m, 1]:
+                ints[m, vector_match.LAST_PASSER] = -1
+                ints[m, vector_match.BEFORE_LAST_PASSER] = -1
+            events[m] = EV_TOUCH
         # Simulator.step: the clock; Referee.analyse: the parts that act in the cycle
         if drop:  # BallStuckRef: the drop ball (its own placePlayersInField)
             if not _drop_ball(
@@ -1351,12 +1397,23 @@ def settle_fast(
         c = ints[m, vector_match.ENV_CYCLE] + 1
         ints[m, vector_match.ENV_CYCLE] = c
         obs_kernels.kickable(pos[m], area2, -1, kickable[m])
-        # possession (SoccerParallelEnv._update_possession): a kick take_kicks took is
-        # the cycle's only touch (the ball collided with nobody, nobody holds it)
+        # possession (SoccerParallelEnv._update_possession, nobody holds the ball): of
+        # the players who collided in a cycle whose ball collided, the nearest to it;
+        # else the kick take_kicks took
         toucher = -1
-        for j in range(n):
-            if kicked[m, j]:
-                toucher = j
+        if collided[m, 0]:
+            best = math.inf
+            for j in range(n):
+                if collided[m, 1 + j]:
+                    dx = pos[m, 1 + j, 0] - pos[m, 0, 0]
+                    dy = pos[m, 1 + j, 1] - pos[m, 0, 1]
+                    d2 = dx * dx + dy * dy
+                    if d2 < best:
+                        best, toucher = d2, j
+        else:
+            for j in range(n):
+                if kicked[m, j]:
+                    toucher = j
         won = False
         if toucher >= 0:
             poss = int(side[toucher])
@@ -2139,6 +2196,7 @@ def quiet_cycle(
         player_rand,
         any_rand,
     )
+    cand_x_none = np.zeros((1, side.shape[0]))  # touches are not compiled here
     settle_fast(
         slow,
         cls,
@@ -2190,6 +2248,12 @@ def quiet_cycle(
         np.zeros(2, dtype=np.int64),
         np.zeros(1, dtype=np.int64),
         np.zeros(2, dtype=np.int64),
+        False,  # touches: the single env's own code
+        False,
+        np.zeros((1, side.shape[0]), dtype=np.int64),
+        cand_x_none,
+        cand_x_none,
+        np.zeros(side.shape[0], dtype=np.int64),
     )
     if slow[0] != FAST:
         return slow[0]

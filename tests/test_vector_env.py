@@ -571,6 +571,8 @@ def test_kicks_run_compiled_bitwise():
     compare("11v11", 4, 1200, policy=dribble_actions, venvs=venvs, rewards=terms)
     for venv in venvs:
         assert venv.compiled_events["kick"] >= 30, venv.compiled_events
+        # the ball running into a player: his hooks, the possession
+        assert venv.compiled_events["touch"] >= 5, venv.compiled_events
 
 
 #: the ball runs over the left goal line beside the goal, the left player near it, the
@@ -862,10 +864,11 @@ def test_fallback_counts():
     """Most match-steps of a match take the compiled cycle; the counts add up."""
     venv = vector_env("1v1", num_envs=8)
     venv.reset(seed=3)
+    venv.action_space.seed(3)
     for _ in range(150):
         venv.step(venv.action_space.sample())
     f = venv.fallbacks
-    assert f.sum() == 8 * 150 and f[0] > 0.8 * f.sum() and f[3] > 0, f
+    assert f.sum() == 8 * 150 and f[0] > 0.8 * f.sum() and f[1:].sum() > 0, f
 
 
 @pytest.mark.slow
@@ -901,3 +904,53 @@ def test_busy_1v1_bitwise_over_thousands_of_cycles():
     compare("1v1", 4, 3000, policy=busy_actions, events=events, max_cycles=1200)
     seen = {e.removesuffix("_l").removesuffix("_r") for e in events}
     assert {"goal", "corner_kick", "goal_kick", "drop_ball", "time_up"} <= seen, seen
+
+
+#: the left's kick-off, its taker at the ball
+KICK_OFF_TOUCH_START = {
+    "mode": "kick_off",
+    "ball": [0.0, 0.0],
+    "left": [[-0.6, 0.0, 0.0]],
+    "right": [[-30.0, 0.0, 180.0]],
+    "jitter": 0.05,
+}
+
+
+def test_touches_run_compiled_bitwise_and_a_takers_touch_is_a_fault():
+    """The kick-off's taker kicks the ball softly, then dashes after it and runs into
+    it: that touch is his second (a free-kick fault, the referee's own code); the
+    touches in play_on that follow the fault's free kick run compiled (their hooks and
+    the possession), bitwise the referee's."""
+    from soccer_env.observations import MODE_CODE
+    from soccer_env.play_modes import PlayMode
+
+    set_plays = [MODE_CODE[PlayMode.KICK_OFF_L], MODE_CODE[PlayMode.FREE_KICK_R]]
+
+    def kick_then_chase(venv, rng):
+        kind = venv.envs[0].action_kind
+        act = np.tile(kind.encode(None), (*venv.action_space.shape[:2], 1))
+        modes = venv._ints[:, vector_match.MODE]
+        for m in range(act.shape[0]):
+            cmd = (
+                commands.Kick(12.0, 0.0)
+                if modes[m] in set_plays
+                else commands.Dash(100.0, 0.0)
+            )
+            act[m, 0] = kind.encode(cmd)
+        return act
+
+    events: Counter = Counter()
+    venvs: list = []
+    terms = {"ball_progress": 0.5, "possession": 0.01, "first_touch": 0.2}
+    compare(
+        "1v1",
+        3,
+        120,
+        policy=kick_then_chase,
+        events=events,
+        venvs=venvs,
+        max_cycles=60,
+        start=KICK_OFF_TOUCH_START,
+        rewards=terms,
+    )
+    assert events["free_kick_fault_l"] >= 3, events
