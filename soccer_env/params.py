@@ -405,6 +405,11 @@ def _validate(f: dataclasses.Field, value: Any) -> None:
         raise ValueError(f"parameter {name} must be a number, got {value!r}")
     if kind == "int" and value != int(value):
         raise ValueError(f"parameter {name} must be an integer, got {value!r}")
+    if kind == "int" and not -(2**31) <= value < 2**31:
+        raise ValueError(
+            f"parameter {name} must be an integer that fits the server's C int "
+            f"(-2147483648 to 2147483647), got {value!r}"
+        )
     check, what = _CHECKS[f.metadata["check"]]
     if not check(float(value)):
         raise ValueError(f"parameter {name} must be {what}, got {value!r}")

@@ -584,6 +584,13 @@ class SoccerVectorEnv:
             and not cfg.end_on_out_of_play
             and not p.golden_goal
         )
+        #: kicks and touches run compiled: their possession ends no episode (the
+        #: kernel's cycle ends none but by truncation)
+        self._touch_fast = bool(
+            self._referee_fast
+            and self._tables.kernel_rewards
+            and not cfg.end_on_possession_change
+        )
         self._max_cycles = int(e0.max_cycles)
         #: match-steps by the path they took (``vector_kernels.FAST``, ``SLOW_KICK``,
         #: ``SLOW_COMMAND``, ``SLOW_REFEREE``), summed over the steps so far
@@ -880,7 +887,7 @@ class SoccerVectorEnv:
             tb.play_on,
             tb.starts_play,
             tb.no_marks,
-            self._referee_fast and tb.kernel_rewards,
+            self._touch_fast,
             p.use_offside,
             p.free_kick_faults,
             tb.out_x,
@@ -1048,7 +1055,7 @@ class SoccerVectorEnv:
             tb.goal_codes,
             self._event_player,
             tb.kick_off_codes,
-            self._referee_fast and tb.kernel_rewards,
+            self._touch_fast,
             p.free_kick_faults,
             st["dash_count"],
             self._cand_x,

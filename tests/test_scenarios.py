@@ -345,3 +345,14 @@ def test_env_config_files_layer_over_a_scenario():
     e = soccer_env.parallel_env("academy_3_vs_1_with_keeper", **extra)
     assert e.config.rewards == {"scoring": 1.0, "checkpoints": 1.0}
     assert e.config.team_size_left == 3  # the scenario is kept
+
+
+def test_integer_parameters_fit_a_c_int():
+    """An integer parameter beyond the server's C int is refused by name (the fuzz test
+    once found ``drop_ball_time = 2**63``, which overflowed the compiled cycle's
+    tables); the largest C int works."""
+    with pytest.raises(ValueError, match="drop_ball_time must be an integer that fits"):
+        soccer_env.parallel_env("1v1", drop_ball_time=9.223372036854776e18)
+    e = soccer_env.parallel_env("1v1", drop_ball_time=2**31 - 1)
+    e.reset(seed=0)
+    e.step({})

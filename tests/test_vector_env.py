@@ -954,3 +954,34 @@ def test_touches_run_compiled_bitwise_and_a_takers_touch_is_a_fault():
         rewards=terms,
     )
     assert events["free_kick_fault_l"] >= 3, events
+
+
+@pytest.mark.parametrize("how", ["kick", "touch"])
+def test_a_possession_change_ends_a_drill_in_the_batched_env(how):
+    """Drills that end when the other side wins the ball (``end_on_possession_change``)
+    end there in the batched env too, whether the defender kicks the ball or it runs
+    into him: the possession the compiled kicks and touches would change ends no
+    episode there, so they take the single env's code in such drills."""
+    scenario = "academy_3_vs_1_with_keeper"
+    single = soccer_env.parallel_env(scenario)
+    venv = vector_env(scenario, num_envs=1, autoreset=False)
+    single.reset(seed=0)
+    venv.reset(seed=0)
+    kind = single.action_kind
+    act = np.tile(kind.encode(None), (1, len(venv.agents), 1))
+    for sim in (single.sim, venv.envs[0].sim):
+        if how == "kick":  # the defender takes the ball and kicks it away
+            sim.pos[5] = sim.pos[0] + (0.6, 0.0)
+        else:  # the free ball at rest, the defender running into it
+            sim.pos[0] = (20.0, 0.0)
+            sim.vel[0] = (0.0, 0.0)
+            sim.pos[5] = (21.0, 0.0)
+            sim.vel[5] = (-0.8, 0.0)
+    acts = {}
+    if how == "kick":
+        kick = kind.encode(commands.Kick(50.0, 90.0))
+        acts = {"right_2": kick}
+        act[0, venv.agents.index("right_2")] = kick
+    out = single.step(acts)
+    _, _, term, _, _ = venv.step(act)
+    assert all(out[2].values()) and bool(term[0])
