@@ -61,7 +61,9 @@ What is batched:
   clearing leaves players overlapping. And a touch in play_on: the ball running into
   one player who is no offside candidate and commits no set-play taker's fault (no goal
   or drop ball in the cycle): his hooks (``OffsideRef``'s marks, ``FreeKickRef``,
-  ``TouchRef``, ``CatchRef``) and the possession. What those hooks
+  ``TouchRef``, ``CatchRef``) and the possession. Kicks and touches run compiled only
+  where a change of possession ends no episode (not ``end_on_possession_change``: the
+  compiled cycle ends none but by truncation). What those hooks
   keep lives in the batch's tables (:mod:`soccer_env.vector_match`), so the Python code
   and the kernel share it. Such a match-step stays ``FAST`` (``venv.compiled_events``
   counts them).
