@@ -169,3 +169,33 @@ def test_packed_actions_round_trip():
     assert unpack_actions(pack_actions(ints, agents), agents) == ints
     mixed = [{"right_1": np.zeros(2)}, {"right_1": np.zeros(3)}]
     assert pack_actions(mixed, agents)[0] == "dicts"
+
+
+def test_ppo_learns_the_same_weights_with_the_opponent_worker():
+    """What ``soccer train`` gets from the configs' opponent worker: the same PPO
+    weights as with the opponents in the training process."""
+    torch = pytest.importorskip("torch")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    def train(share: float):
+        venv = VecMonitor(
+            BatchedSoccerVecEnv(
+                "1v1", 4, opponents=POOL, opponent_worker=share, max_cycles=40
+            )
+        )
+        model = PPO(
+            "MlpPolicy",
+            venv,
+            n_steps=32,
+            batch_size=64,
+            n_epochs=1,
+            seed=0,
+            device="cpu",
+            policy_kwargs={"net_arch": [16]},
+        )
+        model.learn(256)
+        venv.close()
+        return torch.cat([p.detach().flatten() for p in model.policy.parameters()])
+
+    assert torch.equal(train(0.0), train(0.75))
