@@ -539,6 +539,18 @@ def _touch_ref_kick(m, k, accel, ints, flts, pos, out_x):
 
 
 @njit(cache=True)
+def _catch_ref_touch(m, side, catch_touched, ints):
+    """``CatchRef._touch`` of a player of ``side`` in match m: that side touched the
+    ball this cycle; once both have, no passers. True while only one side has."""
+    catch_touched[m, 0 if side > 0.0 else 1] = True
+    if catch_touched[m, 0] and catch_touched[m, 1]:
+        ints[m, vector_match.LAST_PASSER] = -1
+        ints[m, vector_match.BEFORE_LAST_PASSER] = -1
+        return False
+    return True
+
+
+@njit(cache=True)
 def take_kicks(
     kicks,
     kick_state,
@@ -639,12 +651,7 @@ def take_kicks(
         elif fk_taken and not (taker == k and free_kick_faults):  # ... in play_on
             ints[m, vector_match.FK_TAKEN] = 0
         _touch_ref_kick(m, k, accel, ints, flts, pos, out_x)  # TouchRef.kick_taken
-        # CatchRef.kick_taken
-        catch_touched[m, 0 if side > 0.0 else 1] = True
-        if catch_touched[m, 0] and catch_touched[m, 1]:
-            ints[m, vector_match.LAST_PASSER] = -1
-            ints[m, vector_match.BEFORE_LAST_PASSER] = -1
-        else:
+        if _catch_ref_touch(m, side, catch_touched, ints):  # CatchRef.kick_taken
             if ints[m, vector_match.LAST_PASSER] != k:
                 ints[m, vector_match.BEFORE_LAST_PASSER] = ints[
                     m, vector_match.LAST_PASSER
@@ -876,6 +883,20 @@ def _clear_players(p, bx, by, side, indirect, pside, psize, size, max_x, max_y, 
 
 
 @njit(cache=True)
+def _commit_placed(p, placed, cleared, pos, vel, acc, collided):
+    """One match's positions ``p`` after :func:`_clear_players` (``cleared``: its
+    result, ``placed``: the players it moved, ``Player::place``: at rest); where it
+    moved somebody, its rounds' collision passes cleared every collision flag."""
+    pos[:, :] = p
+    for j in range(placed.shape[0]):
+        if placed[j]:
+            vel[1 + j, 0] = vel[1 + j, 1] = 0.0
+            acc[1 + j, 0] = acc[1 + j, 1] = 0.0
+    if cleared > 0:
+        collided[:] = False
+
+
+@njit(cache=True)
 def _drop_ball(pos, vel, acc, collided, size, psize, max_x, max_y):
     """``Referee.award_drop_ball`` at the ball's position in a play_on cycle whose ball is
     free (``BallStuckRef``), if its clearing resolves no collision; False (nothing
@@ -910,15 +931,9 @@ def _drop_ball(pos, vel, acc, collided, size, psize, max_x, max_y):
     )
     if cleared < 0:
         return False
-    pos[:, :] = p
+    _commit_placed(p, placed, cleared, pos, vel, acc, collided)
     vel[0, 0] = vel[0, 1] = 0.0
     acc[0, 0] = acc[0, 1] = 0.0
-    for j in range(n):
-        if placed[j]:
-            vel[1 + j, 0] = vel[1 + j, 1] = 0.0
-            acc[1 + j, 0] = acc[1 + j, 1] = 0.0
-    if cleared > 0:
-        collided[:] = False
     _place_in_field(pos, max_x, max_y)
     return True
 
@@ -1314,15 +1329,9 @@ def settle_fast(
                     pos[m, 1 + j, 0] = placed[j, 0]
                     pos[m, 1 + j, 1] = placed[j, 1]
             if quiet and (q == QUIET_KICK_OFF or cleared > 0):  # the players placed
-                for j in range(n):
-                    pos[m, 1 + j, 0] = scratch[1 + j, 0]
-                    pos[m, 1 + j, 1] = scratch[1 + j, 1]
-                    if moved[j]:  # Player::place: at rest
-                        vel[m, 1 + j, 0] = vel[m, 1 + j, 1] = 0.0
-                        acc[m, 1 + j, 0] = acc[m, 1 + j, 1] = 0.0
-                if cleared > 0:
-                    for j in range(n + 1):
-                        collided[m, j] = False
+                _commit_placed(
+                    scratch, moved, cleared, pos[m], vel[m], acc[m], collided[m]
+                )
             outside = False
         if not quiet:
             slow[m] = SLOW_REFEREE
@@ -1338,10 +1347,7 @@ def settle_fast(
             ):
                 ints[m, vector_match.FK_TAKEN] = 0  # FreeKickRef.ball_touched
             _touch_ref_kick(m, tch, 0.0, ints, flts, pos, out_x)
-            catch_touched[m, 0 if side[tch] > 0.0 else 1] = True  # CatchRef._touch
-            if catch_touched[m, 0] and catch_touched[m, 1]:
-                ints[m, vector_match.LAST_PASSER] = -1
-                ints[m, vector_match.BEFORE_LAST_PASSER] = -1
+            _catch_ref_touch(m, side[tch], catch_touched, ints)
             events[m] = EV_TOUCH
         # Simulator.step: the clock; Referee.analyse: the parts that act in the cycle
         if drop:  # BallStuckRef: the drop ball (its own placePlayersInField)
@@ -1466,20 +1472,6 @@ def _goal_scored(px, py, bx, by, ball_size, goal_width, pside):
 
 
 @njit(cache=True)
-def _commit_placed(m, p, placed, pos, vel, acc, collided):
-    """The positions ``p`` of match ``m`` after a clearing that moved the players
-    ``placed`` (``Player::place``: at rest); the rounds' collision passes cleared every
-    collision flag."""
-    pos[m, :, :] = p
-    for j in range(placed.shape[0]):
-        if placed[j]:
-            vel[m, 1 + j, 0] = vel[m, 1 + j, 1] = 0.0
-            acc[m, 1 + j, 0] = acc[m, 1 + j, 1] = 0.0
-    for j in range(p.shape[0]):
-        collided[m, j] = False
-
-
-@njit(cache=True)
 def _after_goal_cycle(
     m, end, ints, cand, collided, pos, vel, acc, size, psize, pside, field_x, field_y,
     drop_time, kick_off_codes,
@@ -1502,7 +1494,7 @@ def _after_goal_cycle(
         return False
     if not end:
         if cleared > 0:
-            _commit_placed(m, p, placed, pos, vel, acc, collided)
+            _commit_placed(p, placed, cleared, pos[m], vel[m], acc[m], collided[m])
         return True
     p[0, 0] = 0.0  # TouchRef, place_ball_only: the centre spot
     p[0, 1] = 0.0
@@ -1524,12 +1516,9 @@ def _after_goal_cycle(
                 x, y = _circle_edge(0.0, 0.0, r, x, y)
         p[1 + j, 0] = x
         p[1 + j, 1] = y
+    _commit_placed(p, placed, cleared, pos[m], vel[m], acc[m], collided[m])
     vel[m, 0, 0] = vel[m, 0, 1] = 0.0  # the ball at rest
     acc[m, 0, 0] = acc[m, 0, 1] = 0.0
-    if cleared > 0:
-        _commit_placed(m, p, placed, pos, vel, acc, collided)
-    else:
-        pos[m, :, :] = p
     # the mode and its hooks
     ints[m, vector_match.MODE] = kick_off_codes[0 if kicker > 0 else 1]
     for j in range(n):  # OffsideRef: no candidates
@@ -2196,7 +2185,7 @@ def quiet_cycle(
         player_rand,
         any_rand,
     )
-    cand_x_none = np.zeros((1, side.shape[0]))  # touches are not compiled here
+    unused_xy = np.zeros((1, side.shape[0]))  # touches are not compiled here
     settle_fast(
         slow,
         cls,
@@ -2251,8 +2240,8 @@ def quiet_cycle(
         False,  # touches: the single env's own code
         False,
         np.zeros((1, side.shape[0]), dtype=np.int64),
-        cand_x_none,
-        cand_x_none,
+        unused_xy,
+        unused_xy,
         np.zeros(side.shape[0], dtype=np.int64),
     )
     if slow[0] != FAST:

@@ -166,8 +166,7 @@ class BatchedSoccerVecEnv(VecEnv):
     @property
     def opponent_pids(self) -> list[int]:
         """Process ids of the opponents' worker (for CPU accounting; ``[]``: none)."""
-        pid = getattr(self._opponents, "pid", None)
-        return [] if pid is None else [int(pid)]
+        return [] if self._opponents is None else self._opponents.pids
 
     def _pick_opponent(self, i: int) -> None:
         if self._opponents is None:

@@ -79,15 +79,10 @@ class Opponents:
         out, self._result = self._result, None
         return out if out is not None else [{} for _ in self.policies]
 
-    def decide(
-        self, picks: Sequence[tuple[int, str, int]], obs: np.ndarray
-    ) -> list[dict[str, Any]]:
-        """The picks made since the last call, then the actions on ``obs`` (what a
-        worker process runs for :class:`OpponentProcess`)."""
-        for i, spec, seed in picks:
-            self.pick(i, spec, seed)
-        self.submit(obs)
-        return self.collect()
+    @property
+    def pids(self) -> list[int]:
+        """Process ids of the worker processes deciding here (none)."""
+        return []
 
     def close(self) -> None:
         """Nothing to release (the interface of :class:`OpponentProcess`)."""
@@ -111,8 +106,12 @@ class OpponentServer(Opponents):
     def decide_packed(
         self, picks: Sequence[tuple[int, str, int]], obs: np.ndarray
     ) -> tuple:
-        """:meth:`decide`, its actions packed for the pipe (:func:`pack_actions`)."""
-        return pack_actions(self.decide(picks, obs), self.agents)
+        """The picks made since the last call, then the actions on ``obs``, packed for
+        the pipe (:func:`pack_actions`): what :class:`OpponentProcess` asks for."""
+        for i, spec, seed in picks:
+            self.pick(i, spec, seed)
+        self.submit(obs)
+        return pack_actions(self.collect(), self.agents)
 
 
 def pack_actions(actions: list[dict[str, Any]], agents: Sequence[str]) -> tuple:
@@ -190,6 +189,11 @@ class OpponentProcess:
             raise RuntimeError("the opponent process is closed")
         return int(self._worker.process.pid)
 
+    @property
+    def pids(self) -> list[int]:
+        """``[pid]``."""
+        return [self.pid]
+
     def pick(self, i: int, spec: str, seed: int) -> None:
         """As :meth:`Opponents.pick` (sent with the next ``submit``)."""
         self._picks.append((i, spec, int(seed)))
@@ -240,9 +244,9 @@ class SplitOpponents:
         self.m = remote.n
 
     @property
-    def pid(self) -> int:
+    def pids(self) -> list[int]:
         """The worker's process id."""
-        return self.remote.pid
+        return self.remote.pids
 
     def pick(self, i: int, spec: str, seed: int) -> None:
         """As :meth:`Opponents.pick`."""
@@ -284,9 +288,7 @@ def make_opponents(
             "decide in a worker process must be in [0, 1] (0: none, 1: all)"
         )
     n = len(envs)
-    m = min(n, max(0, round(share * n)))
-    if share and m == 0:
-        m = 1
+    m = max(1, round(share * n)) if share else 0
     if m == 0:
         return Opponents(envs, side, agents)
     remote = OpponentProcess(scenario, m, side, agents, overrides)

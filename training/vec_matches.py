@@ -27,7 +27,7 @@ This module imports neither torch nor SB3 (a worker starts fast).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from typing import Any
 
 import numpy as np
@@ -122,7 +122,6 @@ class MatchGroup:
         )
         self._rngs = [np.random.default_rng() for _ in range(n)]
         self._obs: list[dict[str, np.ndarray]] = [{} for _ in range(n)]
-        self._new = [False] * n  # the match started an episode in this step
         self._stepped: np.ndarray | None = None  # the batched env's last observations
 
     # ------------------------------------------------------------------ opponents
@@ -134,8 +133,7 @@ class MatchGroup:
     @property
     def opponent_pids(self) -> list[int]:
         """Process ids of the opponents' worker (for CPU accounting; ``[]``: none)."""
-        pid = getattr(self._opponents, "pid", None)
-        return [] if pid is None else [int(pid)]
+        return [] if self._opponents is None else self._opponents.pids
 
     def _pick_opponent(self, i: int) -> None:
         if self._opponents is None:
@@ -145,10 +143,12 @@ class MatchGroup:
         self.opponent_spec[i] = spec
         self._opponents.pick(i, spec, int(rng.integers(0, 2**31 - 1)))
 
-    def _submit_opponents(self, stepped: np.ndarray | None = None) -> None:
+    def _submit_opponents(
+        self, stepped: np.ndarray | None = None, new: Collection[int] = ()
+    ) -> None:
         """Give the opponents the matches' current observations to decide on
         (``stepped``: the batched env's observations of the step, whose rows are
-        current except those of the matches that started a new episode)."""
+        current except those of the matches ``new`` that started an episode)."""
         if self._opponents is None:
             return
         agents = self._agents_all
@@ -156,9 +156,8 @@ class MatchGroup:
             obs = np.stack([np.stack([o[a] for a in agents]) for o in self._obs])
         else:
             obs = stepped.copy()  # its rows are the terminal observations' views
-            for i, o in enumerate(self._obs):
-                if self._new[i]:
-                    obs[i] = np.stack([o[a] for a in agents])
+            for i in new:
+                obs[i] = np.stack([self._obs[i][a] for a in agents])
         self._opponents.submit(obs)
 
     # ------------------------------------------------------------------ episodes
@@ -262,11 +261,10 @@ class MatchGroup:
         }
         first_obs = {i: self._new_episode(i, None, None) for i in ended}
         for i, r in enumerate(stepped):
-            self._new[i] = i in ended
             if i not in ended:
                 self._obs[i] = r[0]
         # decided while the priors and the learner's policy run
-        self._submit_opponents(self._stepped if self._venv is not None else None)
+        self._submit_opponents(self._stepped if self._venv is not None else None, ended)
         # the priors of every match see the new observations (also at the end: the
         # terminal observation's maps), their world models built in one call
         begin_many(
