@@ -282,6 +282,15 @@ class ServerParams:
                 raise ValueError(
                     f"{lo} ({getattr(self, lo)!r}) must not exceed {hi} ({getattr(self, hi)!r})"
                 )
+        for name, cycles in (
+            ("half_time", self.half_time_cycles),
+            ("extra_half_time", self.extra_half_time_cycles),
+        ):
+            if cycles >= 2**31:  # the server counts them in a C int
+                raise ValueError(
+                    f"parameter {name} = {getattr(self, name)!r} s is {cycles} cycles, more "
+                    f"than the server's C int holds (2147483647)"
+                )
 
     # ---------------------------------------------------------------------------------------
     @classmethod

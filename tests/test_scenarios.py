@@ -356,3 +356,15 @@ def test_integer_parameters_fit_a_c_int():
     e = soccer_env.parallel_env("1v1", drop_ball_time=2**31 - 1)
     e.reset(seed=0)
     e.step({})
+
+
+def test_half_times_fit_a_c_int_of_cycles():
+    """``half_time`` is seconds, so a value the float check passes can still make more
+    cycles than the server's C int (the fuzz test found ``half_time = 9.2e17``); it is
+    refused by name, and the longest half that fits works."""
+    for name in ("half_time", "extra_half_time"):
+        with pytest.raises(ValueError, match=f"{name} = .* cycles, more than"):
+            soccer_env.parallel_env("1v1", **{name: 9.223372036854776e17})
+    e = soccer_env.parallel_env("1v1", half_time=(2**31 - 1) / 10)
+    e.reset(seed=0)
+    e.step({})
