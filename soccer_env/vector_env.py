@@ -61,7 +61,15 @@ What is batched:
   clearing leaves players overlapping. And a touch in play_on: the ball running into
   one player who is no offside candidate and commits no set-play taker's fault (no goal
   or drop ball in the cycle): his hooks (``OffsideRef``'s marks, ``FreeKickRef``,
-  ``TouchRef``, ``CatchRef``) and the possession. Kicks and touches run compiled only
+  ``TouchRef``, ``CatchRef``) and the possession. And a tackle with a chance
+  (``act_extra``, ``vector_kernels._take_tackle``): in a mode that refuses tackles, the
+  success draw alone; in play_on or a set play waiting for its kick, the first ball
+  contact of the match's cycle by a tackler who is no offside candidate and commits no
+  set-play taker's fault, nobody of the other side with the ball kickable (no
+  ``FoulRef`` charge to draw): the draw, the tackle's kick and its noise, and the hooks
+  of a kick (a set play's starts play: ``_play_started`` after the kernel), in
+  training against the action-map team nearly all of the commands that left the
+  compiled cycle before. Kicks, touches and tackles run compiled only
   where a change of possession ends no episode (not ``end_on_possession_change``: the
   compiled cycle ends none but by truncation). What those hooks
   keep lives in the batch's tables (:mod:`soccer_env.vector_match`), so the Python code
@@ -70,8 +78,9 @@ What is batched:
 
 What runs the single env's own code (per match, in Python): a match-step with an event —
 a goal kick taken, a kick beside another kick taken, beside a failed kick of an
-offside candidate or by an offside candidate, a tackle with a chance, a catch within
-reach, an allowed move, the ball touching two players or an offside candidate or
+offside candidate or by an offside candidate, a tackle with a chance but those above
+(a second one, one by an offside candidate, with an opponent at the ball, in a goal
+kick), a catch within reach, an allowed move, the ball touching two players or an offside candidate or
 touching one in a cycle with a goal or a drop ball, the ball leaving the field (but a
 goal),
 half time or time over, a stuck ball's drop whose clearing has collisions to resolve,
@@ -178,6 +187,7 @@ from soccer_env.simulator import (
     DASH,
     KICK,
     KICK_REFUSED_MODES,
+    TACKLE_REFUSED_MODES,
     MOVE,
     MOVE_ALLOWED_MODES,
     NOOP,
@@ -379,6 +389,7 @@ class _Tables:
         n_modes = len(MODE_NAMES)
         names = MODE_NAMES
         self.kick_refused = np.array([m in KICK_REFUSED_MODES for m in names])
+        self.tackle_refused = np.array([m in TACKLE_REFUSED_MODES for m in names])
         self.mode_class = np.array(
             [_MODE_CLASS.get(m, vector_kernels.PLAYING) for m in names], dtype=np.int64
         )
@@ -555,6 +566,7 @@ class SoccerVectorEnv:
         self._cand_y = np.zeros((n_envs, n))
         self._kicked = np.zeros((n_envs, n), dtype=bool)  # kicks the kernel took
         self._restarted = np.zeros(n_envs, dtype=bool)  # ... that started a set play
+        self._tackled = np.zeros(n_envs, dtype=bool)  # tackles the kernel took
         self._event_player = np.zeros(n_envs, dtype=np.int64)  # a goal's last toucher
         for m, e in enumerate(
             self.envs
@@ -572,6 +584,7 @@ class SoccerVectorEnv:
             "goal": 0,
             "kick_off": 0,
             "touch": 0,
+            "tackle": 0,
         }
         self._resume = np.zeros(n_envs, dtype=np.int64)
         self._tables = _Tables(e0)
@@ -592,6 +605,18 @@ class SoccerVectorEnv:
             self._referee_fast
             and self._tables.kernel_rewards
             and not cfg.end_on_possession_change
+        )
+        self._tackle_consts = np.array(  # vector_kernels._take_tackle's constants
+            [
+                p.tackle_rand_factor,
+                p.max_tackle_power,
+                p.max_back_tackle_power,
+                p.tackle_power_rate,
+                p.minmoment,
+                p.maxmoment,
+                p.ball_speed_max,
+                p.ball_decay,
+            ]
         )
         self._max_cycles = int(e0.max_cycles)
         #: match-steps by the path they took (``vector_kernels.FAST``, ``SLOW_KICK``,
@@ -895,10 +920,6 @@ class SoccerVectorEnv:
             tb.out_x,
             self._restarted,
         )
-        if self._restarted.any():  # set plays the kernel started: the Python state
-            for m in np.flatnonzero(self._restarted).tolist():
-                _play_started(cast(Referee, sims[m].referee))
-            self.compiled_events["set_play_kick"] += int(self._restarted.sum())
         slow, resume = self._slow, self._resume
         vector_kernels.act_extra(
             kinds,
@@ -935,7 +956,37 @@ class SoccerVectorEnv:
             MOVE,
             slow,
             resume,
+            self._touch_fast,  # tackles with a chance heard as kicks (take_kicks' gate)
+            taken,
+            self._tackled,
+            self._addr,
+            vector_kernels.NEXT_DOUBLE_ADDRESS,
+            st["vel"],
+            st["acc"],
+            self._flts,
+            self._cand_x,
+            self._cand_y,
+            self._catch_touched,
+            st["dash_count"],
+            tb.side,
+            pr.unum,
+            tb.no_marks,
+            tb.out_x,
+            pr.kickable_area,
+            pr.kick_rand,
+            p.free_kick_faults,
+            tb.play_on,
+            tb.starts_play,
+            tb.tackle_refused,
+            self._tackle_consts,
         )
+        # set plays the kernels started (a kick, a tackle that won the ball): the
+        # Python state
+        started = self._restarted | (self._tackled & tb.starts_play[prev_code])
+        if started.any():
+            for m in np.flatnonzero(started).tolist():
+                _play_started(cast(Referee, sims[m].referee))
+            self.compiled_events["set_play_kick"] += int(self._restarted.sum())
         for m in np.flatnonzero(
             slow
         ).tolist():  # the rest of Simulator.act, its own code
@@ -1083,7 +1134,12 @@ class SoccerVectorEnv:
             )
         slow_matches = np.flatnonzero(slow).tolist()
         kicks_taken: np.ndarray = np.any(taken, axis=1)
-        self.compiled_events["kick"] += int(np.count_nonzero(kicks_taken & (slow == 0)))
+        quiet = slow == 0
+        tackles = self._tackled & quiet
+        self.compiled_events["kick"] += int(
+            np.count_nonzero(kicks_taken & quiet)
+        ) - int(np.count_nonzero(tackles))
+        self.compiled_events["tackle"] += int(np.count_nonzero(tackles))
         for m in slow_matches:  # the held ball, the referee and the clock, its own code
             sim = sims[m]
             if kicks_taken[m] and slow[m] == vector_kernels.SLOW_REFEREE:
@@ -1169,9 +1225,9 @@ class SoccerVectorEnv:
             for m in np.flatnonzero(done).tolist():
                 envs[m].agents = []
         elif done.any():
-            infos["final_obs"] = np.where(done[:, None, None], obs, 0.0).astype(
-                np.float32
-            )
+            final = np.zeros_like(obs)  # the ended matches' rows, zeros elsewhere
+            final[done] = obs[done]
+            infos["final_obs"] = final
             infos["_final_obs"] = done.copy()
             for m in np.flatnonzero(done).tolist():
                 envs[m].agents = []

@@ -634,34 +634,50 @@ def take_kicks(
         ax = kick_accel[m, k, 0]
         ay = kick_accel[m, k, 1]
         accel = math.sqrt(ax * ax + ay * ay)  # simulator._speed
-        t = ints[m, vector_match.TIME]
-        side = pside[k]
-        if use_offside:  # OffsideRef.kick_taken: the marks
-            _offside_marks(
-                m, k, accel, no_marks[code], ints, flts, cand, cand_x, cand_y, pos,
-                pside, unum,
-            )  # fmt: skip
-        if set_play:  # FreeKickRef.kick_taken: the taker, play on (its mode hooks)
-            ints[m, vector_match.FK_TAKEN] = 1
-            ints[m, vector_match.FK_TAKER] = k
-            ints[m, vector_match.FK_TAKER_DASHES] = dash_count[m, k]
-            ints[m, vector_match.MODE] = play_on_code
-            ints[m, vector_match.KICK_TIMER] = -1
-            restarted[m] = True
-        elif fk_taken and not (taker == k and free_kick_faults):  # ... in play_on
-            ints[m, vector_match.FK_TAKEN] = 0
-        _touch_ref_kick(m, k, accel, ints, flts, pos, out_x)  # TouchRef.kick_taken
-        if _catch_ref_touch(m, side, catch_touched, ints):  # CatchRef.kick_taken
-            if ints[m, vector_match.LAST_PASSER] != k:
-                ints[m, vector_match.BEFORE_LAST_PASSER] = ints[
-                    m, vector_match.LAST_PASSER
-                ]
-                ints[m, vector_match.LAST_PASSER] = k
-            ints[m, vector_match.LAST_PASSER_TIME] = t
+        _kick_heard(
+            m, k, accel, set_play, no_marks[code], ints, flts, cand, cand_x, cand_y,
+            catch_touched, pos, dash_count, pside, unum, out_x, use_offside,
+            free_kick_faults, play_on_code,
+        )  # fmt: skip
+        restarted[m] = set_play
         # Simulator._after_kicks
         ints[m, vector_match.HOLDER] = -1
         kicked[m, k] = True
         kicks[m] = False
+
+
+@njit(cache=True)
+def _kick_heard(
+    m, k, accel, set_play, no_marks, ints, flts, cand, cand_x, cand_y, catch_touched,
+    pos, dash_count, pside, unum, out_x, use_offside, free_kick_faults, play_on_code,
+):  # fmt: skip
+    """``Referee.kick_taken`` of player k's kick (``accel``: its acceleration) in
+    match m, in play_on or as the kick of a set play (``set_play``) that starts play,
+    as far as :func:`take_kicks` runs it (the kicker no offside candidate, no taker's
+    fault due): ``OffsideRef``'s marks (none where ``no_marks``), ``FreeKickRef`` (a set
+    play's taker and the change to play_on with its hooks; in play_on the taken flag
+    dropped), ``TouchRef``, ``CatchRef``."""
+    t = ints[m, vector_match.TIME]
+    if use_offside:  # OffsideRef.kick_taken: the marks
+        _offside_marks(
+            m, k, accel, no_marks, ints, flts, cand, cand_x, cand_y, pos, pside, unum
+        )
+    if set_play:  # FreeKickRef.kick_taken: the taker, play on (its mode hooks)
+        ints[m, vector_match.FK_TAKEN] = 1
+        ints[m, vector_match.FK_TAKER] = k
+        ints[m, vector_match.FK_TAKER_DASHES] = dash_count[m, k]
+        ints[m, vector_match.MODE] = play_on_code
+        ints[m, vector_match.KICK_TIMER] = -1
+    elif ints[m, vector_match.FK_TAKEN] != 0 and not (
+        ints[m, vector_match.FK_TAKER] == k and free_kick_faults
+    ):  # ... in play_on
+        ints[m, vector_match.FK_TAKEN] = 0
+    _touch_ref_kick(m, k, accel, ints, flts, pos, out_x)  # TouchRef.kick_taken
+    if _catch_ref_touch(m, pside[k], catch_touched, ints):  # CatchRef.kick_taken
+        if ints[m, vector_match.LAST_PASSER] != k:
+            ints[m, vector_match.BEFORE_LAST_PASSER] = ints[m, vector_match.LAST_PASSER]
+            ints[m, vector_match.LAST_PASSER] = k
+        ints[m, vector_match.LAST_PASSER_TIME] = t
 
 
 @njit(cache=True)
@@ -670,6 +686,98 @@ def _in_offside_reach(pos, i, area):
     dx = pos[0, 0] - pos[1 + i, 0]
     dy = pos[0, 1] - pos[1 + i, 1]
     return dx * dx + dy * dy < area * area
+
+
+@njit(cache=True)
+def _tackle_heard_quietly(
+    m, i, ints, cand, kicked, tackled, pos, pside, kickable_area, use_offside,
+    free_kick_faults, dash_count, play_on_code, starts_play,
+):  # fmt: skip
+    """Whether player i's tackle with a chance (foul off) in match m can run in
+    :func:`_take_tackle`: in play_on or a set play waiting for the kick that starts
+    play (``starts_play``, as :func:`take_kicks` runs it); the first ball contact of the match's cycle (no
+    kick taken, no tackle won before it); the tackler no offside candidate (whose
+    failure ``OffsideRef._intentional`` and whose success ``_mark`` may call); no
+    set-play taker's fault due (``FreeKickRef``); nobody of the other side with the ball
+    kickable (``FoulRef.tackle_taken``'s charges, which draw)."""
+    code = ints[m, vector_match.MODE]
+    if not (code == play_on_code or starts_play[code]) or tackled:
+        return False
+    if use_offside and cand[m, i]:
+        return False
+    n = pside.shape[0]
+    for j in range(n):
+        if kicked[m, j]:
+            return False
+    if (
+        ints[m, vector_match.FK_TAKEN] != 0
+        and ints[m, vector_match.FK_TAKER] == i
+        and free_kick_faults
+        and dash_count[m, i] > ints[m, vector_match.FK_TAKER_DASHES]
+    ):
+        return False
+    bx, by = pos[m, 0, 0], pos[m, 0, 1]
+    for j in range(n):
+        if pside[j] != pside[i]:
+            dx = bx - pos[m, 1 + j, 0]
+            dy = by - pos[m, 1 + j, 1]
+            if dx * dx + dy * dy <= kickable_area[j] ** 2:  # Simulator.kickable
+                return False
+    return True
+
+
+@njit(cache=True)
+def _take_tackle(
+    m, i, prob, direction, rx, ry, ints, flts, cand, cand_x, cand_y, catch_touched,
+    kicked, addr, next_double, pos, vel, acc, body_c, dash_count, pside, unum,
+    no_marks, out_x, kick_rand, use_offside, free_kick_faults, play_on_code, consts,
+):  # fmt: skip
+    """``Simulator._tackle`` (foul off) of player i in match m past its reach test
+    (``prob`` < 1; ball at ``rx``, ``ry`` in his body frame), where
+    :func:`_tackle_heard_quietly` holds: the success draw; a failure is heard by
+    nobody; a success kicks the ball (the direction's power, the tackle noise: the
+    simulator's floats and draws) and is heard as :func:`take_kicks` hears a kick
+    (``OffsideRef``'s marks, ``FreeKickRef`` — a set play's kick starts play —,
+    ``TouchRef``, ``CatchRef``; no opponent has the ball, so ``FoulRef`` does
+    nothing). ``consts``: tackle_rand_factor,
+    max_tackle_power, max_back_tackle_power, tackle_power_rate, minmoment, maxmoment,
+    ball_speed_max, ball_decay. Returns whether the tackle won the ball."""
+    if not _next(next_double, addr[m]) < 1.0 - prob:  # Simulator._tackle_succeeds
+        return False
+    rand_factor, max_power, max_back_power, power_rate = (
+        consts[0], consts[1], consts[2], consts[3],
+    )  # fmt: skip
+    body = body_c[m, i]
+    ang = min(max(direction, consts[4]), consts[5]) * DEG2RAD
+    eff = (
+        max_back_power + (max_power - max_back_power) * (1.0 - abs(ang) / math.pi)
+    ) * power_rate
+    eff *= 1.0 - 0.5 * abs(math.atan2(ry, rx)) / math.pi
+    ax = eff * math.cos(ang + body)
+    ay = eff * math.sin(ang + body)
+    if kick_rand[i] > 0:  # _polar_noise: polar(U[0, max_rand], U[-pi, pi])
+        bvx, bvy = vel[m, 0, 0], vel[m, 0, 1]
+        speed_rate = 0.5 + 0.5 * math.sqrt(bvx * bvx + bvy * bvy) / (
+            consts[6] * consts[7]
+        )
+        max_rand = kick_rand[i] * rand_factor * (0.5 + 0.5 * (1.0 - prob) + speed_rate)
+        if max_rand > 0:  # rows with rmax = 0 draw nothing
+            r = 0.0 + max_rand * _next(next_double, addr[m])
+            th = -math.pi + (math.pi - -math.pi) * _next(next_double, addr[m])
+            ax += r * math.cos(th)
+            ay += r * math.sin(th)
+    ints[m, vector_match.HOLDER] = -1
+    acc[m, 0, 0] += ax
+    acc[m, 0, 1] += ay
+    kicked[m, i] = True
+    accel = math.sqrt(ax * ax + ay * ay)  # Referee.tackle_taken(i, _speed(acc))
+    code = ints[m, vector_match.MODE]
+    _kick_heard(
+        m, i, accel, code != play_on_code, no_marks[code], ints, flts, cand, cand_x,
+        cand_y, catch_touched, pos, dash_count, pside, unum, out_x, use_offside,
+        free_kick_faults, play_on_code,
+    )  # fmt: skip
+    return True
 
 
 @njit(cache=True)
@@ -708,6 +816,29 @@ def act_extra(
     move_kind,
     slow,
     resume,
+    tackles_fast,
+    kicked,
+    tackled,
+    addr,
+    next_double,
+    vel,
+    acc,
+    flts,
+    cand_x,
+    cand_y,
+    catch_touched,
+    dash_count,
+    pside,
+    unum,
+    no_marks,
+    out_x,
+    kickable_area,
+    kick_rand,
+    free_kick_faults,
+    play_on_code,
+    starts_play,
+    tackle_refused,
+    tackle_consts,
 ):
     """The rest of ``Simulator.act`` (after :func:`act_basic`) where the referee hears
     nothing, for every match; ``slow[m]`` says where the simulator's code must take over.
@@ -721,11 +852,19 @@ def act_extra(
     the first one that is not, ``slow[m] = SLOW_COMMAND`` and ``resume[m]`` is that
     player (nothing of his is done here: the caller runs ``_act_rest`` from him).
     ``cand[m, i]``: player i is an offside candidate (``OffsideRef.candidates``).
+
+    With ``tackles_fast`` (the batched env, where :func:`take_kicks` runs the kicks'
+    hooks) a tackle with a chance runs here too where the referee's answer is known
+    before its draw (:func:`_tackle_heard_quietly`): :func:`_take_tackle` draws, and a
+    success kicks the ball (``kicked[m, i]``, ``tackled[m]``) and is heard as a kick in
+    play_on. The other arguments after ``resume`` are those of that path (unread without
+    it: the single env's ``quiet_cycle`` passes stand-ins of the right types).
     """
     n = kind.shape[1]
     for m in range(kind.shape[0]):
         slow[m] = FAST
         resume[m] = -1
+        tackled[m] = False
         if kicks[m]:
             for i in range(n):
                 s = kick_state[m, i]
@@ -739,11 +878,11 @@ def act_extra(
                     break
             if slow[m] != FAST:
                 continue
-        code = ints[m, vector_match.MODE]
         for i in range(n):
             k = kind[m, i]
             if k < tackle_kind or command_done[m, i]:
                 continue
+            code = ints[m, vector_match.MODE]  # a tackle before may have started play
             quiet = True
             if k == tackle_kind:  # Simulator._tackle (foul = False)
                 rx0 = pos[m, 0, 0] - pos[m, 1 + i, 0]
@@ -752,12 +891,21 @@ def act_extra(
                 t = math.atan2(ry0, rx0) - body_c[m, i]
                 rx, ry = r * math.cos(t), r * math.sin(t)
                 td = tackle_dist if rx > 0.0 else tackle_back_dist
+                chance = refused = False
                 if abs(td) > 1.0e-5:
                     prob = (abs(rx) / td) ** tackle_exponent + (
                         abs(ry) / tackle_width
                     ) ** tackle_exponent
-                    if prob < 1.0:
-                        quiet = False  # the success draw
+                    if prob < 1.0:  # the success draw
+                        refused = tackle_refused[code]
+                        chance = quiet = tackles_fast and (
+                            refused
+                            or _tackle_heard_quietly(
+                                m, i, ints, cand, kicked, tackled[m], pos, pside,
+                                kickable_area, use_offside, free_kick_faults,
+                                dash_count, play_on_code, starts_play,
+                            )
+                        )  # fmt: skip
                     elif (
                         use_offside
                         and cand[m, i]
@@ -769,6 +917,15 @@ def act_extra(
                     leg_busy[m, i, 0] = True
                     leg_busy[m, i, 1] = True
                     tackle_cycles[m, i] = tackle_cycles_p
+                if chance and refused:  # the draw; the tackle is refused either way
+                    _next(next_double, addr[m])
+                elif chance:
+                    tackled[m] = _take_tackle(
+                        m, i, prob, a0[m, i], rx, ry, ints, flts, cand, cand_x, cand_y,
+                        catch_touched, kicked, addr, next_double, pos, vel, acc,
+                        body_c, dash_count, pside, unum, no_marks, out_x, kick_rand,
+                        use_offside, free_kick_faults, play_on_code, tackle_consts,
+                    )  # fmt: skip
             elif k == catch_kind:  # Simulator._catch
                 if goalie[i] and catch_ban[m, i] <= 0 and catch_mode_ok[code]:
                     d = min(max(a0[m, i], min_catch_angle), max_catch_angle)
@@ -2129,6 +2286,29 @@ def quiet_cycle(
         move_kind,
         slow,
         resume,
+        False,  # tackles with a chance: the simulator's code (no take_kicks here)
+        np.zeros(command_done.shape, dtype=np.bool_),
+        np.zeros(1, dtype=np.bool_),
+        addr,  # the rest unread on that path: the arguments at hand of their types
+        next_double,
+        vel,
+        acc,
+        flts,
+        body,
+        body,
+        catch_touched,
+        dash_count,
+        pside,
+        quiet_kind,
+        kick_refused,
+        out_x,
+        kickable_area,
+        kick_rand,
+        False,
+        play_on_code,
+        catch_mode_ok,
+        kick_refused,
+        pside,
     )
     if slow[0] != FAST:
         return slow[0]

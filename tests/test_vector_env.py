@@ -575,6 +575,18 @@ def test_kicks_run_compiled_bitwise():
         assert venv.compiled_events["touch"] >= 5, venv.compiled_events
 
 
+def test_tackles_run_compiled_bitwise():
+    """Tackles with a chance run in the compiled cycle where the referee's answer is
+    known before the draw (``vector_kernels._take_tackle``): the draw, the tackle's kick
+    and noise, a kick's hooks — a set play's tackle starts play, and a goalie's catch
+    after it in the same cycle sees play_on —, bitwise the single env's code."""
+    venvs: list = []
+    compare("1v1", 4, 800, policy=busy_actions, venvs=venvs)
+    compare("3v3", 4, 800, policy=busy_actions, venvs=venvs)
+    for venv in venvs:
+        assert venv.compiled_events["tackle"] >= 10, venv.compiled_events
+
+
 #: the ball runs over the left goal line beside the goal, the left player near it, the
 #: right one far out of the penalty area: goal kicks for the left
 GOAL_KICK_START = {
@@ -861,8 +873,9 @@ def test_referee_off_and_illegal_defence_bitwise():
 
 
 def test_fallback_counts():
-    """Most match-steps of a match take the compiled cycle; the counts add up."""
-    venv = vector_env("1v1", num_envs=8)
+    """Most match-steps of a match take the compiled cycle; the counts add up (half
+    time, at cycle 100, runs the referee's own code)."""
+    venv = vector_env("1v1", num_envs=8, half_time=10)
     venv.reset(seed=3)
     venv.action_space.seed(3)
     for _ in range(150):
