@@ -232,7 +232,7 @@ def _act_rest(
 
 #: a Simulator's attributes that ``_autoreset`` keeps: never changed after it is built,
 #: equal in every Simulator of a configuration (the env's params; the type constants'
-#: defaults, only read), its referee (made new in place), its generator (a new one)
+#: defaults, only read), its referee (made new in place), its generator (reseeded)
 _SIM_KEEP = frozenset({"params", "_default_types", "rng", "referee"})
 #: the attributes of the batched objects' rows (``vector_match``), not of a new object
 _ROW_KEYS = frozenset(
@@ -713,10 +713,11 @@ class SoccerVectorEnv:
         sim = self._sims[m]
         cfg = e.config
         tp = self._template
-        rng = np.random.default_rng(int(e.np_random.integers(0, 2**63 - 1)))
+        seed = int(e.np_random.integers(0, 2**63 - 1))
         tp.renew(sim, tp.sim_arrays, tp.sim_values, tp.sim_keys)
-        sim.rng = rng
-        self._addr[m] = vector_kernels.state_address(rng)
+        # np.random.default_rng(seed)'s stream in the match's own generator: a new one
+        # would cost its ctypes interface, and the kernels' state address stays valid
+        sim.rng.bit_generator.state = np.random.PCG64(seed).state
         ref = sim.referee
         if ref is not None:
             ref = cast(Referee, ref)
