@@ -19,7 +19,7 @@ then the PPO epochs); env construction, worker start-up and a warm-up rollout ar
 Periodic evaluation matches and checkpoints (callbacks of ``soccer train``) are not part
 of the loop and are left out.
 
-Targets (issue 10, 2-core machine): raw >= 40 % and options >= 25 % of CartPole.
+Targets (the 2-core machine): raw >= 40 % and options >= 25 % of CartPole.
 """
 
 from __future__ import annotations
