@@ -222,9 +222,10 @@ class EnvConfig:
                 raise ValueError(
                     f"{name} must be true or false, got {getattr(self, name)!r}"
                 )
-        if not _is_int(self.max_cycles) or self.max_cycles < 1:
-            raise ValueError(
-                f"max_cycles must be an integer >= 1, got {self.max_cycles!r}"
+        if not _is_int(self.max_cycles) or not 1 <= self.max_cycles < 2**31:
+            raise ValueError(  # the server counts cycles in a C int
+                f"max_cycles must be an integer from 1 to 2147483647, got "
+                f"{self.max_cycles!r}"
             )
         biggest = max(self.team_size_left, self.team_size_right)
         s = self.obs_team_slots

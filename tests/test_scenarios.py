@@ -368,3 +368,14 @@ def test_half_times_fit_a_c_int_of_cycles():
     e = soccer_env.parallel_env("1v1", half_time=(2**31 - 1) / 10)
     e.reset(seed=0)
     e.step({})
+
+
+def test_max_cycles_out_of_range_is_refused_by_name():
+    """A ``max_cycles`` beyond the server's C int gets a clear error (it reached the
+    compiled cycle as a numba typing error before)."""
+    for bad in (0, 2**31, 10**30):
+        with pytest.raises(ValueError, match="max_cycles must be an integer from 1"):
+            soccer_env.parallel_env("1v1", max_cycles=bad)
+    e = soccer_env.parallel_env("1v1", max_cycles=2**31 - 1)
+    e.reset(seed=0)
+    e.step({})
