@@ -753,9 +753,23 @@ class SoccerVectorEnv:
     ) -> np.ndarray:
         """Reset match ``m`` alone (``seed``: its env's ``reset(seed=)``); returns its
         observations (A, D). Without ``options`` the match's objects are renewed in
-        place, as at an automatic reset (``_autoreset``)."""
+        place, as at an automatic reset (``_autoreset``).
+
+        Raises:
+            RuntimeError: before :meth:`reset`.
+            ValueError: ``m`` is not a match index (0 to ``num_envs`` - 1).
+        """
         if not self._ready:
             raise RuntimeError("reset_match() before reset(); call reset() first")
+        if (
+            isinstance(m, bool)
+            or not isinstance(m, (int, np.integer))
+            or not (0 <= m < self.num_envs)
+        ):
+            raise ValueError(
+                f"reset_match(m): m must be a match index from 0 to {self.num_envs - 1}, "
+                f"got {m!r}"
+            )
         e = self.envs[m]
         self._ended[m] = False
         if options is None:  # SoccerParallelEnv.reset's seeding, then the match renewed

@@ -998,3 +998,12 @@ def test_a_possession_change_ends_a_drill_in_the_batched_env(how):
     out = single.step(acts)
     _, _, term, _, _ = venv.step(act)
     assert all(out[2].values()) and bool(term[0])
+
+
+def test_reset_match_refuses_an_index_out_of_range():
+    venv = vector_env("1v1", num_envs=2)
+    venv.reset(seed=0)
+    for bad in (2, -1, 1.0, True):
+        with pytest.raises(ValueError, match="m must be a match index from 0 to 1"):
+            venv.reset_match(bad)
+    assert venv.reset_match(np.int64(1)).shape[0] == len(venv.agents)
