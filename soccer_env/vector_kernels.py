@@ -695,11 +695,11 @@ def _tackle_heard_quietly(
 ):  # fmt: skip
     """Whether player i's tackle with a chance (foul off) in match m can run in
     :func:`_take_tackle`: in play_on or a set play waiting for the kick that starts
-    play (``starts_play``, as :func:`take_kicks` runs it); the first ball contact of the match's cycle (no
-    kick taken, no tackle won before it); the tackler no offside candidate (whose
-    failure ``OffsideRef._intentional`` and whose success ``_mark`` may call); no
-    set-play taker's fault due (``FreeKickRef``); nobody of the other side with the ball
-    kickable (``FoulRef.tackle_taken``'s charges, which draw)."""
+    play (``starts_play``, as :func:`take_kicks` runs it); the first ball contact of
+    the match's cycle (no kick taken, no tackle won before it); the tackler no offside
+    candidate (whose failure ``OffsideRef._intentional`` and whose success ``_mark``
+    may call); no set-play taker's fault due (``FreeKickRef``); nobody of the other
+    side with the ball kickable (``FoulRef.tackle_taken``'s charges, which draw)."""
     code = ints[m, vector_match.MODE]
     if not (code == play_on_code or starts_play[code]) or tackled:
         return False
@@ -739,16 +739,15 @@ def _take_tackle(
     simulator's floats and draws) and is heard as :func:`take_kicks` hears a kick
     (``OffsideRef``'s marks, ``FreeKickRef`` — a set play's kick starts play —,
     ``TouchRef``, ``CatchRef``; no opponent has the ball, so ``FoulRef`` does
-    nothing). ``consts``: tackle_rand_factor,
-    max_tackle_power, max_back_tackle_power, tackle_power_rate, minmoment, maxmoment,
-    ball_speed_max, ball_decay. Returns whether the tackle won the ball."""
+    nothing). ``consts``: tackle_rand_factor, max_tackle_power, max_back_tackle_power,
+    tackle_power_rate, minmoment, maxmoment, ball_speed_max, ball_decay. Returns
+    whether the tackle won the ball."""
     if not _next(next_double, addr[m]) < 1.0 - prob:  # Simulator._tackle_succeeds
         return False
-    rand_factor, max_power, max_back_power, power_rate = (
-        consts[0], consts[1], consts[2], consts[3],
-    )  # fmt: skip
+    (rand_factor, max_power, max_back_power, power_rate, min_moment, max_moment,
+     ball_speed_max, ball_decay) = consts  # fmt: skip
     body = body_c[m, i]
-    ang = min(max(direction, consts[4]), consts[5]) * DEG2RAD
+    ang = min(max(direction, min_moment), max_moment) * DEG2RAD
     eff = (
         max_back_power + (max_power - max_back_power) * (1.0 - abs(ang) / math.pi)
     ) * power_rate
@@ -758,7 +757,7 @@ def _take_tackle(
     if kick_rand[i] > 0:  # _polar_noise: polar(U[0, max_rand], U[-pi, pi])
         bvx, bvy = vel[m, 0, 0], vel[m, 0, 1]
         speed_rate = 0.5 + 0.5 * math.sqrt(bvx * bvx + bvy * bvy) / (
-            consts[6] * consts[7]
+            ball_speed_max * ball_decay
         )
         max_rand = kick_rand[i] * rand_factor * (0.5 + 0.5 * (1.0 - prob) + speed_rate)
         if max_rand > 0:  # rows with rmax = 0 draw nothing
@@ -856,8 +855,8 @@ def act_extra(
     With ``tackles_fast`` (the batched env, where :func:`take_kicks` runs the kicks'
     hooks) a tackle with a chance runs here too where the referee's answer is known
     before its draw (:func:`_tackle_heard_quietly`): :func:`_take_tackle` draws, and a
-    success kicks the ball (``kicked[m, i]``, ``tackled[m]``) and is heard as a kick in
-    play_on. The other arguments after ``resume`` are those of that path (unread without
+    success kicks the ball (``kicked[m, i]``, ``tackled[m]``) and is heard as a kick
+    (a set play's starts play). The other arguments after ``resume`` are those of that path (unread without
     it: the single env's ``quiet_cycle`` passes stand-ins of the right types).
     """
     n = kind.shape[1]
